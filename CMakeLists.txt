@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.18)
+project(rtsss VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# ---------------------------------------------------------------- the SDK
+# Header-only material library: link to rtsss::rtsss and include <rtsss/rtsss.h>.
+add_library(rtsss INTERFACE)
+add_library(rtsss::rtsss ALIAS rtsss)
+target_include_directories(rtsss INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_compile_features(rtsss INTERFACE cxx_std_17)
+
+set(RTSSS_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wdouble-promotion)
+
+# ---------------------------------------------------------------- validation tools
+add_library(rtsss_validation STATIC src/validation/searchlight.cpp)
+target_link_libraries(rtsss_validation PUBLIC rtsss)
+set_target_properties(rtsss_validation PROPERTIES POSITION_INDEPENDENT_CODE ON)
+find_package(Threads REQUIRED)
+target_link_libraries(rtsss_validation PUBLIC Threads::Threads)
+target_compile_options(rtsss_validation PRIVATE -Wall -Wextra)
+
+# ---------------------------------------------------------------- Python extension
+option(RTSSS_PYTHON "Build the Python extension" ON)
+if(RTSSS_PYTHON)
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
+  if(NOT nanobind_DIR)
+    execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+                    OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_DIR)
+  endif()
+  find_package(nanobind CONFIG REQUIRED)
+  nanobind_add_module(_core NB_STATIC src/python/module.cpp src/python/kernels.cpp)
+  target_link_libraries(_core PRIVATE rtsss rtsss_validation)
+  install(TARGETS _core LIBRARY DESTINATION rtsss COMPONENT python)
+endif()
+
+install(DIRECTORY include/rtsss DESTINATION include COMPONENT sdk)

@@ -1,0 +1,218 @@
+// rtsss/profile.h - the Christensen-Burley normalized diffusion profile
+// [Christensen and Burley 2015, "Approximate Reflectance Profiles for Efficient
+// Subsurface Scattering", Pixar technical memo 15-04].
+//
+//   R(r) = A (exp(-r/d) + exp(-r/(3d))) / (8 pi d r)       per unit area
+//
+// integrates to A over the plane. The radial density 2 pi r R(r) / A is the
+// mixture p(r) = (exp(-r/d) + exp(-r/(3d))) / (4d): an exponential of rate 1/d
+// with probability 1/4 and of rate 1/(3d) with probability 3/4, which is how it
+// is sampled exactly. d = l / s(A), l a mean free path (or, for the searchlight
+// fit, a diffuse mean free path) and s one of the paper's three fits.
+//
+// DiffusionProfile bundles the RGB profile of one material with its sampling
+// strategy: one channel is picked (probability proportional to A), a radius is
+// drawn from that channel's profile truncated at r_max, and every estimate is
+// divided by the mixture density over channels (one-sample MIS, balance
+// heuristic), so no channel has unbounded variance.
+#pragma once
+
+#include "material.h"
+#include "phase.h"
+#include "quadrature.h"
+#include "sampling.h"
+
+namespace rtsss {
+
+// The three scaling fits of the paper (its eqs. 3, 5 and 6).
+enum class ProfileFit : int {
+    perpendicular_mfp = 0,         // s = 1.85 - A + 7 |A - 0.8|^3     (RTXCR's choice; rtsss default)
+    diffuse_transmission_mfp = 1,  // s = 1.9 - A + 3.5 (A - 0.8)^2    (Cycles' choice)
+    searchlight_dmfp = 2,          // s = 3.5 + 100 (A - 0.33)^4, l a diffuse mfp
+};
+
+RTSSS_FN float burley_scaling_factor(float A, ProfileFit fit) {
+    switch (fit) {
+        case ProfileFit::diffuse_transmission_mfp: return 1.9f - A + 3.5f * sqr(A - 0.8f);
+        case ProfileFit::searchlight_dmfp: return 3.5f + 100.f * sqr(sqr(A - 0.33f));
+        default: {
+            const float t = fabsf(A - 0.8f);
+            return 1.85f - A + 7.f * t * t * t;
+        }
+    }
+}
+
+// Shape parameter d from a length l (mfp or dmfp, as the fit requires).
+RTSSS_FN float burley_d(float l, float A, ProfileFit fit) { return l / burley_scaling_factor(A, fit); }
+
+// ---------------------------------------------------------------- one channel
+// R(r), per unit area. r > 0 (R has an integrable 1/r singularity at 0).
+RTSSS_FN float burley_profile(float r, float A, float d) {
+    r = fmaxf(r, 1e-7f * d);
+    return A * (expf(-r / d) + expf(-r / (3.f * d))) / (8.f * kPi * d * r);
+}
+// Radial density p(r) = 2 pi r R(r) / A on [0, inf), per unit length.
+RTSSS_FN float burley_pdf(float r, float d) {
+    if (r < 0.f) return 0.f;
+    return (expf(-r / d) + expf(-r / (3.f * d))) / (4.f * d);
+}
+RTSSS_FN float burley_cdf(float r, float d) {
+    if (r <= 0.f) return 0.f;
+    return 1.f - 0.25f * expf(-r / d) - 0.75f * expf(-r / (3.f * d));
+}
+// Exact sample of p(r): the component is chosen with the first 1/4 of u, and
+// u is rescaled and reused for that exponential.
+RTSSS_FN float burley_sample(float u, float d) {
+    if (u < 0.25f) return sample_exponential(u * 4.f, 1.f / d);
+    return sample_exponential((u - 0.25f) * (4.f / 3.f), 1.f / (3.f * d));
+}
+// Inverse CDF by Newton's method from a bracketing start (used for r_max, not
+// per sample). Converges in a few iterations: F is smooth and monotone.
+RTSSS_FN float burley_quantile(float q, float d) {
+    q = clampf(q, 0.f, 0.999999f);
+    // The slow component dominates the tail: 3/4 exp(-r/3d) = 1 - q.
+    float r = fmaxf(3.f * d * logf(0.75f / fmaxf(1.f - q, 1e-12f)), 0.1f * d);
+    for (int i = 0; i < 20; ++i) {
+        const float f = burley_cdf(r, d) - q;
+        const float df = burley_pdf(r, d);
+        if (!(df > 0.f)) break;
+        const float next = fmaxf(r - f / df, 0.5f * r);
+        if (fabsf(next - r) <= 1e-6f * r) { r = next; break; }
+        r = next;
+    }
+    return r;
+}
+// p(r) truncated to [0, r_max]: density p(r) / F(r_max).
+RTSSS_FN float burley_pdf_truncated(float r, float d, float r_max) {
+    if (r < 0.f || r > r_max) return 0.f;
+    return burley_pdf(r, d) / burley_cdf(r_max, d);
+}
+// Exact sample of the truncated mixture: each component is a truncated
+// exponential, chosen with its share of the truncated mass.
+RTSSS_FN float burley_sample_truncated(float u, float d, float r_max) {
+    const float m1 = -0.25f * expm1f(-r_max / d);
+    const float m2 = -0.75f * expm1f(-r_max / (3.f * d));
+    const float x = u * (m1 + m2);
+    if (x < m1) return sample_truncated_exponential(x / m1, 1.f / d, r_max);
+    return sample_truncated_exponential(fminf((x - m1) / m2, kOneMinusEpsilon), 1.f / (3.f * d), r_max);
+}
+
+// ---------------------------------------------------------------- single scattering part
+// Radial exitance of single scattering for a pencil beam at normal incidence
+// into an index-matched half-space with extinction sigma_t, single-scattering
+// albedo alpha and HG anisotropy g, per unit area and unit incident power:
+//   R1(r) = integral_0^inf sigma_t e^{-sigma_t z} alpha p(-z/s) e^{-sigma_t s} z / s^3 dz,
+//   s = sqrt(r^2 + z^2).
+// With z = r sinh(t) this becomes the smooth, doubly-exponentially decaying
+//   R1(r) = alpha sigma_t / r * integral_0^inf e^{-sigma_t r e^t} p(-tanh t) tanh t sech t dt,
+// integrated here with Gauss-Legendre over [0, ln(40 / (sigma_t r))] in three
+// panels (beyond it the integrand is below e^-40). Exact up to quadrature
+// error; the test suite checks it against adaptive quadrature and against
+// the single-scattered photons of the searchlight random walk.
+RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, float g) {
+    const float rho = sigma_t * fmaxf(r, 1e-7f / sigma_t);
+    if (rho >= 40.f) return 0.f;
+    const float t_max = logf(40.f / rho);
+    auto f = [&](float t) {
+        const float et = expf(t);
+        const float sech = 2.f / (et + 1.f / et);
+        const float th = tanhf(t);
+        return expf(-rho * et) * hg_phase(-th, g) * th * sech;
+    };
+    const float a = t_max * 0.15f, b = t_max * 0.45f;
+    const float integral = integrate_gauss_legendre16(f, 0.f, a) + integrate_gauss_legendre16(f, a, b) +
+                           integrate_gauss_legendre16(f, b, t_max);
+    return alpha * sigma_t / fmaxf(r, 1e-7f / sigma_t) * integral;
+}
+
+// ---------------------------------------------------------------- RGB profile
+struct DiffusionProfile {
+    Spectrum A;             // multiple-scattering albedo per channel
+    Spectrum d;             // shape parameter per channel (scene units)
+    Spectrum channel_prob;  // channel selection probabilities, sum 1
+    float r_max;            // sampling radius: disk samples and probes stay within it
+    // Single-scattering correction (used when single scattering is rendered
+    // explicitly): R - R1 is evaluated instead of R, clamped at zero.
+    bool subtract_single_scattering;
+    Spectrum sigma_t, albedo;
+    float g;
+};
+
+// Builds the profile of a material. r_max is the radius that holds fraction
+// `quantile` of the widest channel's radial distribution, unless
+// `r_max_override` > 0 is given. `subtract_single_scattering` selects the
+// corrected profile for use together with the single-scattering estimator.
+RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k,
+                                                 ProfileFit fit = ProfileFit::perpendicular_mfp,
+                                                 bool subtract_single_scattering = false,
+                                                 float quantile = 0.999f, float r_max_override = 0.f) {
+    DiffusionProfile p;
+    p.A = k.surface_albedo;
+    float widest = 0.f;
+    for (int i = 0; i < 3; ++i) {
+        p.d[i] = burley_d(k.mfp[i], p.A[i], fit);
+        widest = fmaxf(widest, p.d[i]);
+    }
+    p.channel_prob = discrete3_probabilities(p.A);
+    p.r_max = r_max_override > 0.f ? r_max_override : burley_quantile(quantile, widest);
+    p.subtract_single_scattering = subtract_single_scattering;
+    p.sigma_t = k.sigma_t;
+    p.albedo = k.albedo;
+    p.g = k.g;
+    return p;
+}
+
+// The profile value per channel at distance r (per unit area).
+RTSSS_FN Spectrum profile_eval(const DiffusionProfile& p, float r) {
+    Spectrum R;
+    for (int i = 0; i < 3; ++i) {
+        float v = burley_profile(r, p.A[i], p.d[i]);
+        if (p.subtract_single_scattering)
+            v = fmaxf(v - single_scattering_profile(r, p.sigma_t[i], p.albedo[i], p.g), 0.f);
+        R[i] = v;
+    }
+    return R;
+}
+
+// Radial density of profile_sample_radius: the channel mixture of truncated
+// radial densities, sum_c P_c p_c(r) / F_c(r_max).
+RTSSS_FN float profile_pdf_radius(const DiffusionProfile& p, float r) {
+    float pdf = 0.f;
+    for (int i = 0; i < 3; ++i)
+        if (p.channel_prob[i] > 0.f) pdf += p.channel_prob[i] * burley_pdf_truncated(r, p.d[i], p.r_max);
+    return pdf;
+}
+// The same density per unit area of the disk: p(r) / (2 pi r).
+RTSSS_FN float profile_pdf_area(const DiffusionProfile& p, float r) {
+    return profile_pdf_radius(p, r) / (kTwoPi * fmaxf(r, 1e-7f * p.r_max));
+}
+
+// Samples a radius: u_channel picks the channel, u_radius the radius.
+RTSSS_FN float profile_sample_radius(const DiffusionProfile& p, float u_channel, float u_radius,
+                                     int* channel = nullptr) {
+    float prob;
+    const int c = sample_discrete3(p.channel_prob, u_channel, prob);
+    if (channel) *channel = c;
+    return burley_sample_truncated(u_radius, p.d[c], p.r_max);
+}
+
+// A point on the disk around the shading point, in the disk's polar
+// coordinates, with the profile's weight R(r) / pdf_area(r) for the case where
+// the surface really is that disk (a flat semi-infinite slab).
+struct ProfileSample {
+    float r, phi;
+    float pdf_area;   // density per unit disk area
+    Spectrum weight;  // profile_eval(r) / pdf_area
+    int channel;
+};
+
+RTSSS_FN ProfileSample profile_sample(const DiffusionProfile& p, float u_channel, float u_radius, float u_phi) {
+    ProfileSample s;
+    s.r = profile_sample_radius(p, u_channel, u_radius, &s.channel);
+    s.phi = kTwoPi * u_phi;
+    s.pdf_area = profile_pdf_area(p, s.r);
+    s.weight = s.pdf_area > 0.f ? profile_eval(p, s.r) / s.pdf_area : Spectrum(0.f);
+    return s;
+}
+
+}  // namespace rtsss

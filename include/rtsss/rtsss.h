@@ -1,0 +1,34 @@
+// rtsss/rtsss.h - the whole rtsss material library.
+//
+//   config.h             host/device macro, constants, version
+//   math.h               Vec3 / Spectrum, Frame
+//   rng.h                Pcg32, counter-based streams
+//   sampling.h           hemisphere, sphere, exponential, discrete, MIS
+//   quadrature.h         fixed Gauss-Legendre rule
+//   fresnel.h            exact dielectric Fresnel, Schlick, refraction
+//   lambert.h            diffuse reflection and transmission lobes
+//   microfacet.h         GGX, visible-normal sampling, specular layer
+//   phase.h              Henyey-Greenstein
+//   material.h           artist parameters -> volume coefficients
+//   profile.h            Christensen-Burley diffusion profile and sampling
+//   probe.h              probe rays, axis MIS, hit densities
+//   bssrdf.h             boundary model, BSSRDF evaluation
+//   transmission.h       refraction sampling, boundary term
+//   single_scattering.h  distance sampling, single-scattering contribution
+#pragma once
+
+#include "config.h"
+#include "math.h"
+#include "rng.h"
+#include "sampling.h"
+#include "quadrature.h"
+#include "fresnel.h"
+#include "lambert.h"
+#include "microfacet.h"
+#include "phase.h"
+#include "material.h"
+#include "profile.h"
+#include "probe.h"
+#include "bssrdf.h"
+#include "transmission.h"
+#include "single_scattering.h"

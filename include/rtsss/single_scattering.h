@@ -1,0 +1,68 @@
+// rtsss/single_scattering.h - single scattering along the refraction ray.
+//
+// Along the refraction ray (direction dir, length L to the far side) a
+// distance t is importance-sampled from the extinction, the light scatters
+// there by the HG phase function into dir_s, the engine traces dir_s to the
+// boundary (distance h, exit point p_e, outward normal n_e) and lights p_e:
+//
+//   L = entry * sigma_s exp(-sigma_t (t + h)) / pdf(t) * p(dir, dir_s) / pdf(dir_s)
+//       * sum_lights Li cos_e lobe(cos_e) / pdf_light
+//
+// With HG sampling p / pdf = 1. The shadow rays start at p_e, the scattering
+// ray's own boundary hit. Distances are sampled per channel from exponentials
+// of rate sigma_t[c] truncated to [0, L], the channel picked with probability
+// proportional to `channel_weights` (typically the path throughput), and the
+// pdf is the mixture over channels (one-sample MIS), so no channel whose
+// extinction differs from the picked one has unbounded variance.
+#pragma once
+
+#include "bssrdf.h"
+#include "phase.h"
+#include "sampling.h"
+
+namespace rtsss {
+
+struct DistanceSample {
+    float t;      // distance along the ray, in [0, L]
+    float pdf;    // mixture density per unit length
+    int channel;  // channel that generated t
+};
+
+// Density of sample_distance at t (mixture over channels).
+RTSSS_FN float pdf_distance(Spectrum sigma_t, float L, Spectrum channel_weights, float t) {
+    const Spectrum P = discrete3_probabilities(channel_weights);
+    float pdf = 0.f;
+    for (int c = 0; c < 3; ++c)
+        if (P[c] > 0.f) pdf += P[c] * pdf_truncated_exponential(t, sigma_t[c], L);
+    return pdf;
+}
+
+// L may be +inf (untruncated free flight).
+RTSSS_FN DistanceSample sample_distance(Spectrum sigma_t, float L, Spectrum channel_weights, float u_channel,
+                                        float u) {
+    DistanceSample s;
+    float prob;
+    s.channel = sample_discrete3(channel_weights, u_channel, prob);
+    s.t = sample_truncated_exponential(u, sigma_t[s.channel], L);
+    s.pdf = pdf_distance(sigma_t, L, channel_weights, s.t);
+    return s;
+}
+
+// Path weight of one single-scattering sample, before the light at p_e:
+// sigma_s exp(-sigma_t (t + h)) / pdf_t * phase_over_pdf.
+RTSSS_FN Spectrum single_scattering_weight(Spectrum sigma_s, Spectrum sigma_t, float t, float h, float pdf_t,
+                                           float phase_over_pdf = 1.f) {
+    if (!(pdf_t > 0.f)) return Spectrum(0.f);
+    return sigma_s * exp(-sigma_t * (t + h)) * (phase_over_pdf / pdf_t);
+}
+
+// Full contribution of one single-scattering sample and one light sample at
+// the exit point p_e: `entry` from the RefractionSample, `light_over_pdf` Li /
+// pdf_light (shadowed from p_e), `cos_e` between n_e and the light direction.
+RTSSS_FN Spectrum eval_single_scattering(Spectrum entry, Spectrum path_weight, Spectrum light_over_pdf, float cos_e,
+                                         const SubsurfaceBoundary& boundary) {
+    if (cos_e <= 0.f) return Spectrum(0.f);
+    return entry * path_weight * light_over_pdf * (cos_e * boundary.entry_lobe(cos_e));
+}
+
+}  // namespace rtsss

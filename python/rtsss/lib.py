@@ -1,0 +1,254 @@
+"""The rtsss material library, vectorised over numpy arrays.
+
+Every function here calls the C++ header of the same name (``include/rtsss``)
+once per element, so what you test or prototype in Python is exactly what
+runs in a renderer, on the CPU or the GPU. Arguments broadcast against each
+other like numpy ufunc arguments; vector and RGB arguments have a trailing
+axis of length 3. Computation is in float32, as in the library.
+
+Conventions (see docs/library.md): directions are unit vectors; ``wo``/``wi``
+point away from the surface; ``dir`` is a propagation direction; local
+shading coordinates have the normal along +z; normals point out of the
+volume; lengths are in scene units; ``eta`` is the ior of the volume relative
+to the outside.
+
+Invalid parameters raise ``ValueError`` naming the parameter and value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from ._vectorize import (Arg, _fmt, anisotropy, boolean, cosine, enum, finite, make, nonnegative, open_unit_interval,
+                         positive, positive_or_inf, unit_interval)
+
+__all__ = []  # filled in by _def
+
+FITS = {"perpendicular_mfp": 0, "diffuse_transmission_mfp": 1, "searchlight_dmfp": 2}
+PROFILE_ALBEDO = {"transmission_color": 0, "rtxcr_fit": 1}
+PROBE_KERNELS = {"normal": 0, "camera_facing": 1, "three_axis": 2}
+_FIELD_NAMES = {1: "transmission_color", 2: "scattering_color", 3: "scale", 4: "anisotropy"}
+_FIELD_EXPECTED = {1: "finite, in [0, 1]", 2: "finite, > 0", 3: "finite, > 0", 4: "finite, in (-1, 1)"}
+
+
+def _def(name, args, outputs, doc, **kw):
+    fn = make(name, args, outputs, doc, **kw)
+    globals()[name] = fn
+    __all__.append(name)
+    return fn
+
+
+def _u(name):
+    return Arg(name, 1, unit_interval)
+
+
+def _v(name, check=finite):
+    return Arg(name, 3, check)
+
+
+def _s(name, check=finite, **kw):
+    return Arg(name, 1, check, **kw)
+
+
+# ------------------------------------------------------------------ material validation
+MATERIAL = [_v("transmission_color", None), _v("scattering_color", None), _s("scale", None),
+            _s("anisotropy", None)]
+
+
+def validate_material(transmission_color, scattering_color, scale, anisotropy):
+    """Raises ValueError naming the first out-of-range material parameter
+    (checked by the C++ ``rtsss::validate``), e.g.
+    ``scattering_color[1] = -0.5 is out of range: expected finite, > 0``."""
+    from ._vectorize import pack
+    x, batch = pack("validate_material", MATERIAL, [transmission_color, scattering_color, scale, anisotropy])
+    y = _core.call("validate_material", x)
+    bad = np.nonzero(y[:, 0])[0]
+    if bad.size:
+        field, channel, value = int(y[bad[0], 0]), int(y[bad[0], 1]), y[bad[0], 2]
+        name = _FIELD_NAMES[field] + (f"[{channel}]" if channel >= 0 else "")
+        where = f" (element {np.unravel_index(bad[0], batch)})" if batch else ""
+        raise ValueError(f"{name} = {_fmt(value)} is out of range{where}: expected {_FIELD_EXPECTED[field]}")
+
+
+__all__.append("validate_material")
+
+
+def _check_material(values):
+    validate_material(values["transmission_color"], values["scattering_color"], values["scale"],
+                      values["anisotropy"])
+
+
+PROFILE = MATERIAL + [
+    Arg("fit", 1, None, enum("fit", FITS), default="perpendicular_mfp"),
+    Arg("subtract_single_scattering", 1, None, boolean, default=False),
+    Arg("quantile", 1, open_unit_interval, default=0.999),
+    Arg("r_max", 1, nonnegative, default=0.0),
+]
+PROBE = PROFILE + [
+    Arg("kernel", 1, None, enum("kernel", PROBE_KERNELS), default="normal"),
+    _v("p"), _v("ng"), Arg("to_camera", 3, finite, default=(0.0, 0.0, 1.0)),
+]
+BOUNDARY = [Arg("eta", 1, positive, default=1.4), Arg("fresnel", 1, None, boolean, default=False)]
+_MAT = dict(pre=_check_material)
+
+# ------------------------------------------------------------------ sampling
+_def("sample_cosine_hemisphere", [_u("u1"), _u("u2")], [("w", 3)],
+     "Cosine-weighted direction around +z (Malley's method). pdf: pdf_cosine_hemisphere(w.z).")
+_def("pdf_cosine_hemisphere", [_s("cos_theta")], [("pdf", 1)], "cos/pi for cos > 0, else 0 (per steradian).")
+_def("sample_uniform_sphere", [_u("u1"), _u("u2")], [("w", 3)], "Uniform direction; pdf 1/(4 pi).")
+_def("sample_exponential", [_u("u"), _s("a", positive)], [("x", 1)], "Exponential of rate a: -log(1-u)/a.")
+_def("pdf_exponential", [_s("x"), _s("a", positive)], [("pdf", 1)], "a exp(-a x) for x >= 0.")
+_def("invert_exponential_sample", [_s("x"), _s("a", positive)], [("u", 1)], "The u that sample_exponential maps to x.")
+_def("sample_truncated_exponential", [_u("u"), _s("a", positive), _s("L", positive_or_inf)], [("x", 1)],
+     "Exponential of rate a truncated to [0, L] (L may be inf).")
+_def("pdf_truncated_exponential", [_s("x"), _s("a", positive), _s("L", positive_or_inf)], [("pdf", 1)],
+     "a exp(-a x) / (1 - exp(-a L)) on [0, L].")
+_def("sample_discrete3", [_v("weights", nonnegative), _u("u")], [("index", 1), ("prob", 1), ("u_reused", 1)],
+     "Picks one of three indices with probability proportional to weights; returns the index, its probability "
+     "and the rescaled sample for reuse.", ints=("index",))
+_def("frame_from_normal", [_v("n")], [("t", 3), ("b", 3)],
+     "Orthonormal tangent and bitangent for unit normal n (Duff et al. 2017).")
+
+# ------------------------------------------------------------------ fresnel
+_def("fresnel_dielectric", [_s("cos_i", cosine), _s("eta", positive)], [("F", 1)],
+     "Exact unpolarised Fresnel reflectance. cos_i < 0 means arrival from inside (eta flipped). 1 under TIR.")
+_def("fresnel_f0", [_s("eta", positive)], [("F0", 1)], "((eta-1)/(eta+1))^2.")
+_def("fresnel_schlick", [_s("f0", unit_interval), _s("cos_i", cosine)], [("F", 1)],
+     "Schlick's approximation F0 + (1-F0)(1-|cos|)^5.")
+_def("fresnel_diffuse_transmittance", [_s("eta", positive)], [("T_d", 1)],
+     "Cosine-weighted hemispherical Fresnel transmittance 1 - 2 F1(eta) for light arriving from the normal's side.")
+_def("refract", [_v("wi"), _v("n"), _s("eta", positive)], [("wt", 3), ("valid", 1)],
+     "Refracts wi (away from the surface, on n's side) with eta = n_t/n_i; valid is False under TIR.")
+
+# ------------------------------------------------------------------ lambert
+_def("lambert_reflection_eval", [_v("albedo", nonnegative), _v("wo"), _v("wi")], [("f", 3)],
+     "albedo/pi when wo and wi are both above the surface (local frame).")
+_def("lambert_reflection_pdf", [_v("wo"), _v("wi")], [("pdf", 1)], "cos(wi)/pi above the surface.")
+_def("lambert_reflection_sample", [_v("wo"), _u("u1"), _u("u2")], [("wi", 3)], "Cosine-distributed wi on wo's side.")
+_def("lambert_transmission_eval", [_v("transmittance", nonnegative), _v("wo"), _v("wi")], [("f", 3)],
+     "transmittance/pi when wo and wi are on opposite sides.")
+_def("lambert_transmission_pdf", [_v("wo"), _v("wi")], [("pdf", 1)], "|cos(wi)|/pi on the side opposite wo.")
+_def("lambert_transmission_sample", [_v("wo"), _u("u1"), _u("u2")], [("wi", 3)],
+     "Cosine-distributed wi on the side opposite wo.")
+
+# ------------------------------------------------------------------ microfacet
+_ax = [_s("alpha_x", positive), _s("alpha_y", positive)]
+_def("roughness_to_alpha", [_s("roughness", nonnegative)], [("alpha", 1)], "alpha = roughness^2 (>= 1e-4).")
+_def("ggx_D", _ax + [_v("wm")], [("D", 1)], "GGX normal distribution, per steradian of wm; int D cos = 1.")
+_def("ggx_lambda", _ax + [_v("w")], [("lambda_", 1)], "Smith Lambda for GGX.")
+_def("ggx_G1", _ax + [_v("w")], [("G1", 1)], "Smith masking 1/(1+Lambda).")
+_def("ggx_G", _ax + [_v("wo"), _v("wi")], [("G", 1)], "Height-correlated masking-shadowing.")
+_def("ggx_D_visible", _ax + [_v("w"), _v("wm")], [("pdf", 1)],
+     "Visible-normal density G1(w) max(0, w.wm) D(wm) / |w.z|, per steradian of wm.")
+_def("ggx_sample_visible_normal", _ax + [_v("w"), _u("u1"), _u("u2")], [("wm", 3)],
+     "Samples wm from ggx_D_visible(w, .) (Heitz 2018).")
+_def("ggx_reflection_eval", _ax + [_s("eta", positive), _v("wo"), _v("wi")], [("f", 1)],
+     "Rough dielectric reflection D G F / (4 cos_o cos_i) with exact Fresnel.")
+_def("ggx_reflection_pdf", _ax + [_v("wo"), _v("wi")], [("pdf", 1)], "pdf of ggx_reflection_sample per steradian.")
+_def("ggx_reflection_sample", _ax + [_v("wo"), _u("u1"), _u("u2")], [("wi", 3), ("pdf", 1), ("valid", 1)],
+     "Reflects wo about a sampled visible normal; valid is False below the horizon.")
+
+# ------------------------------------------------------------------ phase
+_g = Arg("g", 1, anisotropy)
+_def("hg_phase", [_s("cos_theta", cosine), _g], [("p", 1)],
+     "Henyey-Greenstein phase function; theta between propagation directions, g > 0 forward.")
+_def("hg_sample_cos_theta", [_u("u"), _g], [("cos_theta", 1)], "Inverse-CDF sample of cos theta (exact for all g).")
+_def("hg_sample", [_v("dir_in"), _g, _u("u1"), _u("u2")], [("dir_out", 3), ("pdf", 1)],
+     "Samples a scattered propagation direction around dir_in; pdf = hg_phase.")
+_def("hg_pdf", [_v("dir_in"), _v("dir_out"), _g], [("pdf", 1)], "hg_phase(dot(dir_in, dir_out), g).")
+
+# ------------------------------------------------------------------ material
+_def("compute_coefficients", MATERIAL + [Arg("profile_albedo", 1, None, enum("profile_albedo", PROFILE_ALBEDO),
+                                             default="transmission_color")],
+     [("sigma_s", 3), ("sigma_a", 3), ("sigma_t", 3), ("albedo", 3), ("mfp", 3), ("surface_albedo", 3)],
+     "Material parameters -> volume coefficients (Kulla-Conty 2017 albedo inversion; mfp = scale * "
+     "scattering_color; sigma_t = 1/mfp). albedo is the single-scattering albedo, surface_albedo the "
+     "profile's multiple-scattering albedo.", **_MAT)
+_def("kulla_conty_s", [_s("c", unit_interval)], [("s", 1)], "s(c) of the Kulla-Conty albedo inversion.")
+_def("single_scattering_albedo", [_s("c", unit_interval), _g], [("alpha", 1)],
+     "(1 - s^2) / (1 - g s^2) with s = kulla_conty_s(c).")
+_def("transmission_color_from_albedo", [_s("alpha", unit_interval), _g], [("c", 1)],
+     "Inverse of single_scattering_albedo.")
+_def("surface_albedo_from_coefficients", [_s("sigma_a", nonnegative), _s("sigma_t", positive)], [("A", 1)],
+     "RTXCR's fit 0.88 (1 - q) / (1 + 1.5535 q), q = sqrt(sigma_a / sigma_t).")
+
+# ------------------------------------------------------------------ profile
+_fit = Arg("fit", 1, None, enum("fit", FITS), default="perpendicular_mfp")
+_def("burley_scaling_factor", [_s("A", unit_interval), _fit], [("s", 1)], "Christensen-Burley scaling fit s(A).")
+_def("burley_d", [_s("length", positive), _s("A", unit_interval), _fit], [("d", 1)], "d = length / s(A).")
+_def("burley_profile", [_s("r", nonnegative), _s("A", unit_interval), _s("d", positive)], [("R", 1)],
+     "R(r) = A (exp(-r/d) + exp(-r/3d)) / (8 pi d r), per unit area.")
+_def("burley_pdf", [_s("r"), _s("d", positive)], [("pdf", 1)], "Radial density (exp(-r/d) + exp(-r/3d)) / 4d.")
+_def("burley_cdf", [_s("r"), _s("d", positive)], [("cdf", 1)], "1 - exp(-r/d)/4 - 3 exp(-r/3d)/4.")
+_def("burley_sample", [_u("u"), _s("d", positive)], [("r", 1)], "Exact mixture sample of burley_pdf.")
+_def("burley_quantile", [_u("q"), _s("d", positive)], [("r", 1)], "Inverse CDF (Newton).")
+_def("burley_pdf_truncated", [_s("r"), _s("d", positive), _s("r_max", positive)], [("pdf", 1)],
+     "burley_pdf / burley_cdf(r_max) on [0, r_max].")
+_def("burley_sample_truncated", [_u("u"), _s("d", positive), _s("r_max", positive)], [("r", 1)],
+     "Exact sample of the radial density truncated to [0, r_max].")
+_def("single_scattering_profile", [_s("r", nonnegative), _s("sigma_t", positive), _s("alpha", unit_interval), _g],
+     [("R1", 1)], "Single-scattering radial exitance of a normal pencil beam into an index-matched half-space.")
+_def("diffusion_profile", PROFILE, [("A", 3), ("d", 3), ("channel_prob", 3), ("r_max", 1)],
+     "The RGB profile a material gets: albedo, shape, channel probabilities and sampling radius.", **_MAT)
+_def("profile_eval", PROFILE + [_s("r", nonnegative)], [("R", 3)],
+     "The material's profile at distance r (single scattering subtracted if asked).", **_MAT)
+_def("profile_pdf_radius", PROFILE + [_s("r")], [("pdf", 1)], "Channel-mixture radial density of profile_sample.",
+     **_MAT)
+_def("profile_pdf_area", PROFILE + [_s("r")], [("pdf", 1)], "profile_pdf_radius / (2 pi r).", **_MAT)
+_def("profile_sample", PROFILE + [_u("u_channel"), _u("u_radius"), _u("u_phi")],
+     [("r", 1), ("phi", 1), ("pdf_area", 1), ("weight", 3), ("channel", 1)],
+     "Samples a disk point: weight = profile_eval(r) / pdf_area.", ints=("channel",), **_MAT)
+
+# ------------------------------------------------------------------ probe
+_def("sample_probe", PROBE + [_u("u_axis"), _u("u_channel"), _u("u_radius"), _u("u_phi")],
+     [("origin", 3), ("dir", 3), ("t_max", 1), ("disk_point", 3), ("r", 1), ("axis", 1), ("channel", 1)],
+     "Samples a probe segment for shading point p with geometric normal ng.", ints=("axis", "channel"), **_MAT)
+_def("probe_hit_pdf", PROBE + [_v("q"), _v("n_q")], [("pdf", 1)],
+     "Area density of finding surface point q (normal n_q) with the probe strategy (MIS over axes).", **_MAT)
+_def("probe_hit_weight", PROBE + [_v("q"), _v("n_q")], [("weight", 3)],
+     "profile_eval(|q - p|) / probe_hit_pdf: the weight of one probe hit.", **_MAT)
+
+# ------------------------------------------------------------------ bssrdf
+_def("boundary_entry_weight", [_s("cos_i", cosine)] + BOUNDARY, [("w", 1)],
+     "W_in: 1, or (1 - F(cos_i)) / T_d(eta) with fresnel.")
+_def("boundary_exit_weight", [_s("cos_o", cosine)] + BOUNDARY, [("w", 1)], "W_out: 1, or 1 - F(cos_o) with fresnel.")
+_def("eval_bssrdf", [_v("hit_weight"), _v("light_over_pdf"), _s("cos_i", cosine)] + BOUNDARY, [("L", 3)],
+     "hit_weight * Li/pdf * cos_i * W_in(cos_i) / pi.")
+
+# ------------------------------------------------------------------ transmission
+_def("sample_refraction_diffuse", [_v("n"), _v("wo"), _u("u1"), _u("u2")] + BOUNDARY,
+     [("dir", 3), ("pdf", 1), ("weight", 3), ("valid", 1)],
+     "Cosine-lobe direction into the volume (around -n), with its pdf and weight.")
+_def("pdf_refraction_diffuse", [_v("n"), _v("dir")], [("pdf", 1)], "pdf of sample_refraction_diffuse.")
+_def("sample_refraction_specular", [_v("n"), _v("wo"), _s("eta", positive)],
+     [("dir", 3), ("pdf", 1), ("weight", 3), ("valid", 1)],
+     "Smooth dielectric refraction of wo (delta lobe), weight 1 - F.")
+_def("beer_lambert", [_v("sigma_t", nonnegative), _s("dist", nonnegative)], [("T", 3)], "exp(-sigma_t dist).")
+_def("eval_transmission", [_v("entry"), _v("sigma_t", nonnegative), _s("thickness", nonnegative),
+                           _v("light_over_pdf"), _s("cos_b", cosine)] + BOUNDARY, [("L", 3)],
+     "Boundary term: entry * exp(-sigma_t thickness) * Li/pdf * cos_b * W_in(cos_b) / pi.")
+
+# ------------------------------------------------------------------ single scattering
+_def("sample_distance", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("channel_weights", nonnegative),
+                         _u("u_channel"), _u("u")], [("t", 1), ("pdf", 1), ("channel", 1)],
+     "Truncated-exponential distance along the ray, channel picked by weight, mixture pdf.", ints=("channel",))
+_def("pdf_distance", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("channel_weights", nonnegative),
+                      _s("t")], [("pdf", 1)], "Mixture density of sample_distance.")
+_def("single_scattering_weight", [_v("sigma_s", nonnegative), _v("sigma_t", nonnegative), _s("t", nonnegative),
+                                  _s("h", nonnegative), _s("pdf_t", nonnegative),
+                                  Arg("phase_over_pdf", 1, nonnegative, default=1.0)], [("w", 3)],
+     "sigma_s exp(-sigma_t (t + h)) phase_over_pdf / pdf_t.")
+_def("eval_single_scattering", [_v("entry"), _v("path_weight"), _v("light_over_pdf"), _s("cos_e", cosine)]
+     + BOUNDARY, [("L", 3)], "entry * path_weight * Li/pdf * cos_e * W_in(cos_e) / pi.")
+
+
+def pcg32_floats(seed: int, pixel: int, sample: int, count: int) -> np.ndarray:
+    """The first `count` floats of the counter-based stream for (seed, pixel, sample)."""
+    for name, v in (("seed", seed), ("pixel", pixel), ("sample", sample), ("count", count)):
+        if int(v) < 0:
+            raise ValueError(f"{name} = {v} is out of range: expected >= 0")
+    return _core.pcg32_floats(int(seed), int(pixel), int(sample), int(count))
+
+
+__all__.append("pcg32_floats")
