@@ -97,3 +97,22 @@ def integrate_over_bins(pdf, cos_edges, phi_edges, sub: int = 8):
     wts = (0.5 * (c1 - c0))[:, None, None, None] * (0.5 * (p1 - p0))[None, :, None, None] * \
         wt[None, None, :, None] * wt[None, None, None, :]
     return np.sum(vals * wts, axis=(2, 3))
+
+
+def gauss_legendre(f, edges, points: int = 16):
+    """Integral of vectorised f over each interval of `edges` (Gauss-Legendre,
+    float64 accumulation). Returns one value per interval."""
+    edges = np.asarray(edges, dtype=np.float64)
+    x, w = np.polynomial.legendre.leggauss(points)
+    a, b = edges[:-1, None], edges[1:, None]
+    t = 0.5 * (b - a) * x[None] + 0.5 * (b + a)
+    vals = np.asarray(f(t.ravel()), dtype=np.float64).reshape(t.shape)
+    return np.sum(0.5 * (b - a) * w[None] * vals, axis=1)
+
+
+def graded_edges(lo: float, hi: float, toward: float, n: int = 60, smallest: float = 1e-7):
+    """Panel edges on [lo, hi] graded geometrically toward the endpoint `toward`
+    (for integrands with a sharp peak or a singularity there)."""
+    span = hi - lo
+    steps = np.concatenate([[0.0], np.geomspace(smallest * span, span, n)])
+    return np.sort(toward - steps if toward == hi else toward + steps)

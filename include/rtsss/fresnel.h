@@ -19,9 +19,11 @@ RTSSS_FN float fresnel_dielectric(float cos_i, float eta) {
         eta = 1.f / eta;
         cos_i = -cos_i;
     }
-    const float sin2_t = (1.f - cos_i * cos_i) / (eta * eta);
-    if (sin2_t >= 1.f) return 1.f;
-    const float cos_t = safe_sqrt(1.f - sin2_t);
+    // cos_t^2 = 1 - (1 - cos_i^2) / eta^2, written without the cancellation
+    // that 1 - sin^2 suffers at grazing angles.
+    const float cos2_t_eta2 = cos_i * cos_i + (eta * eta - 1.f);
+    if (cos2_t_eta2 <= 0.f) return 1.f;
+    const float cos_t = sqrtf(cos2_t_eta2) / eta;
     const float r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
     const float r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
     return 0.5f * (r_parl * r_parl + r_perp * r_perp);
@@ -44,9 +46,9 @@ RTSSS_FN float fresnel_schlick(float f0, float cos_i) {
 // other side.
 RTSSS_FN bool refract(Vec3 wi, Vec3 n, float eta, Vec3& wt) {
     const float cos_i = dot(n, wi);
-    const float sin2_t = fmaxf(0.f, 1.f - cos_i * cos_i) / (eta * eta);
-    if (sin2_t >= 1.f) return false;
-    const float cos_t = safe_sqrt(1.f - sin2_t);
+    const float cos2_t_eta2 = cos_i * cos_i + (eta * eta - 1.f);
+    if (cos2_t_eta2 <= 0.f) return false;
+    const float cos_t = sqrtf(cos2_t_eta2) / eta;
     wt = -wi / eta + (cos_i / eta - cos_t) * n;
     return true;
 }

@@ -13,8 +13,12 @@ namespace rtsss {
 
 // p(cos theta) = (1 - g^2) / (4 pi (1 + g^2 - 2 g cos theta)^(3/2)), per unit
 // solid angle; integrates to one over the sphere.
+// The denominator 1 + g^2 - 2 g cos is evaluated as (1 - g)^2 + 2 g (1 - cos)
+// (or its mirror for g < 0), which keeps full float precision at the peak of
+// strongly anisotropic lobes where the textbook form cancels.
 RTSSS_FN float hg_phase(float cos_theta, float g) {
-    const float denom = 1.f + g * g - 2.f * g * cos_theta;
+    const float denom = g >= 0.f ? sqr(1.f - g) + 2.f * g * (1.f - cos_theta)
+                                 : sqr(1.f + g) - 2.f * g * (1.f + cos_theta);
     return kInv4Pi * (1.f - g * g) / (denom * safe_sqrt(denom));
 }
 

@@ -28,7 +28,9 @@ class Arg:
 
 # ------------------------------------------------------------------ checks
 def _fmt(v) -> str:
-    return np.format_float_positional(float(v), trim="-") if np.isfinite(v) else str(float(v))
+    """Shortest text that round-trips v in its own precision (float32 stays short)."""
+    v = v if isinstance(v, np.floating) else float(v)
+    return np.format_float_positional(v, trim="-") if np.isfinite(v) else str(float(v))
 
 
 def _first_bad(name: str, a: np.ndarray, bad: np.ndarray, expected: str):

@@ -1,0 +1,94 @@
+"""GGX distribution, visible-normal sampling and the specular layer (rtsss/microfacet.h)."""
+
+import numpy as np
+import pytest
+
+from rtsss import lib
+from stats import assert_chi2, direction_histogram, integrate_over_bins, sphere_bins
+
+N = 400_000
+ALPHAS = [(0.05, 0.05), (0.3, 0.3), (0.8, 0.8), (0.2, 0.6)]
+
+
+def unit(theta, phi=0.3):
+    return np.array([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)])
+
+
+def hemi_bins(alpha):
+    # Finer cos-theta bins near the pole for narrow lobes.
+    ce = np.unique(np.concatenate([np.linspace(0, 1, 17), 1 - np.geomspace(1e-5, 0.2, 12)])) if alpha < 0.1 \
+        else np.linspace(0, 1, 17)
+    return ce, np.linspace(-np.pi, np.pi, 17)
+
+
+@pytest.mark.parametrize("ax,ay", ALPHAS)
+def test_D_is_normalised(ax, ay):
+    ce, pe = hemi_bins(min(ax, ay))
+    total = integrate_over_bins(lambda m: lib.ggx_D(ax, ay, m) * m[:, 2], ce, pe, sub=16).sum()
+    assert abs(total - 1) < 2e-3
+
+
+@pytest.mark.parametrize("ax,ay", ALPHAS)
+@pytest.mark.parametrize("theta", [0.0, 0.7, 1.3])
+def test_visible_normals_normalised_and_sampled(rng, ax, ay, theta):
+    w = unit(theta)
+    ce, pe = hemi_bins(min(ax, ay))
+    expected = integrate_over_bins(lambda m: lib.ggx_D_visible(ax, ay, w, m), ce, pe, sub=16)
+    # integral of G1(w) max(0, w.m) D(m) dm = cos(theta_w): D_visible integrates to one.
+    assert abs(expected.sum() - 1) < 3e-3
+    u = rng.random((N, 2))
+    m = lib.ggx_sample_visible_normal(ax, ay, w, u[:, 0], u[:, 1])
+    assert np.allclose(np.linalg.norm(m, axis=1), 1, atol=1e-5)
+    assert np.all(m @ w >= -1e-6)  # never back-facing to the viewer
+    h = direction_histogram(m, ce, pe)
+    assert_chi2(h, expected / expected.sum(), N, f"VNDF alpha=({ax},{ay}) theta={theta}")
+
+
+@pytest.mark.parametrize("ax,ay", ALPHAS)
+@pytest.mark.parametrize("theta", [0.2, 1.0, 1.45])
+def test_reflection_sampler_matches_pdf(rng, ax, ay, theta):
+    wo = unit(theta, 1.1)
+    u = rng.random((N, 2))
+    wi, pdf, valid = lib.ggx_reflection_sample(ax, ay, wo, u[:, 0], u[:, 1])
+    assert np.allclose(pdf[valid], lib.ggx_reflection_pdf(ax, ay, wo, wi[valid]), rtol=1e-3)
+    # Bin around the mirror direction, where narrow lobes concentrate.
+    wr = np.array([-wo[0], -wo[1], wo[2]])
+    t, b = lib.frame_from_normal(wr)
+    basis = np.stack([t, b, wr])            # rows: local axes in world coordinates
+    local = wi[valid] @ basis.T
+    ce, pe = hemi_bins(min(ax, ay))
+    ce = np.unique(np.concatenate([-ce[::-1], ce]))  # the lobe can extend past 90 degrees from wr
+    expected = integrate_over_bins(lambda x: lib.ggx_reflection_pdf(ax, ay, wo, x @ basis), ce, pe, sub=16)
+    # Directions below the horizon are the missing mass: the pdf integrates to at most one.
+    assert expected.sum() <= 1 + 3e-3
+    h = direction_histogram(local, ce, pe)
+    assert_chi2(h, expected, N, f"GGX reflection alpha=({ax},{ay}) theta={theta}")
+
+
+def test_masking_properties():
+    ax = ay = 0.4
+    assert lib.ggx_G1(ax, ay, np.array([0, 0, 1.0])) == pytest.approx(1.0)
+    th = np.linspace(0, 1.5, 50)
+    g1 = lib.ggx_G1(ax, ay, np.stack([np.sin(th), 0 * th, np.cos(th)], 1))
+    assert np.all(np.diff(g1) <= 1e-7) and np.all((g1 > 0) & (g1 <= 1))
+    wo, wi = unit(0.4), unit(1.0, 2.0)
+    assert lib.ggx_G(ax, ay, wo, wi) <= min(lib.ggx_G1(ax, ay, wo), lib.ggx_G1(ax, ay, wi)) + 1e-7
+    # Smith Lambda of GGX has the closed form (sqrt(1 + a^2 tan^2) - 1) / 2.
+    t = np.tan(1.0)
+    assert lib.ggx_lambda(ax, ay, unit(1.0)) == pytest.approx(0.5 * (np.sqrt(1 + ax ** 2 * t ** 2) - 1), rel=1e-5)
+
+
+@pytest.mark.parametrize("alpha", [0.1, 0.5])
+def test_reflection_is_reciprocal_and_bounded(rng, alpha):
+    wo = lib.sample_cosine_hemisphere(rng.random(2000), rng.random(2000))
+    wi = lib.sample_cosine_hemisphere(rng.random(2000), rng.random(2000))
+    f1 = lib.ggx_reflection_eval(alpha, alpha, 1.4, wo, wi)
+    f2 = lib.ggx_reflection_eval(alpha, alpha, 1.4, wi, wo)
+    assert np.allclose(f1, f2, rtol=1e-4, atol=1e-6)
+    # Directional albedo <= 1 (single-scattering GGX loses energy, never gains).
+    for theta in (0.0, 0.8, 1.4):
+        w = unit(theta)
+        ce, pe = hemi_bins(alpha)
+        albedo = integrate_over_bins(lambda x: lib.ggx_reflection_eval(alpha, alpha, 1.4, w, x) * x[:, 2], ce, pe,
+                                     sub=16).sum()
+        assert 0 < albedo < 1
