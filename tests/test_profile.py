@@ -76,7 +76,12 @@ def test_material_profile_and_rmax():
     p = lib.diffusion_profile(**MAT)
     k = lib.compute_coefficients(**MAT)
     assert np.allclose(p.A, MAT["transmission_color"], atol=1e-7)
-    assert np.allclose(p.d, k.mfp / lib.burley_scaling_factor(p.A), rtol=1e-6)
+    assert np.allclose(p.d, k.mfp / lib.burley_scaling_factor(p.A, "diffuse_transmission_mfp"), rtol=1e-6)
+    # With anisotropy the profile takes the transport mean free path 1 / (sigma_a + (1 - g) sigma_s).
+    pg = lib.diffusion_profile(**dict(MAT, anisotropy=0.7))
+    kg = lib.compute_coefficients(**dict(MAT, anisotropy=0.7))
+    ltr = 1 / (kg.sigma_a + 0.3 * kg.sigma_s)
+    assert np.allclose(pg.d, ltr / lib.burley_scaling_factor(pg.A, "diffuse_transmission_mfp"), rtol=1e-5)
     assert np.allclose(p.channel_prob, np.array(MAT["transmission_color"]) / sum(MAT["transmission_color"]))
     # r_max holds 99.9% of the widest channel.
     assert lib.burley_cdf(p.r_max, p.d.max()) == pytest.approx(0.999, abs=2e-6)

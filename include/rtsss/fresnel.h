@@ -6,7 +6,7 @@
 // light arrives from the other side, and the functions flip eta accordingly.
 #pragma once
 
-#include "math.h"
+#include "vecmath.h"
 #include "quadrature.h"
 
 namespace rtsss {
@@ -40,12 +40,18 @@ RTSSS_FN float fresnel_schlick(float f0, float cos_i) {
     return f0 + (1.f - f0) * m2 * m2 * m;
 }
 
-// Refracts direction `wi` (pointing away from the boundary, on the side `n`
-// points to) with relative index eta = n_t / n_i. Returns false under total
-// internal reflection; otherwise `wt` points away from the boundary on the
-// other side.
+// Refracts direction `wi` (pointing away from the boundary) with relative
+// index eta = n_t / n_i for light arriving from the side `n` points to. If
+// wi is on the other side, n and eta are flipped, as in fresnel_dielectric.
+// Returns false under total internal reflection; otherwise `wt` points away
+// from the boundary on the side opposite wi.
 RTSSS_FN bool refract(Vec3 wi, Vec3 n, float eta, Vec3& wt) {
-    const float cos_i = dot(n, wi);
+    float cos_i = dot(n, wi);
+    if (cos_i < 0.f) {
+        eta = 1.f / eta;
+        cos_i = -cos_i;
+        n = -n;
+    }
     const float cos2_t_eta2 = cos_i * cos_i + (eta * eta - 1.f);
     if (cos2_t_eta2 <= 0.f) return false;
     const float cos_t = sqrtf(cos2_t_eta2) / eta;

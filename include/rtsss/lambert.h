@@ -8,11 +8,12 @@
 
 namespace rtsss {
 
+// Two-sided: wo and wi on the same side of the surface, either side.
 RTSSS_FN Spectrum lambert_reflection_eval(Spectrum albedo, Vec3 wo, Vec3 wi) {
-    return (wo.z > 0.f && wi.z > 0.f) ? albedo * kInvPi : Spectrum(0.f);
+    return (wo.z * wi.z > 0.f) ? albedo * kInvPi : Spectrum(0.f);
 }
 RTSSS_FN float lambert_reflection_pdf(Vec3 wo, Vec3 wi) {
-    return (wo.z > 0.f && wi.z > 0.f) ? wi.z * kInvPi : 0.f;
+    return (wo.z * wi.z > 0.f) ? fabsf(wi.z) * kInvPi : 0.f;
 }
 // wi on the side of wo, cosine-distributed.
 RTSSS_FN Vec3 lambert_reflection_sample(Vec3 wo, float u1, float u2) {

@@ -25,7 +25,7 @@
 // fit (profile.h), never by treating it as a diffuse mean free path.
 #pragma once
 
-#include "math.h"
+#include "vecmath.h"
 
 namespace rtsss {
 

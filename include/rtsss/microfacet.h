@@ -85,11 +85,15 @@ RTSSS_FN float ggx_reflection_pdf(const GGX& m, Vec3 wo, Vec3 wi) {
 // Samples wi by reflecting wo about a visible normal. Returns false when the
 // reflected direction goes below the surface (the sample then carries zero).
 // With pdf as above; the density of wi below the horizon is the missing mass.
+// On failure wi = +z and pdf = 0.
 RTSSS_FN bool ggx_reflection_sample(const GGX& m, Vec3 wo, float u1, float u2, Vec3& wi, float& pdf) {
+    wi = Vec3(0.f, 0.f, 1.f);
+    pdf = 0.f;
     if (wo.z <= 0.f) return false;
     const Vec3 wm = m.sample_visible_normal(wo, u1, u2);
-    wi = reflect(wo, wm);
-    if (wi.z <= 0.f) return false;
+    const Vec3 r = reflect(wo, wm);
+    if (r.z <= 0.f) return false;
+    wi = r;
     pdf = m.D_visible(wo, wm) / (4.f * absdot(wo, wm));
     return true;
 }

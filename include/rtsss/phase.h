@@ -7,7 +7,7 @@
 // backward; the mean cosine equals g.
 #pragma once
 
-#include "math.h"
+#include "vecmath.h"
 
 namespace rtsss {
 

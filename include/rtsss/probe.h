@@ -40,11 +40,12 @@ struct ProbeFrame {
 };
 
 // `ng` the geometric normal at p; `to_camera` a unit vector from p towards the
-// camera (used by camera_facing only).
-RTSSS_FN ProbeFrame make_probe_frame(ProbeKernel kernel, Vec3 p, Vec3 ng, Vec3 to_camera, float r_max) {
+// camera (used by camera_facing only). The probe ball is the profile's r_max.
+RTSSS_FN ProbeFrame make_probe_frame(ProbeKernel kernel, Vec3 p, Vec3 ng, Vec3 to_camera,
+                                     const DiffusionProfile& prof) {
     ProbeFrame f;
     f.center = p;
-    f.r_max = r_max;
+    f.r_max = prof.r_max;
     const Frame base = Frame::from_normal(ng);
     f.axis[0] = base;
     f.axis[1] = Frame::from_normal(base.t);

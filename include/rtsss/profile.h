@@ -26,9 +26,12 @@ namespace rtsss {
 
 // The three scaling fits of the paper (its eqs. 3, 5 and 6).
 enum class ProfileFit : int {
-    perpendicular_mfp = 0,         // s = 1.85 - A + 7 |A - 0.8|^3     (RTXCR's choice; rtsss default)
-    diffuse_transmission_mfp = 1,  // s = 1.9 - A + 3.5 (A - 0.8)^2    (Cycles' choice)
-    searchlight_dmfp = 2,          // s = 3.5 + 100 (A - 0.33)^4, l a diffuse mfp
+    perpendicular_mfp = 0,         // s = 1.85 - A + 7 |A - 0.8|^3     (RTXCR's choice)
+    diffuse_transmission_mfp = 1,  // s = 1.9 - A + 3.5 (A - 0.8)^2    (Cycles' choice; rtsss default,
+                                   // closest to our diffuse-entry walk: docs/validation-library.md)
+    searchlight_dmfp = 2,          // s = 3.5 + 100 (A - 0.33)^4, l a diffuse mfp: with this fit
+                                   // make_diffusion_profile reads the material's length as a
+                                   // diffuse mean free path (the Unreal-style artist convention)
 };
 
 RTSSS_FN float burley_scaling_factor(float A, ProfileFit fit) {
@@ -126,6 +129,17 @@ RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, fl
 }
 
 // ---------------------------------------------------------------- RGB profile
+// The length the profile's fits take. The fits were made for isotropic
+// scattering, where it is the mean free path 1/sigma_t. For anisotropic media
+// the similarity relation (sigma_s' = (1 - g) sigma_s) maps the medium to an
+// isotropic one with the same diffusion, so the length is the transport mean
+// free path 1 / (sigma_a + (1 - g) sigma_s); for g = 0 the two are equal. The
+// searchlight tests show the profile missing the g = 0.8 walk by a factor of
+// several with 1/sigma_t, and agreeing with it with this length.
+RTSSS_FN float transport_mfp(const SubsurfaceCoefficients& k, int channel) {
+    return 1.f / (k.sigma_a[channel] + (1.f - k.g) * k.sigma_s[channel]);
+}
+
 struct DiffusionProfile {
     Spectrum A;             // multiple-scattering albedo per channel
     Spectrum d;             // shape parameter per channel (scene units)
@@ -143,14 +157,14 @@ struct DiffusionProfile {
 // `r_max_override` > 0 is given. `subtract_single_scattering` selects the
 // corrected profile for use together with the single-scattering estimator.
 RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k,
-                                                 ProfileFit fit = ProfileFit::perpendicular_mfp,
+                                                 ProfileFit fit = ProfileFit::diffuse_transmission_mfp,
                                                  bool subtract_single_scattering = false,
                                                  float quantile = 0.999f, float r_max_override = 0.f) {
     DiffusionProfile p;
     p.A = k.surface_albedo;
     float widest = 0.f;
     for (int i = 0; i < 3; ++i) {
-        p.d[i] = burley_d(k.mfp[i], p.A[i], fit);
+        p.d[i] = burley_d(transport_mfp(k, i), p.A[i], fit);
         widest = fmaxf(widest, p.d[i]);
     }
     p.channel_prob = discrete3_probabilities(p.A);

@@ -1,7 +1,7 @@
 // rtsss/rtsss.h - the whole rtsss material library.
 //
 //   config.h             host/device macro, constants, version
-//   math.h               Vec3 / Spectrum, Frame
+//   vecmath.h            Vec3 / Spectrum, Frame
 //   rng.h                Pcg32, counter-based streams
 //   sampling.h           hemisphere, sphere, exponential, discrete, MIS
 //   quadrature.h         fixed Gauss-Legendre rule
@@ -18,7 +18,7 @@
 #pragma once
 
 #include "config.h"
-#include "math.h"
+#include "vecmath.h"
 #include "rng.h"
 #include "sampling.h"
 #include "quadrature.h"

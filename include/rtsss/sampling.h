@@ -3,7 +3,7 @@
 // pdf is in the measure named in its comment (solid angle, length, ...).
 #pragma once
 
-#include "math.h"
+#include "vecmath.h"
 
 namespace rtsss {
 

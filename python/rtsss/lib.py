@@ -1,7 +1,9 @@
 """The rtsss material library, vectorised over numpy arrays.
 
-Every function here calls the C++ header of the same name (``include/rtsss``)
-once per element, so what you test or prototype in Python is exactly what
+Every function here calls one function of the C++ headers (``include/rtsss``)
+once per element (methods and structs are flattened: ``ggx_D`` is
+``GGX::D``, ``diffusion_profile`` is ``make_diffusion_profile``,
+``boundary_entry_weight`` is ``SubsurfaceBoundary::entry_weight``), so what you test or prototype in Python is exactly what
 runs in a renderer, on the CPU or the GPU. Arguments broadcast against each
 other like numpy ufunc arguments; vector and RGB arguments have a trailing
 axis of length 3. Computation is in float32, as in the library.
@@ -80,7 +82,7 @@ def _check_material(values):
 
 
 PROFILE = MATERIAL + [
-    Arg("fit", 1, None, enum("fit", FITS), default="perpendicular_mfp"),
+    Arg("fit", 1, None, enum("fit", FITS), default="diffuse_transmission_mfp"),
     Arg("subtract_single_scattering", 1, None, boolean, default=False),
     Arg("quantile", 1, open_unit_interval, default=0.999),
     Arg("r_max", 1, nonnegative, default=0.0),

@@ -32,7 +32,7 @@ inline DiffusionProfile profile_at(const float* a) {
 constexpr int kProbeCols = kProfileCols + 10;
 inline ProbeFrame probe_frame_at(const float* a, const DiffusionProfile& prof) {
     const float* b = a + kProfileCols;
-    return make_probe_frame(ProbeKernel(int(b[0])), V(b + 1), V(b + 4), V(b + 7), prof.r_max);
+    return make_probe_frame(ProbeKernel(int(b[0])), V(b + 1), V(b + 4), V(b + 7), prof);
 }
 // Boundary block: eta fresnel.
 inline SubsurfaceBoundary boundary_at(const float* a) {

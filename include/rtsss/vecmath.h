@@ -1,4 +1,4 @@
-// rtsss/math.h - the small vector algebra the library needs: a three-component
+// rtsss/vecmath.h - the small vector algebra the library needs: a three-component
 // float vector (also used as an RGB spectrum) and an orthonormal frame.
 //
 // Conventions used throughout rtsss:
@@ -55,7 +55,13 @@ RTSSS_FN float max_component(Vec3 a) { return fmaxf(a.x, fmaxf(a.y, a.z)); }
 RTSSS_FN float min_component(Vec3 a) { return fminf(a.x, fminf(a.y, a.z)); }
 RTSSS_FN float average(Vec3 a) { return (a.x + a.y + a.z) * (1.f / 3.f); }
 RTSSS_FN bool is_black(Vec3 a) { return a.x == 0.f && a.y == 0.f && a.z == 0.f; }
-RTSSS_FN bool is_finite(float v) { return v - v == 0.f; }  // false for NaN and +-inf
+// False for NaN and +-inf. Tests the exponent bits, so that fast-math
+// compilation (which may assume no NaNs) cannot fold the check away.
+RTSSS_FN bool is_finite(float v) {
+    uint32_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    return (bits & 0x7f800000u) != 0x7f800000u;
+}
 RTSSS_FN bool is_finite(Vec3 a) { return is_finite(a.x) && is_finite(a.y) && is_finite(a.z); }
 
 RTSSS_FN float clampf(float v, float lo, float hi) { return fminf(fmaxf(v, lo), hi); }
