@@ -107,3 +107,27 @@ def profile_error(sl: SearchlightProfile, model: np.ndarray, r_range=(0.1, 10.0)
     rel = np.abs(model[sel] - sl.R[sel]) / sl.R[sel]
     noise = sl.R_err[sel] / sl.R[sel]
     return ProfileError(float(np.mean(rel)), float(np.max(rel)), float(np.mean(noise)), int(sel.sum()))
+
+
+def transport_mfp(albedo: float, g: float) -> float:
+    """Transport mean free path in mfp units (sigma_t = 1): 1 / (1 - g albedo)."""
+    return 1.0 / (1.0 - g * albedo)
+
+
+def burley_error(sl: SearchlightProfile, A: float, g: float, albedo: float, fit: str,
+                 r_range=(0.1, 10.0)) -> ProfileError:
+    """Error of the Burley profile with albedo A and the given fit, using the
+    length rtsss uses (the transport mean free path), against a tally."""
+    d = float(lib.burley_d(transport_mfp(albedo, g), A, fit))
+    return profile_error(sl, burley_bin_average(sl.r_edges, A, d), r_range)
+
+
+def single_scattering_zscores(sl: SearchlightProfile, albedo: float, g: float, r_range=(0.01, 10.0),
+                              min_relative_error: float = 0.2):
+    """Per-bin z-scores of the single-scattering tally against
+    lib.single_scattering_profile (index-matched model), over bins in r_range
+    whose tally is resolved (relative standard error below min_relative_error)."""
+    model = single_scattering_bin_average(sl.r_edges, 1.0, albedo, g)
+    sel = (sl.r_edges[:-1] >= r_range[0]) & (sl.r_edges[1:] <= r_range[1]) & (sl.R_single_err > 0) & \
+        (sl.R_single_err < min_relative_error * np.maximum(sl.R_single, 1e-300))
+    return (sl.R_single[sel] - model[sel]) / sl.R_single_err[sel]

@@ -1,0 +1,99 @@
+// Compile check: every public function of the rtsss material library, called
+// from one host function and, under nvcc, from one CUDA kernel. Built by
+// tests/test_compile.py with -Wall -Wextra -Werror (g++) and nvcc when present.
+#include <rtsss/rtsss.h>
+
+using namespace rtsss;
+
+RTSSS_HD float exercise(float u0, float u1, float u2, float u3) {
+    float acc = 0.f;
+    Pcg32 rng = Pcg32::for_sample(1, 2, 3);
+    acc += rng.next_float() + bits_to_unit_float(rng.next_u32()) + float(mix64(5) & 1u);
+
+    const Vec3 n = normalize(Vec3(0.2f, 0.3f, 0.9f));
+    const Frame f = Frame::from_normal(n);
+    const Vec3 wo = f.to_world(sample_cosine_hemisphere(u0, u1));
+    acc += pdf_cosine_hemisphere(f.to_local(wo).z) + pdf_uniform_sphere() + sample_uniform_sphere(u0, u1).x;
+    acc += sample_exponential(u0, 2.f) + pdf_exponential(0.3f, 2.f) + invert_exponential_sample(0.3f, 2.f);
+    acc += sample_truncated_exponential(u0, 2.f, 1.f) + pdf_truncated_exponential(0.3f, 2.f, 1.f);
+    float u = u2, prob = 0.f;
+    acc += float(sample_discrete3(Vec3(1.f, 2.f, 3.f), u, prob)) + prob + discrete3_probabilities(Vec3(1.f)).x;
+    acc += power_heuristic(1.f, 0.5f, 1.f, 0.25f) + balance_heuristic(1.f, 0.5f, 1.f, 0.25f);
+
+    acc += fresnel_dielectric(0.5f, 1.4f) + fresnel_f0(1.4f) + fresnel_schlick(0.04f, 0.5f) +
+           fresnel_diffuse_transmittance(1.4f);
+    Vec3 wt;
+    acc += refract(wo, n, 1.4f, wt) ? wt.z : 0.f;
+
+    acc += lambert_reflection_eval(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, 1)).x +
+           lambert_reflection_pdf(Vec3(0, 0, 1), Vec3(0, 0, 1)) + lambert_reflection_sample(Vec3(0, 0, 1), u0, u1).z;
+    acc += lambert_transmission_eval(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, -1)).x +
+           lambert_transmission_pdf(Vec3(0, 0, 1), Vec3(0, 0, -1)) +
+           lambert_transmission_sample(Vec3(0, 0, 1), u0, u1).z;
+
+    const GGX ggx(roughness_to_alpha(0.4f), roughness_to_alpha(0.5f));
+    const Vec3 lo = f.to_local(wo);
+    acc += ggx.D(Vec3(0, 0, 1)) + ggx.G1(lo) + ggx.G(lo, lo) + ggx.lambda(lo) + ggx.D_visible(lo, Vec3(0, 0, 1));
+    acc += ggx.sample_visible_normal(lo, u0, u1).z + ggx_reflection_eval(ggx, 1.4f, lo, lo) +
+           ggx_reflection_pdf(ggx, lo, lo);
+    Vec3 wi;
+    float pdf;
+    acc += ggx_reflection_sample(ggx, lo, u0, u1, wi, pdf) ? pdf : 0.f;
+
+    float hg_pdf_value = 0.f;
+    acc += hg_phase(0.3f, 0.5f) + hg_sample_cos_theta(u0, 0.5f) + hg_sample(n, 0.5f, u0, u1, &hg_pdf_value).x +
+           hg_pdf_value + hg_pdf(n, n, 0.5f);
+
+    SubsurfaceMaterial m;
+    const MaterialCheck check = validate(m);
+    acc += check.ok() ? 1.f : float(check.channel) + check.value + float(check.field_name()[0] + check.expected()[0]);
+    const SubsurfaceCoefficients k = compute_coefficients(m, ProfileAlbedo::rtxcr_fit);
+    acc += kulla_conty_s(0.5f) + single_scattering_albedo(0.5f, 0.2f) + transmission_color_from_albedo(0.9f, 0.2f) +
+           surface_albedo_from_coefficients(0.1f, 1.f) + k.sigma_t.x;
+
+    acc += burley_scaling_factor(0.5f, ProfileFit::searchlight_dmfp) + burley_d(1.f, 0.5f, ProfileFit::perpendicular_mfp);
+    acc += burley_profile(0.3f, 0.5f, 1.f) + burley_pdf(0.3f, 1.f) + burley_cdf(0.3f, 1.f) + burley_sample(u0, 1.f) +
+           burley_quantile(0.9f, 1.f) + burley_pdf_truncated(0.3f, 1.f, 2.f) + burley_sample_truncated(u0, 1.f, 2.f);
+    acc += single_scattering_profile(0.3f, 1.f, 0.9f, 0.3f) + transport_mfp(k, 0);
+    const DiffusionProfile prof = make_diffusion_profile(k, ProfileFit::diffuse_transmission_mfp, true);
+    acc += profile_eval(prof, 0.3f).y + profile_pdf_radius(prof, 0.3f) + profile_pdf_area(prof, 0.3f);
+    acc += float(profile_sample_radius(prof, u0, u1)) + profile_sample(prof, u0, u1, u2).weight.z;
+
+    const ProbeFrame pf = make_probe_frame(ProbeKernel::three_axis, Vec3(0.f), n, wo, prof);
+    const ProbeRay ray = sample_probe(pf, prof, u0, u1, u2, u3);
+    acc += ray.t_max + probe_hit_pdf(pf, prof, ray.disk_point, n) + probe_hit_weight(pf, prof, ray.disk_point, n).x;
+
+    const SubsurfaceBoundary b = SubsurfaceBoundary::dielectric(1.4f);
+    const SubsurfaceBoundary bd = SubsurfaceBoundary::diffuse();
+    acc += b.entry_weight(0.5f) + b.exit_weight(0.5f) + bd.entry_lobe(0.5f);
+    acc += eval_bssrdf(Vec3(1.f), Vec3(1.f), 0.5f, b).x;
+
+    const RefractionSample rs = sample_refraction_diffuse(n, wo, u0, u1, b);
+    const RefractionSample rs2 = sample_refraction_specular(n, wo, 1.4f);
+    acc += rs.pdf + rs2.weight.x + pdf_refraction_diffuse(n, rs.dir) + beer_lambert(k.sigma_t, 0.1f).x;
+    acc += eval_transmission(rs.weight, k.sigma_t, 0.1f, Vec3(1.f), 0.5f, b).x;
+
+    const DistanceSample ds = sample_distance(k.sigma_t, 1.f, Vec3(1.f), u0, u1);
+    acc += ds.pdf + pdf_distance(k.sigma_t, 1.f, Vec3(1.f), ds.t);
+    const Spectrum w = single_scattering_weight(k.sigma_s, k.sigma_t, ds.t, 0.2f, ds.pdf);
+    acc += eval_single_scattering(rs.weight, w, Vec3(1.f), 0.5f, b).x;
+    acc += integrate_gauss_legendre16([](float x) { return x * x; }, 0.f, 1.f);
+    acc += is_finite(acc) ? 0.f : 1.f;
+    return acc;
+}
+
+#ifdef __CUDACC__
+__global__ void exercise_kernel(float* out) {
+    const float u = float(threadIdx.x) / 64.f;
+    out[threadIdx.x] = exercise(u, 0.3f, 0.6f, 0.9f);
+}
+#endif
+
+#ifndef RTSSS_NO_MAIN
+#include <cstdio>
+int main() {
+    const float v = exercise(0.1f, 0.3f, 0.6f, 0.9f);
+    std::printf("%g\n", double(v));
+    return is_finite(v) ? 0 : 1;
+}
+#endif

@@ -1,0 +1,53 @@
+"""The headers compile warning-free as plain C++17 and, where nvcc exists, as CUDA."""
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "tests" / "cpp" / "all_headers.cpp"
+WARN = ["-Wall", "-Wextra", "-Werror", "-Wshadow", "-Wconversion", "-Wdouble-promotion", "-Wpedantic",
+        "-Wfloat-conversion", "-Wcast-qual", "-Wundef"]
+
+
+@pytest.mark.parametrize("flags", [["-O0"], ["-O2"], ["-O2", "-ffast-math"]])
+def test_gxx_warning_free_and_runs(tmp_path, flags):
+    cxx = shutil.which("g++")
+    if cxx is None:
+        pytest.skip("g++ not found")
+    exe = tmp_path / "all_headers"
+    r = subprocess.run([cxx, "-std=c++17", *WARN, *flags, f"-I{ROOT / 'include'}", str(SRC), "-o", str(exe)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_is_finite_survives_fast_math(tmp_path):
+    cxx = shutil.which("g++")
+    if cxx is None:
+        pytest.skip("g++ not found")
+    src = tmp_path / "nan.cpp"
+    src.write_text('#include <rtsss/rtsss.h>\n#include <cstdio>\n#include <cstdlib>\n'
+                   'int main(int argc, char** argv) { float z = std::strtof(argc > 1 ? argv[1] : "0", nullptr);\n'
+                   ' rtsss::SubsurfaceMaterial m; m.scale = z;\n'
+                   ' return rtsss::validate(m).field == rtsss::MaterialField::scale ? 0 : 1; }\n')
+    exe = tmp_path / "nan"
+    r = subprocess.run([cxx, "-std=c++17", "-O2", "-ffast-math", f"-I{ROOT / 'include'}", str(src), "-o", str(exe)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for bad in ("nan", "inf", "-inf"):  # parsed at run time: the compiler cannot fold them
+        assert subprocess.run([str(exe), bad]).returncode == 0, f"validate() let {bad} through under -ffast-math"
+
+
+def test_nvcc_compiles_headers_for_device(tmp_path):
+    nvcc = shutil.which("nvcc")
+    if nvcc is None:
+        pytest.skip("nvcc not found: CUDA compile check skipped (runs on the GPU machine, see bench/RESULTS.md)")
+    obj = tmp_path / "all_headers.o"
+    r = subprocess.run([nvcc, "-std=c++17", "-x", "cu", "-c", "-DRTSSS_NO_MAIN", "-arch=sm_90",
+                        "--Werror", "all-warnings", "-Xcompiler", "-Wall,-Wextra,-Werror",
+                        f"-I{ROOT / 'include'}", str(SRC), "-o", str(obj)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
