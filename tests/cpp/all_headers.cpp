@@ -5,8 +5,23 @@
 
 using namespace rtsss;
 
-RTSSS_HD float exercise(float u0, float u1, float u2, float u3) {
-    float acc = 0.f;
+// Each "acc +=" also records its term in terms[] (when given), so that a
+// host/device mismatch can be traced to the function that produced it.
+struct Acc {
+    float sum = 0.f;
+    float* terms = nullptr;
+    int n = 0;
+    RTSSS_HD Acc& operator+=(float v) {
+        if (terms && n < 64) terms[n] = v;
+        ++n;
+        sum += v;
+        return *this;
+    }
+};
+
+RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = nullptr) {
+    Acc acc;
+    acc.terms = terms;
     Pcg32 rng = Pcg32::for_sample(1, 2, 3);
     acc += rng.next_float() + bits_to_unit_float(rng.next_u32()) + float(mix64(5) & 1u);
 
@@ -78,14 +93,14 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3) {
     const Spectrum w = single_scattering_weight(k.sigma_s, k.sigma_t, ds.t, 0.2f, ds.pdf);
     acc += eval_single_scattering(rs.weight, w, Vec3(1.f), 0.5f, b).x;
     acc += integrate_gauss_legendre16([](float x) { return x * x; }, 0.f, 1.f);
-    acc += is_finite(acc) ? 0.f : 1.f;
-    return acc;
+    acc += is_finite(acc.sum) ? 0.f : 1.f;
+    return acc.sum;
 }
 
 #ifdef __CUDACC__
-__global__ void exercise_kernel(float* out) {
-    const float u = float(threadIdx.x) / 64.f;
-    out[threadIdx.x] = exercise(u, 0.3f, 0.6f, 0.9f);
+__global__ void exercise_kernel(float* out, float* terms) {
+    const float u = (float(threadIdx.x) + 0.5f) / 64.f;  // u = 0 puts wo on the horizon: ill-conditioned
+    out[threadIdx.x] = exercise(u, 0.3f, 0.6f, 0.9f, terms + 64 * threadIdx.x);
 }
 #endif
 
