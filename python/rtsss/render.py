@@ -14,7 +14,7 @@ import numpy as np
 
 INTEGRATORS = ("rtsss", "randomwalk", "path")
 PROBE_KERNELS = ("normal", "camera_facing", "three_axis")
-BOUNDARIES = ("diffuse", "dielectric")
+BOUNDARIES = ("diffuse", "dielectric", "index_matched")
 PROFILE_FITS = ("diffuse_transmission_mfp", "perpendicular_mfp", "searchlight_dmfp")
 
 # Integrator options, their defaults and their checks. Every rtsss part can be
@@ -32,7 +32,7 @@ DEFAULT_OPTIONS = {
     "probe_kernel": "three_axis",  # rtsss: normal | camera_facing | three_axis
     "max_radius": 0.0,            # rtsss: probe radius in scene units (0: the profile's own r_max)
     "profile_fit": "diffuse_transmission_mfp",
-    "boundary": "diffuse",        # rtsss and randomwalk: diffuse | dielectric
+    "boundary": "diffuse",        # diffuse | dielectric (rtsss, randomwalk) | index_matched (randomwalk)
     "max_scatter": 100000,        # randomwalk: scattering events before a path is dropped
 }
 
@@ -78,6 +78,9 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
     for k, allowed in (("probe_kernel", PROBE_KERNELS), ("boundary", BOUNDARIES), ("profile_fit", PROFILE_FITS)):
         if opts[k] not in allowed:
             raise ValueError(f"{k} = {opts[k]!r} is not one of {', '.join(map(repr, allowed))}")
+    if opts["boundary"] == "index_matched" and integrator != "randomwalk":
+        raise ValueError("boundary = 'index_matched' is only available with integrator 'randomwalk' "
+                         "(the rtsss estimators assume a diffuse or dielectric boundary)")
     opts.update(integrator=integrator, spp=int(spp), seed=int(seed), threads=int(threads))
     return opts
 

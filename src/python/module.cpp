@@ -98,6 +98,10 @@ nb::dict searchlight(float albedo, float g, int boundary, float eta, uint64_t ph
 
 }  // namespace
 
+namespace rtsss::py {
+void bind_render(nb::module_& m);
+}
+
 NB_MODULE(_core, m) {
     m.doc() = "rtsss native core (use the rtsss package, not this module directly)";
     m.attr("__version__") = RTSSS_VERSION_STRING;
@@ -106,4 +110,5 @@ NB_MODULE(_core, m) {
     m.def("pcg32_floats", &pcg32_floats, "seed"_a, "pixel"_a, "sample"_a, "count"_a);
     m.def("searchlight", &searchlight, "albedo"_a, "g"_a, "boundary"_a, "eta"_a, "photons"_a, "seed"_a, "r_edges"_a,
           "threads"_a = 0);
+    rtsss::py::bind_render(m);
 }

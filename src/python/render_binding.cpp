@@ -1,0 +1,269 @@
+// rtsss._core.render: the core-scene dict (docs/core-scene.md) -> SceneData,
+// the options dict -> IntegratorOptions, then the CPU render loop.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "../render/render.h"
+
+namespace nb = nanobind;
+
+namespace rtsss::py {
+namespace {
+
+using namespace rtsss::render;
+using FloatArray = nb::ndarray<const float, nb::c_contig, nb::device::cpu>;
+using IntArray = nb::ndarray<const int32_t, nb::c_contig, nb::device::cpu>;
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) { throw std::invalid_argument(path + ": " + what); }
+
+nb::handle item(nb::handle d, const char* key, const std::string& path) {
+    nb::dict dict = nb::cast<nb::dict>(d);
+    if (!dict.contains(key)) fail(path, std::string("missing key '") + key + "'");
+    return dict[key];
+}
+bool has(nb::handle d, const char* key) {
+    nb::dict dict = nb::cast<nb::dict>(d);
+    return dict.contains(key) && !dict[key].is_none();
+}
+float number(nb::handle d, const char* key, const std::string& path) {
+    const float v = nb::cast<float>(item(d, key, path));
+    if (!std::isfinite(v)) fail(path + "." + key, "not a finite number");
+    return v;
+}
+Vec3 vec3(nb::handle d, const char* key, const std::string& path) {
+    nb::handle h = item(d, key, path);
+    if (nb::len(h) != 3) fail(path + "." + key, "expected 3 numbers");
+    Vec3 v(nb::cast<float>(h[0]), nb::cast<float>(h[1]), nb::cast<float>(h[2]));
+    if (!is_finite(v)) fail(path + "." + key, "not finite");
+    return v;
+}
+std::vector<float> floats(nb::handle h, size_t cols, const std::string& path) {
+    FloatArray a = nb::cast<FloatArray>(h);
+    if (a.ndim() != 2 || a.shape(1) != cols) fail(path, "expected a float32 array of shape (N, " + std::to_string(cols) + ")");
+    return std::vector<float>(a.data(), a.data() + a.size());
+}
+std::string str(nb::handle d, const char* key, const std::string& path) { return nb::cast<std::string>(item(d, key, path)); }
+
+// Image (H, W, 3) float32 -> index into images.
+Texture image(nb::handle h, std::vector<std::vector<float>>& images, const std::string& path) {
+    FloatArray a = nb::cast<FloatArray>(h);
+    if (a.ndim() != 3 || a.shape(2) != 3 || a.shape(0) == 0 || a.shape(1) == 0)
+        fail(path, "expected a float32 image of shape (H, W, 3)");
+    Texture t;
+    t.height = int(a.shape(0));
+    t.width = int(a.shape(1));
+    t.image = int(images.size());
+    images.emplace_back(a.data(), a.data() + a.size());
+    return t;
+}
+
+Material material(nb::handle d, const std::string& path, std::vector<std::vector<float>>& images,
+                  const nb::dict& opts) {
+    Material m;
+    const std::string type = str(d, "type", path);
+    if (type == "subsurface") {
+        m.type = MaterialType::subsurface;
+        m.sss.transmission_color = vec3(d, "transmission_color", path);
+        m.sss.scattering_color = vec3(d, "scattering_color", path);
+        m.sss.scale = number(d, "scale", path);
+        m.sss.anisotropy = number(d, "anisotropy", path);
+        const MaterialCheck c = validate(m.sss);
+        if (!c.ok())
+            fail(path + "." + c.field_name() + (c.channel >= 0 ? "[" + std::to_string(c.channel) + "]" : ""),
+                 std::to_string(c.value) + " is out of range: expected " + c.expected());
+        m.color = m.sss.transmission_color;
+        m.roughness = number(d, "roughness", path);
+        m.ior = number(d, "ior", path);
+        if (has(d, "transmission_texture")) m.texture = image(item(d, "transmission_texture", path), images, path + ".transmission_texture");
+        const std::string fit_name = nb::cast<std::string>(opts["profile_fit"]);
+        const ProfileFit fit = fit_name == "perpendicular_mfp" ? ProfileFit::perpendicular_mfp
+                               : fit_name == "searchlight_dmfp" ? ProfileFit::searchlight_dmfp
+                                                                 : ProfileFit::diffuse_transmission_mfp;
+        m.profile_fit = int(fit);
+        const float r_max = nb::cast<float>(opts["max_radius"]);
+        m.coeffs = compute_coefficients(m.sss);
+        m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max);
+        m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max);
+        // Textured materials: a radius that covers the widest colour of the texture too.
+        if (m.texture.image >= 0 && r_max <= 0.f) {
+            SubsurfaceMaterial wide = m.sss;
+            wide.transmission_color = Spectrum(1.f);
+            const float r = make_diffusion_profile(compute_coefficients(wide), fit, false).r_max;
+            m.profile.r_max = m.profile_full.r_max = fmaxf(m.profile.r_max, r);
+        }
+    } else if (type == "diffuse") {
+        m.type = MaterialType::diffuse;
+        m.color = vec3(d, "color", path);
+        if (has(d, "texture")) m.texture = image(item(d, "texture", path), images, path + ".texture");
+    } else if (type == "conductor") {
+        m.type = MaterialType::conductor;
+        m.color = vec3(d, "color", path);
+        m.roughness = number(d, "roughness", path);
+    } else if (type == "plastic") {
+        m.type = MaterialType::plastic;
+        m.color = vec3(d, "color", path);
+        m.roughness = number(d, "roughness", path);
+        m.ior = number(d, "ior", path);
+    } else {
+        fail(path + ".type", "unknown material type '" + type + "'");
+    }
+    return m;
+}
+
+Light light(nb::handle d, const std::string& path, std::vector<std::vector<float>>& images) {
+    Light L;
+    const std::string type = str(d, "type", path);
+    if (type == "directional") {
+        L.type = LightType::directional;
+        L.direction = normalize(vec3(d, "direction", path));
+        L.color = vec3(d, "irradiance", path);
+    } else if (type == "point" || type == "spot") {
+        L.type = type == "point" ? LightType::point : LightType::spot;
+        L.position = vec3(d, "position", path);
+        L.color = vec3(d, "intensity", path);
+        if (L.type == LightType::spot) {
+            L.direction = normalize(vec3(d, "direction", path));
+            const float cone = number(d, "cone_angle", path), falloff = number(d, "falloff_angle", path);
+            L.cos_cone = std::cos(cone * kPi / 180.f);
+            L.cos_falloff_start = std::cos(fmaxf(cone - falloff, 0.f) * kPi / 180.f);
+        }
+    } else if (type == "sphere") {
+        L.type = LightType::sphere;
+        L.position = vec3(d, "center", path);
+        L.radius = number(d, "radius", path);
+        if (!(L.radius > 0.f)) fail(path + ".radius", "must be > 0");
+        L.color = vec3(d, "radiance", path);
+    } else if (type == "constant") {
+        L.type = LightType::constant;
+        L.color = vec3(d, "radiance", path);
+    } else if (type == "envmap") {
+        L.type = LightType::envmap;
+        L.image = image(item(d, "image", path), images, path + ".image");
+        L.scale = number(d, "scale", path);
+        L.rotation = number(d, "rotation", path) * kPi / 180.f;
+    } else {
+        fail(path + ".type", "unknown light type '" + type + "'");
+    }
+    return L;
+}
+
+IntegratorOptions options(const nb::dict& o) {
+    IntegratorOptions opt;
+    const std::string integ = nb::cast<std::string>(o["integrator"]);
+    opt.type = integ == "randomwalk" ? IntegratorType::randomwalk : integ == "path" ? IntegratorType::path
+                                                                                    : IntegratorType::rtsss;
+    opt.max_depth = nb::cast<int>(o["max_depth"]);
+    opt.specular = nb::cast<bool>(o["specular"]);
+    opt.diffusion = nb::cast<bool>(o["diffusion"]);
+    opt.transmission = nb::cast<bool>(o["transmission"]);
+    opt.single_scattering = nb::cast<bool>(o["single_scattering"]);
+    opt.sss_indirect = nb::cast<bool>(o["sss_indirect"]);
+    opt.profile_samples = nb::cast<int>(o["profile_samples"]);
+    opt.transmission_samples = nb::cast<int>(o["transmission_samples"]);
+    opt.scattering_samples = nb::cast<int>(o["scattering_samples"]);
+    const std::string k = nb::cast<std::string>(o["probe_kernel"]);
+    opt.probe_kernel = k == "normal" ? ProbeKernel::normal : k == "camera_facing" ? ProbeKernel::camera_facing
+                                                                                   : ProbeKernel::three_axis;
+    const std::string b = nb::cast<std::string>(o["boundary"]);
+    opt.boundary = b == "dielectric" ? BoundaryModel::dielectric
+                   : b == "index_matched" ? BoundaryModel::index_matched : BoundaryModel::diffuse;
+    opt.max_scatter = nb::cast<int>(o["max_scatter"]);
+    return opt;
+}
+
+template <class T>
+nb::ndarray<nb::numpy, float> image_out(const std::vector<T>& v, int h, int w, int c) {
+    float* data = new float[v.size()];
+    std::copy(v.begin(), v.end(), data);
+    nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<float*>(p); });
+    return nb::ndarray<nb::numpy, float>(data, {size_t(h), size_t(w), size_t(c)}, owner);
+}
+
+nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
+    nb::handle cam = item(core, "camera", "camera");
+    CameraInput camera;
+    camera.position = vec3(cam, "position", "camera");
+    camera.look_at = vec3(cam, "look_at", "camera");
+    camera.up = vec3(cam, "up", "camera");
+    camera.fov = number(cam, "fov", "camera");
+    camera.width = nb::cast<int>(item(cam, "width", "camera"));
+    camera.height = nb::cast<int>(item(cam, "height", "camera"));
+    if (camera.width < 1 || camera.width > 16384) fail("camera.width", std::to_string(camera.width) + " is out of range [1, 16384]");
+    if (camera.height < 1 || camera.height > 16384) fail("camera.height", std::to_string(camera.height) + " is out of range [1, 16384]");
+    if (!(camera.fov > 0.f && camera.fov < 180.f)) fail("camera.fov", "must be in (0, 180)");
+    const Vec3 fwd = camera.look_at - camera.position;
+    if (!(length(fwd) > 0.f) || !(length(cross(fwd, camera.up)) > 0.f)) fail("camera", "degenerate view (look_at = position, or up parallel to the view)");
+
+    std::vector<std::vector<float>> images;
+    std::vector<Material> materials;
+    nb::list mats = nb::cast<nb::list>(item(core, "materials", "materials"));
+    for (size_t i = 0; i < nb::len(mats); ++i) materials.push_back(material(mats[i], "materials[" + std::to_string(i) + "]", images, opts));
+    std::vector<MeshInput> meshes;
+    nb::list ms = nb::cast<nb::list>(item(core, "meshes", "meshes"));
+    for (size_t i = 0; i < nb::len(ms); ++i) {
+        const std::string path = "meshes[" + std::to_string(i) + "]";
+        nb::handle md = ms[i];
+        MeshInput mi;
+        mi.positions = floats(item(md, "positions", path), 3, path + ".positions");
+        IntArray idx = nb::cast<IntArray>(item(md, "indices", path));
+        if (idx.ndim() != 2 || idx.shape(1) != 3) fail(path + ".indices", "expected an int32 array of shape (M, 3)");
+        mi.indices.assign(idx.data(), idx.data() + idx.size());
+        if (has(md, "normals")) mi.normals = floats(item(md, "normals", path), 3, path + ".normals");
+        if (has(md, "uvs")) mi.uvs = floats(item(md, "uvs", path), 2, path + ".uvs");
+        mi.material = nb::cast<int>(item(md, "material", path));
+        mi.object = has(md, "object") ? nb::cast<int>(item(md, "object", path)) : int(i);
+        mi.emission = has(md, "emission") ? vec3(md, "emission", path) : Spectrum(0.f);
+        meshes.push_back(std::move(mi));
+    }
+    std::vector<Light> lights;
+    nb::list ls = nb::cast<nb::list>(item(core, "lights", "lights"));
+    for (size_t i = 0; i < nb::len(ls); ++i) lights.push_back(light(ls[i], "lights[" + std::to_string(i) + "]", images));
+
+    const IntegratorOptions opt = options(opts);
+    const int spp = nb::cast<int>(opts["spp"]);
+    const uint64_t seed = nb::cast<uint64_t>(opts["seed"]);
+    const int threads = nb::cast<int>(opts["threads"]);
+
+    std::unique_ptr<SceneData> scene;
+    RenderOutput out;
+    {
+        nb::gil_scoped_release release;
+        scene = std::make_unique<SceneData>(camera, std::move(materials), meshes, std::move(lights), std::move(images));
+        auto cb = [&](int done, int total) -> bool {
+            if (progress.is_none()) return true;
+            nb::gil_scoped_acquire acquire;
+            nb::object r = progress(done * camera.width * camera.height, total * camera.width * camera.height);
+            return r.is_none() || nb::cast<bool>(r);
+        };
+        out = render_cpu(*scene, opt, spp, seed, threads, cb);
+    }
+    nb::dict res;
+    const int H = out.height, W = out.width;
+    res["color"] = image_out(out.color, H, W, 3);
+    res["albedo"] = image_out(out.albedo, H, W, 3);
+    res["normal"] = image_out(out.normal, H, W, 3);
+    res["depth"] = image_out(out.depth, H, W, 1);
+    res["emission"] = image_out(out.emission, H, W, 3);
+    if (opt.type == IntegratorType::rtsss) {
+        const char* names[4] = {"specular", "diffusion", "transmission", "single_scattering"};
+        for (int k = 0; k < 4; ++k) res[names[k]] = image_out(out.component[k], H, W, 3);
+    }
+    res["spp"] = out.spp;
+    res["stopped"] = out.stopped;
+    return res;
+}
+
+}  // namespace
+
+void bind_render(nb::module_& m) {
+    m.def("render", &render, nb::arg("core"), nb::arg("options"), nb::arg("progress").none() = nb::none(),
+          "Renders a core scene (docs/core-scene.md) with options (rtsss.render.check_options).");
+}
+
+}  // namespace rtsss::py

@@ -1,0 +1,77 @@
+#include "render.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+
+#include "embree_tracer.h"
+#include "integrate.h"
+
+namespace rtsss::render {
+
+RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                        int threads, const std::function<bool(int, int)>& progress) {
+    const SceneView view = scene.view();
+    const EmbreeTracer tracer(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
+    const Integrator<EmbreeTracer> integ{view, tracer, options};
+    const int W = view.width, H = view.height;
+    const size_t N = size_t(W) * size_t(H);
+    std::vector<double> sum_color(3 * N, 0.0), sum_comp[4];
+    for (auto& c : sum_comp) c.assign(3 * N, 0.0);
+    std::vector<double> sum_albedo(3 * N, 0.0), sum_normal(3 * N, 0.0), sum_emission(3 * N, 0.0), sum_depth(N, 0.0);
+
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    int done = 0;
+    bool stopped = false;
+    for (int pass = 0; pass < spp; ++pass) {
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range2d<int>(0, H, 16, 0, W, 16), [&](const tbb::blocked_range2d<int>& r) {
+                for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
+                    for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
+                        const size_t pix = size_t(y) * size_t(W) + size_t(x);
+                        Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
+                        const float sx = (2.f * (float(x) + rng.next()) / float(W) - 1.f) * view.tan_half_fov * view.aspect;
+                        const float sy = (1.f - 2.f * (float(y) + rng.next()) / float(H)) * view.tan_half_fov;
+                        const Vec3 d = normalize(view.cam_forward + sx * view.cam_right + sy * view.cam_up);
+                        const PixelSample ps = integ.trace(view.cam_pos, d, rng);
+                        for (int c = 0; c < 3; ++c) {
+                            sum_color[3 * pix + size_t(c)] += ps.color[c];
+                            sum_albedo[3 * pix + size_t(c)] += ps.albedo[c];
+                            sum_normal[3 * pix + size_t(c)] += ps.normal[c];
+                            sum_emission[3 * pix + size_t(c)] += ps.emission[c];
+                            for (int k = 0; k < 4; ++k) sum_comp[k][3 * pix + size_t(c)] += ps.component[k][c];
+                        }
+                        sum_depth[pix] += ps.depth;
+                    }
+                }
+            });
+        });
+        done = pass + 1;
+        if (progress && !progress(done, spp)) {
+            stopped = done < spp;
+            break;
+        }
+    }
+    RenderOutput out;
+    out.width = W;
+    out.height = H;
+    out.spp = done;
+    out.stopped = stopped;
+    const double inv = done > 0 ? 1.0 / double(done) : 0.0;
+    auto avg = [&](const std::vector<double>& s) {
+        std::vector<float> v(s.size());
+        for (size_t i = 0; i < s.size(); ++i) v[i] = float(s[i] * inv);
+        return v;
+    };
+    out.color = avg(sum_color);
+    out.albedo = avg(sum_albedo);
+    out.normal = avg(sum_normal);
+    out.emission = avg(sum_emission);
+    out.depth = avg(sum_depth);
+    for (int k = 0; k < 4; ++k) out.component[k] = avg(sum_comp[k]);
+    return out;
+}
+
+}  // namespace rtsss::render

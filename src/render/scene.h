@@ -1,0 +1,102 @@
+// The renderer's scene, flattened for the integrators: plain structs and raw
+// pointers, so the same integrator source can run on the CPU and, copied to
+// device memory, on the GPU. The host-side owner is SceneData (scene_data.h).
+#pragma once
+
+#include <rtsss/rtsss.h>
+
+namespace rtsss::render {
+
+RTSSS_HD inline int imin(int a, int b) { return a < b ? a : b; }
+RTSSS_HD inline int imax(int a, int b) { return a > b ? a : b; }
+
+enum class MaterialType : int { subsurface = 0, diffuse = 1, conductor = 2, plastic = 3 };
+
+struct Texture {
+    const float* data = nullptr;  // RGB float, row-major, top row first
+    int width = 0, height = 0;
+    int image = -1;  // host side: index into SceneData::images
+
+    RTSSS_HD bool valid() const { return data != nullptr; }
+    // Bilinear lookup with wrap-around; v = 0 is the top row (glTF / OBJ
+    // images are flipped by the loader to this convention).
+    RTSSS_HD Spectrum eval(float u, float v) const {
+        const float x = (u - floorf(u)) * float(width) - 0.5f;
+        const float y = (v - floorf(v)) * float(height) - 0.5f;
+        const float fx = floorf(x), fy = floorf(y);
+        const float tx = x - fx, ty = y - fy;
+        auto at = [&](int i, int j) {
+            i = ((i % width) + width) % width;
+            j = ((j % height) + height) % height;
+            const float* p = data + 3 * (size_t(j) * size_t(width) + size_t(i));
+            return Spectrum(p[0], p[1], p[2]);
+        };
+        const int i0 = int(fx), j0 = int(fy);
+        return (1.f - ty) * ((1.f - tx) * at(i0, j0) + tx * at(i0 + 1, j0)) +
+               ty * ((1.f - tx) * at(i0, j0 + 1) + tx * at(i0 + 1, j0 + 1));
+    }
+};
+
+struct Material {
+    MaterialType type = MaterialType::diffuse;
+    Spectrum color = Spectrum(0.8f);  // diffuse / conductor F0 / plastic base / subsurface transmission_color
+    Texture texture;                  // replaces `color` where the mesh has UVs
+    float roughness = 0.4f;
+    float ior = 1.4f;
+    // Subsurface only: coefficients and profile from the material library.
+    SubsurfaceMaterial sss;
+    SubsurfaceCoefficients coeffs;
+    DiffusionProfile profile;          // with single scattering subtracted
+    DiffusionProfile profile_full;     // without
+    int profile_fit = 1;               // rtsss::ProfileFit
+};
+
+enum class LightType : int { directional = 0, point = 1, spot = 2, sphere = 3, constant = 4, envmap = 5, mesh = 6 };
+
+struct Light {
+    LightType type = LightType::point;
+    Vec3 position, direction;  // direction: the way light travels (directional, spot axis)
+    Spectrum color;            // irradiance / intensity / radiance, by type
+    float radius = 0.f;
+    float cos_cone = 0.f, cos_falloff_start = 1.f;  // spot
+    // envmap: image, rotation and the sampling tables (marginal over rows,
+    // conditional over columns within each row).
+    Texture image;
+    float scale = 1.f, rotation = 0.f;  // rotation in radians about +Y
+    const float* marginal_cdf = nullptr;     // height + 1 entries
+    const float* conditional_cdf = nullptr;  // height * (width + 1) entries
+    float distribution_integral = 0.f;
+    // mesh: triangles [first_triangle, first_triangle + triangle_count) of the
+    // global emissive-triangle table, sampled by area.
+    int first_triangle = 0, triangle_count = 0, cdf_offset = 0;
+    float area = 0.f;
+};
+
+// Global triangle data (all meshes concatenated).
+struct SceneView {
+    const float* positions = nullptr;   // 3 per vertex
+    const float* normals = nullptr;     // 3 per vertex, or null
+    const float* uvs = nullptr;         // 2 per vertex, or null
+    const int* indices = nullptr;       // 3 per triangle (global vertex indices)
+    const int* tri_material = nullptr;  // per triangle
+    const int* tri_object = nullptr;    // per triangle
+    const int* tri_light = nullptr;     // per triangle: index of its mesh light, or -1
+    const unsigned char* tri_has_normals = nullptr;
+    const unsigned char* tri_has_uvs = nullptr;
+    const int* mesh_first_triangle = nullptr;  // per mesh (Embree geometry id)
+    const Material* materials = nullptr;
+    int material_count = 0;
+    const Light* lights = nullptr;
+    int light_count = 0;
+    const Light* environment = nullptr;  // the constant/envmap light, or null
+    // Emissive triangles (global triangle ids) and their area CDF per light.
+    const int* emissive_triangles = nullptr;
+    const float* emissive_cdf = nullptr;
+    const float* tri_emission = nullptr;  // 3 per triangle (radiance)
+    // Camera.
+    Vec3 cam_pos, cam_forward, cam_right, cam_up;
+    float tan_half_fov = 0.f, aspect = 1.f;
+    int width = 0, height = 0;
+};
+
+}  // namespace rtsss::render

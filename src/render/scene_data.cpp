@@ -1,0 +1,179 @@
+#include "scene_data.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace rtsss::render {
+
+namespace {
+
+std::string at(const char* what, size_t i) { return std::string(what) + "[" + std::to_string(i) + "]"; }
+
+// Marginal (rows) and conditional (columns) CDFs of luminance * sin(theta).
+void build_env_tables(Light& L, std::vector<float>& marginal, std::vector<float>& conditional) {
+    const int W = L.image.width, H = L.image.height;
+    conditional.assign(size_t(H) * size_t(W + 1), 0.f);
+    marginal.assign(size_t(H) + 1, 0.f);
+    std::vector<double> row_sum(size_t(H), 0.0);
+    for (int y = 0; y < H; ++y) {
+        const double st = std::sin(kPi * (double(y) + 0.5) / double(H));
+        double acc = 0.0;
+        std::vector<double> cum(size_t(W) + 1, 0.0);
+        for (int x = 0; x < W; ++x) {
+            const float* p = L.image.data + 3 * (size_t(y) * size_t(W) + size_t(x));
+            const double lum = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+            acc += std::max(lum, 0.0) * st;
+            cum[size_t(x) + 1] = acc;
+        }
+        row_sum[size_t(y)] = acc;
+        float* c = conditional.data() + size_t(y) * size_t(W + 1);
+        for (int x = 0; x <= W; ++x) c[x] = acc > 0.0 ? float(cum[size_t(x)] / acc) : float(x) / float(W);
+        c[W] = 1.f;
+    }
+    double total = 0.0;
+    for (double r : row_sum) total += r;
+    double acc = 0.0;
+    for (int y = 0; y < H; ++y) {
+        acc += row_sum[size_t(y)];
+        marginal[size_t(y) + 1] = total > 0.0 ? float(acc / total) : float(y + 1) / float(H);
+    }
+    marginal[size_t(H)] = 1.f;
+    L.marginal_cdf = marginal.data();
+    L.conditional_cdf = conditional.data();
+    L.distribution_integral = float(total);
+}
+
+}  // namespace
+
+SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const std::vector<MeshInput>& meshes,
+                     std::vector<Light> ls, std::vector<std::vector<float>> imgs)
+    : materials(std::move(mats)), lights(std::move(ls)), images(std::move(imgs)), camera(cam) {
+    if (materials.empty()) throw std::invalid_argument("materials: at least one material is required");
+    auto bind = [&](Texture& t, const std::string& what) {
+        if (t.image < 0) return;
+        if (size_t(t.image) >= images.size() || images[size_t(t.image)].size() != size_t(t.width) * size_t(t.height) * 3)
+            throw std::invalid_argument(what + ": image size does not match its width and height");
+        t.data = images[size_t(t.image)].data();
+    };
+    for (size_t i = 0; i < materials.size(); ++i) bind(materials[i].texture, at("materials", i) + ".texture");
+    for (size_t i = 0; i < lights.size(); ++i) bind(lights[i].image, at("lights", i) + ".image");
+    if (meshes.empty()) throw std::invalid_argument("meshes: the scene has no geometry");
+    for (size_t m = 0; m < meshes.size(); ++m) {
+        const MeshInput& mi = meshes[m];
+        const size_t nv = mi.positions.size() / 3, nt = mi.indices.size() / 3;
+        if (nt == 0) throw std::invalid_argument(at("meshes", m) + ".indices: no triangles");
+        if (mi.material < 0 || size_t(mi.material) >= materials.size())
+            throw std::invalid_argument(at("meshes", m) + ".material = " + std::to_string(mi.material) +
+                                        " is not a material index (have " + std::to_string(materials.size()) + ")");
+        if (!mi.normals.empty() && mi.normals.size() != mi.positions.size())
+            throw std::invalid_argument(at("meshes", m) + ".normals: expected one normal per vertex");
+        if (!mi.uvs.empty() && mi.uvs.size() / 2 != nv)
+            throw std::invalid_argument(at("meshes", m) + ".uvs: expected one uv per vertex");
+        for (float v : mi.positions)
+            if (!std::isfinite(v)) throw std::invalid_argument(at("meshes", m) + ".positions: non-finite coordinate");
+        const int v0 = int(positions.size() / 3);
+        mesh_first_vertex.push_back(v0);
+        mesh_first_triangle.push_back(int(indices.size() / 3));
+        positions.insert(positions.end(), mi.positions.begin(), mi.positions.end());
+        if (mi.normals.empty()) normals.insert(normals.end(), mi.positions.size(), 0.f);
+        else normals.insert(normals.end(), mi.normals.begin(), mi.normals.end());
+        if (mi.uvs.empty()) uvs.insert(uvs.end(), 2 * nv, 0.f);
+        else uvs.insert(uvs.end(), mi.uvs.begin(), mi.uvs.end());
+        const bool emissive = mi.emission.x > 0.f || mi.emission.y > 0.f || mi.emission.z > 0.f;
+        const int light_id = emissive ? int(lights.size()) : -1;
+        Light ml;
+        if (emissive) {
+            ml.type = LightType::mesh;
+            ml.first_triangle = int(emissive_triangles.size());
+            ml.cdf_offset = int(emissive_cdf.size());
+            emissive_cdf.push_back(0.f);
+        }
+        double area = 0.0;
+        for (size_t t = 0; t < nt; ++t) {
+            for (int k = 0; k < 3; ++k) {
+                const int idx = mi.indices[3 * t + size_t(k)];
+                if (idx < 0 || size_t(idx) >= nv)
+                    throw std::invalid_argument(at("meshes", m) + ".indices: index " + std::to_string(idx) +
+                                                " out of range for " + std::to_string(nv) + " vertices");
+                indices.push_back(v0 + idx);
+            }
+            const int tri = int(indices.size() / 3) - 1;
+            tri_material.push_back(mi.material);
+            tri_object.push_back(mi.object);
+            tri_light.push_back(light_id);
+            tri_has_normals.push_back(mi.normals.empty() ? 0 : 1);
+            tri_has_uvs.push_back(mi.uvs.empty() ? 0 : 1);
+            tri_emission.push_back(mi.emission.x);
+            tri_emission.push_back(mi.emission.y);
+            tri_emission.push_back(mi.emission.z);
+            if (emissive) {
+                auto P = [&](int i) {
+                    return Vec3(positions[3 * size_t(i)], positions[3 * size_t(i) + 1], positions[3 * size_t(i) + 2]);
+                };
+                const Vec3 a = P(indices[3 * size_t(tri)]), b = P(indices[3 * size_t(tri) + 1]),
+                           c = P(indices[3 * size_t(tri) + 2]);
+                area += 0.5 * double(length(cross(b - a, c - a)));
+                emissive_triangles.push_back(tri);
+                emissive_cdf.push_back(float(area));
+            }
+        }
+        if (emissive) {
+            if (!(area > 0.0)) throw std::invalid_argument(at("meshes", m) + ": emissive mesh has zero area");
+            for (size_t i = size_t(ml.cdf_offset); i < emissive_cdf.size(); ++i) emissive_cdf[i] = float(emissive_cdf[i] / area);
+            emissive_cdf.back() = 1.f;
+            ml.triangle_count = int(nt);
+            ml.area = float(area);
+            ml.color = mi.emission;
+            lights.push_back(ml);
+        }
+    }
+    // Environment tables (at most one environment light).
+    env_tables.reserve(2 * lights.size());
+    for (size_t i = 0; i < lights.size(); ++i) {
+        Light& L = lights[i];
+        if (L.type != LightType::constant && L.type != LightType::envmap) continue;
+        if (environment >= 0) throw std::invalid_argument(at("lights", i) + ": only one environment light is allowed");
+        environment = int(i);
+        if (L.type == LightType::envmap) {
+            env_tables.emplace_back();
+            env_tables.emplace_back();
+            build_env_tables(L, env_tables[env_tables.size() - 2], env_tables.back());
+        }
+    }
+}
+
+SceneView SceneData::view() const {
+    SceneView v;
+    v.positions = positions.data();
+    v.normals = normals.data();
+    v.uvs = uvs.data();
+    v.indices = indices.data();
+    v.tri_material = tri_material.data();
+    v.tri_object = tri_object.data();
+    v.tri_light = tri_light.data();
+    v.tri_has_normals = tri_has_normals.data();
+    v.tri_has_uvs = tri_has_uvs.data();
+    v.mesh_first_triangle = mesh_first_triangle.data();
+    v.materials = materials.data();
+    v.material_count = int(materials.size());
+    v.lights = lights.data();
+    v.light_count = int(lights.size());
+    v.environment = environment >= 0 ? &lights[size_t(environment)] : nullptr;
+    v.emissive_triangles = emissive_triangles.data();
+    v.emissive_cdf = emissive_cdf.data();
+    v.tri_emission = tri_emission.data();
+    const Vec3 fwd = normalize(camera.look_at - camera.position);
+    const Vec3 right = normalize(cross(fwd, camera.up));
+    v.cam_pos = camera.position;
+    v.cam_forward = fwd;
+    v.cam_right = right;
+    v.cam_up = cross(right, fwd);
+    v.tan_half_fov = std::tan(0.5f * camera.fov * kPi / 180.f);
+    v.aspect = float(camera.width) / float(camera.height);
+    v.width = camera.width;
+    v.height = camera.height;
+    return v;
+}
+
+}  // namespace rtsss::render

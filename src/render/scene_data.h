@@ -1,0 +1,46 @@
+// Host-side owner of a renderable scene: the arrays a SceneView points into.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "scene.h"
+
+namespace rtsss::render {
+
+struct MeshInput {
+    std::vector<float> positions, normals, uvs;  // normals / uvs may be empty
+    std::vector<int> indices;
+    int material = 0, object = 0;
+    Spectrum emission;
+};
+
+struct CameraInput {
+    Vec3 position, look_at, up;
+    float fov = 40.f;
+    int width = 0, height = 0;
+};
+
+class SceneData {
+public:
+    // Builds the flattened arrays, the emissive-triangle tables and the
+    // environment sampling tables. Throws std::invalid_argument naming the
+    // offending field on inconsistent input.
+    SceneData(const CameraInput& camera, std::vector<Material> materials, const std::vector<MeshInput>& meshes,
+              std::vector<Light> lights, std::vector<std::vector<float>> images);
+
+    SceneView view() const;
+
+    std::vector<float> positions, normals, uvs, tri_emission, emissive_cdf;
+    std::vector<int> indices, tri_material, tri_object, tri_light, emissive_triangles;
+    std::vector<int> mesh_first_vertex, mesh_first_triangle;
+    std::vector<unsigned char> tri_has_normals, tri_has_uvs;
+    std::vector<Material> materials;
+    std::vector<Light> lights;
+    std::vector<std::vector<float>> images;  // texture / environment pixels, referenced by pointer
+    std::vector<std::vector<float>> env_tables;
+    int environment = -1;
+    CameraInput camera;
+};
+
+}  // namespace rtsss::render

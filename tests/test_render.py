@@ -1,0 +1,198 @@
+"""The CPU renderer: integrator consistency, energy, lights against analytic
+values, determinism. Each comparison is a z-test of the pixel mean against
+its own Monte Carlo standard error (pixels are independent samples)."""
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from render_util import camera, diffuse, quad_mesh, run, sphere_mesh, subsurface
+
+Z = 5.0
+
+
+def mean_and_se(img, mask=None):
+    """Mean over pixels (and channels kept) and its standard error, treating
+    pixels as independent estimates."""
+    x = img.reshape(-1, img.shape[-1]) if mask is None else img[mask]
+    return x.mean(axis=0), x.std(axis=0, ddof=1) / np.sqrt(x.shape[0])
+
+
+def assert_close(a, b, what, rel_floor=0.0):
+    (ma, sa), (mb, sb) = a, b
+    tol = Z * np.sqrt(sa ** 2 + sb ** 2) + rel_floor * np.abs(mb)
+    assert np.all(np.abs(ma - mb) <= tol), f"{what}: {ma} vs {mb} (tol {tol})"
+
+
+def sss_scene(width=48, lights=None):
+    return {"camera": camera((0, 0.6, 4.0), (0, 0, 0), width, width),
+            "materials": [subsurface(), diffuse()],
+            "meshes": [sphere_mesh(radius=1.0), quad_mesh((0, -1, 0), 5, 1, 1)],
+            "lights": lights or [{"type": "directional", "direction": [0.3, -1, -0.6], "irradiance": [3, 3, 3]},
+                                 {"type": "constant", "radiance": [0.3, 0.3, 0.3]}]}
+
+
+def test_rtsss_with_sss_off_equals_path():
+    core = sss_scene()
+    off = dict(diffusion=False, transmission=False, single_scattering=False)
+    a = run(core, "rtsss", 64, seed=3, **off).color
+    b = run(core, "path", 64, seed=4).color
+    # Compare per pixel: the mean of the difference over the image, and per region.
+    d = (a - b).reshape(-1, 3)
+    assert np.all(np.abs(d.mean(0)) <= Z * d.std(0, ddof=1) / np.sqrt(d.shape[0]) + 1e-6)
+    for rows in (slice(0, 16), slice(16, 32), slice(32, 48)):
+        dd = (a[rows] - b[rows]).reshape(-1, 3)
+        assert np.all(np.abs(dd.mean(0)) <= Z * dd.std(0, ddof=1) / np.sqrt(dd.shape[0]) + 1e-6)
+
+
+@pytest.mark.parametrize("boundary", ["diffuse", "index_matched"])
+def test_randomwalk_white_furnace(boundary):
+    # A non-absorbing sphere (transmission_color 1 -> single-scattering albedo 1)
+    # in a constant environment of radiance 1: every path that enters leaves,
+    # so every pixel equals the environment.
+    core = {"camera": camera((0, 0, 3.0), (0, 0, 0), 24, 24, fov=30),
+            "materials": [subsurface(tc=(1, 1, 1), sc=(1, 1, 1), scale=0.25)],
+            "meshes": [sphere_mesh(radius=1.0)],
+            "lights": [{"type": "constant", "radiance": [1, 1, 1]}]}
+    r = run(core, "randomwalk", 16, seed=5, specular=False, boundary=boundary, max_depth=50)
+    m, se = mean_and_se(r.color)
+    assert np.all(np.abs(m - 1) <= Z * se + 1e-3), f"furnace {boundary}: {m} +- {se}"
+
+
+def test_rtsss_components_add_up_and_are_finite():
+    r = run(sss_scene(), "rtsss", 4, seed=2)
+    for k in ("color", "specular", "diffusion", "transmission", "single_scattering"):
+        assert np.all(np.isfinite(r.aovs[k])), k
+        assert np.all(r.aovs[k] >= 0), k
+    parts = sum(r.aovs[k] for k in ("specular", "diffusion", "transmission", "single_scattering"))
+    # Components cover paths whose first vertex is subsurface; the rest is the floor and the sky.
+    assert np.all(parts <= r.color + 1e-4)
+    assert r.aovs["diffusion"].mean() > 0 and r.aovs["transmission"].mean() > 0
+    assert r.aovs["single_scattering"].mean() > 0 and r.aovs["specular"].mean() > 0
+
+
+def test_deterministic_and_thread_independent():
+    core = sss_scene(width=24)
+    a = run(core, "rtsss", 3, seed=11, threads=1).color
+    b = run(core, "rtsss", 3, seed=11, threads=2).color
+    c = run(core, "rtsss", 3, seed=11, threads=0).color
+    assert np.array_equal(a, b) and np.array_equal(a, c)
+    d = run(core, "rtsss", 3, seed=12, threads=2).color
+    assert not np.array_equal(a, d)
+
+
+def test_progress_and_stop():
+    calls = []
+
+    def progress(done, total):
+        calls.append((done, total))
+        return len(calls) < 2
+
+    from render_util import CoreScene
+    from rtsss.render import render
+    r = render(CoreScene(sss_scene(width=16)), spp=10, integrator="path", progress=progress)
+    assert r.stopped and r.spp == 2
+    assert calls[0] == (16 * 16, 10 * 16 * 16)
+    assert np.all(np.isfinite(r.color))
+
+
+# ------------------------------------------------------------------ lights against analytic values
+ALBEDO = 0.6
+
+
+def plane_scene(lights, height=2.0):
+    """A diffuse plane y = 0 seen from straight above through a narrow field
+    of view: the pixels see a tiny patch around the origin."""
+    return {"camera": camera((0, height, 0), (0, 0, 0), 16, 16, fov=1.0, up=(0, 0, -1)),
+            "materials": [diffuse((ALBEDO,) * 3)],
+            "meshes": [quad_mesh((0, 0, 0), 50, 0, 0)],
+            "lights": lights}
+
+
+def expect(scene_lights, E, spp=64, rel_floor=2e-3, **opts):
+    r = run(plane_scene(scene_lights), "path", spp, seed=7, max_depth=0, **opts)
+    m, se = mean_and_se(r.color)
+    exp = ALBEDO / np.pi * np.asarray(E, float)
+    tol = Z * se + rel_floor * np.abs(exp) + 1e-7
+    assert np.all(np.abs(m - exp) <= tol), f"{scene_lights[0]['type']}: {m} vs {exp} (tol {tol})"
+
+
+def test_directional_light():
+    th = np.radians(30)
+    expect([{"type": "directional", "direction": [np.sin(th), -np.cos(th), 0], "irradiance": [2, 1, 0.5]}],
+           np.array([2, 1, 0.5]) * np.cos(th))
+
+
+def test_point_light():
+    expect([{"type": "point", "position": [0, 3, 0], "intensity": [9, 4.5, 1]}], np.array([9, 4.5, 1]) / 9)
+
+
+def test_spot_light_inside_and_outside_cone():
+    expect([{"type": "spot", "position": [0, 3, 0], "direction": [0, -1, 0], "intensity": [9, 9, 9],
+             "cone_angle": 30.0, "falloff_angle": 5.0}], [1, 1, 1])
+    expect([{"type": "spot", "position": [3, 3, 0], "direction": [0, -1, 0], "intensity": [9, 9, 9],
+             "cone_angle": 30.0, "falloff_angle": 5.0}], [0, 0, 0])
+
+
+def test_sphere_light():
+    # A sphere of radiance L at distance d above the point: E = pi L (r / d)^2.
+    expect([{"type": "sphere", "center": [0, 3, 0], "radius": 0.5, "radiance": [4, 4, 4]}],
+           np.pi * 4 * (0.5 / 3) ** 2 * np.ones(3), spp=256)
+
+
+@pytest.mark.parametrize("kind", ["constant", "envmap_uniform", "envmap_top"])
+def test_environment_lights(kind):
+    if kind == "constant":
+        light, E = {"type": "constant", "radiance": [0.7, 0.7, 0.7]}, np.pi * 0.7
+    else:
+        img = np.full((32, 64, 3), 0.7, np.float32)
+        E = np.pi * 0.7
+        if kind == "envmap_top":  # bright upper hemisphere, black lower one
+            img[16:] = 0.0
+        light = {"type": "envmap", "image": img, "scale": 1.0, "rotation": 0.0}
+    expect([light], E * np.ones(3), spp=256, rel_floor=5e-3)
+
+
+def test_emissive_mesh_light():
+    # A square emitter of side 2a, radiance L, facing down at height h: irradiance
+    # at the point below by quadrature of L cos cos' / r^2.
+    a, h, L = 0.5, 2.0, 3.0
+    E, _ = integrate.dblquad(lambda y, x: L * h * h / (x * x + y * y + h * h) ** 2, -a, a, -a, a)
+    core_lights = []
+    scene = plane_scene(core_lights)
+    scene["materials"].append(diffuse((0, 0, 0)))
+    scene["meshes"].append(quad_mesh((0, h, 0), a, 1, 1, facing_down=True, emission=(L, L, L)))
+    scene["camera"]["position"] = [0.01, 1.0, 0.0]  # below the emitter
+    r = run(scene, "path", 256, seed=9, max_depth=0)
+    m, se = mean_and_se(r.color)
+    exp = ALBEDO / np.pi * E
+    assert np.all(np.abs(m - exp) <= Z * se + 3e-3 * exp), f"mesh light {m} vs {exp}"
+
+
+def test_mis_direct_and_indirect_agree():
+    # With one bounce allowed, the area light is found by both strategies and
+    # MIS-combined; with none, by light sampling alone: same expectation.
+    lights = [{"type": "sphere", "center": [0, 3, 0], "radius": 0.8, "radiance": [2, 2, 2]}]
+    a = run(plane_scene(lights), "path", 256, seed=1, max_depth=0).color
+    b = run(plane_scene(lights), "path", 256, seed=2, max_depth=1).color
+    assert_close(mean_and_se(a), mean_and_se(b), "MIS vs NEE only", rel_floor=2e-3)
+
+
+def test_bad_options():
+    core = sss_scene(width=8)
+    with pytest.raises(ValueError, match="integrator = 'nope'"):
+        run(core, "nope", 1)
+    with pytest.raises(ValueError, match="spp = 0 is out of range"):
+        run(core, "path", 0)
+    with pytest.raises(ValueError, match="unknown integrator option"):
+        run(core, "path", 1, bogus=True)
+    with pytest.raises(ValueError, match="index_matched"):
+        run(core, "rtsss", 1, boundary="index_matched")
+    bad = sss_scene(width=8)
+    bad["meshes"][0]["material"] = 7
+    with pytest.raises(ValueError, match=r"meshes\[0\]\.material = 7"):
+        run(bad, "path", 1)
+    bad = sss_scene(width=8)
+    bad["camera"]["width"] = 0
+    with pytest.raises(ValueError, match="camera.width"):
+        run(bad, "path", 1)
