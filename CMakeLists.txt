@@ -34,7 +34,8 @@ if(NOT embree_FOUND OR NOT TBB_FOUND)
   message(FATAL_ERROR "rtsss needs Embree 3 and TBB (Debian: apt-get install libembree-dev libtbb-dev; "
                       "./rtsss.sh setup installs them)")
 endif()
-add_library(rtsss_render STATIC src/render/scene_data.cpp src/render/embree_tracer.cpp src/render/render.cpp)
+add_library(rtsss_render STATIC src/render/scene_data.cpp src/render/embree_tracer.cpp src/render/render.cpp
+            src/render/bench_trace.cpp)
 target_link_libraries(rtsss_render PUBLIC rtsss embree TBB::tbb)
 set_target_properties(rtsss_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(rtsss_render PRIVATE -Wall -Wextra)

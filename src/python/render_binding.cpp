@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "../render/bench_trace.h"
 #include "../render/render.h"
 
 namespace nb = nanobind;
@@ -185,7 +186,7 @@ nb::ndarray<nb::numpy, float> image_out(const std::vector<T>& v, int h, int w, i
     return nb::ndarray<nb::numpy, float>(data, {size_t(h), size_t(w), size_t(c)}, owner);
 }
 
-nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
+std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
     nb::handle cam = item(core, "camera", "camera");
     CameraInput camera;
     camera.position = vec3(cam, "position", "camera");
@@ -225,20 +226,24 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
     nb::list ls = nb::cast<nb::list>(item(core, "lights", "lights"));
     for (size_t i = 0; i < nb::len(ls); ++i) lights.push_back(light(ls[i], "lights[" + std::to_string(i) + "]", images));
 
+    nb::gil_scoped_release release;
+    return std::make_unique<SceneData>(camera, std::move(materials), meshes, std::move(lights), std::move(images));
+}
+
+nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
+    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
     const IntegratorOptions opt = options(opts);
     const int spp = nb::cast<int>(opts["spp"]);
     const uint64_t seed = nb::cast<uint64_t>(opts["seed"]);
     const int threads = nb::cast<int>(opts["threads"]);
-
-    std::unique_ptr<SceneData> scene;
+    const int pixels = scene->camera.width * scene->camera.height;
     RenderOutput out;
     {
         nb::gil_scoped_release release;
-        scene = std::make_unique<SceneData>(camera, std::move(materials), meshes, std::move(lights), std::move(images));
         auto cb = [&](int done, int total) -> bool {
             if (progress.is_none()) return true;
             nb::gil_scoped_acquire acquire;
-            nb::object r = progress(done * camera.width * camera.height, total * camera.width * camera.height);
+            nb::object r = progress(done * pixels, total * pixels);
             return r.is_none() || nb::cast<bool>(r);
         };
         out = render_cpu(*scene, opt, spp, seed, threads, cb);
@@ -261,7 +266,27 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
 
 }  // namespace
 
+nb::dict bench_trace(nb::dict core, nb::dict opts, uint64_t primary, int rounds, uint64_t seed) {
+    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
+    TraceBenchmark b;
+    {
+        nb::gil_scoped_release release;
+        b = benchmark_tracing(*scene, primary, rounds, seed);
+    }
+    nb::dict d;
+    d["rays"] = b.rays;
+    d["hits"] = b.hits;
+    d["tracer_seconds"] = b.tracer_seconds;
+    d["bare_seconds"] = b.bare_seconds;
+    d["tracer_shadow_seconds"] = b.tracer_shadow_seconds;
+    d["bare_shadow_seconds"] = b.bare_shadow_seconds;
+    d["triangles"] = scene->indices.size() / 3;
+    return d;
+}
+
 void bind_render(nb::module_& m) {
+    m.def("bench_trace", &bench_trace, nb::arg("core"), nb::arg("options"), nb::arg("primary"), nb::arg("rounds"),
+          nb::arg("seed"), "Tracing throughput of the renderer's tracer against a bare Embree loop (one thread).");
     m.def("render", &render, nb::arg("core"), nb::arg("options"), nb::arg("progress").none() = nb::none(),
           "Renders a core scene (docs/core-scene.md) with options (rtsss.render.check_options).");
 }

@@ -1,0 +1,108 @@
+"""Image comparison: ``rtsss compare A B``.
+
+Metrics between a test image and a reference (linear radiance):
+
+* relative RMSE per channel: sqrt(mean((t - r)^2 / (r^2 + eps))), the usual
+  renderer-comparison metric (eps = 1e-2 keeps near-black pixels from
+  dominating);
+* mean relative error per channel: mean(|t - r|) / mean(|r|) (robust, scale-free);
+* RMSE per channel;
+* HDR-FLIP (Andersson et al. 2020/2021) when the ``flip-evaluator`` package
+  (NVIDIA's reference implementation, on PyPI) is installed.
+
+Writes a heatmap PNG of the per-pixel relative error and a side-by-side PNG
+(test | reference | heatmap) when asked.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+EPS = 1e-2
+
+
+@dataclass
+class Comparison:
+    relative_rmse: list            # per channel
+    mean_relative_error: list      # per channel
+    rmse: list                     # per channel
+    relative_rmse_all: float       # over all channels
+    mean_relative_error_all: float
+    flip: float | None = None      # mean HDR-FLIP, if flip-evaluator is installed
+    shape: list = field(default_factory=list)
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), indent=2)
+
+    def summary(self) -> str:
+        ch = "RGB"
+        lines = [f"images {self.shape[1]}x{self.shape[0]}",
+                 "relative RMSE      " + "  ".join(f"{c} {v:.4g}" for c, v in zip(ch, self.relative_rmse))
+                 + f"  all {self.relative_rmse_all:.4g}",
+                 "mean relative err  " + "  ".join(f"{c} {v:.4g}" for c, v in zip(ch, self.mean_relative_error))
+                 + f"  all {self.mean_relative_error_all:.4g}",
+                 "RMSE               " + "  ".join(f"{c} {v:.4g}" for c, v in zip(ch, self.rmse))]
+        lines.append(f"HDR-FLIP           {self.flip:.4g}" if self.flip is not None
+                     else "HDR-FLIP           (install flip-evaluator to compute)")
+        return "\n".join(lines)
+
+
+def _as_rgb(img: np.ndarray, name: str) -> np.ndarray:
+    a = np.asarray(img, dtype=np.float64)
+    if a.ndim == 2:
+        a = a[..., None]
+    if a.ndim != 3 or a.shape[2] not in (1, 3):
+        raise ValueError(f"{name}: expected an image of shape (H, W, 3) or (H, W), got {a.shape}")
+    if a.shape[2] == 1:
+        a = np.repeat(a, 3, axis=2)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: contains NaN or infinite pixels")
+    return a
+
+
+def compare_images(test, reference, with_flip: bool = True) -> Comparison:
+    t, r = _as_rgb(test, "test"), _as_rgb(reference, "reference")
+    if t.shape != r.shape:
+        raise ValueError(f"image sizes differ: test {t.shape[1]}x{t.shape[0]}, reference {r.shape[1]}x{r.shape[0]}")
+    d = t - r
+    rel2 = d ** 2 / (r ** 2 + EPS)
+    rrmse = np.sqrt(rel2.mean(axis=(0, 1)))
+    mre = np.abs(d).mean(axis=(0, 1)) / np.maximum(np.abs(r).mean(axis=(0, 1)), 1e-12)
+    rmse = np.sqrt((d ** 2).mean(axis=(0, 1)))
+    flip = None
+    if with_flip:
+        try:
+            import flip_evaluator
+        except ImportError:
+            flip_evaluator = None
+        if flip_evaluator is not None:
+            _, flip, _ = flip_evaluator.evaluate(np.maximum(r, 0).astype(np.float32),
+                                                 np.maximum(t, 0).astype(np.float32), "HDR")
+            flip = float(flip)
+    return Comparison(rrmse.tolist(), mre.tolist(), rmse.tolist(), float(np.sqrt(rel2.mean())),
+                      float(np.abs(d).mean() / max(np.abs(r).mean(), 1e-12)), flip, list(t.shape))
+
+
+def error_heatmap(test, reference, vmax: float = 0.5) -> np.ndarray:
+    """Per-pixel relative error |t - r| / (|r| + eps), averaged over channels,
+    mapped to an 8-bit colour ramp (black -> red -> yellow -> white) with vmax
+    at white."""
+    t, r = _as_rgb(test, "test"), _as_rgb(reference, "reference")
+    e = (np.abs(t - r) / (np.abs(r) + EPS)).mean(axis=2)
+    x = np.clip(e / vmax, 0, 1)
+    rgb = np.stack([np.clip(3 * x, 0, 1), np.clip(3 * x - 1, 0, 1), np.clip(3 * x - 2, 0, 1)], axis=2)
+    return (rgb * 255 + 0.5).astype(np.uint8)
+
+
+def tonemap_srgb8(img, exposure: float = 0.0) -> np.ndarray:
+    a = np.clip(_as_rgb(img, "image") * 2.0 ** exposure, 0, 1)
+    s = np.where(a <= 0.0031308, 12.92 * a, 1.055 * np.power(a, 1 / 2.4) - 0.055)
+    return (s * 255 + 0.5).astype(np.uint8)
+
+
+def side_by_side(test, reference, vmax: float = 0.5, exposure: float = 0.0) -> np.ndarray:
+    return np.concatenate([tonemap_srgb8(test, exposure), tonemap_srgb8(reference, exposure),
+                           error_heatmap(test, reference, vmax)], axis=1)

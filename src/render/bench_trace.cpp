@@ -1,0 +1,104 @@
+#include "bench_trace.h"
+
+#include <embree3/rtcore.h>
+
+#include <chrono>
+#include <vector>
+
+#include "embree_tracer.h"
+#include "integrator.h"
+
+namespace rtsss::render {
+
+namespace {
+double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int rounds, uint64_t seed) {
+    const SceneView v = scene.view();
+    const EmbreeTracer tracer(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
+    // The same scene as a bare Embree scene, built the same way.
+    RTCDevice dev = rtcNewDevice(nullptr);
+    RTCScene es = rtcNewScene(dev);
+    rtcSetSceneBuildQuality(es, RTC_BUILD_QUALITY_HIGH);
+    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                            3 * sizeof(float), scene.positions.size() / 3));
+    unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                  3 * sizeof(unsigned), scene.indices.size() / 3));
+    for (size_t i = 0; i < scene.positions.size(); ++i) vb[i] = scene.positions[i];
+    for (size_t i = 0; i < scene.indices.size(); ++i) ib[i] = unsigned(scene.indices[i]);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(es, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(es);
+
+    // Generate the rays once: primary, then one cosine bounce from each hit.
+    std::vector<Vec3> org, dir;
+    org.reserve(2 * primary);
+    dir.reserve(2 * primary);
+    Pcg32 rng(seed, 7);
+    for (uint64_t i = 0; i < primary; ++i) {
+        const float sx = (2.f * rng.next_float() - 1.f) * v.tan_half_fov * v.aspect;
+        const float sy = (1.f - 2.f * rng.next_float()) * v.tan_half_fov;
+        const Vec3 d = normalize(v.cam_forward + sx * v.cam_right + sy * v.cam_up);
+        org.push_back(v.cam_pos);
+        dir.push_back(d);
+        const Hit h = tracer.intersect(v.cam_pos, d, 0.f, 1e30f);
+        if (h.valid()) {
+            const SurfaceHit sh = make_surface(v, h);
+            const Vec3 n = dot(sh.ng, d) < 0.f ? sh.ng : -sh.ng;
+            org.push_back(sh.p + n * ray_epsilon(sh.p));
+            dir.push_back(Frame::from_normal(n).to_world(sample_cosine_hemisphere(rng.next_float(), rng.next_float())));
+        }
+    }
+    TraceBenchmark b;
+    b.rays = uint64_t(org.size()) * uint64_t(rounds);
+    // Interleave the two loops round by round so that machine noise hits both alike.
+    for (int r = 0; r < rounds; ++r) {
+        double t0 = now();
+        uint64_t hits = 0;
+        for (size_t i = 0; i < org.size(); ++i) hits += tracer.intersect(org[i], dir[i], 0.f, 1e30f).valid() ? 1 : 0;
+        b.tracer_seconds += now() - t0;
+        b.hits += hits;
+        t0 = now();
+        uint64_t bare_hits = 0;
+        for (size_t i = 0; i < org.size(); ++i) {
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            RTCRayHit rh;
+            rh.ray.org_x = org[i].x; rh.ray.org_y = org[i].y; rh.ray.org_z = org[i].z;
+            rh.ray.dir_x = dir[i].x; rh.ray.dir_y = dir[i].y; rh.ray.dir_z = dir[i].z;
+            rh.ray.tnear = 0.f; rh.ray.tfar = 1e30f; rh.ray.time = 0.f; rh.ray.mask = 0xffffffffu;
+            rh.ray.id = 0; rh.ray.flags = 0;
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(es, &ctx, &rh);
+            bare_hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
+        }
+        b.bare_seconds += now() - t0;
+        t0 = now();
+        for (size_t i = 0; i < org.size(); ++i) hits += tracer.occluded(org[i], dir[i], 0.f, 1e30f) ? 1 : 0;
+        b.tracer_shadow_seconds += now() - t0;
+        t0 = now();
+        for (size_t i = 0; i < org.size(); ++i) {
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            RTCRay ray;
+            ray.org_x = org[i].x; ray.org_y = org[i].y; ray.org_z = org[i].z;
+            ray.dir_x = dir[i].x; ray.dir_y = dir[i].y; ray.dir_z = dir[i].z;
+            ray.tnear = 0.f; ray.tfar = 1e30f; ray.time = 0.f; ray.mask = 0xffffffffu; ray.id = 0; ray.flags = 0;
+            rtcOccluded1(es, &ctx, &ray);
+            bare_hits += ray.tfar < 0.f ? 1 : 0;
+        }
+        b.bare_shadow_seconds += now() - t0;
+        if (bare_hits == 0 && hits == 0) b.hits += 0;  // keep the loops observable
+    }
+    rtcReleaseScene(es);
+    rtcReleaseDevice(dev);
+    return b;
+}
+
+}  // namespace rtsss::render
