@@ -34,7 +34,17 @@ DEFAULT_OPTIONS = {
     "profile_fit": "diffuse_transmission_mfp",
     "boundary": "diffuse",        # diffuse | dielectric (rtsss, randomwalk) | index_matched (randomwalk)
     "max_scatter": 100000,        # randomwalk: scattering events before a path is dropped
+    # Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8), for the study;
+    # "rtxcr": true switches all five on.
+    "rtxcr": False,
+    "rtxcr_ss_uniform": False,    # single scattering by N uniform steps weighted L/(N+1), then / N
+    "rtxcr_probe_axis": False,    # one probe axis: normal or camera-facing with probability 1/2, no MIS
+    "rtxcr_first_hit": False,     # first probe hit only, rejected on other mesh parts
+    "rtxcr_center_light": False,  # probe hits reuse the centre point's light direction and shadow
+    "rtxcr_no_fresnel": False,    # no Fresnel at entry or exit
 }
+RTXCR_SWITCHES = ("rtxcr_ss_uniform", "rtxcr_probe_axis", "rtxcr_first_hit", "rtxcr_center_light",
+                  "rtxcr_no_fresnel")
 
 
 @dataclass
@@ -61,7 +71,7 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
         raise ValueError(f"unknown integrator option(s): {', '.join(sorted(unknown))}; "
                          f"known: {', '.join(DEFAULT_OPTIONS)}")
     opts = dict(DEFAULT_OPTIONS, **options)
-    for k in ("specular", "diffusion", "transmission", "single_scattering", "sss_indirect"):
+    for k in ("specular", "diffusion", "transmission", "single_scattering", "sss_indirect", "rtxcr") + RTXCR_SWITCHES:
         if not isinstance(opts[k], (bool, np.bool_)):
             raise ValueError(f"{k} = {opts[k]!r}: expected true or false")
         opts[k] = bool(opts[k])
@@ -78,6 +88,11 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
     for k, allowed in (("probe_kernel", PROBE_KERNELS), ("boundary", BOUNDARIES), ("profile_fit", PROFILE_FITS)):
         if opts[k] not in allowed:
             raise ValueError(f"{k} = {opts[k]!r} is not one of {', '.join(map(repr, allowed))}")
+    if opts.pop("rtxcr"):
+        for k in RTXCR_SWITCHES:
+            opts[k] = True
+    if any(opts[k] for k in RTXCR_SWITCHES) and integrator != "rtsss":
+        raise ValueError("the rtxcr_* options apply to integrator 'rtsss' only")
     if opts["boundary"] == "index_matched" and integrator != "randomwalk":
         raise ValueError("boundary = 'index_matched' is only available with integrator 'randomwalk' "
                          "(the rtsss estimators assume a diffuse or dielectric boundary)")

@@ -175,6 +175,11 @@ IntegratorOptions options(const nb::dict& o) {
     opt.boundary = b == "dielectric" ? BoundaryModel::dielectric
                    : b == "index_matched" ? BoundaryModel::index_matched : BoundaryModel::diffuse;
     opt.max_scatter = nb::cast<int>(o["max_scatter"]);
+    opt.rtxcr_ss_uniform = nb::cast<bool>(o["rtxcr_ss_uniform"]);
+    opt.rtxcr_probe_axis = nb::cast<bool>(o["rtxcr_probe_axis"]);
+    opt.rtxcr_first_hit = nb::cast<bool>(o["rtxcr_first_hit"]);
+    opt.rtxcr_center_light = nb::cast<bool>(o["rtxcr_center_light"]);
+    opt.rtxcr_no_fresnel = nb::cast<bool>(o["rtxcr_no_fresnel"]);
     return opt;
 }
 

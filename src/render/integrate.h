@@ -14,6 +14,14 @@ struct ExitVertex {
     int component;
     bool straight = false;  // index-matched boundary: light leaves along `dir`
     Vec3 dir;
+    bool fixed_light = false;  // rtxcr_center_light: lit by the centre point's light sample
+};
+
+// A light sample taken once at the shading point (rtxcr_center_light).
+struct CenterLight {
+    Vec3 wi;
+    Spectrum Li_over_pdf;  // shadowed from the centre, zero if occluded
+    bool valid = false;
 };
 
 template <class Tracer>
@@ -24,8 +32,25 @@ struct Integrator {
 
     // ------------------------------------------------------------ helpers
     RTSSS_HD SubsurfaceBoundary boundary(const Material& m) const {
-        return opt.boundary == BoundaryModel::dielectric ? SubsurfaceBoundary::dielectric(m.ior)
-                                                         : SubsurfaceBoundary::diffuse();
+        return (opt.boundary == BoundaryModel::dielectric && !opt.rtxcr_no_fresnel)
+                   ? SubsurfaceBoundary::dielectric(m.ior)
+                   : SubsurfaceBoundary::diffuse();
+    }
+
+    // One light sample from p, shadowed, without MIS (rtxcr_center_light).
+    RTSSS_HD CenterLight center_light(Vec3 p, Vec3 ng, Sampler& rng) const {
+        CenterLight c;
+        const float ul = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
+        if (s.light_count == 0) return c;
+        const int li = imin(int(ul * float(s.light_count)), s.light_count - 1);
+        const LightSample ls = sample_light(s, s.lights[li], p, u1, u2, u3);
+        if (!ls.valid) return c;
+        const Vec3 o = offset(p, dot(ls.wi, ng) >= 0.f ? ng : -ng);
+        const float tmax = ls.dist >= 1e29f ? 1e30f : ls.dist * (1.f - 1e-4f) - ray_epsilon(p);
+        c.wi = ls.wi;
+        c.Li_over_pdf = tr.occluded(o, ls.wi, 0.f, tmax) ? Spectrum(0.f) : ls.Li * (float(s.light_count) / ls.pdf);
+        c.valid = true;
+        return c;
     }
 
     RTSSS_HD Vec3 offset(Vec3 p, Vec3 n) const { return p + n * ray_epsilon(p); }
@@ -71,8 +96,13 @@ struct Integrator {
 
     // Cosine lobe of an exit vertex: light arriving from outside at q.
     RTSSS_HD Spectrum exit_vertex_light(const ExitVertex& e, const SubsurfaceBoundary& b, Sampler& rng,
-                                        bool use_mis) const {
+                                        bool use_mis, const CenterLight& cl) const {
         if (e.straight) return Spectrum(0.f);  // index-matched exit: a delta lobe, found by the continuation
+        if (e.fixed_light) {
+            const float c = dot(e.ns, cl.wi);
+            if (!cl.valid || c <= 0.f) return Spectrum(0.f);
+            return e.weight * cl.Li_over_pdf * (c * b.entry_lobe(c));
+        }
         auto eval = [&](Vec3 wi) {
             BsdfEval be;
             const float c = dot(e.ns, wi);
@@ -89,6 +119,7 @@ struct Integrator {
         if (n >= kMaxExitVertices || is_black(w) || !is_finite(w)) return;
         ev[n].q = q; ev[n].ng = ng; ev[n].ns = ns; ev[n].weight = w; ev[n].component = comp;
         ev[n].straight = false;
+        ev[n].fixed_light = false;
         ++n;
     }
 
@@ -107,18 +138,35 @@ struct Integrator {
         if (opt.diffusion && opt.profile_samples > 0) {
             const float inv = 1.f / float(opt.profile_samples);
             const ProbeFrame pf = make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
+            const ProbeFrame pf_normal = make_probe_frame(ProbeKernel::normal, sh.p, sh.ng, wo, prof);
+            const ProbeFrame pf_camera = make_probe_frame(ProbeKernel::camera_facing, sh.p, sh.ng, wo, prof);
             for (int i = 0; i < opt.profile_samples; ++i) {
                 const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
-                const ProbeRay pr = sample_probe(pf, prof, u0, u1, u2, u3);
+                // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
+                // weighted as if it were the only strategy.
+                const ProbeFrame& f = !opt.rtxcr_probe_axis ? pf : (rng.next() < 0.5f ? pf_normal : pf_camera);
+                const ProbeRay pr = sample_probe(f, prof, u0, u1, u2, u3);
                 float t0 = 0.f;
                 for (int j = 0; j < kMaxProbeHits && n < kMaxExitVertices; ++j) {
                     const Hit h = tr.intersect(pr.origin, pr.dir, t0, pr.t_max);
                     if (!h.valid()) break;
                     t0 = h.t + ray_epsilon(pr.origin + h.t * pr.dir);
+                    if (opt.rtxcr_first_hit) {  // first hit only, rejected on another mesh part
+                        if (s.tri_object[h.tri] == sh.object && s.tri_material[h.tri] == sh.material) {
+                            const ExitVertex e = exit_at(h);
+                            const int before = n;
+                            add_exit(ev, n, e.q, e.ng, e.ns, probe_hit_weight(f, prof, e.q, e.ng) * w_out * inv,
+                                     kDiffusion);
+                            if (opt.rtxcr_center_light && n > before) ev[n - 1].fixed_light = true;
+                        }
+                        break;
+                    }
                     if (s.tri_material[h.tri] != sh.material) continue;  // any surface of the same material
                     const ExitVertex e = exit_at(h);
-                    const Spectrum w = probe_hit_weight(pf, prof, e.q, e.ng) * w_out * inv;
+                    const Spectrum w = probe_hit_weight(f, prof, e.q, e.ng) * w_out * inv;
+                    const int before = n;
                     add_exit(ev, n, e.q, e.ng, e.ns, w, kDiffusion);
+                    if (opt.rtxcr_center_light && n > before) ev[n - 1].fixed_light = true;
                 }
             }
         }
@@ -137,10 +185,17 @@ struct Integrator {
                 if (opt.transmission)
                     add_exit(ev, n, eb.q, eb.ng, eb.ns, rs.weight * beer_lambert(k.sigma_t, L) * inv_t, kTransmission);
                 if (opt.single_scattering && opt.scattering_samples > 0) {
-                    const float inv_s = inv_t / float(opt.scattering_samples);
-                    for (int j = 0; j < opt.scattering_samples; ++j) {
+                    const int N = opt.scattering_samples;
+                    const float inv_s = inv_t / float(N);
+                    for (int j = 0; j < N; ++j) {
                         const float uc = rng.next(), ud = rng.next(), ua = rng.next(), ub = rng.next();
-                        const DistanceSample ds = sample_distance(k.sigma_t, L, Spectrum(1.f), uc, ud);
+                        DistanceSample ds = sample_distance(k.sigma_t, L, Spectrum(1.f), uc, ud);
+                        if (opt.rtxcr_ss_uniform) {
+                            // RTXCR: step j + 1 of N + 1 along the ray, weight L / (N + 1), the sum
+                            // divided by N (inv_s below): an effective pdf of N (N + 1) / L / N.
+                            ds.t = float(j + 1) * L / float(N + 1);
+                            ds.pdf = float(N + 1) / L;
+                        }
                         const Vec3 x = o + ds.t * rs.dir;
                         const Vec3 dir_s = normalize(hg_sample(rs.dir, k.g, ua, ub));
                         const Hit ex = trace_same_object(x, dir_s, 1e30f, sh.object);
@@ -148,7 +203,10 @@ struct Integrator {
                         const ExitVertex ee = exit_at(ex);
                         if (dot(ee.ng, dir_s) <= 0.f) continue;
                         const Spectrum pw = single_scattering_weight(k.sigma_s, k.sigma_t, ds.t, ex.t, ds.pdf);
-                        add_exit(ev, n, ee.q, ee.ng, ee.ns, rs.weight * pw * inv_s, kSingleScattering);
+                        // RTXCR lights the scattering sample from the back-face exit point.
+                        const Vec3 q = opt.rtxcr_ss_uniform ? eb.q : ee.q;
+                        const Vec3 qn = opt.rtxcr_ss_uniform ? eb.ng : ee.ng;
+                        add_exit(ev, n, q, qn, ee.ns, rs.weight * pw * inv_s, kSingleScattering);
                     }
                 }
             }
@@ -352,8 +410,10 @@ struct Integrator {
                     const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
                     rtsss_exits(sh, m, k, prof, wo, w_out, rng, ev, n_exit);
                 }
+                CenterLight cl;
+                if (opt.rtxcr_center_light) cl = center_light(sh.p, sh.ng, rng);
                 for (int i = 0; i < n_exit; ++i)
-                    add(beta * exit_vertex_light(ev[i], sb, rng, !last), depth == 0 ? ev[i].component : comp);
+                    add(beta * exit_vertex_light(ev[i], sb, rng, !last, cl), depth == 0 ? ev[i].component : comp);
             }
 
             if (last) break;
@@ -410,7 +470,8 @@ struct Integrator {
                 const Vec3 wi = fe.to_world(wl);
                 if (dot(wi, e.ng) <= 0.f || wl.z <= 0.f) break;
                 beta = beta * e.weight * (sb.entry_weight(wl.z) / p_pick);
-                prev_pdf = wl.z * kInvPi;
+                // A fixed-light vertex has no MIS partner: emitters found next carry no weight.
+                prev_pdf = e.fixed_light ? 0.f : wl.z * kInvPi;
                 prev_delta = false;
                 prev_p = e.q;
                 if (depth == 0) comp = e.component;

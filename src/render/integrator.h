@@ -36,6 +36,13 @@ struct IntegratorOptions {
     ProbeKernel probe_kernel = ProbeKernel::three_axis;
     BoundaryModel boundary = BoundaryModel::diffuse;
     int max_scatter = 100000;
+    // Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8),
+    // each switchable, for the ground-truth study; all off by default.
+    bool rtxcr_ss_uniform = false;    // single scattering: N uniform steps, weight L/(N+1), then / N
+    bool rtxcr_probe_axis = false;    // one probe axis: normal, or camera-facing with probability 1/2, no MIS
+    bool rtxcr_first_hit = false;     // keep the first probe hit only, and only on the same object
+    bool rtxcr_center_light = false;  // probe hits reuse the centre point's light direction and shadow ray
+    bool rtxcr_no_fresnel = false;    // no Fresnel at entry or exit, whatever the boundary
 };
 
 // Components of the subsurface material's response (AOVs).
