@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import rtsss  # noqa: E402
 from rtsss.default_scene import default_scene  # noqa: E402
-from rtsss.render import render  # noqa: E402
+from rtsss.rendering import render  # noqa: E402
 from rtsss.scene import Scene  # noqa: E402
 
 import asset_scenes  # noqa: E402

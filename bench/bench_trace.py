@@ -15,7 +15,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from rtsss import _core  # noqa: E402
 from rtsss.default_scene import default_scene  # noqa: E402
-from rtsss.render import check_options  # noqa: E402
+from rtsss.rendering import check_options  # noqa: E402
 from rtsss.scene import Scene  # noqa: E402
 
 import asset_scenes  # noqa: E402

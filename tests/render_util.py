@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from rtsss.render import render
+from rtsss.rendering import render
 
 
 class CoreScene:

@@ -89,7 +89,7 @@ def test_progress_and_stop():
         return len(calls) < 2
 
     from render_util import CoreScene
-    from rtsss.render import render
+    from rtsss.rendering import render
     r = render(CoreScene(sss_scene(width=16)), spp=10, integrator="path", progress=progress)
     assert r.stopped and r.spp == 2
     assert calls[0] == (16 * 16, 10 * 16 * 16)
@@ -196,3 +196,24 @@ def test_bad_options():
     bad["camera"]["width"] = 0
     with pytest.raises(ValueError, match="camera.width"):
         run(bad, "path", 1)
+
+
+def test_texture_orientation_and_lookup():
+    # A quad facing the camera with uv (0,0) bottom-left, (1,1) top-right and a
+    # texture whose top half (rows 0..7, v > 0.5) is red and bottom half green:
+    # the upper half of the image must be red (OBJ convention, v up).
+    tex = np.zeros((16, 16, 3), np.float32)
+    tex[:8] = (1, 0, 0)
+    tex[8:] = (0, 1, 0)
+    quad = {"positions": np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], np.float32),
+            "indices": np.array([[0, 1, 2], [0, 2, 3]], np.int32), "normals": None,
+            "uvs": np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32), "material": 0, "object": 0,
+            "emission": [0, 0, 0]}
+    core = {"camera": camera((0, 0, 3), (0, 0, 0), 16, 16, fov=30),
+            "materials": [{"type": "diffuse", "color": [0.5, 0.5, 0.5], "texture": tex}],
+            "meshes": [quad], "lights": [{"type": "constant", "radiance": [1, 1, 1]}]}
+    r = run(core, "path", 16, max_depth=0)
+    top, bottom = r.color[2:6].mean((0, 1)), r.color[10:14].mean((0, 1))
+    assert top[0] > 0.9 and top[1] < 0.05, top
+    assert bottom[1] > 0.9 and bottom[0] < 0.05, bottom
+    assert np.allclose(r.aovs["albedo"][2:6].mean((0, 1)), [1, 0, 0], atol=1e-3)

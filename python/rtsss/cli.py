@@ -1,11 +1,45 @@
-"""The ``rtsss`` command line."""
+"""The ``rtsss`` command line (also ``python -m rtsss.cli``).
+
+    rtsss render [SCENE] [-o OUT.exr] [--spp N] [--integrator NAME] [--threads T] [--seed S]
+                 [--width W] [--height H] [--exposure E] [--tonemap aces|clamp] [--opt KEY=VALUE ...]
+    rtsss info [SCENE]
+    rtsss selfcheck
+
+Without SCENE, ``render`` and ``info`` use the bundled default scene
+(``rtsss.default_scene``). ``render`` writes OUT (default
+``out/<scene stem>.exr``) with every AOV, and a tone-mapped PNG beside it.
+Ctrl-C stops the render after the pass in progress and still writes the
+image (exit status 130); a second Ctrl-C kills the process at once.
+
+Errors print one line, ``rtsss: error: <message>``, on stderr and exit with
+status 2; warnings print as ``rtsss: warning: <message>``.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import json
+import signal
 import sys
+import time
+import warnings
+from pathlib import Path
 
 import numpy as np
+
+EXIT_ERROR = 2
+EXIT_STOPPED = 130  # 128 + SIGINT, as a shell reports a process stopped by Ctrl-C
+DEFAULT_OUT_DIR = Path("out")
+DEFAULT_SCENE_STEM = "default"
+
+
+class CliError(Exception):
+    """An error the command line reports as one line and exit status 2."""
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# The self-check
 
 
 def _selfcheck() -> int:
@@ -37,20 +71,364 @@ def _selfcheck() -> int:
     return 0 if ok else 1
 
 
-def main(argv=None) -> int:
+# --------------------------------------------------------------------------------------------------------------------
+# Arguments
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line ``rtsss: error: ...`` and status 2."""
+
+    def error(self, message):
+        hint = f" (see '{self.prog} --help')"
+        self.exit(EXIT_ERROR, f"rtsss: error: {message}{hint}\n")
+
+
+def _int_at_least(minimum):
+    """An argparse type: an integer >= minimum."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{value} is less than {minimum}")
+        return value
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+_positive_int, _non_negative_int = _int_at_least(1), _int_at_least(0)
+
+
+def _finite_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not np.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text} is not finite")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+    from .imageio import TONEMAPS
+    from .rendering import INTEGRATORS
+
+    parser = _Parser(prog="rtsss", description="Ray-traced subsurface scattering.")
+    parser.add_argument("--version", action="version", version=f"rtsss {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    render = sub.add_parser("render", help="render a scene to an EXR (all AOVs) and a PNG",
+                            description="Render SCENE (default: the bundled default scene) to OUT, an OpenEXR "
+                                        "file with every AOV, and a tone-mapped PNG beside it.")
+    render.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
+    render.add_argument("-o", "--output", metavar="OUT", help="output .exr (default: out/<scene stem>.exr)")
+    render.add_argument("--spp", type=_positive_int, metavar="N", help="samples per pixel (default: the scene's)")
+    render.add_argument("--integrator", choices=INTEGRATORS, help="integrator (default: the scene's)")
+    render.add_argument("--threads", type=_non_negative_int, default=0, metavar="T", help="0: all cores (default)")
+    render.add_argument("--seed", type=_non_negative_int, default=0, metavar="S", help="random seed (default 0)")
+    render.add_argument("--width", type=_positive_int, metavar="W", help="override the film width")
+    render.add_argument("--height", type=_positive_int, metavar="H", help="override the film height")
+    render.add_argument("--exposure", type=_finite_float, default=0.0, metavar="E",
+                        help="PNG exposure in stops (default 0)")
+    render.add_argument("--tonemap", choices=TONEMAPS, default="aces", help="PNG tone mapping (default aces)")
+    render.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
+                        help="integrator option, VALUE a JSON literal (true, 4, 0.01, normal); repeatable; "
+                             "see rtsss.rendering.DEFAULT_OPTIONS")
+    render.set_defaults(run=cmd_render)
+
+    info = sub.add_parser("info", help="describe a scene", description="Print a summary of SCENE.")
+    info.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
+    info.set_defaults(run=cmd_info)
+
+    check = sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
+    check.set_defaults(run=cmd_selfcheck)
+    return parser
+
+
+def parse_option(pair: str) -> tuple:
+    """``"KEY=VALUE"`` -> (key, value): VALUE parsed as a JSON literal (true,
+    false, numbers, "strings"); anything that isn't JSON is a bare string."""
+    from .rendering import DEFAULT_OPTIONS
+
+    key, sep, text = pair.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise CliError(f"--opt {pair!r}: expected KEY=VALUE")
+    if key not in DEFAULT_OPTIONS:
+        raise CliError(f"--opt {key}: unknown integrator option; known: {', '.join(DEFAULT_OPTIONS)}")
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError:
+        value = text.strip()
+    if isinstance(value, (list, dict)) or value is None:
+        raise CliError(f"--opt {key}={text}: expected true, false, a number or a string")
+    return key, value
+
+
+def parse_options(pairs) -> dict:
+    """Integrator options from repeated ``--opt KEY=VALUE`` (the last one wins)."""
+    return dict(parse_option(p) for p in pairs)
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Progress
+
+
+def format_duration(seconds) -> str:
+    """``m:ss`` or ``h:mm:ss``; ``--:--`` when unknown (None, inf, NaN)."""
+    if seconds is None or not np.isfinite(seconds):
+        return "--:--"
+    s = int(round(max(seconds, 0.0)))
+    h, s = divmod(s, 3600)
+    m, s = divmod(s, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+
+
+def format_rate(per_second: float) -> str:
+    """A rate to 3 significant digits with an SI prefix: ``950``, ``12.3 k``,
+    ``4.56 M``, ``1.2 G`` (``3400 G`` beyond)."""
+    for factor, prefix in ((1e9, " G"), (1e6, " M"), (1e3, " k")):
+        if per_second >= 0.9995 * factor:  # what rounds to 1.00 or more
+            v = per_second / factor
+            return f"{v:.3g}{prefix}" if v < 999.5 else f"{v:.0f}{prefix}"
+    return f"{per_second:.0f}"
+
+
+def format_progress(done: int, total: int, elapsed: float, samples_per_unit: float = 1.0,
+                    bar_width: int = 24) -> str:
+    """One progress line: bar (omitted when bar_width is 0), percent, pixel
+    samples per second, elapsed and estimated time left.
+
+    ``done`` and ``total`` are in the units of the render's progress callback;
+    ``samples_per_unit`` converts them to pixel samples.
+    """
+    fraction = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
+    rate = done * samples_per_unit / elapsed if elapsed > 0 else 0.0
+    left = elapsed * (total - done) / done if done > 0 else None
+    text = (f"{100 * fraction:3.0f}%  {format_rate(rate)} samples/s  elapsed {format_duration(elapsed)}"
+            f"  left {format_duration(left)}")
+    if bar_width <= 0:
+        return text
+    filled = int(fraction * bar_width)
+    return f"[{'#' * filled}{'-' * (bar_width - filled)}] {text}"
+
+
+class ProgressReporter:
+    """The render's ``progress(done, total)`` callback.
+
+    On a terminal it redraws one line with ``\\r`` (at most 10 times a
+    second); otherwise it prints a line at every 10 %. It returns False
+    (stop) once ``stop()`` is true. ``pixel_samples`` is the whole render's
+    number of pixel samples (width x height x spp): whatever unit ``done`` and
+    ``total`` count in (pixel samples, passes), the rate is in pixel samples.
+    """
+
+    def __init__(self, stream, pixel_samples: int, stop=lambda: False, clock=time.perf_counter):
+        self.stream, self.pixel_samples, self.stop, self.clock = stream, pixel_samples, stop, clock
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self.start = clock()
+        self.last_draw = -np.inf
+        self.last_decile = 0
+        self.width = 0
+
+    def __call__(self, done, total) -> bool:
+        now = self.clock()
+        elapsed = now - self.start
+        per_unit = self.pixel_samples / total if total > 0 else 0.0
+        if self.tty:
+            if now - self.last_draw >= 0.1 or done >= total:
+                line = "rtsss: " + format_progress(done, total, elapsed, per_unit)
+                self.stream.write("\r" + line.ljust(self.width))
+                self.stream.flush()
+                self.width, self.last_draw = len(line), now
+        else:
+            decile = int(10 * done / total) if total > 0 else 10
+            if decile > self.last_decile:
+                self.last_decile = decile
+                line = format_progress(done, total, elapsed, per_unit, bar_width=0)
+                self.stream.write(f"rtsss: {line}\n")
+                self.stream.flush()
+        return not self.stop()
+
+    def finish(self):
+        """Ends the redrawn line (terminals only)."""
+        if self.tty and self.width:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+class StopOnCtrlC:
+    """While active, the first Ctrl-C (SIGINT) only sets ``requested``; the
+    handler then reverts to the system default, so a second Ctrl-C kills the
+    process at once. The previous handler is restored on exit. Outside the
+    main thread (where signals can't be handled) it does nothing."""
+
+    def __init__(self, stream=None):
+        self.stream, self.requested, self.previous = stream or sys.stderr, False, None
+
+    def __enter__(self):
+        with contextlib.suppress(ValueError):  # not the main thread
+            self.previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        self.requested = True
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        newline = "\n" if getattr(self.stream, "isatty", lambda: False)() else ""  # end the progress bar's line
+        self.stream.write(f"{newline}rtsss: stopping after the pass in progress (Ctrl-C again to abort)\n")
+        self.stream.flush()
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+        return False
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Scenes and outputs
+
+
+def load_scene(path):
+    """The scene in file ``path`` (None: the bundled default scene)."""
+    if path is None:
+        from .default_scene import default_scene
+
+        return default_scene()
+    if not Path(path).is_file():
+        raise CliError(f"{path}: no such scene file")
+    from .scene import Scene
+
+    return Scene.from_file(path)
+
+
+def scene_stem(path) -> str:
+    """The name outputs are named after: the scene file's stem, or "default"."""
+    return DEFAULT_SCENE_STEM if path is None else Path(path).stem
+
+
+def override_film(scene, width=None, height=None):
+    """Replaces the film width and/or height of ``scene`` (None: keep)."""
+    if width is not None or height is not None:
+        scene.set_film(width or scene.width, height or scene.height, scene.spp)
+
+
+def output_paths(output, scene_stem):
+    """(EXR path, PNG path): OUT (default out/<stem>.exr) and the PNG beside it."""
+    exr = Path(output) if output else DEFAULT_OUT_DIR / f"{scene_stem}.exr"
+    if exr.suffix == "":
+        exr = exr.with_suffix(".exr")
+    if exr.suffix.lower() != ".exr":
+        raise CliError(f"{exr}: the output is an OpenEXR file and must end in .exr (the PNG is written beside it)")
+    return exr, exr.with_suffix(".png")
+
+
+def _renderer():
+    """``rtsss.render``, once the native core has a renderer."""
+    from . import _core, rendering
+
+    if not hasattr(_core, "render"):
+        raise CliError("this build of rtsss has no renderer (rtsss._core.render); rebuild the extension")
+    return rendering.render
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Commands
+
+
+def cmd_render(args) -> int:
+    from . import imageio
+
+    options = parse_options(args.opt)
+    exr_path, png_path = output_paths(args.output, scene_stem(args.scene))
+    render = _renderer()
+    imageio.check_writers()
+    scene = load_scene(args.scene)
+    override_film(scene, args.width, args.height)
+    exr_path.parent.mkdir(parents=True, exist_ok=True)
+    spp = args.spp if args.spp is not None else int(scene.spp)
+    width, height = int(scene.width), int(scene.height)
+
+    with StopOnCtrlC() as ctrl_c:
+        progress = ProgressReporter(sys.stderr, width * height * spp, stop=lambda: ctrl_c.requested)
+        try:
+            result = render(scene, spp=args.spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
+                            progress=progress, **options)
+        finally:
+            progress.finish()
+
+    if result.spp < 1:
+        print("rtsss: stopped before the first sample per pixel finished; nothing written", file=sys.stderr)
+        return EXIT_STOPPED
+    imageio.write_exr(exr_path, result.aovs)
+    imageio.write_png(png_path, result.color, exposure=args.exposure, tonemap=args.tonemap)
+    _print_summary(result, exr_path, png_path, spp)
+    if result.stopped:
+        print(f"rtsss: stopped after {result.spp} of {spp} samples per pixel", file=sys.stderr)
+        return EXIT_STOPPED
+    return 0
+
+
+def _print_summary(result, exr_path, png_path, requested_spp):
+    height, width = result.color.shape[:2]
+    aovs = ", ".join(result.aovs)
+    rate = width * height * result.spp / result.seconds if result.seconds > 0 else 0.0
+    print(f"wrote {exr_path} ({aovs})")
+    print(f"wrote {png_path}")
+    spp = f"{result.spp} spp" if result.spp == requested_spp else f"{result.spp} of {requested_spp} spp"
+    print(f"{width}x{height}, {spp}, integrator {result.integrator}, {result.seconds:.2f} s "
+          f"({format_rate(rate)} samples/s)")
+
+
+def cmd_info(args) -> int:
+    scene = load_scene(args.scene)
+    print(scene.info())
+    return 0
+
+
+def cmd_selfcheck(args) -> int:
     from . import __version__
 
-    parser = argparse.ArgumentParser(prog="rtsss", description="Ray-traced subsurface scattering.")
-    parser.add_argument("--version", action="version", version=f"rtsss {__version__}")
-    sub = parser.add_subparsers(dest="command")
-    sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
-    sub.add_parser("render", help="render a scene (the renderer is not built yet: runs the self-check)")
+    print(f"rtsss {__version__}: material library self-check")
+    return _selfcheck()
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Entry point
+
+
+# Reported as one ``rtsss: error`` line: ours, bad values (SceneError is a ValueError), files and
+# missing optional packages (OpenEXR, Pillow, trimesh).
+_ERRORS = (CliError, ValueError, OSError, ImportError)
+
+
+def _error_message(e) -> str:
+    if isinstance(e, OSError) and e.filename is not None and e.strerror:
+        return f"{e.filename}: {e.strerror}"
+    return str(e) or type(e).__name__
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"rtsss: warning: {message}", file=sys.stderr)
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command in (None, "render", "selfcheck"):
-        print(f"rtsss {__version__}: material library self-check")
-        return _selfcheck()
-    parser.print_help()
-    return 2
+    if args.command is None:
+        parser.error("choose a command: render, info or selfcheck")
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = _show_warning
+        try:
+            return args.run(args)
+        except _ERRORS as e:
+            print(f"rtsss: error: {_error_message(e)}", file=sys.stderr)
+            return EXIT_ERROR
+        except KeyboardInterrupt:
+            print("\nrtsss: interrupted", file=sys.stderr)
+            return EXIT_STOPPED
 
 
 if __name__ == "__main__":

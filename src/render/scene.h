@@ -18,11 +18,12 @@ struct Texture {
     int image = -1;  // host side: index into SceneData::images
 
     RTSSS_HD bool valid() const { return data != nullptr; }
-    // Bilinear lookup with wrap-around; v = 0 is the top row (glTF / OBJ
-    // images are flipped by the loader to this convention).
+    // Bilinear lookup with wrap-around. OBJ convention: v points up, and the
+    // image is stored top row first, so v = 1 is row 0 (glTF UVs are flipped
+    // to this convention by the loader).
     RTSSS_HD Spectrum eval(float u, float v) const {
         const float x = (u - floorf(u)) * float(width) - 0.5f;
-        const float y = (v - floorf(v)) * float(height) - 0.5f;
+        const float y = (1.f - (v - floorf(v))) * float(height) - 0.5f;
         const float fx = floorf(x), fy = floorf(y);
         const float tx = x - fx, ty = y - fy;
         auto at = [&](int i, int j) {

@@ -1,4 +1,4 @@
-"""``rtsss.render``: render a Scene with one of the integrators.
+"""``rtsss.render`` (defined here, in ``rtsss.rendering``): render a Scene with one of the integrators.
 
 The native core (src/render) takes a plain "core scene" dict of numpy arrays
 (see ``rtsss.scene.Scene.to_core``) and an options dict; this module fills
