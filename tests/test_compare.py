@@ -40,3 +40,24 @@ def test_errors_and_images(rng):
     a = rng.random((8, 8, 3))
     assert side_by_side(a, a).shape == (8, 24, 3)
     assert error_heatmap(a, a).max() == 0
+
+
+def test_cli_compare(tmp_path):
+    import subprocess
+    import sys
+
+    from rtsss.imageio import write_exr
+    a = np.ones((8, 8, 3), np.float32)
+    b = a * 1.2
+    write_exr(tmp_path / "a.exr", {"color": a})
+    write_exr(tmp_path / "b.exr", {"color": b})
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "compare", str(tmp_path / "b.exr"), str(tmp_path / "a.exr"),
+                        "--json", "--no-flip", "--heatmap", str(tmp_path / "h.png"), "--side-by-side",
+                        str(tmp_path / "s.png")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["mean_relative_error"] == pytest.approx([0.2, 0.2, 0.2], rel=1e-5)
+    assert (tmp_path / "h.png").exists() and (tmp_path / "s.png").exists()
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "compare", str(tmp_path / "nope.exr"),
+                        str(tmp_path / "a.exr")], capture_output=True, text=True)
+    assert r.returncode == 2 and "no such file" in r.stderr and "Traceback" not in r.stderr

@@ -144,6 +144,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
     check.set_defaults(run=cmd_selfcheck)
+
+    cmp = sub.add_parser("compare", help="compare two EXR images (test against reference)",
+                         description="Compare TEST with REFERENCE (both EXR, the colour layer unless --layer): "
+                                     "relative RMSE, mean relative error and RMSE per channel, and HDR-FLIP if "
+                                     "flip-evaluator is installed. Optionally writes an error heatmap and a "
+                                     "side-by-side PNG (test | reference | heatmap).")
+    cmp.add_argument("test", metavar="TEST", help="image under test (.exr)")
+    cmp.add_argument("reference", metavar="REFERENCE", help="reference image (.exr)")
+    cmp.add_argument("--layer", default="color", help="EXR layer to compare (default color)")
+    cmp.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    cmp.add_argument("--heatmap", metavar="PNG", help="write the per-pixel relative error as a PNG")
+    cmp.add_argument("--side-by-side", metavar="PNG", help="write test | reference | heatmap as a PNG")
+    cmp.add_argument("--vmax", type=_finite_float, default=0.5, help="relative error shown as white (default 0.5)")
+    cmp.add_argument("--exposure", type=_finite_float, default=0.0, help="exposure of the side-by-side, stops")
+    cmp.add_argument("--no-flip", action="store_true", help="skip HDR-FLIP")
+    cmp.set_defaults(run=cmd_compare)
     return parser
 
 
@@ -387,6 +403,27 @@ def cmd_info(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    from .compare import compare_images, error_heatmap, side_by_side
+    from .imageio import read_exr, write_png_srgb8
+
+    images = []
+    for path in (args.test, args.reference):
+        if not Path(path).exists():
+            raise CliError(f"{path}: no such file")
+        layers = read_exr(path)
+        if args.layer not in layers:
+            raise CliError(f"{path}: no layer '{args.layer}' (has: {', '.join(sorted(layers))})")
+        images.append(layers[args.layer])
+    c = compare_images(images[0], images[1], with_flip=not args.no_flip)
+    print(c.to_json() if args.json else c.summary())
+    if args.heatmap:
+        write_png_srgb8(args.heatmap, error_heatmap(images[0], images[1], args.vmax))
+    if args.side_by_side:
+        write_png_srgb8(args.side_by_side, side_by_side(images[0], images[1], args.vmax, args.exposure))
+    return 0
+
+
 def cmd_selfcheck(args) -> int:
     from . import __version__
 
@@ -417,7 +454,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        parser.error("choose a command: render, info or selfcheck")
+        parser.error("choose a command: render, info, compare or selfcheck")
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = _show_warning

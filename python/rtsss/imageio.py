@@ -298,8 +298,16 @@ def to_srgb8(color, exposure: float = 0.0, tonemap: str = "aces"):
 def write_png(path, color, exposure: float = 0.0, tonemap: str = "aces") -> None:
     """Writes linear radiance ``color`` (H, W, 3) as an 8-bit sRGB PNG (see
     ``to_srgb8`` for the mapping; ``exposure`` in stops). The write is atomic."""
+    write_png_srgb8(path, to_srgb8(color, exposure, tonemap))
+
+
+def write_png_srgb8(path, rgb8) -> None:
+    """Writes an already display-encoded uint8 (H, W, 3) image as a PNG, atomically."""
     Image = _pil_image()
-    image = Image.fromarray(to_srgb8(color, exposure, tonemap))
+    a = np.asarray(rgb8)
+    if a.dtype != np.uint8 or a.ndim != 3 or a.shape[2] != 3:
+        raise ValueError(f"{path}: expected a uint8 image of shape (H, W, 3), got {a.dtype} {a.shape}")
+    image = Image.fromarray(a)
     _check_writable_folder(path)
     with _atomic_target(path) as tmp:
         image.save(tmp, format="PNG")
