@@ -156,3 +156,25 @@ def test_subtracted_profile_is_nonnegative_and_smaller():
     assert np.all(R_ms >= 0)
     assert np.all(R_ms <= R + 1e-6 * R)
     assert np.any(R_ms < 0.99 * R)
+
+
+def test_single_scattering_incidence_and_diffuse_scale():
+    # Isotropic closed forms: T(1) = (1 - ln 2) / 2, and diffuse / normal = 4/3 exactly.
+    assert lib.single_scattering_at_incidence(1.0, 0.0) == pytest.approx(0.5 * (1 - np.log(2)), rel=1e-4)
+    assert lib.single_scattering_diffuse_scale(0.0) == pytest.approx(4 / 3, rel=1e-4)
+    # Against adaptive quadrature of the defining integral for anisotropic media.
+    for g in (-0.5, 0.5, 0.8):
+        def hg(c):
+            return (1 - g * g) / (4 * np.pi * (1 + g * g - 2 * g * c) ** 1.5)
+
+        def T(mi):
+            si = np.sqrt(1 - mi * mi)
+            val, _ = integrate.dblquad(lambda phi, mo: hg(-mi * mo + si * np.sqrt(1 - mo * mo) * np.cos(phi))
+                                       * mo / (mi + mo), 0, 1, 0, 2 * np.pi)
+            return val
+        ref = integrate.quad(lambda m: 2 * m * T(m), 0, 1, limit=50)[0] / T(1.0)
+        assert lib.single_scattering_diffuse_scale(g) == pytest.approx(ref, rel=2e-3)
+        # The total of single_scattering_profile equals alpha T(1).
+        tot = gauss_legendre(lambda x: lib.single_scattering_profile(x, 1.0, 1.0, g) * 2 * np.pi * x,
+                             radial_edges(45.0, 120)).sum()
+        assert tot == pytest.approx(float(lib.single_scattering_at_incidence(1.0, g)), rel=2e-3)

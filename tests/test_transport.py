@@ -151,3 +151,29 @@ def test_single_scattering_estimator_on_slab(rng, g, T):
     for c in range(3):
         assert_mean(L[:, c], slab_single_scattering(sigma_s[c], SIGMA_T[c], T, g), f"slab SS g={g} T={T} c={c}",
                     rel_floor=1e-4)
+
+
+@pytest.mark.parametrize("L", [0.3, 2.0, 6.0])
+def test_two_sided_distance_sampler_matches_pdf(rng, L):
+    weights = np.array([0.2, 0.5, 0.3])
+    u = rng.random((N, 3))
+    s = lib.sample_distance_two_sided(SIGMA_T, L, weights, u[:, 0], u[:, 1], u[:, 2])
+    assert np.all((s.t >= 0) & (s.t <= L))
+    assert np.allclose(s.pdf, lib.pdf_distance_two_sided(SIGMA_T, L, weights, s.t), rtol=1e-5)
+    edges = np.linspace(0, L, 41)
+    prob = gauss_legendre(lambda t: lib.pdf_distance_two_sided(SIGMA_T, L, weights, t), edges)
+    assert abs(prob.sum() - 1) < 1e-5
+    assert_chi2(np.histogram(s.t, edges)[0], prob, N, f"two-sided distance sampling L={L}")
+
+
+@pytest.mark.parametrize("T", [0.2, 1.5, 5.0])
+def test_two_sided_single_scattering_is_unbiased_on_slab(rng, T):
+    sigma_s = SIGMA_T * np.array([0.9, 0.7, 0.5])
+    u = rng.random((N, 7))
+    d = lib.sample_distance_two_sided(SIGMA_T, T, np.ones(3), u[:, 0], u[:, 6], u[:, 1])
+    ws, _ = lib.hg_sample(np.array([0.0, 0.0, -1.0]), 0.3, u[:, 2], u[:, 3])
+    h = np.where(ws[:, 2] < 0, (T - d.t) / np.maximum(-ws[:, 2], 1e-12), d.t / np.maximum(ws[:, 2], 1e-12))
+    pw = lib.single_scattering_weight(sigma_s, SIGMA_T, d.t, np.minimum(h, 1e30), d.pdf)
+    for c in range(3):
+        assert_mean(pw[:, c], slab_single_scattering(sigma_s[c], SIGMA_T[c], T, 0.3), f"two-sided SS T={T} c={c}",
+                    rel_floor=1e-4)

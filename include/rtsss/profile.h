@@ -128,6 +128,35 @@ RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, fl
     return alpha * sigma_t / fmaxf(r, 1e-7f / sigma_t) * integral;
 }
 
+// Total single scattering of a half-space for light entering at direction
+// cosine mu_i, per unit single-scattering albedo (index-matched, HG phase):
+//   T(mu_i) = integral over the upper hemisphere of p(cos theta) mu_o / (mu_i + mu_o) dw_o,
+// where theta is the angle between the inward and the outgoing propagation
+// directions. T(1) is the integral of single_scattering_profile / alpha;
+// for g = 0, T(1) = (1 - ln 2) / 2.
+RTSSS_FN float single_scattering_at_incidence(float mu_i, float g) {
+    const float si = safe_sqrt(1.f - mu_i * mu_i);
+    auto over_mu_o = [&](float mu_o) {
+        const float so = safe_sqrt(1.f - mu_o * mu_o);
+        auto over_phi = [&](float phi) { return hg_phase(-mu_i * mu_o + si * so * cosf(phi), g); };
+        // The integrand is even in phi: integrate [0, pi] and double.
+        return 2.f * integrate_gauss_legendre16(over_phi, 0.f, kPi) * mu_o / (mu_i + mu_o);
+    };
+    return integrate_gauss_legendre16(over_mu_o, 0.f, 1.f);
+}
+
+// Ratio of single scattering under diffuse (cosine-distributed) entry to
+// single scattering under normal incidence: 2 int_0^1 T(mu) mu dmu / T(1).
+// Exactly 4/3 for isotropic scattering. single_scattering_profile models a
+// normal pencil beam; rtsss's single-scattering estimator, like its boundary
+// model, couples light diffusely, so the part of the diffusion profile it
+// replaces is this much larger. Costs 16^3 phase evaluations: compute it once
+// per material, not per shading point.
+RTSSS_FN float single_scattering_diffuse_scale(float g) {
+    auto weighted = [&](float mu) { return 2.f * mu * single_scattering_at_incidence(mu, g); };
+    return integrate_gauss_legendre16(weighted, 0.f, 1.f) / single_scattering_at_incidence(1.f, g);
+}
+
 // ---------------------------------------------------------------- RGB profile
 // The length the profile's fits take. The fits were made for isotropic
 // scattering, where it is the mean free path 1/sigma_t. For anisotropic media
@@ -148,6 +177,7 @@ struct DiffusionProfile {
     // Single-scattering correction (used when single scattering is rendered
     // explicitly): R - R1 is evaluated instead of R, clamped at zero.
     bool subtract_single_scattering;
+    float single_scattering_scale;  // multiplies R1 (1: normal incidence; see single_scattering_diffuse_scale)
     Spectrum sigma_t, albedo;
     float g;
 };
@@ -155,11 +185,15 @@ struct DiffusionProfile {
 // Builds the profile of a material. r_max is the radius that holds fraction
 // `quantile` of the widest channel's radial distribution, unless
 // `r_max_override` > 0 is given. `subtract_single_scattering` selects the
-// corrected profile for use together with the single-scattering estimator.
+// corrected profile for use together with the single-scattering estimator,
+// with R1 scaled by `single_scattering_scale` (pass
+// single_scattering_diffuse_scale(g) when single scattering is estimated
+// with diffuse coupling, as rtsss does; 1 for a normal pencil beam).
 RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k,
                                                  ProfileFit fit = ProfileFit::diffuse_transmission_mfp,
                                                  bool subtract_single_scattering = false,
-                                                 float quantile = 0.999f, float r_max_override = 0.f) {
+                                                 float quantile = 0.999f, float r_max_override = 0.f,
+                                                 float single_scattering_scale = 1.f) {
     DiffusionProfile p;
     p.A = k.surface_albedo;
     float widest = 0.f;
@@ -170,6 +204,7 @@ RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k
     p.channel_prob = discrete3_probabilities(p.A);
     p.r_max = r_max_override > 0.f ? r_max_override : burley_quantile(quantile, widest);
     p.subtract_single_scattering = subtract_single_scattering;
+    p.single_scattering_scale = single_scattering_scale;
     p.sigma_t = k.sigma_t;
     p.albedo = k.albedo;
     p.g = k.g;
@@ -182,7 +217,8 @@ RTSSS_FN Spectrum profile_eval(const DiffusionProfile& p, float r) {
     for (int i = 0; i < 3; ++i) {
         float v = burley_profile(r, p.A[i], p.d[i]);
         if (p.subtract_single_scattering)
-            v = fmaxf(v - single_scattering_profile(r, p.sigma_t[i], p.albedo[i], p.g), 0.f);
+            v = fmaxf(v - p.single_scattering_scale * single_scattering_profile(r, p.sigma_t[i], p.albedo[i], p.g),
+                      0.f);
         R[i] = v;
     }
     return R;

@@ -9,7 +9,8 @@
 //       * sum_lights Li cos_e lobe(cos_e) / pdf_light
 //
 // With HG sampling p / pdf = 1. The shadow rays start at p_e, the scattering
-// ray's own boundary hit. Distances are sampled per channel from exponentials
+// ray's own boundary hit. Distances are sampled (sample_distance, or the
+// two-sided variant below that rtsss uses) per channel from exponentials
 // of rate sigma_t[c] truncated to [0, L], the channel picked with probability
 // proportional to `channel_weights` (typically the path throughput), and the
 // pdf is the mixture over channels (one-sample MIS), so no channel whose
@@ -45,6 +46,25 @@ RTSSS_FN DistanceSample sample_distance(Spectrum sigma_t, float L, Spectrum chan
     s.channel = sample_discrete3(channel_weights, u_channel, prob);
     s.t = sample_truncated_exponential(u, sigma_t[s.channel], L);
     s.pdf = pdf_distance(sigma_t, L, channel_weights, s.t);
+    return s;
+}
+
+// Two-sided distance sampling on a segment of finite length L: with
+// probability 1/2 from the extinction seen from the start (light entering
+// where the ray enters, as in front-lit parts), otherwise from the end
+// (t = L - x: light arriving through the far side, as in back-lit thin
+// parts, where the integrand is nearly flat in t and one-sided sampling
+// wastes most samples near the entry). The pdf is the mixture of the two
+// (one-sample MIS), each itself the channel mixture of pdf_distance.
+RTSSS_FN float pdf_distance_two_sided(Spectrum sigma_t, float L, Spectrum channel_weights, float t) {
+    return 0.5f * (pdf_distance(sigma_t, L, channel_weights, t) + pdf_distance(sigma_t, L, channel_weights, L - t));
+}
+
+RTSSS_FN DistanceSample sample_distance_two_sided(Spectrum sigma_t, float L, Spectrum channel_weights,
+                                                  float u_channel, float u_side, float u) {
+    DistanceSample s = sample_distance(sigma_t, L, channel_weights, u_channel, u);
+    if (u_side >= 0.5f) s.t = fmaxf(L - s.t, 0.f);
+    s.pdf = pdf_distance_two_sided(sigma_t, L, channel_weights, s.t);
     return s;
 }
 

@@ -191,6 +191,10 @@ _def("burley_sample_truncated", [_u("u"), _s("d", positive), _s("r_max", positiv
      "Exact sample of the radial density truncated to [0, r_max].")
 _def("single_scattering_profile", [_s("r", nonnegative), _s("sigma_t", positive), _s("alpha", unit_interval), _g],
      [("R1", 1)], "Single-scattering radial exitance of a normal pencil beam into an index-matched half-space.")
+_def("single_scattering_at_incidence", [_s("mu_i", unit_interval), _g], [("T", 1)],
+     "Total single scattering of a half-space per unit albedo for entry direction cosine mu_i (HG phase).")
+_def("single_scattering_diffuse_scale", [_g], [("scale", 1)],
+     "Single scattering under diffuse entry relative to normal incidence (4/3 for g = 0).")
 _def("diffusion_profile", PROFILE, [("A", 3), ("d", 3), ("channel_prob", 3), ("r_max", 1)],
      "The RGB profile a material gets: albedo, shape, channel probabilities and sampling radius.", **_MAT)
 _def("profile_eval", PROFILE + [_s("r", nonnegative)], [("R", 3)],
@@ -237,6 +241,11 @@ _def("sample_distance", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("
      "Truncated-exponential distance along the ray, channel picked by weight, mixture pdf.", ints=("channel",))
 _def("pdf_distance", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("channel_weights", nonnegative),
                       _s("t")], [("pdf", 1)], "Mixture density of sample_distance.")
+_def("sample_distance_two_sided", [_v("sigma_t", positive), _s("L", positive), _v("channel_weights", nonnegative),
+                                   _u("u_channel"), _u("u_side"), _u("u")], [("t", 1), ("pdf", 1), ("channel", 1)],
+     "Half from the start, half from the end of [0, L] (t = L - x); mixture pdf.", ints=("channel",))
+_def("pdf_distance_two_sided", [_v("sigma_t", positive), _s("L", positive), _v("channel_weights", nonnegative),
+                                _s("t")], [("pdf", 1)], "Mixture density of sample_distance_two_sided.")
 _def("single_scattering_weight", [_v("sigma_s", nonnegative), _v("sigma_t", nonnegative), _s("t", nonnegative),
                                   _s("h", nonnegative), _s("pdf_t", nonnegative),
                                   Arg("phase_over_pdf", 1, nonnegative, default=1.0)], [("w", 3)],

@@ -32,6 +32,8 @@ DEFAULT_OPTIONS = {
     "probe_kernel": "three_axis",  # rtsss: normal | camera_facing | three_axis
     "max_radius": 0.0,            # rtsss: probe radius in scene units (0: the profile's own r_max)
     "profile_fit": "diffuse_transmission_mfp",
+    "far_side_hits": "auto",      # rtsss: probe hits on the object's far side: auto (skip while transmission
+                                  # or single scattering is on) | keep | skip
     "boundary": "diffuse",        # diffuse | dielectric (rtsss, randomwalk) | index_matched (randomwalk)
     "max_scatter": 100000,        # randomwalk: scattering events before a path is dropped
     # Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8), for the study;
@@ -85,7 +87,8 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
     if not isinstance(mr, (int, float, np.floating)) or not np.isfinite(mr) or mr < 0:
         raise ValueError(f"max_radius = {mr!r} is out of range: expected finite, >= 0")
     opts["max_radius"] = float(mr)
-    for k, allowed in (("probe_kernel", PROBE_KERNELS), ("boundary", BOUNDARIES), ("profile_fit", PROFILE_FITS)):
+    for k, allowed in (("probe_kernel", PROBE_KERNELS), ("boundary", BOUNDARIES), ("profile_fit", PROFILE_FITS),
+                       ("far_side_hits", ("auto", "keep", "skip"))):
         if opts[k] not in allowed:
             raise ValueError(f"{k} = {opts[k]!r} is not one of {', '.join(map(repr, allowed))}")
     if opts.pop("rtxcr"):

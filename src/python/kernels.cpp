@@ -109,6 +109,8 @@ const std::map<std::string, Kernel> kTable = {
     K(burley_pdf_truncated, 3, 1, o[0] = burley_pdf_truncated(a[0], a[1], a[2])),
     K(burley_sample_truncated, 3, 1, o[0] = burley_sample_truncated(a[0], a[1], a[2])),
     K(single_scattering_profile, 4, 1, o[0] = single_scattering_profile(a[0], a[1], a[2], a[3])),
+    K(single_scattering_at_incidence, 2, 1, o[0] = single_scattering_at_incidence(a[0], a[1])),
+    K(single_scattering_diffuse_scale, 1, 1, o[0] = single_scattering_diffuse_scale(a[0])),
     K(diffusion_profile, kProfileCols, 10, const DiffusionProfile p = profile_at(a); W(o, p.A); W(o + 3, p.d);
       W(o + 6, p.channel_prob); o[9] = p.r_max),
     K(profile_eval, kProfileCols + 1, 3, W(o, profile_eval(profile_at(a), a[kProfileCols]))),
@@ -144,6 +146,10 @@ const std::map<std::string, Kernel> kTable = {
     K(sample_distance, 9, 3, const DistanceSample s = sample_distance(V(a), a[3], V(a + 4), a[7], a[8]);
       o[0] = s.t; o[1] = s.pdf; o[2] = float(s.channel)),
     K(pdf_distance, 8, 1, o[0] = pdf_distance(V(a), a[3], V(a + 4), a[7])),
+    K(sample_distance_two_sided, 10, 3,
+      const DistanceSample s = sample_distance_two_sided(V(a), a[3], V(a + 4), a[7], a[8], a[9]);
+      o[0] = s.t; o[1] = s.pdf; o[2] = float(s.channel)),
+    K(pdf_distance_two_sided, 8, 1, o[0] = pdf_distance_two_sided(V(a), a[3], V(a + 4), a[7])),
     K(single_scattering_weight, 10, 3, W(o, single_scattering_weight(V(a), V(a + 3), a[6], a[7], a[8], a[9]))),
     K(eval_single_scattering, 12, 3,
       W(o, eval_single_scattering(V(a), V(a + 3), V(a + 6), a[9], boundary_at(a + 10)))),

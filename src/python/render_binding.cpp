@@ -89,7 +89,8 @@ Material material(nb::handle d, const std::string& path, std::vector<std::vector
         m.profile_fit = int(fit);
         const float r_max = nb::cast<float>(opts["max_radius"]);
         m.coeffs = compute_coefficients(m.sss);
-        m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max);
+        m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
+        m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale);
         m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max);
         // Textured materials: a radius that covers the widest colour of the texture too.
         if (m.texture.image >= 0 && r_max <= 0.f) {
@@ -175,6 +176,9 @@ IntegratorOptions options(const nb::dict& o) {
     opt.boundary = b == "dielectric" ? BoundaryModel::dielectric
                    : b == "index_matched" ? BoundaryModel::index_matched : BoundaryModel::diffuse;
     opt.max_scatter = nb::cast<int>(o["max_scatter"]);
+    const std::string fs = nb::cast<std::string>(o["far_side_hits"]);
+    opt.far_side_hits = fs == "keep" ? IntegratorOptions::FarSide::keep
+                        : fs == "skip" ? IntegratorOptions::FarSide::skip : IntegratorOptions::FarSide::automatic;
     opt.rtxcr_ss_uniform = nb::cast<bool>(o["rtxcr_ss_uniform"]);
     opt.rtxcr_probe_axis = nb::cast<bool>(o["rtxcr_probe_axis"]);
     opt.rtxcr_first_hit = nb::cast<bool>(o["rtxcr_first_hit"]);

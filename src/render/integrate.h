@@ -140,6 +140,10 @@ struct Integrator {
             const ProbeFrame pf = make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
             const ProbeFrame pf_normal = make_probe_frame(ProbeKernel::normal, sh.p, sh.ng, wo, prof);
             const ProbeFrame pf_camera = make_probe_frame(ProbeKernel::camera_facing, sh.p, sh.ng, wo, prof);
+            const bool skip_far_side =
+                opt.far_side_hits == IntegratorOptions::FarSide::skip ||
+                (opt.far_side_hits == IntegratorOptions::FarSide::automatic &&
+                 (opt.transmission || opt.single_scattering));
             for (int i = 0; i < opt.profile_samples; ++i) {
                 const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
                 // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -163,6 +167,7 @@ struct Integrator {
                     }
                     if (s.tri_material[h.tri] != sh.material) continue;  // any surface of the same material
                     const ExitVertex e = exit_at(h);
+                    if (skip_far_side && dot(e.ng, sh.ng) < 0.f) continue;
                     const Spectrum w = probe_hit_weight(f, prof, e.q, e.ng) * w_out * inv;
                     const int before = n;
                     add_exit(ev, n, e.q, e.ng, e.ns, w, kDiffusion);
@@ -188,8 +193,8 @@ struct Integrator {
                     const int N = opt.scattering_samples;
                     const float inv_s = inv_t / float(N);
                     for (int j = 0; j < N; ++j) {
-                        const float uc = rng.next(), ud = rng.next(), ua = rng.next(), ub = rng.next();
-                        DistanceSample ds = sample_distance(k.sigma_t, L, Spectrum(1.f), uc, ud);
+                        const float uc = rng.next(), us = rng.next(), ud = rng.next(), ua = rng.next(), ub = rng.next();
+                        DistanceSample ds = sample_distance_two_sided(k.sigma_t, L, Spectrum(1.f), uc, us, ud);
                         if (opt.rtxcr_ss_uniform) {
                             // RTXCR: step j + 1 of N + 1 along the ray, weight L / (N + 1), the sum
                             // divided by N (inv_s below): an effective pdf of N (N + 1) / L / N.
@@ -402,7 +407,8 @@ struct Integrator {
                     sm.transmission_color = vmin(vmax(color, Spectrum(0.f)), Spectrum(1.f));
                     k = compute_coefficients(sm);
                     const float rmax = m.profile.r_max;
-                    prof = make_diffusion_profile(k, ProfileFit(int(m.profile_fit)), opt.single_scattering, 0.999f, rmax);
+                    prof = make_diffusion_profile(k, ProfileFit(int(m.profile_fit)), opt.single_scattering, 0.999f, rmax,
+                                                  m.ss_scale);
                 }
                 if (opt.type == IntegratorType::randomwalk) {
                     randomwalk_exit(sh, m, k, wo, rng, ev, n_exit);

@@ -38,6 +38,11 @@ struct IntegratorOptions {
     int max_scatter = 100000;
     // Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8),
     // each switchable, for the ground-truth study; all off by default.
+    // Probe hits on the far side of the object (normal facing away from the
+    // shading normal) carry light through the object, which the transmission
+    // estimators also carry. auto: skipped while transmission or single
+    // scattering is on, kept otherwise (as pbrt does); keep; skip.
+    enum class FarSide : int { automatic = 0, keep = 1, skip = 2 } far_side_hits = FarSide::automatic;
     bool rtxcr_ss_uniform = false;    // single scattering: N uniform steps, weight L/(N+1), then / N
     bool rtxcr_probe_axis = false;    // one probe axis: normal, or camera-facing with probability 1/2, no MIS
     bool rtxcr_first_hit = false;     // keep the first probe hit only, and only on the same object

@@ -50,6 +50,7 @@ struct Material {
     DiffusionProfile profile;          // with single scattering subtracted
     DiffusionProfile profile_full;     // without
     int profile_fit = 1;               // rtsss::ProfileFit
+    float ss_scale = 1.f;              // single_scattering_diffuse_scale(anisotropy)
 };
 
 enum class LightType : int { directional = 0, point = 1, spot = 2, sphere = 3, constant = 4, envmap = 5, mesh = 6 };

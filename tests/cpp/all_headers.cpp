@@ -90,6 +90,9 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
 
     const DistanceSample ds = sample_distance(k.sigma_t, 1.f, Vec3(1.f), u0, u1);
     acc += ds.pdf + pdf_distance(k.sigma_t, 1.f, Vec3(1.f), ds.t);
+    const DistanceSample d2 = sample_distance_two_sided(k.sigma_t, 1.f, Vec3(1.f), u0, u1, u2);
+    acc += d2.pdf + pdf_distance_two_sided(k.sigma_t, 1.f, Vec3(1.f), d2.t);
+    acc += single_scattering_at_incidence(0.5f, 0.3f) + single_scattering_diffuse_scale(0.3f);
     const Spectrum w = single_scattering_weight(k.sigma_s, k.sigma_t, ds.t, 0.2f, ds.pdf);
     acc += eval_single_scattering(rs.weight, w, Vec3(1.f), 0.5f, b).x;
     acc += integrate_gauss_legendre16([](float x) { return x * x; }, 0.f, 1.f);
