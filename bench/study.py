@@ -127,10 +127,12 @@ def head_study(spp_ref, spp, pixels):
 
 def equal_time(spp_rtsss, spp_truth):
     """rtsss at spp_rtsss against randomwalk given the same wall time, both
-    judged against a high-spp randomwalk, on the backlit 1-mfp slab and the shell."""
+    judged against a high-spp randomwalk: the backlit 1-mfp slab, the shell,
+    and the thick front-lit sphere (long walks)."""
     out = []
     for name, core in (("slab 1 mfp backlit", slab_scene(1.0, True, pixels=32)),
-                       ("shell ~2 mfp", shell_scene(1.5e-3, pixels=32))):
+                       ("shell ~2 mfp", shell_scene(1.5e-3, pixels=32)),
+                       ("sphere 20 mfp front-lit", sphere_scene(20.0, pixels=32))):
         truth = render_variant(core, "randomwalk", spp_truth, seed=5001)
         mask = truth.aovs["depth"][..., 0] > 0
         a = render_variant(core, "rtsss", spp_rtsss, seed=21)
@@ -246,12 +248,12 @@ def main():
     (out / "img").mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     q = a.quick
-    slabs = slab_study([0.5, 1, 2, 5, 10, 20], 64 if q else 1024, 16 if q else 64)
-    shells = shell_study([0.5, 1, 2, 5, 10] if not q else [1, 2], 32 if q else 256, 8 if q else 64,
-                         24 if q else 40, out / "img")
-    sphere = sphere_study(32 if q else 256, 8 if q else 64)
-    head = head_study(16 if q else 128, 4 if q else 32, 24 if q else 48)
-    eq = equal_time(4 if q else 16, 64 if q else 1024)
+    slabs = slab_study([0.5, 1, 2, 5, 10, 20], 64 if q else 4096, 16 if q else 256)
+    shells = shell_study([0.5, 1, 2, 5, 10] if not q else [1, 2], 32 if q else 2048, 8 if q else 256,
+                         24 if q else 48, out / "img")
+    sphere = sphere_study(32 if q else 2048, 8 if q else 256)
+    head = head_study(16 if q else 1024, 4 if q else 128, 24 if q else 64)
+    eq = equal_time(4 if q else 64, 64 if q else 4096)
     plot(slabs, shells, out / "img" / "validation_thickness.png")
     meta = dict(command="bench/study.py" + (" --quick" if q else ""), seconds=time.time() - t0,
                 machine=f"{platform.machine()}, {__import__('os').cpu_count()} cores")
