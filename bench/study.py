@@ -1,5 +1,6 @@
 """The ground-truth study: where the diffusion profile fails, and how much
-ray-traced transmission and single scattering repair it (docs/validation.md).
+ray-traced transmission and single scattering repair it (docs/validation.md
+summarises; this script writes every number to docs/validation-data.md).
 
 Renders each scene with every integrator variant of study_scenes.VARIANTS
 and with the `randomwalk` ground truth (same boundary model, the diffuse
@@ -7,7 +8,7 @@ one, specular layer off), compares, and writes tables, plots and images.
 
     .dev/bin/python bench/study.py [--quick] [--out docs]      # needs matplotlib
 
-Every number in docs/validation.md comes from one run of this script; the
+Every number in docs/validation-data.md comes from one run of this script; the
 command line and the machine are recorded at its top.
 """
 
@@ -236,7 +237,7 @@ def write_doc(out, meta, slab_rows, shell_rows, sphere_rows, head_rows, eq_rows)
         w(f"| {r['scene']} | {r['rtsss_spp']} ({r['rtsss_s']:.2f}) | {r['rw_spp']} ({r['rw_s']:.2f}) | "
           f"{r['rtsss_bias']:+.1%} / {r['rtsss_rrmse']:.3f} | {r['rw_bias']:+.1%} / {r['rw_rrmse']:.3f} |")
     w("")
-    (out / "validation.md").write_text("\n".join(L) + "\n")
+    (out / "validation-data.md").write_text("\n".join(L) + "\n")
 
 
 def main():
@@ -258,7 +259,7 @@ def main():
     meta = dict(command="bench/study.py" + (" --quick" if q else ""), seconds=time.time() - t0,
                 machine=f"{platform.machine()}, {__import__('os').cpu_count()} cores")
     write_doc(out, meta, slabs, shells, sphere, head, eq)
-    print(f"wrote {out / 'validation.md'} in {time.time() - t0:.0f} s")
+    print(f"wrote {out / 'validation-data.md'} in {time.time() - t0:.0f} s")
 
 
 if __name__ == "__main__":
