@@ -35,7 +35,7 @@ if(NOT embree_FOUND OR NOT TBB_FOUND)
                       "./rtsss.sh setup installs them)")
 endif()
 add_library(rtsss_render STATIC src/render/scene_data.cpp src/render/embree_tracer.cpp src/render/render.cpp
-            src/render/bench_trace.cpp)
+            src/render/bench_trace.cpp src/render/bvh.cpp)
 target_link_libraries(rtsss_render PUBLIC rtsss embree TBB::tbb)
 set_target_properties(rtsss_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(rtsss_render PRIVATE -Wall -Wextra)

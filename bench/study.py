@@ -91,6 +91,7 @@ def shell_study(ks, spp_ref, spp, pixels, images_out):
         order = ["randomwalk", "rtsss", "diffusion", "diffusion (all hits)", "rtxcr"]
         scale = 0.8 / max(float(np.percentile(pics["randomwalk"], 99)), 1e-6)
         strip = np.concatenate([tonemap_srgb8(pics[n] * scale) for n in order if n in pics], axis=1)
+        strip = np.repeat(np.repeat(strip, 4, axis=0), 4, axis=1)  # 4x nearest-neighbour, for reading
         from rtsss.imageio import write_png_srgb8
         write_png_srgb8(images_out / "validation_shell.png", strip)
     return rows

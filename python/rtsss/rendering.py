@@ -36,6 +36,7 @@ DEFAULT_OPTIONS = {
                                   # or single scattering is on) | keep | skip
     "boundary": "diffuse",        # diffuse | dielectric (rtsss, randomwalk) | index_matched (randomwalk)
     "max_scatter": 100000,        # randomwalk: scattering events before a path is dropped
+    "tracer": "embree",           # CPU ray tracer: embree | bvh (the GPU backend's BVH, traversed on the CPU)
     # Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8), for the study;
     # "rtxcr": true switches all five on.
     "rtxcr": False,
@@ -88,7 +89,7 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
         raise ValueError(f"max_radius = {mr!r} is out of range: expected finite, >= 0")
     opts["max_radius"] = float(mr)
     for k, allowed in (("probe_kernel", PROBE_KERNELS), ("boundary", BOUNDARIES), ("profile_fit", PROFILE_FITS),
-                       ("far_side_hits", ("auto", "keep", "skip"))):
+                       ("far_side_hits", ("auto", "keep", "skip")), ("tracer", ("embree", "bvh"))):
         if opts[k] not in allowed:
             raise ValueError(f"{k} = {opts[k]!r} is not one of {', '.join(map(repr, allowed))}")
     if opts.pop("rtxcr"):

@@ -246,6 +246,7 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
     const uint64_t seed = nb::cast<uint64_t>(opts["seed"]);
     const int threads = nb::cast<int>(opts["threads"]);
     const int pixels = scene->camera.width * scene->camera.height;
+    const CpuTracer tracer = nb::cast<std::string>(opts["tracer"]) == "bvh" ? CpuTracer::bvh : CpuTracer::embree;
     RenderOutput out;
     {
         nb::gil_scoped_release release;
@@ -255,7 +256,7 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
             nb::object r = progress(done * pixels, total * pixels);
             return r.is_none() || nb::cast<bool>(r);
         };
-        out = render_cpu(*scene, opt, spp, seed, threads, cb);
+        out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer);
     }
     nb::dict res;
     const int H = out.height, W = out.width;
@@ -293,7 +294,28 @@ nb::dict bench_trace(nb::dict core, nb::dict opts, uint64_t primary, int rounds,
     return d;
 }
 
+nb::dict compare_tracers_py(nb::dict core, nb::dict opts, uint64_t rays, uint64_t seed) {
+    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
+    TracerAgreement a;
+    {
+        nb::gil_scoped_release release;
+        a = compare_tracers(*scene, rays, seed);
+    }
+    nb::dict d;
+    d["rays"] = a.rays;
+    d["hits"] = a.hits;
+    d["same_triangle"] = a.same_triangle;
+    d["same_distance"] = a.same_distance;
+    d["occlusion_agree"] = a.occlusion_agree;
+    d["max_relative_t_error"] = a.max_relative_t_error;
+    d["bvh_nodes"] = a.bvh_nodes;
+    d["bvh_depth"] = a.bvh_depth;
+    return d;
+}
+
 void bind_render(nb::module_& m) {
+    m.def("compare_tracers", &compare_tracers_py, nb::arg("core"), nb::arg("options"), nb::arg("rays"),
+          nb::arg("seed"), "Agreement of the GPU-layout BVH tracer with Embree on random rays.");
     m.def("bench_trace", &bench_trace, nb::arg("core"), nb::arg("options"), nb::arg("primary"), nb::arg("rounds"),
           nb::arg("seed"), "Tracing throughput of the renderer's tracer against a bare Embree loop (one thread).");
     m.def("render", &render, nb::arg("core"), nb::arg("options"), nb::arg("progress").none() = nb::none(),

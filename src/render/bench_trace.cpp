@@ -2,9 +2,12 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <vector>
 
+#include "bvh.h"
 #include "embree_tracer.h"
 #include "integrator.h"
 
@@ -99,6 +102,52 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
     rtcReleaseScene(es);
     rtcReleaseDevice(dev);
     return b;
+}
+
+TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t seed) {
+    const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
+    const Bvh bvh(scene.positions, scene.indices);
+    const BvhTracer bt{bvh.view()};
+    Vec3 lo(1e30f), hi(-1e30f);
+    for (size_t i = 0; i < scene.positions.size(); i += 3) {
+        const Vec3 p(scene.positions[i], scene.positions[i + 1], scene.positions[i + 2]);
+        lo = vmin(lo, p);
+        hi = vmax(hi, p);
+    }
+    const Vec3 c = 0.5f * (lo + hi);
+    const float R = 0.75f * length(hi - lo);
+    TracerAgreement a;
+    a.bvh_nodes = int(bvh.nodes.size());
+    a.bvh_depth = bvh.depth;
+    Pcg32 rng(seed, 11);
+    for (uint64_t i = 0; i < rays; ++i) {
+        // Origins in a ball around the bounds (inside and outside the meshes), uniform directions;
+        // every fourth ray aims at a random vertex so that most rays hit.
+        const Vec3 o = c + R * std::cbrt(rng.next_float()) * sample_uniform_sphere(rng.next_float(), rng.next_float());
+        Vec3 d = sample_uniform_sphere(rng.next_float(), rng.next_float());
+        if (i % 4 == 0) {
+            const size_t v = size_t(rng.next_u32() % uint32_t(scene.positions.size() / 3));
+            const Vec3 q(scene.positions[3 * v], scene.positions[3 * v + 1], scene.positions[3 * v + 2]);
+            if (length(q - o) > 0.f) d = normalize(q - o + 1e-3f * R * sample_uniform_sphere(rng.next_float(), rng.next_float()));
+        }
+        const float tmax = (i % 3 == 0) ? R * rng.next_float() : 1e30f;
+        const Hit he = embree.intersect(o, d, 0.f, tmax), hb = bt.intersect(o, d, 0.f, tmax);
+        ++a.rays;
+        if (he.valid()) ++a.hits;
+        if (he.valid() == hb.valid()) {
+            if (!he.valid() || he.tri == hb.tri) {
+                ++a.same_triangle;
+            } else {
+                const double rel = std::fabs(double(he.t) - double(hb.t)) / std::max(double(he.t), 1e-30);
+                if (rel < 1e-4) ++a.same_distance;
+            }
+            if (he.valid() && hb.valid())
+                a.max_relative_t_error = std::max(a.max_relative_t_error,
+                                                  std::fabs(double(he.t) - double(hb.t)) / std::max(double(he.t), 1e-30));
+        }
+        if (embree.occluded(o, d, 0.f, tmax) == bt.occluded(o, d, 0.f, tmax)) ++a.occlusion_agree;
+    }
+    return a;
 }
 
 }  // namespace rtsss::render

@@ -19,4 +19,14 @@ struct TraceBenchmark {
 // diffuse bounce from each hit (secondary), `rounds` times each, on one thread.
 TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int rounds, uint64_t seed);
 
+// Agreement of the BVH tracer (bvh.h) with Embree on random rays through the
+// scene's bounds (closest hit: same triangle, or same distance where two
+// triangles tie at an edge; any-hit: same answer).
+struct TracerAgreement {
+    uint64_t rays = 0, hits = 0, same_triangle = 0, same_distance = 0, occlusion_agree = 0;
+    double max_relative_t_error = 0.0;
+    int bvh_nodes = 0, bvh_depth = 0;
+};
+TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t seed);
+
 }  // namespace rtsss::render

@@ -6,16 +6,19 @@
 
 #include <algorithm>
 
+#include "bvh.h"
 #include "embree_tracer.h"
 #include "integrate.h"
 
 namespace rtsss::render {
 
-RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                        int threads, const std::function<bool(int, int)>& progress) {
+namespace {
+
+template <class Tracer>
+RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options, int spp,
+                         uint64_t seed, int threads, const std::function<bool(int, int)>& progress) {
     const SceneView view = scene.view();
-    const EmbreeTracer tracer(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
-    const Integrator<EmbreeTracer> integ{view, tracer, options};
+    const Integrator<Tracer> integ{view, tracer, options};
     const int W = view.width, H = view.height;
     const size_t N = size_t(W) * size_t(H);
     std::vector<double> sum_color(3 * N, 0.0), sum_comp[4];
@@ -72,6 +75,18 @@ RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options
     out.depth = avg(sum_depth);
     for (int k = 0; k < 4; ++k) out.component[k] = avg(sum_comp[k]);
     return out;
+}
+
+}  // namespace
+
+RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                        int threads, const std::function<bool(int, int)>& progress, CpuTracer tracer) {
+    if (tracer == CpuTracer::bvh) {
+        const Bvh bvh(scene.positions, scene.indices);
+        return render_with(scene, BvhTracer{bvh.view()}, options, spp, seed, threads, progress);
+    }
+    const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
+    return render_with(scene, embree, options, spp, seed, threads, progress);
 }
 
 }  // namespace rtsss::render

@@ -19,9 +19,14 @@ struct RenderOutput {
     bool stopped = false;
 };
 
+// Which tracer the CPU loop uses: Embree (default), or the BVH that the GPU
+// backend traverses (bvh.h), to check that backend's hits on the CPU.
+enum class CpuTracer : int { embree = 0, bvh = 1 };
+
 // progress(done_passes, total_passes) is called between passes from the
 // calling thread; returning false stops after the pass in progress.
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                        int threads, const std::function<bool(int, int)>& progress);
+                        int threads, const std::function<bool(int, int)>& progress,
+                        CpuTracer tracer = CpuTracer::embree);
 
 }  // namespace rtsss::render

@@ -1,0 +1,57 @@
+"""The BVH the GPU backend traverses (src/render/bvh.h), checked on the CPU:
+its hits agree with Embree's, and the integrators give the same image on it."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+import asset_scenes  # noqa: E402
+
+from rtsss import Scene, _core, render  # noqa: E402
+from rtsss.default_scene import default_scene  # noqa: E402
+from rtsss.rendering import check_options  # noqa: E402
+
+
+def agreement(scene, rays=100_000, seed=None):
+    seed = np.random.default_rng().integers(0, 2**62) if seed is None else seed
+    d = _core.compare_tracers(scene.to_core(), check_options("path", 1, 0, 0, {}), rays, int(seed))
+    return d
+
+
+def check(d):
+    # Closest hits: the same triangle, or one at the same distance (a tie at a
+    # shared edge). Embree's test is watertight, Moller-Trumbore is not: rays
+    # through an edge or vertex can slip between two triangles, which happens
+    # for a few rays in 10^5 here; we allow 1 in 10^4.
+    agree = (d["same_triangle"] + d["same_distance"]) / d["rays"]
+    assert agree >= 1 - 1e-4, d
+    assert d["occlusion_agree"] / d["rays"] >= 1 - 1e-4, d
+    assert d["hits"] > 0.2 * d["rays"], d
+
+
+def test_bvh_agrees_with_embree_on_default_scene():
+    check(agreement(default_scene()))
+
+
+@pytest.mark.skipif(not asset_scenes.ASSETS.exists(), reason="shared assets not present")
+@pytest.mark.parametrize("fn", ["head_scene", "dragon_scene"])
+def test_bvh_agrees_with_embree_on_assets(fn):
+    d = getattr(asset_scenes, fn)(env=False)
+    check(agreement(Scene.from_dict(d)))
+
+
+def test_integrators_run_on_the_bvh_tracer():
+    scene = default_scene()
+    scene.width = scene.height = 48
+    a = render(scene, spp=2, seed=3, tracer="embree")
+    b = render(scene, spp=2, seed=3, tracer="bvh")
+    # Same hits consume the same random numbers, so each pixel follows the same
+    # paths; the two intersection routines differ in the last bits of t and
+    # the barycentrics, so values agree to float round-off, not bit for bit
+    # (measured: 99.5% of pixels within 1e-4, all within 1e-3).
+    close = np.all(np.isclose(a.color, b.color, rtol=1e-3, atol=1e-6), axis=2).mean()
+    assert close > 0.99, close
+    assert np.allclose(a.color.mean(), b.color.mean(), rtol=1e-3)
