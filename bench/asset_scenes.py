@@ -8,9 +8,11 @@ Units are metres; the scale factors come from ../shared/assets/SOURCES.md.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-ASSETS = Path(__file__).resolve().parents[2] / "shared" / "assets"
+# RTSSS_ASSETS overrides the location (e.g. a copy carried to the GPU machine).
+ASSETS = Path(os.environ.get("RTSSS_ASSETS", Path(__file__).resolve().parents[2] / "shared" / "assets"))
 
 SKIN = {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45], "scattering_color": [1.0, 0.35, 0.2],
         "scale": 0.004, "anisotropy": 0.0, "roughness": 0.45, "ior": 1.4}

@@ -37,6 +37,7 @@ DEFAULT_OPTIONS = {
     "boundary": "diffuse",        # diffuse | dielectric (rtsss, randomwalk) | index_matched (randomwalk)
     "max_scatter": 100000,        # randomwalk: scattering events before a path is dropped
     "tracer": "embree",           # CPU ray tracer: embree | bvh (the GPU backend's BVH, traversed on the CPU)
+    "device": "cpu",              # cpu | cuda (the same integrators on the GPU; the image matches within noise)
     # Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8), for the study;
     # "rtxcr": true switches all five on.
     "rtxcr": False,
@@ -58,6 +59,8 @@ class RenderResult:
     seconds: float = 0.0
     integrator: str = ""
     stopped: bool = False                  # True if the progress callback asked to stop
+    device: str = "cpu"
+    stats: dict = field(default_factory=dict)  # CUDA: device name, frame times (ms), device memory
 
 
 def check_options(integrator: str, spp: int, seed: int, threads: int, options: dict) -> dict:
@@ -89,7 +92,8 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
         raise ValueError(f"max_radius = {mr!r} is out of range: expected finite, >= 0")
     opts["max_radius"] = float(mr)
     for k, allowed in (("probe_kernel", PROBE_KERNELS), ("boundary", BOUNDARIES), ("profile_fit", PROFILE_FITS),
-                       ("far_side_hits", ("auto", "keep", "skip")), ("tracer", ("embree", "bvh"))):
+                       ("far_side_hits", ("auto", "keep", "skip")), ("tracer", ("embree", "bvh")),
+                       ("device", ("cpu", "cuda"))):
         if opts[k] not in allowed:
             raise ValueError(f"{k} = {opts[k]!r} is not one of {', '.join(map(repr, allowed))}")
     if opts.pop("rtxcr"):
@@ -129,4 +133,4 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     seconds = time.perf_counter() - t0
     aovs = {k: v for k, v in out.items() if isinstance(v, np.ndarray)}
     return RenderResult(color=aovs["color"], aovs=aovs, spp=int(out["spp"]), seconds=seconds, integrator=integ,
-                        stopped=bool(out["stopped"]))
+                        stopped=bool(out["stopped"]), device=opts["device"], stats=dict(out.get("cuda", {})))

@@ -9,7 +9,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "../cuda/render_cuda.h"
 #include "../render/bench_trace.h"
+#include "../render/embree_tracer.h"
 #include "../render/render.h"
 
 namespace nb = nanobind;
@@ -247,6 +249,12 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
     const int threads = nb::cast<int>(opts["threads"]);
     const int pixels = scene->camera.width * scene->camera.height;
     const CpuTracer tracer = nb::cast<std::string>(opts["tracer"]) == "bvh" ? CpuTracer::bvh : CpuTracer::embree;
+    const bool use_cuda = nb::cast<std::string>(opts["device"]) == "cuda";
+    if (use_cuda) {
+        std::string why;
+        if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
+    }
+    CudaStats cuda_stats;
     RenderOutput out;
     {
         nb::gil_scoped_release release;
@@ -256,7 +264,8 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
             nb::object r = progress(done * pixels, total * pixels);
             return r.is_none() || nb::cast<bool>(r);
         };
-        out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer);
+        if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats);
+        else out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer);
     }
     nb::dict res;
     const int H = out.height, W = out.width;
@@ -271,6 +280,18 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
     }
     res["spp"] = out.spp;
     res["stopped"] = out.stopped;
+    if (use_cuda) {
+        nb::dict c;
+        c["device"] = cuda_stats.device;
+        c["build_ms"] = cuda_stats.build_ms;
+        c["upload_ms"] = cuda_stats.upload_ms;
+        c["first_frame_ms"] = cuda_stats.first_frame_ms;
+        c["mean_frame_ms"] = cuda_stats.mean_frame_ms;
+        c["min_frame_ms"] = cuda_stats.min_frame_ms;
+        c["device_bytes"] = cuda_stats.device_bytes;
+        c["bvh_nodes"] = cuda_stats.bvh_nodes;
+        res["cuda"] = c;
+    }
     return res;
 }
 
@@ -313,7 +334,57 @@ nb::dict compare_tracers_py(nb::dict core, nb::dict opts, uint64_t rays, uint64_
     return d;
 }
 
+using Rays = nb::ndarray<const float, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+// (t, tri, best kernel ms) of tracing rays on the GPU; and the same rays with Embree for comparison.
+nb::tuple trace_rays_py(nb::dict core, nb::dict opts, Rays origins, Rays directions, float tmax, bool any_hit,
+                        int repeats, std::string device) {
+    if (origins.shape(1) != 3 || directions.shape(1) != 3 || origins.shape(0) != directions.shape(0))
+        fail("origins, directions", "expected two float32 arrays of shape (N, 3)");
+    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
+    const size_t n = origins.shape(0);
+    float* t = new float[n];
+    int* tri = new int[n];
+    double ms = 0.0;
+    {
+        nb::gil_scoped_release release;
+        if (device == "cuda") {
+            ms = trace_cuda(*scene, origins.data(), directions.data(), n, tmax, any_hit, repeats, t, tri);
+        } else {
+            const EmbreeTracer tracer(scene->positions, scene->indices, scene->mesh_first_vertex,
+                                      scene->mesh_first_triangle);
+            const float* o = origins.data();
+            const float* d = directions.data();
+            for (size_t i = 0; i < n; ++i) {
+                const Vec3 oo(o[3 * i], o[3 * i + 1], o[3 * i + 2]), dd(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+                if (any_hit) {
+                    const bool occ = tracer.occluded(oo, dd, 0.f, tmax);
+                    t[i] = occ ? 0.f : -1.f;
+                    tri[i] = -1;
+                } else {
+                    const Hit h = tracer.intersect(oo, dd, 0.f, tmax);
+                    t[i] = h.valid() ? h.t : -1.f;
+                    tri[i] = h.tri;
+                }
+            }
+        }
+    }
+    nb::capsule ot(t, [](void* p) noexcept { delete[] static_cast<float*>(p); });
+    nb::capsule oi(tri, [](void* p) noexcept { delete[] static_cast<int*>(p); });
+    return nb::make_tuple(nb::ndarray<nb::numpy, float>(t, {n}, ot), nb::ndarray<nb::numpy, int>(tri, {n}, oi), ms);
+}
+
+nb::tuple cuda_available_py() {
+    std::string why;
+    const bool ok = cuda_available(&why);
+    return nb::make_tuple(ok, why);
+}
+
 void bind_render(nb::module_& m) {
+    m.def("cuda_available", &cuda_available_py, "(available, reason) of the CUDA backend in this build.");
+    m.def("trace_rays", &trace_rays_py, nb::arg("core"), nb::arg("options"), nb::arg("origins"),
+          nb::arg("directions"), nb::arg("tmax"), nb::arg("any_hit"), nb::arg("repeats"), nb::arg("device"),
+          "Traces rays with the GPU BVH (device 'cuda') or Embree ('cpu'): (t, tri, best kernel ms).");
     m.def("compare_tracers", &compare_tracers_py, nb::arg("core"), nb::arg("options"), nb::arg("rays"),
           nb::arg("seed"), "Agreement of the GPU-layout BVH tracer with Embree on random rays.");
     m.def("bench_trace", &bench_trace, nb::arg("core"), nb::arg("options"), nb::arg("primary"), nb::arg("rounds"),

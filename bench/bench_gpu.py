@@ -1,0 +1,191 @@
+"""GPU checks and timings for bench/gpu.sh (run on the device machine).
+
+1. Hits: the GPU BVH traversal against Embree on random rays.
+2. Parity: the same integrators on CPU and GPU: with the same seed and the
+   BVH tracer on the CPU the paths are the same (pixels agree to round-off);
+   with Embree on the CPU, image means agree within Monte Carlo noise.
+3. Timings on the GPU: rtsss frames at 1920x1080 (head, dragon), ray
+   throughput (primary and incoherent secondary rays), randomwalk paths/s
+   against the CPU, device memory per million triangles.
+Prints a table last and writes the numbers as JSON to $OUT/gpu.json.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+import asset_scenes  # noqa: E402
+
+from rtsss import Scene, _core, render  # noqa: E402
+from rtsss.default_scene import default_scene  # noqa: E402
+from rtsss.rendering import check_options  # noqa: E402
+
+RESULTS = {}
+
+
+def scene_named(name):
+    if name == "default":
+        return default_scene()
+    d = getattr(asset_scenes, f"{name}_scene")(env=True)
+    return None if d is None else Scene.from_dict(d)
+
+
+def hits_agreement(scene, n=1_000_000, seed=1):
+    rng = np.random.default_rng(seed)
+    core = scene.to_core()
+    pos = np.concatenate([m["positions"] for m in core["meshes"]])
+    lo, hi = pos.min(0), pos.max(0)
+    c, R = (lo + hi) / 2, 0.75 * np.linalg.norm(hi - lo)
+    o = (c + R * rng.uniform(-1, 1, (n, 3))).astype(np.float32)
+    target = pos[rng.integers(0, len(pos), n)]
+    d = target - o + 1e-3 * R * rng.normal(size=(n, 3))
+    d = (d / np.linalg.norm(d, axis=1, keepdims=True)).astype(np.float32)
+    opts = check_options("path", 1, 0, 0, {})
+    tg, ig, _ = _core.trace_rays(core, opts, o, d, 1e30, False, 1, "cuda")
+    te, ie, _ = _core.trace_rays(core, opts, o, d, 1e30, False, 1, "cpu")
+    same = (ig == ie) | ((tg > 0) & (te > 0) & (np.abs(tg - te) <= 1e-4 * np.maximum(te, 1e-30)))
+    return dict(rays=n, hit_fraction=float((te > 0).mean()), agree=float(same.mean()))
+
+
+def incoherent_rays(scene, n, seed=2):
+    """Points on the surfaces (area-weighted), cosine directions around the normal."""
+    rng = np.random.default_rng(seed)
+    core = scene.to_core()
+    P = np.concatenate([m["positions"] for m in core["meshes"]])
+    offs = np.cumsum([0] + [len(m["positions"]) for m in core["meshes"]])[:-1]
+    F = np.concatenate([m["indices"] + off for m, off in zip(core["meshes"], offs)])
+    a, b, cc = P[F[:, 0]], P[F[:, 1]], P[F[:, 2]]
+    nrm = np.cross(b - a, cc - a)
+    area = np.linalg.norm(nrm, axis=1)
+    tri = rng.choice(len(F), n, p=area / area.sum())
+    u, v = rng.random(n), rng.random(n)
+    flip = u + v > 1
+    u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
+    p = a[tri] + u[:, None] * (b - a)[tri] + v[:, None] * (cc - a)[tri]
+    nn = nrm[tri] / area[tri, None]
+    # cosine hemisphere around nn
+    r1, r2 = rng.random(n), rng.random(n)
+    t = np.where(np.abs(nn[:, :1]) > 0.9, [[0, 1, 0]], [[1, 0, 0]])
+    t = np.cross(nn, t)
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    bb = np.cross(nn, t)
+    rr, phi = np.sqrt(r1), 2 * np.pi * r2
+    d = rr[:, None] * (np.cos(phi)[:, None] * t + np.sin(phi)[:, None] * bb) + np.sqrt(1 - r1)[:, None] * nn
+    ext = np.linalg.norm(P.max(0) - P.min(0))
+    o = p + nn * 1e-5 * ext
+    return o.astype(np.float32), d.astype(np.float32)
+
+
+def primary_rays(scene, w, h, spp=4, seed=3):
+    rng = np.random.default_rng(seed)
+    cam = scene.to_core()["camera"]
+    pos, look, up = (np.asarray(cam[k], np.float64) for k in ("position", "look_at", "up"))
+    f = (look - pos) / np.linalg.norm(look - pos)
+    r = np.cross(f, up); r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    th = np.tan(np.radians(cam["fov"]) / 2)
+    ys, xs = np.meshgrid(np.arange(h), np.arange(w), indexing="ij")
+    xs = np.repeat(xs.ravel(), spp) + rng.random(w * h * spp)
+    ys = np.repeat(ys.ravel(), spp) + rng.random(w * h * spp)
+    sx = (2 * xs / w - 1) * th * w / h
+    sy = (1 - 2 * ys / h) * th
+    d = f + sx[:, None] * r + sy[:, None] * u
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    return np.broadcast_to(pos, d.shape).astype(np.float32).copy(), d.astype(np.float32)
+
+
+def throughput(scene, name):
+    opts = check_options("path", 1, 0, 0, {})
+    core = scene.to_core()
+    o, d = incoherent_rays(scene, 16_000_000)
+    _, _, ms = _core.trace_rays(core, opts, o, d, 1e30, False, 5, "cuda")
+    _, _, ms_any = _core.trace_rays(core, opts, o, d, 1e30, True, 5, "cuda")
+    po, pd = primary_rays(scene, 1920, 1080, spp=4)
+    _, _, ms_p = _core.trace_rays(core, opts, po, pd, 1e30, False, 5, "cuda")
+    RESULTS[f"{name}_incoherent_grays"] = len(o) / ms / 1e6
+    RESULTS[f"{name}_incoherent_anyhit_grays"] = len(o) / ms_any / 1e6
+    RESULTS[f"{name}_primary_grays"] = len(po) / ms_p / 1e6
+
+
+def frame_times(scene, name):
+    scene.width, scene.height = 1920, 1080
+    r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", profile_samples=4, transmission_samples=1,
+               scattering_samples=4)
+    st = r.stats
+    tris = sum(len(m["indices"]) for m in scene.to_core()["meshes"])
+    RESULTS[f"{name}_frame_ms"] = st["mean_frame_ms"]
+    RESULTS[f"{name}_frame_min_ms"] = st["min_frame_ms"]
+    RESULTS[f"{name}_first_frame_ms"] = st["first_frame_ms"]
+    RESULTS[f"{name}_bvh_build_ms"] = st["build_ms"]
+    RESULTS[f"{name}_device_mib"] = st["device_bytes"] / 2**20
+    RESULTS[f"{name}_triangles"] = tris
+    RESULTS[f"{name}_mib_per_mtri"] = st["device_bytes"] / 2**20 / (tris / 1e6)
+    RESULTS["gpu"] = st["device"]
+
+
+def parity(name, integrator, w=96, spp=64):
+    s = scene_named(name)
+    s.width = s.height = w
+    a = render(s, spp=spp, integrator=integrator, seed=5, device="cpu", tracer="bvh")
+    b = render(s, spp=spp, integrator=integrator, seed=5, device="cuda")
+    close = float(np.all(np.isclose(a.color, b.color, rtol=1e-3, atol=1e-5), axis=2).mean())
+    c = render(s, spp=spp, integrator=integrator, seed=6, device="cpu")
+    da = (c.color - b.color).mean(axis=2).ravel()
+    z = float(da.mean() / (da.std(ddof=1) / np.sqrt(da.size)))
+    RESULTS[f"parity_{name}_{integrator}_same_seed_close"] = close
+    RESULTS[f"parity_{name}_{integrator}_embree_vs_gpu_z"] = z
+    RESULTS[f"parity_{name}_{integrator}_mean_rel"] = float(abs(c.color.mean() - b.color.mean()) / c.color.mean())
+
+
+def randomwalk_speed(name):
+    s = scene_named(name)
+    s.width = s.height = 256
+    g = render(s, spp=32, integrator="randomwalk", seed=1, device="cuda")
+    c = render(s, spp=8, integrator="randomwalk", seed=1, device="cpu")
+    RESULTS[f"{name}_randomwalk_gpu_paths_per_s"] = 256 * 256 * 32 / g.seconds
+    RESULTS[f"{name}_randomwalk_cpu_paths_per_s"] = 256 * 256 * 8 / c.seconds
+    RESULTS["cpu_threads"] = os.cpu_count()
+
+
+def main():
+    ok, why = _core.cuda_available()
+    if not ok:
+        sys.exit(f"no CUDA: {why}")
+    steps = [("hits default", lambda: RESULTS.update({f"hits_default_{k}": v for k, v in hits_agreement(scene_named("default")).items()}))]
+    for n in ("head", "dragon"):
+        if scene_named(n) is not None:
+            steps.append((f"hits {n}", lambda n=n: RESULTS.update({f"hits_{n}_{k}": v for k, v in hits_agreement(scene_named(n)).items()})))
+    for integ in ("rtsss", "randomwalk", "path"):
+        steps.append((f"parity default {integ}", lambda i=integ: parity("default", i)))
+    if scene_named("head") is not None:
+        steps.append(("parity head rtsss", lambda: parity("head", "rtsss")))
+    for n in ("head", "dragon"):
+        if scene_named(n) is not None:
+            steps.append((f"frames {n}", lambda n=n: frame_times(scene_named(n), n)))
+            steps.append((f"throughput {n}", lambda n=n: throughput(scene_named(n), n)))
+    if scene_named("head") is not None:
+        steps.append(("randomwalk head", lambda: randomwalk_speed("head")))
+    for label, fn in steps:
+        t0 = time.time()
+        try:
+            fn()
+            print(f"[ok] {label} ({time.time() - t0:.1f} s)", flush=True)
+        except Exception as e:  # report and go on: one failing step should not hide the others
+            print(f"[FAIL] {label}: {type(e).__name__}: {e}", flush=True)
+    out = os.environ.get("OUT")
+    if out:
+        Path(out, "gpu.json").write_text(json.dumps(RESULTS, indent=2))
+    print("\n| measurement | value |\n|---|---|")
+    for k, v in RESULTS.items():
+        print(f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,260 @@
+#include "render_cuda.h"
+
+#include <cuda_runtime.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "../render/bvh.h"
+#include "../render/integrate.h"
+
+namespace rtsss::render {
+
+namespace {
+
+void check(cudaError_t e, const char* what) {
+    if (e != cudaSuccess) throw std::runtime_error(std::string("CUDA: ") + what + ": " + cudaGetErrorString(e));
+}
+
+// Device allocations of one render, freed together.
+struct DeviceArena {
+    std::vector<void*> blocks;
+    size_t bytes = 0;
+    ~DeviceArena() {
+        for (void* p : blocks) cudaFree(p);
+    }
+    template <class T>
+    T* alloc(size_t n) {
+        if (n == 0) return nullptr;
+        void* p = nullptr;
+        check(cudaMalloc(&p, n * sizeof(T)), "cudaMalloc");
+        blocks.push_back(p);
+        bytes += n * sizeof(T);
+        return static_cast<T*>(p);
+    }
+    template <class T>
+    T* upload(const T* data, size_t n) {
+        T* d = alloc<T>(n);
+        if (n) check(cudaMemcpy(d, data, n * sizeof(T), cudaMemcpyHostToDevice), "cudaMemcpy to device");
+        return d;
+    }
+    template <class T>
+    T* upload(const std::vector<T>& v) { return upload(v.data(), v.size()); }
+};
+
+struct Accum {
+    float *color, *albedo, *normal, *emission, *depth, *comp;  // comp: 4 x 3 per pixel
+};
+
+__global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass, Accum acc) {
+    const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
+    if (x >= s.width || y >= s.height) return;
+    const size_t pix = size_t(y) * size_t(s.width) + size_t(x);
+    Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
+    const float sx = (2.f * (float(x) + rng.next()) / float(s.width) - 1.f) * s.tan_half_fov * s.aspect;
+    const float sy = (1.f - 2.f * (float(y) + rng.next()) / float(s.height)) * s.tan_half_fov;
+    const Vec3 d = normalize(s.cam_forward + sx * s.cam_right + sy * s.cam_up);
+    const BvhTracer tracer{bvh};
+    const Integrator<BvhTracer> integ{s, tracer, opt};
+    const PixelSample ps = integ.trace(s.cam_pos, d, rng);
+    for (int c = 0; c < 3; ++c) {
+        acc.color[3 * pix + c] += ps.color[c];
+        acc.albedo[3 * pix + c] += ps.albedo[c];
+        acc.normal[3 * pix + c] += ps.normal[c];
+        acc.emission[3 * pix + c] += ps.emission[c];
+        for (int k = 0; k < 4; ++k) acc.comp[(size_t(k) * size_t(s.width) * size_t(s.height) + pix) * 3 + c] += ps.component[k][c];
+    }
+    acc.depth[pix] += ps.depth;
+}
+
+__global__ void trace_kernel(BvhView bvh, const float* org, const float* dir, size_t n, float tmax, bool any_hit,
+                             float* t_out, int* tri_out) {
+    const size_t i = size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+    if (i >= n) return;
+    const BvhTracer tr{bvh};
+    const Vec3 o(org[3 * i], org[3 * i + 1], org[3 * i + 2]), d(dir[3 * i], dir[3 * i + 1], dir[3 * i + 2]);
+    Hit h;
+    if (any_hit) {
+        h = tr.traverse<true>(o, d, 0.f, tmax);
+    } else {
+        h = tr.intersect(o, d, 0.f, tmax);
+    }
+    t_out[i] = h.valid() ? h.t : -1.f;
+    tri_out[i] = h.tri;
+}
+
+double now_ms() {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+bool cuda_available(std::string* why) {
+    int n = 0;
+    const cudaError_t e = cudaGetDeviceCount(&n);
+    if (e != cudaSuccess || n == 0) {
+        if (why) *why = std::string("no CUDA device is available (") +
+                        (e != cudaSuccess ? cudaGetErrorString(e) : "no devices") + ")";
+        return false;
+    }
+    return true;
+}
+
+RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                         const std::function<bool(int, int)>& progress, CudaStats* stats) {
+    std::string why;
+    if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
+    CudaStats st;
+    cudaDeviceProp prop;
+    check(cudaGetDeviceProperties(&prop, 0), "cudaGetDeviceProperties");
+    st.device = prop.name;
+
+    double t0 = now_ms();
+    const Bvh bvh(scene.positions, scene.indices);
+    st.build_ms = now_ms() - t0;
+    st.bvh_nodes = int(bvh.nodes.size());
+
+    t0 = now_ms();
+    DeviceArena arena;
+    SceneView v = scene.view();
+    v.positions = arena.upload(scene.positions);
+    v.normals = arena.upload(scene.normals);
+    v.uvs = arena.upload(scene.uvs);
+    v.indices = arena.upload(scene.indices);
+    v.tri_material = arena.upload(scene.tri_material);
+    v.tri_object = arena.upload(scene.tri_object);
+    v.tri_light = arena.upload(scene.tri_light);
+    v.tri_has_normals = arena.upload(scene.tri_has_normals);
+    v.tri_has_uvs = arena.upload(scene.tri_has_uvs);
+    v.mesh_first_triangle = arena.upload(scene.mesh_first_triangle);
+    v.emissive_triangles = arena.upload(scene.emissive_triangles);
+    v.emissive_cdf = arena.upload(scene.emissive_cdf);
+    v.tri_emission = arena.upload(scene.tri_emission);
+    // Images and tables referenced by materials and lights: re-point to device copies.
+    std::vector<const float*> image_dev(scene.images.size());
+    for (size_t i = 0; i < scene.images.size(); ++i) image_dev[i] = arena.upload(scene.images[i]);
+    std::vector<Material> mats = scene.materials;
+    for (Material& m : mats)
+        if (m.texture.image >= 0) m.texture.data = image_dev[size_t(m.texture.image)];
+    std::vector<Light> lights = scene.lights;
+    for (Light& L : lights) {
+        if (L.image.image >= 0) L.image.data = image_dev[size_t(L.image.image)];
+        for (const std::vector<float>& t : scene.env_tables) {
+            if (L.marginal_cdf == t.data()) L.marginal_cdf = arena.upload(t);
+            if (L.conditional_cdf == t.data()) L.conditional_cdf = arena.upload(t);
+        }
+    }
+    v.materials = arena.upload(mats);
+    Light* dev_lights = arena.upload(lights);
+    v.lights = dev_lights;
+    v.environment = scene.environment >= 0 ? dev_lights + scene.environment : nullptr;
+    BvhView bv;
+    bv.nodes = arena.upload(bvh.nodes);
+    bv.tris = arena.upload(bvh.tris);
+
+    const int W = v.width, H = v.height;
+    const size_t N = size_t(W) * size_t(H);
+    Accum acc;
+    acc.color = arena.alloc<float>(3 * N);
+    acc.albedo = arena.alloc<float>(3 * N);
+    acc.normal = arena.alloc<float>(3 * N);
+    acc.emission = arena.alloc<float>(3 * N);
+    acc.depth = arena.alloc<float>(N);
+    acc.comp = arena.alloc<float>(12 * N);
+    for (float* p : {acc.color, acc.albedo, acc.normal, acc.emission, acc.comp})
+        check(cudaMemset(p, 0, (p == acc.comp ? 12 : 3) * N * sizeof(float)), "cudaMemset");
+    check(cudaMemset(acc.depth, 0, N * sizeof(float)), "cudaMemset");
+    check(cudaDeviceSynchronize(), "upload");
+    st.upload_ms = now_ms() - t0;
+    st.device_bytes = arena.bytes;
+
+    cudaEvent_t e0, e1;
+    check(cudaEventCreate(&e0), "event");
+    check(cudaEventCreate(&e1), "event");
+    const dim3 block(16, 8);
+    const dim3 grid(unsigned((W + 15) / 16), unsigned((H + 7) / 8));
+    int done = 0;
+    bool stopped = false;
+    double sum_ms = 0.0, min_ms = 1e30;
+    for (int pass = 0; pass < spp; ++pass) {
+        check(cudaEventRecord(e0), "event");
+        render_pass<<<grid, block>>>(v, bv, options, seed, pass, acc);
+        check(cudaGetLastError(), "kernel launch");
+        check(cudaEventRecord(e1), "event");
+        check(cudaEventSynchronize(e1), "kernel");
+        float ms = 0.f;
+        check(cudaEventElapsedTime(&ms, e0, e1), "event time");
+        if (pass == 0) st.first_frame_ms = ms;
+        else { sum_ms += ms; min_ms = ms < min_ms ? ms : min_ms; }
+        done = pass + 1;
+        if (progress && !progress(done, spp)) {
+            stopped = done < spp;
+            break;
+        }
+    }
+    cudaEventDestroy(e0);
+    cudaEventDestroy(e1);
+    st.mean_frame_ms = done > 1 ? sum_ms / double(done - 1) : st.first_frame_ms;
+    st.min_frame_ms = done > 1 ? min_ms : st.first_frame_ms;
+
+    RenderOutput out;
+    out.width = W;
+    out.height = H;
+    out.spp = done;
+    out.stopped = stopped;
+    const float inv = done > 0 ? 1.f / float(done) : 0.f;
+    auto download = [&](const float* d, size_t n) {
+        std::vector<float> h(n);
+        check(cudaMemcpy(h.data(), d, n * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        for (float& x : h) x *= inv;
+        return h;
+    };
+    out.color = download(acc.color, 3 * N);
+    out.albedo = download(acc.albedo, 3 * N);
+    out.normal = download(acc.normal, 3 * N);
+    out.emission = download(acc.emission, 3 * N);
+    out.depth = download(acc.depth, N);
+    const std::vector<float> comp = download(acc.comp, 12 * N);
+    for (int k = 0; k < 4; ++k) out.component[k].assign(comp.begin() + long(3 * N * size_t(k)), comp.begin() + long(3 * N * size_t(k + 1)));
+    if (stats) *stats = st;
+    return out;
+}
+
+double trace_cuda(const SceneData& scene, const float* origins, const float* directions, size_t n, float tmax,
+                  bool any_hit, int repeats, float* t_out, int* tri_out) {
+    std::string why;
+    if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
+    const Bvh bvh(scene.positions, scene.indices);
+    DeviceArena arena;
+    BvhView bv;
+    bv.nodes = arena.upload(bvh.nodes);
+    bv.tris = arena.upload(bvh.tris);
+    const float* o = arena.upload(origins, 3 * n);
+    const float* d = arena.upload(directions, 3 * n);
+    float* t = arena.alloc<float>(n);
+    int* tri = arena.alloc<int>(n);
+    cudaEvent_t e0, e1;
+    check(cudaEventCreate(&e0), "event");
+    check(cudaEventCreate(&e1), "event");
+    const unsigned threads = 128, blocks = unsigned((n + threads - 1) / threads);
+    float best = 1e30f;
+    for (int r = 0; r < repeats + 1; ++r) {  // the first launch warms up and is not counted
+        check(cudaEventRecord(e0), "event");
+        trace_kernel<<<blocks, threads>>>(bv, o, d, n, tmax, any_hit, t, tri);
+        check(cudaGetLastError(), "trace kernel");
+        check(cudaEventRecord(e1), "event");
+        check(cudaEventSynchronize(e1), "trace kernel");
+        float ms = 0.f;
+        check(cudaEventElapsedTime(&ms, e0, e1), "event time");
+        if (r > 0 && ms < best) best = ms;
+    }
+    cudaEventDestroy(e0);
+    cudaEventDestroy(e1);
+    check(cudaMemcpy(t_out, t, n * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+    check(cudaMemcpy(tri_out, tri, n * sizeof(int), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+    return double(best);
+}
+
+}  // namespace rtsss::render

@@ -1,0 +1,39 @@
+// The CUDA backend: the same integrators (src/render/integrate.h) on the
+// GPU, traversing the host-built BVH (src/render/bvh.h). One thread per
+// pixel, one kernel launch per pass (a "megakernel": see docs/renderer.md
+// for why), accumulation on the device.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "../render/render.h"
+
+namespace rtsss::render {
+
+struct CudaStats {
+    std::string device;           // GPU name
+    double build_ms = 0.0;        // BVH build on the host
+    double upload_ms = 0.0;       // scene and BVH to the device
+    double first_frame_ms = 0.0;  // first pass (includes lazy module load)
+    double mean_frame_ms = 0.0;   // mean of the other passes (kernel time, CUDA events)
+    double min_frame_ms = 0.0;
+    size_t device_bytes = 0;      // device memory the render allocated
+    int bvh_nodes = 0;
+};
+
+// True if this build has CUDA and a device is present; `why` says otherwise.
+bool cuda_available(std::string* why);
+
+RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                         const std::function<bool(int, int)>& progress, CudaStats* stats);
+
+// Traces n rays (origins, directions: 3 floats each) on the GPU with the BVH,
+// closest hit (any_hit false) or any hit; writes t (-1 for a miss) and the
+// global triangle index per ray, and returns the best kernel time in ms over
+// `repeats` launches (transfers excluded).
+double trace_cuda(const SceneData& scene, const float* origins, const float* directions, size_t n, float tmax,
+                  bool any_hit, int repeats, float* t_out, int* tri_out);
+
+}  // namespace rtsss::render
