@@ -114,19 +114,30 @@ def throughput(scene, name):
     RESULTS[f"{name}_primary_grays"] = len(po) / ms_p / 1e6
 
 
+FRAME_CONFIGS = {
+    # The configuration with the renderer's defaults (8 bounces, SSS at every vertex).
+    "full": dict(),
+    # Real-time use: direct subsurface response, one indirect bounce without SSS.
+    "realtime": dict(max_depth=1, sss_indirect=False),
+    "direct": dict(max_depth=0),
+}
+
+
 def frame_times(scene, name):
     scene.width, scene.height = 1920, 1080
-    r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", profile_samples=4, transmission_samples=1,
-               scattering_samples=4)
-    st = r.stats
     tris = sum(len(m["indices"]) for m in scene.to_core()["meshes"])
-    RESULTS[f"{name}_frame_ms"] = st["mean_frame_ms"]
-    RESULTS[f"{name}_frame_min_ms"] = st["min_frame_ms"]
+    for cfg, extra in FRAME_CONFIGS.items():
+        r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", profile_samples=4,
+                   transmission_samples=1, scattering_samples=4, **extra)
+        st = r.stats
+        RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]
+        RESULTS[f"{name}_{cfg}_frame_min_ms"] = st["min_frame_ms"]
     RESULTS[f"{name}_first_frame_ms"] = st["first_frame_ms"]
     RESULTS[f"{name}_bvh_build_ms"] = st["build_ms"]
     RESULTS[f"{name}_device_mib"] = st["device_bytes"] / 2**20
+    RESULTS[f"{name}_scene_mib"] = st["scene_bytes"] / 2**20
     RESULTS[f"{name}_triangles"] = tris
-    RESULTS[f"{name}_mib_per_mtri"] = st["device_bytes"] / 2**20 / (tris / 1e6)
+    RESULTS[f"{name}_scene_mib_per_mtri"] = st["scene_bytes"] / 2**20 / (tris / 1e6)
     RESULTS["gpu"] = st["device"]
 
 

@@ -128,6 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--integrator", choices=INTEGRATORS, help="integrator (default: the scene's)")
     render.add_argument("--threads", type=_non_negative_int, default=0, metavar="T", help="0: all cores (default)")
     render.add_argument("--seed", type=_non_negative_int, default=0, metavar="S", help="random seed (default 0)")
+    render.add_argument("--device", choices=("cpu", "cuda"), default="cpu",
+                        help="cpu (Embree, default) or cuda (the same integrators on the GPU)")
     render.add_argument("--width", type=_positive_int, metavar="W", help="override the film width")
     render.add_argument("--height", type=_positive_int, metavar="H", help="override the film height")
     render.add_argument("--exposure", type=_finite_float, default=0.0, metavar="E",
@@ -370,7 +372,7 @@ def cmd_render(args) -> int:
         progress = ProgressReporter(sys.stderr, width * height * spp, stop=lambda: ctrl_c.requested)
         try:
             result = render(scene, spp=args.spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
-                            progress=progress, **options)
+                            progress=progress, **(dict(options, device="cuda") if args.device == "cuda" else options))
         finally:
             progress.finish()
 
@@ -395,6 +397,10 @@ def _print_summary(result, exr_path, png_path, requested_spp):
     spp = f"{result.spp} spp" if result.spp == requested_spp else f"{result.spp} of {requested_spp} spp"
     print(f"{width}x{height}, {spp}, integrator {result.integrator}, {result.seconds:.2f} s "
           f"({format_rate(rate)} samples/s)")
+    st = getattr(result, "stats", None) or {}
+    if st.get("mean_frame_ms"):  # GPU: progressive frames of one sample per pixel
+        print(f"{st['device']}: {st['mean_frame_ms']:.2f} ms per frame ({1000.0 / st['mean_frame_ms']:.1f} frames/s), "
+              f"BVH build {st['build_ms']:.0f} ms, {st['device_bytes'] / 2**20:.0f} MiB on the device")
 
 
 def cmd_info(args) -> int:

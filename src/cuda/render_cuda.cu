@@ -154,6 +154,7 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     bv.nodes = arena.upload(bvh.nodes);
     bv.tris = arena.upload(bvh.tris);
 
+    st.scene_bytes = arena.bytes;
     const int W = v.width, H = v.height;
     const size_t N = size_t(W) * size_t(H);
     Accum acc;

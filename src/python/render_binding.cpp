@@ -289,6 +289,7 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
         c["mean_frame_ms"] = cuda_stats.mean_frame_ms;
         c["min_frame_ms"] = cuda_stats.min_frame_ms;
         c["device_bytes"] = cuda_stats.device_bytes;
+        c["scene_bytes"] = cuda_stats.scene_bytes;
         c["bvh_nodes"] = cuda_stats.bvh_nodes;
         res["cuda"] = c;
     }

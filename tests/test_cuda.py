@@ -1,0 +1,56 @@
+"""The CUDA backend. On machines without a GPU (CI) only the clean refusal is
+tested; with one, CPU/GPU parity (bench/gpu.sh runs the full set and the
+timings, results in bench/RESULTS.md)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rtsss import _core, render
+from rtsss.default_scene import default_scene
+
+AVAILABLE, WHY = _core.cuda_available()
+needs_gpu = pytest.mark.skipif(not AVAILABLE, reason=f"CUDA backend unavailable: {WHY}")
+
+
+def small_scene(w=32):
+    s = default_scene()
+    s.width = s.height = w
+    return s
+
+
+@pytest.mark.skipif(AVAILABLE, reason="a GPU is present")
+def test_cuda_request_without_gpu_is_one_clear_error():
+    with pytest.raises(ValueError, match="device = 'cuda'"):
+        render(small_scene(8), spp=1, device="cuda")
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", "--device", "cuda", "--width", "8", "--height",
+                        "8", "--spp", "1", "-o", "/tmp/rtsss-cuda-test.exr"], capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    assert "device = 'cuda'" in r.stderr and "Traceback" not in r.stderr
+
+
+@needs_gpu
+@pytest.mark.parametrize("integrator", ["rtsss", "randomwalk", "path"])
+def test_gpu_matches_cpu_within_noise(integrator):
+    s = small_scene(48)
+    a = render(s, spp=64, integrator=integrator, seed=1, device="cpu").color.mean(axis=2).ravel()
+    b = render(s, spp=64, integrator=integrator, seed=2, device="cuda").color.mean(axis=2).ravel()
+    d = a - b
+    assert abs(d.mean()) < 5 * d.std(ddof=1) / np.sqrt(d.size)
+
+
+@needs_gpu
+def test_gpu_hits_match_embree():
+    s = small_scene()
+    rng = np.random.default_rng(1)
+    o = rng.uniform(-0.2, 0.2, (100_000, 3)).astype(np.float32)
+    d = rng.normal(size=(100_000, 3))
+    d = (d / np.linalg.norm(d, axis=1, keepdims=True)).astype(np.float32)
+    from rtsss.rendering import check_options
+    opts = check_options("path", 1, 0, 0, {})
+    tg, ig, _ = _core.trace_rays(s.to_core(), opts, o, d, 1e30, False, 1, "cuda")
+    te, ie, _ = _core.trace_rays(s.to_core(), opts, o, d, 1e30, False, 1, "cpu")
+    same = (ig == ie) | (np.abs(tg - te) <= 1e-4 * np.maximum(np.abs(te), 1e-30))
+    assert same.mean() > 1 - 1e-4
