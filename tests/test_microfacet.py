@@ -58,7 +58,8 @@ def test_reflection_sampler_matches_pdf(rng, ax, ay, theta):
     local = wi[valid] @ basis.T
     ce, pe = hemi_bins(min(ax, ay))
     ce = np.unique(np.concatenate([-ce[::-1], ce]))  # the lobe can extend past 90 degrees from wr
-    expected = integrate_over_bins(lambda x: lib.ggx_reflection_pdf(ax, ay, wo, x @ basis), ce, pe, sub=16)
+    # The pdf is discontinuous at the horizon, which these bins do not follow: fine sub-quadrature.
+    expected = integrate_over_bins(lambda x: lib.ggx_reflection_pdf(ax, ay, wo, x @ basis), ce, pe, sub=40)
     # Directions below the horizon are the missing mass: the pdf integrates to at most one.
     assert expected.sum() <= 1 + 3e-3
     h = direction_histogram(local, ce, pe)

@@ -5,7 +5,6 @@
 
 namespace rtsss::render {
 
-constexpr int kMaxExitVertices = 48;
 constexpr int kMaxProbeHits = 16;
 
 struct ExitVertex {
@@ -115,12 +114,10 @@ struct Integrator {
     }
 
     // ------------------------------------------------------------ subsurface estimators
-    RTSSS_HD void add_exit(ExitVertex* ev, int& n, Vec3 q, Vec3 ng, Vec3 ns, Spectrum w, int comp) const {
-        if (n >= kMaxExitVertices || is_black(w) || !is_finite(w)) return;
-        ev[n].q = q; ev[n].ng = ng; ev[n].ns = ns; ev[n].weight = w; ev[n].component = comp;
-        ev[n].straight = false;
-        ev[n].fixed_light = false;
-        ++n;
+    RTSSS_HD static ExitVertex make_exit(Vec3 q, Vec3 ng, Vec3 ns, Spectrum w, int comp) {
+        ExitVertex e;
+        e.q = q; e.ng = ng; e.ns = ns; e.weight = w; e.component = comp;
+        return e;
     }
 
     RTSSS_HD ExitVertex exit_at(const Hit& h) const {
@@ -131,9 +128,12 @@ struct Integrator {
     }
 
     // rtsss: diffusion profile, transmission, single scattering.
+    // Each estimator hands every exit vertex to `emit` as it is found, so no
+    // list of them is kept (a few registers instead of an array on the GPU).
+    template <class Emit>
     RTSSS_HD void rtsss_exits(const SurfaceHit& sh, const Material& m, const SubsurfaceCoefficients& k,
-                              const DiffusionProfile& prof, Vec3 wo, Spectrum w_out, Sampler& rng, ExitVertex* ev,
-                              int& n) const {
+                              const DiffusionProfile& prof, Vec3 wo, Spectrum w_out, Sampler& rng,
+                              const Emit& emit) const {
         const SubsurfaceBoundary b = boundary(m);
         if (opt.diffusion && opt.profile_samples > 0) {
             const float inv = 1.f / float(opt.profile_samples);
@@ -151,27 +151,27 @@ struct Integrator {
                 const ProbeFrame& f = !opt.rtxcr_probe_axis ? pf : (rng.next() < 0.5f ? pf_normal : pf_camera);
                 const ProbeRay pr = sample_probe(f, prof, u0, u1, u2, u3);
                 float t0 = 0.f;
-                for (int j = 0; j < kMaxProbeHits && n < kMaxExitVertices; ++j) {
+                for (int j = 0; j < kMaxProbeHits; ++j) {
                     const Hit h = tr.intersect(pr.origin, pr.dir, t0, pr.t_max);
                     if (!h.valid()) break;
                     t0 = h.t + ray_epsilon(pr.origin + h.t * pr.dir);
                     if (opt.rtxcr_first_hit) {  // first hit only, rejected on another mesh part
                         if (s.tri_object[h.tri] == sh.object && s.tri_material[h.tri] == sh.material) {
                             const ExitVertex e = exit_at(h);
-                            const int before = n;
-                            add_exit(ev, n, e.q, e.ng, e.ns, probe_hit_weight(f, prof, e.q, e.ng) * w_out * inv,
-                                     kDiffusion);
-                            if (opt.rtxcr_center_light && n > before) ev[n - 1].fixed_light = true;
+                            ExitVertex x = make_exit(e.q, e.ng, e.ns, probe_hit_weight(f, prof, e.q, e.ng) * w_out * inv,
+                                                     kDiffusion);
+                            x.fixed_light = opt.rtxcr_center_light;
+                            emit(x);
                         }
                         break;
                     }
                     if (s.tri_material[h.tri] != sh.material) continue;  // any surface of the same material
                     const ExitVertex e = exit_at(h);
                     if (skip_far_side && dot(e.ng, sh.ng) < 0.f) continue;
-                    const Spectrum w = probe_hit_weight(f, prof, e.q, e.ng) * w_out * inv;
-                    const int before = n;
-                    add_exit(ev, n, e.q, e.ng, e.ns, w, kDiffusion);
-                    if (opt.rtxcr_center_light && n > before) ev[n - 1].fixed_light = true;
+                    ExitVertex x = make_exit(e.q, e.ng, e.ns, probe_hit_weight(f, prof, e.q, e.ng) * w_out * inv,
+                                             kDiffusion);
+                    x.fixed_light = opt.rtxcr_center_light;
+                    emit(x);
                 }
             }
         }
@@ -188,7 +188,7 @@ struct Integrator {
                 if (dot(eb.ng, rs.dir) <= 0.f) continue;  // not a way out: inconsistent winding
                 const float L = far.t;
                 if (opt.transmission)
-                    add_exit(ev, n, eb.q, eb.ng, eb.ns, rs.weight * beer_lambert(k.sigma_t, L) * inv_t, kTransmission);
+                    emit(make_exit(eb.q, eb.ng, eb.ns, rs.weight * beer_lambert(k.sigma_t, L) * inv_t, kTransmission));
                 if (opt.single_scattering && opt.scattering_samples > 0) {
                     const int N = opt.scattering_samples;
                     const float inv_s = inv_t / float(N);
@@ -211,7 +211,7 @@ struct Integrator {
                         // RTXCR lights the scattering sample from the back-face exit point.
                         const Vec3 q = opt.rtxcr_ss_uniform ? eb.q : ee.q;
                         const Vec3 qn = opt.rtxcr_ss_uniform ? eb.ng : ee.ng;
-                        add_exit(ev, n, q, qn, ee.ns, rs.weight * pw * inv_s, kSingleScattering);
+                        emit(make_exit(q, qn, ee.ns, rs.weight * pw * inv_s, kSingleScattering));
                     }
                 }
             }
@@ -220,8 +220,9 @@ struct Integrator {
 
     // randomwalk: one volumetric path inside the object, analog in
     // direction, spectral MIS in distance, ending where it leaves.
+    template <class Emit>
     RTSSS_HD void randomwalk_exit(const SurfaceHit& sh, const Material& m, const SubsurfaceCoefficients& k, Vec3 wo,
-                                  Sampler& rng, ExitVertex* ev, int& n) const {
+                                  Sampler& rng, const Emit& emit) const {
         const SubsurfaceBoundary b = boundary(m);
         const bool matched = opt.boundary == BoundaryModel::index_matched;
         RefractionSample rs = sample_refraction_diffuse(sh.ng, wo, rng.next(), rng.next(), b);
@@ -259,11 +260,10 @@ struct Integrator {
                     x = offset(e.q, -e.ng);
                     continue;
                 }
-                add_exit(ev, n, e.q, e.ng, e.ns, T, kDiffusion);
-                if (matched && n > 0) {
-                    ev[n - 1].straight = true;
-                    ev[n - 1].dir = d;
-                }
+                ExitVertex x = make_exit(e.q, e.ng, e.ns, T, kDiffusion);
+                x.straight = matched;
+                x.dir = d;
+                emit(x);
                 return;
             }
             // Russian roulette once the throughput is small.
@@ -395,7 +395,10 @@ struct Integrator {
             }
 
             // Subsurface exit vertices.
-            ExitVertex ev[kMaxExitVertices];
+            // Exit vertices: lit as they come, and one kept for the continuation by
+            // weighted reservoir sampling (probability proportional to its weight).
+            ExitVertex chosen;
+            float m_sum = 0.f;
             int n_exit = 0;
             SubsurfaceBoundary sb = SubsurfaceBoundary::diffuse();
             if (sss_here) {
@@ -410,23 +413,27 @@ struct Integrator {
                     prof = make_diffusion_profile(k, ProfileFit(int(m.profile_fit)), opt.single_scattering, 0.999f, rmax,
                                                   m.ss_scale);
                 }
-                if (opt.type == IntegratorType::randomwalk) {
-                    randomwalk_exit(sh, m, k, wo, rng, ev, n_exit);
-                } else {
-                    const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
-                    rtsss_exits(sh, m, k, prof, wo, w_out, rng, ev, n_exit);
-                }
                 CenterLight cl;
                 if (opt.rtxcr_center_light) cl = center_light(sh.p, sh.ng, rng);
-                for (int i = 0; i < n_exit; ++i)
-                    add(beta * exit_vertex_light(ev[i], sb, rng, !last, cl), depth == 0 ? ev[i].component : comp);
+                auto emit = [&](const ExitVertex& e) {
+                    if (is_black(e.weight) || !is_finite(e.weight)) return;
+                    add(beta * exit_vertex_light(e, sb, rng, !last, cl), depth == 0 ? e.component : comp);
+                    const float mw = max_component(e.weight);
+                    m_sum += mw;
+                    ++n_exit;
+                    if (rng.next() * m_sum < mw) chosen = e;
+                };
+                if (opt.type == IntegratorType::randomwalk) {
+                    randomwalk_exit(sh, m, k, wo, rng, emit);
+                } else {
+                    const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
+                    rtsss_exits(sh, m, k, prof, wo, w_out, rng, emit);
+                }
             }
 
             if (last) break;
 
-            // Continue from the surface lobe or one exit vertex.
-            float m_sum = 0.f;
-            for (int i = 0; i < n_exit; ++i) m_sum += max_component(ev[i].weight);
+            // Continue from the surface lobe or the chosen exit vertex.
             const bool surface_lobes = has_spec || has_diffuse;
             const float p_surface = surface_lobes ? (n_exit > 0 ? (has_diffuse ? 0.5f : clampf(F_o * 2.f, 0.1f, 0.5f)) : 1.f)
                                                   : 0.f;
@@ -452,14 +459,7 @@ struct Integrator {
                 d = wi;
             } else {
                 if (n_exit == 0 || !(m_sum > 0.f)) break;
-                // Pick an exit vertex in proportion to its weight.
-                float x = rng.next() * m_sum;
-                int i = 0;
-                for (; i < n_exit - 1; ++i) {
-                    x -= max_component(ev[i].weight);
-                    if (x < 0.f) break;
-                }
-                const ExitVertex& e = ev[i];
+                const ExitVertex& e = chosen;
                 const float p_pick = (1.f - p_surface) * max_component(e.weight) / m_sum;
                 if (e.straight) {  // index-matched exit: continue along the walk's direction
                     beta = beta * e.weight / p_pick;
