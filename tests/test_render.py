@@ -45,7 +45,7 @@ def test_rtsss_with_sss_off_equals_path():
         assert np.all(np.abs(dd.mean(0)) <= Z * dd.std(0, ddof=1) / np.sqrt(dd.shape[0]) + 1e-6)
 
 
-@pytest.mark.parametrize("boundary", ["diffuse", "index_matched"])
+@pytest.mark.parametrize("boundary", ["diffuse", "index_matched", "smooth_dielectric"])
 def test_randomwalk_white_furnace(boundary):
     # A non-absorbing sphere (transmission_color 1 -> single-scattering albedo 1)
     # in a constant environment of radiance 1: every path that enters leaves,

@@ -14,7 +14,7 @@ import numpy as np
 
 INTEGRATORS = ("rtsss", "randomwalk", "path")
 PROBE_KERNELS = ("normal", "camera_facing", "three_axis")
-BOUNDARIES = ("diffuse", "dielectric", "index_matched")
+BOUNDARIES = ("diffuse", "dielectric", "index_matched", "smooth_dielectric")
 PROFILE_FITS = ("diffuse_transmission_mfp", "perpendicular_mfp", "searchlight_dmfp")
 
 # Integrator options, their defaults and their checks. Every rtsss part can be
@@ -34,7 +34,7 @@ DEFAULT_OPTIONS = {
     "profile_fit": "diffuse_transmission_mfp",
     "far_side_hits": "auto",      # rtsss: probe hits on the object's far side: auto (skip while transmission
                                   # or single scattering is on) | keep | skip
-    "boundary": "diffuse",        # diffuse | dielectric (rtsss, randomwalk) | index_matched (randomwalk)
+    "boundary": "diffuse",        # diffuse | dielectric (rtsss, randomwalk) | index_matched, smooth_dielectric (randomwalk)
     "max_scatter": 100000,        # randomwalk: scattering events before a path is dropped
     "tracer": "embree",           # CPU ray tracer: embree | bvh (the GPU backend's BVH, traversed on the CPU)
     "device": "cpu",              # cpu | cuda (the same integrators on the GPU; the image matches within noise)
@@ -101,8 +101,8 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
             opts[k] = True
     if any(opts[k] for k in RTXCR_SWITCHES) and integrator != "rtsss":
         raise ValueError("the rtxcr_* options apply to integrator 'rtsss' only")
-    if opts["boundary"] == "index_matched" and integrator != "randomwalk":
-        raise ValueError("boundary = 'index_matched' is only available with integrator 'randomwalk' "
+    if opts["boundary"] in ("index_matched", "smooth_dielectric") and integrator != "randomwalk":
+        raise ValueError(f"boundary = {opts['boundary']!r} is only available with integrator 'randomwalk' "
                          "(the rtsss estimators assume a diffuse or dielectric boundary)")
     opts.update(integrator=integrator, spp=int(spp), seed=int(seed), threads=int(threads))
     return opts

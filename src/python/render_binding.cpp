@@ -176,7 +176,8 @@ IntegratorOptions options(const nb::dict& o) {
                                                                                    : ProbeKernel::three_axis;
     const std::string b = nb::cast<std::string>(o["boundary"]);
     opt.boundary = b == "dielectric" ? BoundaryModel::dielectric
-                   : b == "index_matched" ? BoundaryModel::index_matched : BoundaryModel::diffuse;
+                   : b == "index_matched" ? BoundaryModel::index_matched
+                   : b == "smooth_dielectric" ? BoundaryModel::smooth_dielectric : BoundaryModel::diffuse;
     opt.max_scatter = nb::cast<int>(o["max_scatter"]);
     const std::string fs = nb::cast<std::string>(o["far_side_hits"]);
     opt.far_side_hits = fs == "keep" ? IntegratorOptions::FarSide::keep

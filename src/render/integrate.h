@@ -225,11 +225,24 @@ struct Integrator {
                                   Sampler& rng, const Emit& emit) const {
         const SubsurfaceBoundary b = boundary(m);
         const bool matched = opt.boundary == BoundaryModel::index_matched;
+        const bool smooth = opt.boundary == BoundaryModel::smooth_dielectric;
         RefractionSample rs = sample_refraction_diffuse(sh.ng, wo, rng.next(), rng.next(), b);
         if (matched) {  // no interface: light goes straight in
             rs.dir = -wo;
             rs.weight = Spectrum(1.f);
             rs.valid = dot(rs.dir, sh.ng) < 0.f;
+        }
+        if (smooth) {  // smooth dielectric: Fresnel reflection or refraction, both deltas, chosen by F
+            const float F = fresnel_dielectric(dot(sh.ng, wo), m.ior);
+            if (rng.next() < F) {
+                ExitVertex x = make_exit(sh.p, sh.ng, sh.ns, Spectrum(1.f), kSpecular);
+                x.straight = true;
+                x.dir = reflect(wo, sh.ng);
+                emit(x);
+                return;
+            }
+            rs.valid = refract(wo, sh.ng, m.ior, rs.dir);
+            rs.weight = Spectrum(1.f);
         }
         if (!rs.valid) return;
         Spectrum T = rs.weight;
@@ -255,15 +268,16 @@ struct Integrator {
                 const ExitVertex e = exit_at(h);
                 const float cos_in = dot(e.ng, d);
                 if (cos_in <= 0.f) return;
-                if (b.fresnel && rng.next() < fresnel_dielectric(-cos_in, m.ior)) {
-                    d = normalize(d - 2.f * cos_in * e.ng);  // internal reflection
+                if ((b.fresnel || smooth) && rng.next() < fresnel_dielectric(-cos_in, m.ior)) {
+                    d = normalize(d - 2.f * cos_in * e.ng);  // internal reflection (total beyond the critical angle)
                     x = offset(e.q, -e.ng);
                     continue;
                 }
-                ExitVertex x = make_exit(e.q, e.ng, e.ns, T, kDiffusion);
-                x.straight = matched;
-                x.dir = d;
-                emit(x);
+                ExitVertex xv = make_exit(e.q, e.ng, e.ns, T, kDiffusion);
+                xv.straight = matched || smooth;
+                xv.dir = d;
+                if (smooth && !refract(-d, e.ng, m.ior, xv.dir)) return;  // (TIR was handled above)
+                emit(xv);
                 return;
             }
             // Russian roulette once the throughput is small.
@@ -357,7 +371,10 @@ struct Integrator {
                                   (depth == 0 || opt.sss_indirect) &&
                                   (opt.type == IntegratorType::randomwalk ||
                                    opt.diffusion || opt.transmission || opt.single_scattering);
-            const bool has_spec = (subsurface && opt.specular) || m.type == MaterialType::plastic ||
+            // A smooth dielectric boundary reflects by itself: no separate specular layer.
+            const bool smooth_boundary = opt.type == IntegratorType::randomwalk &&
+                                         opt.boundary == BoundaryModel::smooth_dielectric && sss_here;
+            const bool has_spec = (subsurface && opt.specular && !smooth_boundary) || m.type == MaterialType::plastic ||
                                   m.type == MaterialType::conductor;
             const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
                                      (subsurface && !sss_here);

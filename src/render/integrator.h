@@ -26,7 +26,9 @@
 namespace rtsss::render {
 
 enum class IntegratorType : int { rtsss = 0, randomwalk = 1, path = 2 };
-enum class BoundaryModel : int { diffuse = 0, dielectric = 1, index_matched = 2 };  // index_matched: randomwalk only
+// index_matched and smooth_dielectric: randomwalk only (their lobes are deltas,
+// which the rtsss estimators cannot light by next-event estimation).
+enum class BoundaryModel : int { diffuse = 0, dielectric = 1, index_matched = 2, smooth_dielectric = 3 };
 
 struct IntegratorOptions {
     IntegratorType type = IntegratorType::rtsss;
