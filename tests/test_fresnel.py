@@ -73,12 +73,15 @@ def test_refract_obeys_snell(rng):
     wi = lib.sample_cosine_hemisphere(rng.random(5000), rng.random(5000))
     for eta in (1.4, 1 / 1.4):
         wt, ok = lib.refract(wi, n, eta)
-        sin_i = np.sqrt(1 - wi[:, 2] ** 2)
-        sin_t = np.sqrt(1 - wt[:, 2] ** 2)
+        # Sines from the tangential components, in float64: sqrt(1 - z^2) of a
+        # float32 z near 1 would carry the test's own round-off of ~1e-5.
+        sin_i = np.hypot(wi[:, 0].astype(np.float64), wi[:, 1])
+        sin_t = np.hypot(wt[:, 0].astype(np.float64), wt[:, 1])
         assert np.allclose(np.linalg.norm(wt[ok], axis=1), 1, atol=1e-5)
         assert np.all(wt[ok, 2] < 0)
         assert np.allclose(sin_i[ok], eta * sin_t[ok], atol=2e-5)
         # Plane of incidence kept: wt, wi and n coplanar.
         assert np.allclose(np.einsum("ij,ij->i", np.cross(wi[ok], wt[ok]), np.broadcast_to(n, wt[ok].shape)), 0,
                            atol=1e-5)
-        assert np.array_equal(~ok, sin_i / eta >= 1)
+        clear = np.abs(sin_i / eta - 1) > 1e-5  # away from the critical angle, where float32 decides either way
+        assert np.array_equal(~ok[clear], (sin_i / eta >= 1)[clear])
