@@ -52,13 +52,9 @@ __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uin
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
     const size_t pix = size_t(y) * size_t(s.width) + size_t(x);
-    Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
-    const float sx = (2.f * (float(x) + rng.next()) / float(s.width) - 1.f) * s.tan_half_fov * s.aspect;
-    const float sy = (1.f - 2.f * (float(y) + rng.next()) / float(s.height)) * s.tan_half_fov;
-    const Vec3 d = normalize(s.cam_forward + sx * s.cam_right + sy * s.cam_up);
     const BvhTracer tracer{bvh};
     const Integrator<BvhTracer> integ{s, tracer, opt};
-    const PixelSample ps = integ.trace(s.cam_pos, d, rng);
+    const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     for (int c = 0; c < 3; ++c) {
         acc.color[3 * pix + c] += ps.color[c];
         acc.albedo[3 * pix + c] += ps.albedo[c];

@@ -513,4 +513,18 @@ struct Integrator {
     }
 };
 
+// One sample of pixel (x, y) in pass `pass`: its own counter-based random
+// stream, the camera ray through a jittered point of the pixel, and the path.
+// The CPU loop and the CUDA kernel both call this, so they sample alike.
+template <class Tracer>
+RTSSS_HD PixelSample render_pixel_sample(const Integrator<Tracer>& integ, int x, int y, uint64_t seed, int pass) {
+    const SceneView& v = integ.s;
+    const size_t pix = size_t(y) * size_t(v.width) + size_t(x);
+    Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
+    const float sx = (2.f * (float(x) + rng.next()) / float(v.width) - 1.f) * v.tan_half_fov * v.aspect;
+    const float sy = (1.f - 2.f * (float(y) + rng.next()) / float(v.height)) * v.tan_half_fov;
+    const Vec3 d = normalize(v.cam_forward + sx * v.cam_right + sy * v.cam_up);
+    return integ.trace(v.cam_pos, d, rng);
+}
+
 }  // namespace rtsss::render

@@ -34,11 +34,7 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
                 for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
                     for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
                         const size_t pix = size_t(y) * size_t(W) + size_t(x);
-                        Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
-                        const float sx = (2.f * (float(x) + rng.next()) / float(W) - 1.f) * view.tan_half_fov * view.aspect;
-                        const float sy = (1.f - 2.f * (float(y) + rng.next()) / float(H)) * view.tan_half_fov;
-                        const Vec3 d = normalize(view.cam_forward + sx * view.cam_right + sy * view.cam_up);
-                        const PixelSample ps = integ.trace(view.cam_pos, d, rng);
+                        const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
                         for (int c = 0; c < 3; ++c) {
                             sum_color[3 * pix + size_t(c)] += ps.color[c];
                             sum_albedo[3 * pix + size_t(c)] += ps.albedo[c];
