@@ -165,11 +165,39 @@ def randomwalk_speed(name):
     RESULTS["cpu_threads"] = os.cpu_count()
 
 
+def textured_parity():
+    """A textured quad under an environment map: texture and envmap lookups on the GPU."""
+    from rtsss import Scene
+    tex = np.random.default_rng(4).random((64, 64, 3)).astype(np.float32)
+    env = np.random.default_rng(5).random((32, 64, 3)).astype(np.float32)
+    s = Scene.from_dict({
+        "camera": {"position": [0, 0, 3], "look_at": [0, 0, 0], "fov": 40},
+        "film": {"width": 64, "height": 64, "spp": 64},
+        "materials": {"t": {"type": "diffuse", "color": {"texture": tex}},
+                      "skin": dict(asset_scenes.SKIN, transmission_color={"texture": tex}, scale=0.05)},
+        "shapes": [{"type": "plane", "center": [0, -0.5, 0], "size": [3, 3], "material": "t"},
+                   {"type": "sphere", "center": [0, 0.2, 0], "radius": 0.6, "material": "skin"}],
+        "lights": [{"type": "envmap", "image": env, "scale": 1.0, "rotation": 30.0}]})
+    for integ in ("path", "rtsss"):
+        a = render(s, spp=64, integrator=integ, seed=7, device="cpu")
+        b = render(s, spp=64, integrator=integ, seed=8, device="cuda")
+        d = (a.color - b.color).mean(axis=2).ravel()
+        RESULTS[f"parity_textured_{integ}_z"] = float(d.mean() / (d.std(ddof=1) / np.sqrt(d.size)))
+        RESULTS[f"parity_textured_{integ}_mean_rel"] = float(abs(a.color.mean() - b.color.mean()) / a.color.mean())
+
+
 def main():
     ok, why = _core.cuda_available()
     if not ok:
         sys.exit(f"no CUDA: {why}")
-    steps = [("hits default", lambda: RESULTS.update({f"hits_default_{k}": v for k, v in hits_agreement(scene_named("default")).items()}))]
+    if "--frames-only" in sys.argv:
+        for n in ("head", "dragon"):
+            if scene_named(n) is not None:
+                frame_times(scene_named(n), n)
+        for k, v in RESULTS.items():
+            print(f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |")
+        return
+    steps = [("textured parity", textured_parity), ("hits default", lambda: RESULTS.update({f"hits_default_{k}": v for k, v in hits_agreement(scene_named("default")).items()}))]
     for n in ("head", "dragon"):
         if scene_named(n) is not None:
             steps.append((f"hits {n}", lambda n=n: RESULTS.update({f"hits_{n}_{k}": v for k, v in hits_agreement(scene_named(n)).items()})))
