@@ -217,3 +217,41 @@ def test_texture_orientation_and_lookup():
     assert top[0] > 0.9 and top[1] < 0.05, top
     assert bottom[1] > 0.9 and bottom[0] < 0.05, bottom
     assert np.allclose(r.aovs["albedo"][2:6].mean((0, 1)), [1, 0, 0], atol=1e-3)
+
+
+def test_textured_subsurface_matches_constant_colour():
+    # A transmission_color texture of one constant colour must render like that
+    # colour given as a number: the per-point coefficients and profile (rebuilt
+    # from the texture at each shading point) equal the material's own.
+    core = sss_scene(width=24)
+    s = trimesh_sphere_uv()
+    core["meshes"][0] = s
+    tex = np.empty((8, 8, 3), np.float32)
+    tex[:] = core["materials"][0]["transmission_color"]
+    plain = run(core, "rtsss", 64, seed=1, specular=False)
+    core["materials"][0] = dict(core["materials"][0], transmission_texture=tex)
+    textured = run(core, "rtsss", 64, seed=2, specular=False)
+    d = (plain.color - textured.color).reshape(-1, 3)
+    assert np.all(np.abs(d.mean(0)) <= Z * d.std(0, ddof=1) / np.sqrt(d.shape[0]) + 1e-6)
+
+
+def trimesh_sphere_uv():
+    """A UV sphere (latitude-longitude), so that textures apply."""
+    n_lat, n_lon = 24, 48
+    th = np.linspace(0, np.pi, n_lat + 1)
+    ph = np.linspace(0, 2 * np.pi, n_lon + 1)
+    T, P = np.meshgrid(th, ph, indexing="ij")
+    pos = np.stack([np.sin(T) * np.cos(P), np.cos(T), -np.sin(T) * np.sin(P)], -1).reshape(-1, 3)
+    uv = np.stack([P / (2 * np.pi), 1 - T / np.pi], -1).reshape(-1, 2)
+    idx = []
+    for i in range(n_lat):
+        for j in range(n_lon):
+            a, b = i * (n_lon + 1) + j, (i + 1) * (n_lon + 1) + j
+            idx += [[a, b, a + 1], [a + 1, b, b + 1]]
+    idx = np.array(idx, np.int32)
+    # drop degenerate pole triangles
+    p = pos[idx]
+    area = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    idx = idx[area > 1e-9]
+    return {"positions": pos.astype(np.float32), "indices": idx, "normals": pos.astype(np.float32),
+            "uvs": uv.astype(np.float32), "material": 0, "object": 0, "emission": [0.0, 0.0, 0.0]}
