@@ -89,11 +89,12 @@ def test_backlit_slab_boundary_term(rng, fresnel, thickness):
     wo = np.array([0.0, 0.0, 1.0])
     u = rng.random((N, 4))
     s = lib.sample_refraction_diffuse(n, wo, u[:, 0], u[:, 1], eta=1.4, fresnel=fresnel)
-    L_path = thickness / np.abs(s.dir[:, 2])
+    # An invalid sample (direction exactly on the horizon, pdf 0) carries nothing.
+    L_path = np.where(s.valid, thickness / np.maximum(np.abs(s.dir[:, 2]), 1e-30), 0.0)
     wl = lib.sample_cosine_hemisphere(u[:, 2], u[:, 3])       # light at the back, around the back normal -z
     light_over_pdf = np.pi / np.maximum(wl[:, 2], 1e-12)
     L = lib.eval_transmission(s.weight, SIGMA_T, L_path, light_over_pdf[:, None] * np.ones(3), wl[:, 2],
-                              eta=1.4, fresnel=fresnel)
+                              eta=1.4, fresnel=fresnel) * s.valid[:, None]
     w_out = (1 - lib.fresnel_dielectric(1.0, 1.4)) if fresnel else 1.0
     for c in range(3):
         assert_mean(L[:, c], w_out * 2 * special.expn(3, SIGMA_T[c] * thickness), f"backlit slab c={c}",
