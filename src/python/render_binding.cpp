@@ -309,6 +309,7 @@ nb::dict bench_trace(nb::dict core, nb::dict opts, uint64_t primary, int rounds,
     nb::dict d;
     d["rays"] = b.rays;
     d["hits"] = b.hits;
+    d["bare_hits"] = b.bare_hits;
     d["tracer_seconds"] = b.tracer_seconds;
     d["bare_seconds"] = b.bare_seconds;
     d["tracer_shadow_seconds"] = b.tracer_shadow_seconds;

@@ -83,7 +83,7 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
         }
         b.bare_seconds += now() - t0;
         t0 = now();
-        for (size_t i = 0; i < org.size(); ++i) hits += tracer.occluded(org[i], dir[i], 0.f, 1e30f) ? 1 : 0;
+        for (size_t i = 0; i < org.size(); ++i) b.hits += tracer.occluded(org[i], dir[i], 0.f, 1e30f) ? 1 : 0;
         b.tracer_shadow_seconds += now() - t0;
         t0 = now();
         for (size_t i = 0; i < org.size(); ++i) {
@@ -97,7 +97,7 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
             bare_hits += ray.tfar < 0.f ? 1 : 0;
         }
         b.bare_shadow_seconds += now() - t0;
-        if (bare_hits == 0 && hits == 0) b.hits += 0;  // keep the loops observable
+        b.bare_hits += bare_hits;
     }
     rtcReleaseScene(es);
     rtcReleaseDevice(dev);

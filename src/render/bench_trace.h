@@ -12,7 +12,8 @@ struct TraceBenchmark {
     uint64_t rays = 0;
     double tracer_seconds = 0.0, bare_seconds = 0.0;  // closest hit
     double tracer_shadow_seconds = 0.0, bare_shadow_seconds = 0.0;  // any hit
-    uint64_t hits = 0;
+    uint64_t hits = 0;       // tracer: closest hits, then occluded rays, over all rounds
+    uint64_t bare_hits = 0;  // bare Embree: the same counts, for comparison
 };
 
 // Rays: camera rays through jittered pixels (primary) followed by one

@@ -138,8 +138,6 @@ struct Integrator {
         if (opt.diffusion && opt.profile_samples > 0) {
             const float inv = 1.f / float(opt.profile_samples);
             const ProbeFrame pf = make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
-            const ProbeFrame pf_normal = make_probe_frame(ProbeKernel::normal, sh.p, sh.ng, wo, prof);
-            const ProbeFrame pf_camera = make_probe_frame(ProbeKernel::camera_facing, sh.p, sh.ng, wo, prof);
             const bool skip_far_side =
                 opt.far_side_hits == IntegratorOptions::FarSide::skip ||
                 (opt.far_side_hits == IntegratorOptions::FarSide::automatic &&
@@ -148,7 +146,10 @@ struct Integrator {
                 const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
                 // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
                 // weighted as if it were the only strategy.
-                const ProbeFrame& f = !opt.rtxcr_probe_axis ? pf : (rng.next() < 0.5f ? pf_normal : pf_camera);
+                ProbeFrame f = pf;
+                if (opt.rtxcr_probe_axis)
+                    f = make_probe_frame(rng.next() < 0.5f ? ProbeKernel::normal : ProbeKernel::camera_facing, sh.p,
+                                         sh.ng, wo, prof);
                 const ProbeRay pr = sample_probe(f, prof, u0, u1, u2, u3);
                 float t0 = 0.f;
                 for (int j = 0; j < kMaxProbeHits; ++j) {
