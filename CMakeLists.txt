@@ -74,8 +74,8 @@ else()
   message(STATUS "rtsss: no CUDA compiler, CUDA backend disabled")
 endif()
 set_target_properties(rtsss_cuda PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(rtsss_cuda PRIVATE ${TBB_INCLUDE_DIRS})
-target_link_libraries(rtsss_cuda PRIVATE TBB::tbb embree)
+# The backend uses the scene representation and BVH builder of the renderer core.
+target_link_libraries(rtsss_cuda PUBLIC rtsss_render)
 
 # ---------------------------------------------------------------- Python extension
 option(RTSSS_PYTHON "Build the Python extension" ON)

@@ -132,6 +132,15 @@ def frame_times(scene, name):
         st = r.stats
         RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]
         RESULTS[f"{name}_{cfg}_frame_min_ms"] = st["min_frame_ms"]
+        # Queries per pixel in one counted pass, and the rate the megakernel traces them at.
+        rays = st["rays_closest"] + st["rays_shadow"] + st["rays_all"]
+        npix = scene.width * scene.height
+        RESULTS[f"{name}_{cfg}_rays_per_pixel"] = rays / npix
+        RESULTS[f"{name}_{cfg}_rays_split_closest_shadow_probe"] = (
+            f"{st['rays_closest'] / npix:.2f} / {st['rays_shadow'] / npix:.2f} / {st['rays_all'] / npix:.2f}")
+        RESULTS[f"{name}_{cfg}_megakernel_grays"] = rays / st["mean_frame_ms"] / 1e6
+    RESULTS["render_kernel_registers"] = st["kernel_registers"]
+    RESULTS["render_kernel_local_bytes"] = st["kernel_local_bytes"]
     RESULTS[f"{name}_first_frame_ms"] = st["first_frame_ms"]
     RESULTS[f"{name}_bvh_build_ms"] = st["build_ms"]
     RESULTS[f"{name}_device_mib"] = st["device_bytes"] / 2**20

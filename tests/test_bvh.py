@@ -29,6 +29,11 @@ def check(d):
     agree = (d["same_triangle"] + d["same_distance"]) / d["rays"]
     assert agree >= 1 - 1e-4, d
     assert d["occlusion_agree"] / d["rays"] >= 1 - 1e-4, d
+    # All hits along a ray in one traversal (the probe query) against Embree's
+    # successive closest hits: the same surfaces at the same distances; a ray
+    # crosses several surfaces, so a slip at an edge is a few times likelier.
+    assert d["all_hits_agree"] / d["rays"] >= 1 - 3e-4, d
+    assert d["all_hits_total"] > d["hits"], d
     assert d["hits"] > 0.2 * d["rays"], d
 
 

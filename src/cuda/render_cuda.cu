@@ -48,6 +48,24 @@ struct Accum {
     float *color, *albedo, *normal, *emission, *depth, *comp;  // comp: 4 x 3 per pixel
 };
 
+// The BVH tracer with per-thread counts of its queries (the counted pass).
+struct CountingTracer {
+    BvhTracer t;
+    mutable unsigned closest = 0, shadow = 0, all = 0;
+    __host__ __device__ Hit intersect(Vec3 o, Vec3 d, float tmin, float tmax) const {
+        ++closest;
+        return t.intersect(o, d, tmin, tmax);
+    }
+    __host__ __device__ bool occluded(Vec3 o, Vec3 d, float tmin, float tmax) const {
+        ++shadow;
+        return t.occluded(o, d, tmin, tmax);
+    }
+    __host__ __device__ int intersect_all(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits, int max_hits) const {
+        ++all;
+        return t.intersect_all(o, d, tmin, tmax, hits, max_hits);
+    }
+};
+
 __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass, Accum acc) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
@@ -65,6 +83,20 @@ __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uin
     acc.depth[pix] += ps.depth;
 }
 
+// One pass that only counts the queries (its image is discarded).
+__global__ void count_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass,
+                           unsigned long long* counts) {
+    const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
+    if (x >= s.width || y >= s.height) return;
+    const CountingTracer tracer{BvhTracer{bvh}};
+    const Integrator<CountingTracer> integ{s, tracer, opt};
+    const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
+    (void)ps;
+    atomicAdd(counts + 0, (unsigned long long)tracer.closest);
+    atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
+    atomicAdd(counts + 2, (unsigned long long)tracer.all);
+}
+
 __global__ void trace_kernel(BvhView bvh, const float* org, const float* dir, size_t n, float tmax, bool any_hit,
                              float* t_out, int* tri_out) {
     const size_t i = size_t(blockIdx.x) * blockDim.x + threadIdx.x;
@@ -73,7 +105,7 @@ __global__ void trace_kernel(BvhView bvh, const float* org, const float* dir, si
     const Vec3 o(org[3 * i], org[3 * i + 1], org[3 * i + 2]), d(dir[3 * i], dir[3 * i + 1], dir[3 * i + 2]);
     Hit h;
     if (any_hit) {
-        h = tr.traverse<true>(o, d, 0.f, tmax);
+        h = tr.traverse<BvhTracer::Mode::any>(o, d, 0.f, tmax);
     } else {
         h = tr.intersect(o, d, 0.f, tmax);
     }
@@ -149,6 +181,7 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     BvhView bv;
     bv.nodes = arena.upload(bvh.nodes);
     bv.tris = arena.upload(bvh.tris);
+    bv.tri_ids = arena.upload(bvh.tri_ids);
 
     st.scene_bytes = arena.bytes;
     const int W = v.width, H = v.height;
@@ -193,6 +226,21 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     }
     cudaEventDestroy(e0);
     cudaEventDestroy(e1);
+    {
+        cudaFuncAttributes fa;
+        check(cudaFuncGetAttributes(&fa, render_pass), "cudaFuncGetAttributes");
+        st.kernel_registers = fa.numRegs;
+        st.kernel_local_bytes = int(fa.localSizeBytes);
+        unsigned long long* counts = arena.alloc<unsigned long long>(3);
+        check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
+        count_pass<<<grid, block>>>(v, bv, options, seed, 0, counts);
+        check(cudaGetLastError(), "count kernel launch");
+        unsigned long long h[3];
+        check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        st.rays_closest = h[0];
+        st.rays_shadow = h[1];
+        st.rays_all = h[2];
+    }
     st.mean_frame_ms = done > 1 ? sum_ms / double(done - 1) : st.first_frame_ms;
     st.min_frame_ms = done > 1 ? min_ms : st.first_frame_ms;
 
@@ -228,6 +276,7 @@ double trace_cuda(const SceneData& scene, const float* origins, const float* dir
     BvhView bv;
     bv.nodes = arena.upload(bvh.nodes);
     bv.tris = arena.upload(bvh.tris);
+    bv.tri_ids = arena.upload(bvh.tri_ids);
     const float* o = arena.upload(origins, 3 * n);
     const float* d = arena.upload(directions, 3 * n);
     float* t = arena.alloc<float>(n);

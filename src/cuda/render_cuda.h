@@ -22,6 +22,11 @@ struct CudaStats {
     size_t device_bytes = 0;      // device memory the render allocated (scene + film)
     size_t scene_bytes = 0;       // of which the scene: geometry, BVH, materials, lights, images
     int bvh_nodes = 0;
+    int kernel_registers = 0;     // of the render kernel, per thread
+    int kernel_local_bytes = 0;   // its local memory (stack frame), per thread
+    // Traversals in one extra counted pass (not timed): closest-hit, shadow
+    // (any-hit) and all-hits (probe) queries.
+    uint64_t rays_closest = 0, rays_shadow = 0, rays_all = 0;
 };
 
 // True if this build has CUDA and a device is present; `why` says otherwise.

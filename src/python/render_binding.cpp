@@ -292,6 +292,11 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
         c["device_bytes"] = cuda_stats.device_bytes;
         c["scene_bytes"] = cuda_stats.scene_bytes;
         c["bvh_nodes"] = cuda_stats.bvh_nodes;
+        c["kernel_registers"] = cuda_stats.kernel_registers;
+        c["kernel_local_bytes"] = cuda_stats.kernel_local_bytes;
+        c["rays_closest"] = cuda_stats.rays_closest;
+        c["rays_shadow"] = cuda_stats.rays_shadow;
+        c["rays_all"] = cuda_stats.rays_all;
         res["cuda"] = c;
     }
     return res;
@@ -331,6 +336,8 @@ nb::dict compare_tracers_py(nb::dict core, nb::dict opts, uint64_t rays, uint64_
     d["same_triangle"] = a.same_triangle;
     d["same_distance"] = a.same_distance;
     d["occlusion_agree"] = a.occlusion_agree;
+    d["all_hits_agree"] = a.all_hits_agree;
+    d["all_hits_total"] = a.all_hits_total;
     d["max_relative_t_error"] = a.max_relative_t_error;
     d["bvh_nodes"] = a.bvh_nodes;
     d["bvh_depth"] = a.bvh_depth;

@@ -146,6 +146,25 @@ TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t 
                                                   std::fabs(double(he.t) - double(hb.t)) / std::max(double(he.t), 1e-30));
         }
         if (embree.occluded(o, d, 0.f, tmax) == bt.occluded(o, d, 0.f, tmax)) ++a.occlusion_agree;
+        // All hits, with the probe loop's skip of repeats within ray_epsilon.
+        Hit ha[16], hb2[16];
+        auto surfaces = [&](const Hit* hs, int n, float* ts) {
+            int k = 0;
+            float t0 = 0.f;
+            for (int j = 0; j < n; ++j) {
+                if (hs[j].t <= t0) continue;
+                t0 = hs[j].t + ray_epsilon(o + hs[j].t * d);
+                ts[k++] = hs[j].t;
+            }
+            return k;
+        };
+        float ta[16], tb[16];
+        const int na = surfaces(ha, embree.intersect_all(o, d, 0.f, tmax, ha, 16), ta);
+        const int nb = surfaces(hb2, bt.intersect_all(o, d, 0.f, tmax, hb2, 16), tb);
+        bool same = na == nb;
+        for (int j = 0; same && j < na; ++j) same = std::fabs(ta[j] - tb[j]) <= 1e-4f * std::max(ta[j], 1e-30f);
+        a.all_hits_agree += same ? 1 : 0;
+        a.all_hits_total += uint64_t(na);
     }
     return a;
 }

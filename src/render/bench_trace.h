@@ -22,9 +22,12 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
 
 // Agreement of the BVH tracer (bvh.h) with Embree on random rays through the
 // scene's bounds (closest hit: same triangle, or same distance where two
-// triangles tie at an edge; any-hit: same answer).
+// triangles tie at an edge; any-hit: same answer; all hits along the ray,
+// as the probe loop reads them: the same number of surfaces at the same
+// distances).
 struct TracerAgreement {
     uint64_t rays = 0, hits = 0, same_triangle = 0, same_distance = 0, occlusion_agree = 0;
+    uint64_t all_hits_agree = 0, all_hits_total = 0;  // rays, and surfaces found by Embree
     double max_relative_t_error = 0.0;
     int bvh_nodes = 0, bvh_depth = 0;
 };

@@ -1,67 +1,122 @@
 // A binned-SAH bounding volume hierarchy built on the host and laid out for
-// stack-based traversal on the GPU (and the CPU): 32-byte nodes, triangles
-// reordered into leaf order with precomputed edges. BvhTracer implements the
-// tracing interface of tracer.h with RTSSS_HD methods, so the integrators run
-// on it unchanged, on either side.
+// stack-based traversal on the GPU (and the CPU).
+//
+// Layout (after Aila & Laine, "Understanding the efficiency of ray traversal
+// on GPUs", 2009): an inner node holds the boxes of BOTH its children, so one
+// 64-byte fetch (four 16-byte loads) decides which children a ray enters and
+// no box is tested twice. Child references are node indices (>= 0) or leaves
+// (< 0: first triangle and count packed). Triangles are stored in leaf order
+// as a vertex and two edges (Moller-Trumbore), 48 bytes each, with a table
+// back to the global triangle index that is read once per hit.
+//
+// BvhTracer implements the tracing interface of tracer.h with RTSSS_HD
+// methods, so the integrators run on it unchanged, on either side.
 #pragma once
 
 #include <vector>
 
 #include "tracer.h"
 
+#if defined(__CUDACC__)
+#include <cuda_runtime.h>
+#endif
+
 namespace rtsss::render {
 
+struct alignas(16) BvhF4 {
+    float x, y, z, w;
+};
+struct alignas(16) BvhI4 {
+    int x, y, z, w;
+};
+
 struct BvhNode {
-    float bmin[3];
-    int first;   // leaf: first triangle (leaf order); inner: index of the left child (right = first + 1)
-    float bmax[3];
-    int count;   // > 0: leaf with `count` triangles; 0: inner node
+    BvhF4 lxy;    // left child:  lo.x, hi.x, lo.y, hi.y
+    BvhF4 rxy;    // right child: lo.x, hi.x, lo.y, hi.y
+    BvhF4 z;      // left lo.z, hi.z; right lo.z, hi.z
+    BvhI4 child;  // x: left, y: right (z, w: unused padding)
 };
 
 struct BvhTriangle {
-    float v0[3], e1[3], e2[3];
-    int tri;  // global triangle index (SceneView numbering)
+    BvhF4 v0, e1, e2;  // xyz used
 };
+
+// Child reference of a leaf: ~(first << kLeafBits | count), count in [0, kMaxLeafSize].
+constexpr int kLeafBits = 5;
+constexpr int kMaxLeafSize = (1 << kLeafBits) - 1;
+constexpr int kMaxBvhDepth = 80;  // bound on the traversal stack (see the builder)
+
+RTSSS_HD inline int leaf_ref(int first, int count) { return ~((first << kLeafBits) | count); }
 
 struct BvhView {
     const BvhNode* nodes = nullptr;
     const BvhTriangle* tris = nullptr;
+    const int* tri_ids = nullptr;  // leaf order -> global triangle index (SceneView numbering)
 };
 
 class Bvh {
 public:
     // positions: 3 floats per vertex; indices: 3 ints per triangle (global).
     Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size = 4);
-    BvhView view() const { return {nodes.data(), tris.data()}; }
-    std::vector<BvhNode> nodes;
+    BvhView view() const { return {nodes.data(), tris.data(), tri_ids.data()}; }
+    std::vector<BvhNode> nodes;  // inner nodes; nodes[0] is the root
     std::vector<BvhTriangle> tris;
+    std::vector<int> tri_ids;
     int depth = 0;
 };
 
 struct BvhTracer {
     BvhView bvh;
 
-    RTSSS_HD static bool hit_box(const BvhNode& n, Vec3 o, Vec3 inv, float tmin, float tmax, float& t_enter) {
-        float t0 = tmin, t1 = tmax;
-        for (int a = 0; a < 3; ++a) {
-            float tn = (n.bmin[a] - o[a]) * inv[a], tf = (n.bmax[a] - o[a]) * inv[a];
-            if (tn > tf) { const float x = tn; tn = tf; tf = x; }
-            t0 = tn > t0 ? tn : t0;
-            t1 = tf < t1 ? tf : t1;
-        }
-        t_enter = t0;
-        return t0 <= t1 * 1.0000004f;  // robust against round-off at grazing box faces
+    enum class Mode { closest, any, all };
+
+    RTSSS_HD static BvhF4 load(const BvhF4* p) {
+#if defined(__CUDA_ARCH__)
+        const float4 v = __ldg(reinterpret_cast<const float4*>(p));
+        return {v.x, v.y, v.z, v.w};
+#else
+        return *p;
+#endif
+    }
+    RTSSS_HD static BvhI4 load(const BvhI4* p) {
+#if defined(__CUDA_ARCH__)
+        const int4 v = __ldg(reinterpret_cast<const int4*>(p));
+        return {v.x, v.y, v.z, v.w};
+#else
+        return *p;
+#endif
+    }
+    // min / max: one instruction on the GPU; on the CPU the ternary form (minss),
+    // since fminf's NaN rules keep compilers from inlining it.
+    RTSSS_HD static float mn(float a, float b) {
+#if defined(__CUDA_ARCH__)
+        return fminf(a, b);
+#else
+        return a < b ? a : b;
+#endif
+    }
+    RTSSS_HD static float mx(float a, float b) {
+#if defined(__CUDA_ARCH__)
+        return fmaxf(a, b);
+#else
+        return a > b ? a : b;
+#endif
+    }
+    RTSSS_HD static float safe_inverse(float x) {
+        // Zero components become a tiny number of the same sign: slabs stay finite (no 0 * inf).
+        return 1.f / (fabsf(x) > 1e-24f ? x : copysignf(1e-24f, x));
     }
 
     // Moller-Trumbore; returns t in (tmin, tmax) or -1.
-    RTSSS_HD static float hit_triangle(const BvhTriangle& tr, Vec3 o, Vec3 d, float tmin, float tmax, float& u,
+    RTSSS_HD static float hit_triangle(const BvhTriangle* trp, Vec3 o, Vec3 d, float tmin, float tmax, float& u,
                                        float& v) {
-        const Vec3 e1(tr.e1[0], tr.e1[1], tr.e1[2]), e2(tr.e2[0], tr.e2[1], tr.e2[2]);
+        const BvhF4 a = load(&trp->v0), b = load(&trp->e1), c = load(&trp->e2);
+        const Vec3 e1(b.x, b.y, b.z), e2(c.x, c.y, c.z);
         const Vec3 p = cross(d, e2);
         const float det = dot(e1, p);
         if (det == 0.f) return -1.f;
         const float inv = 1.f / det;
-        const Vec3 s = o - Vec3(tr.v0[0], tr.v0[1], tr.v0[2]);
+        const Vec3 s = o - Vec3(a.x, a.y, a.z);
         u = dot(s, p) * inv;
         if (u < 0.f || u > 1.f) return -1.f;
         const Vec3 q = cross(s, e1);
@@ -71,54 +126,110 @@ struct BvhTracer {
         return (t > tmin && t < tmax) ? t : -1.f;
     }
 
-    template <bool AnyHit>
-    RTSSS_HD Hit traverse(Vec3 o, Vec3 d, float tmin, float tmax) const {
+    // Slab test of one child box: entry distance, or > exit distance when missed.
+    // On the GPU one FMA per plane, (x - o) / d = x * (1/d) - o/d; on the CPU
+    // the subtraction first (no FMA unit assumed).
+    RTSSS_HD static float plane(float x, float o, float inv, float o_inv) {
+#if defined(__CUDA_ARCH__)
+        (void)o;
+        return fmaf(x, inv, -o_inv);
+#else
+        (void)o_inv;
+        return (x - o) * inv;
+#endif
+    }
+    RTSSS_HD static bool slab(float x0, float x1, float y0, float y1, float z0, float z1, Vec3 o, Vec3 inv,
+                              Vec3 oi, float tmin, float tmax, float& t_enter) {
+        const float ax = plane(x0, o.x, inv.x, oi.x), bx = plane(x1, o.x, inv.x, oi.x);
+        const float ay = plane(y0, o.y, inv.y, oi.y), by = plane(y1, o.y, inv.y, oi.y);
+        const float az = plane(z0, o.z, inv.z, oi.z), bz = plane(z1, o.z, inv.z, oi.z);
+        const float t0 = mx(mx(mn(ax, bx), mn(ay, by)), mx(mn(az, bz), tmin));
+        const float t1 = mn(mn(mx(ax, bx), mx(ay, by)), mn(mx(az, bz), tmax));
+        t_enter = t0;
+        return t0 <= t1 * 1.0000004f;  // robust against round-off at grazing box faces
+    }
+
+    // Closest hit, any hit, or (Mode::all) the nearest `max_hits` hits in
+    // (tmin, tmax), sorted by t, into `hits`; returns the count in `count`.
+    template <Mode M>
+    RTSSS_HD Hit traverse(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits = nullptr, int max_hits = 0,
+                          int* count = nullptr) const {
         Hit h;
-        const Vec3 inv(1.f / d.x, 1.f / d.y, 1.f / d.z);
-        int stack[64];
+        const Vec3 inv(safe_inverse(d.x), safe_inverse(d.y), safe_inverse(d.z));
+        const Vec3 oi = o * inv;
+        int stack[kMaxBvhDepth];
         int sp = 0;
-        stack[sp++] = 0;
+        int node = 0;  // the root is always an inner node
         float best = tmax;
-        while (sp > 0) {
-            const BvhNode& n = bvh.nodes[stack[--sp]];
-            float te;
-            if (!hit_box(n, o, inv, tmin, best, te)) continue;
-            if (n.count > 0) {
-                for (int i = n.first; i < n.first + n.count; ++i) {
-                    float u, v;
-                    const float t = hit_triangle(bvh.tris[i], o, d, tmin, best, u, v);
-                    if (t > 0.f) {
-                        best = t;
-                        h.t = t;
-                        h.tri = bvh.tris[i].tri;
-                        h.u = u;
-                        h.v = v;
-                        if (AnyHit) return h;
-                    }
-                }
-            } else {
-                // Visit the nearer child first.
-                const BvhNode& l = bvh.nodes[n.first];
-                const BvhNode& r = bvh.nodes[n.first + 1];
+        int best_i = -1, n_hits = 0;
+        for (;;) {
+            // Inner nodes: descend into the nearer child entered, keep the other.
+            while (node >= 0) {
+                const BvhNode* n = bvh.nodes + node;
+                const BvhF4 a = load(&n->lxy), b = load(&n->rxy), z = load(&n->z);
+                const BvhI4 c = load(&n->child);
                 float tl, tr;
-                const bool hl = hit_box(l, o, inv, tmin, best, tl), hr = hit_box(r, o, inv, tmin, best, tr);
+                const bool hl = slab(a.x, a.y, a.z, a.w, z.x, z.y, o, inv, oi, tmin, best, tl);
+                const bool hr = slab(b.x, b.y, b.z, b.w, z.z, z.w, o, inv, oi, tmin, best, tr);
                 if (hl && hr) {
-                    if (tl <= tr) { stack[sp++] = n.first + 1; stack[sp++] = n.first; }
-                    else { stack[sp++] = n.first; stack[sp++] = n.first + 1; }
-                } else if (hl) {
-                    stack[sp++] = n.first;
-                } else if (hr) {
-                    stack[sp++] = n.first + 1;
+                    const bool left_first = tl <= tr;
+                    stack[sp++] = left_first ? c.y : c.x;
+                    node = left_first ? c.x : c.y;
+                } else if (hl || hr) {
+                    node = hl ? c.x : c.y;
+                } else {
+                    if (sp == 0) break;
+                    node = stack[--sp];
                 }
-                if (sp > 62) sp = 62;  // depth is bounded by the builder; never reached
             }
+            if (node >= 0) break;  // nothing left to visit
+            // A leaf.
+            const int code = ~node;
+            const int first = code >> kLeafBits, end = first + (code & kMaxLeafSize);
+            for (int i = first; i < end; ++i) {
+                float u, v;
+                const float t = hit_triangle(bvh.tris + i, o, d, tmin, best, u, v);
+                if (!(t > 0.f)) continue;
+                if (M == Mode::all) {
+                    // Insert into the sorted list, dropping the farthest when full.
+                    int k = n_hits < max_hits ? n_hits++ : max_hits - 1;
+                    while (k > 0 && hits[k - 1].t > t) { hits[k] = hits[k - 1]; --k; }
+                    hits[k].t = t;
+                    hits[k].tri = bvh.tri_ids[i];
+                    hits[k].u = u;
+                    hits[k].v = v;
+                    if (n_hits == max_hits) best = hits[max_hits - 1].t;
+                    continue;
+                }
+                best = t;
+                best_i = i;
+                h.u = u;
+                h.v = v;
+                if (M == Mode::any) break;
+            }
+            if (M == Mode::any && best_i >= 0) break;
+            if (sp == 0) break;
+            node = stack[--sp];
+        }
+        if (M == Mode::all) *count = n_hits;
+        if (best_i >= 0) {
+            h.t = best;
+            h.tri = bvh.tri_ids[best_i];
         }
         return h;
     }
 
-    RTSSS_HD Hit intersect(Vec3 o, Vec3 d, float tmin, float tmax) const { return traverse<false>(o, d, tmin, tmax); }
+    RTSSS_HD Hit intersect(Vec3 o, Vec3 d, float tmin, float tmax) const {
+        return traverse<Mode::closest>(o, d, tmin, tmax);
+    }
     RTSSS_HD bool occluded(Vec3 o, Vec3 d, float tmin, float tmax) const {
-        return traverse<true>(o, d, tmin, tmax).valid();
+        return traverse<Mode::any>(o, d, tmin, tmax).valid();
+    }
+    // The nearest max_hits hits in (tmin, tmax), sorted by t (one traversal).
+    RTSSS_HD int intersect_all(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits, int max_hits) const {
+        int n = 0;
+        if (max_hits > 0) traverse<Mode::all>(o, d, tmin, tmax, hits, max_hits, &n);
+        return n;
     }
 };
 

@@ -22,6 +22,19 @@ public:
 
     Hit intersect(Vec3 o, Vec3 d, float tmin, float tmax) const;
     bool occluded(Vec3 o, Vec3 d, float tmin, float tmax) const;
+    // Successive closest hits, each ray_epsilon past the last (Embree has no
+    // all-hits query without a filter callback; probe rays find a few).
+    int intersect_all(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits, int max_hits) const {
+        int n = 0;
+        float t0 = tmin;
+        while (n < max_hits) {
+            const Hit h = intersect(o, d, t0, tmax);
+            if (!h.valid()) break;
+            hits[n++] = h;
+            t0 = h.t + ray_epsilon(o + h.t * d);
+        }
+        return n;
+    }
 
 private:
     RTCDevice device_ = nullptr;

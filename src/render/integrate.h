@@ -151,10 +151,14 @@ struct Integrator {
                     f = make_probe_frame(rng.next() < 0.5f ? ProbeKernel::normal : ProbeKernel::camera_facing, sh.p,
                                          sh.ng, wo, prof);
                 const ProbeRay pr = sample_probe(f, prof, u0, u1, u2, u3);
+                // All surfaces along the probe chord in one query, nearest first.
+                Hit hits[kMaxProbeHits];
+                const int n_hits = tr.intersect_all(pr.origin, pr.dir, 0.f, pr.t_max, hits,
+                                                    opt.rtxcr_first_hit ? 1 : kMaxProbeHits);
                 float t0 = 0.f;
-                for (int j = 0; j < kMaxProbeHits; ++j) {
-                    const Hit h = tr.intersect(pr.origin, pr.dir, t0, pr.t_max);
-                    if (!h.valid()) break;
+                for (int j = 0; j < n_hits; ++j) {
+                    const Hit& h = hits[j];
+                    if (h.t <= t0) continue;  // the same surface again (a shared edge)
                     t0 = h.t + ray_epsilon(pr.origin + h.t * pr.dir);
                     if (opt.rtxcr_first_hit) {  // first hit only, rejected on another mesh part
                         if (s.tri_object[h.tri] == sh.object && s.tri_material[h.tri] == sh.material) {

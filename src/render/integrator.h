@@ -74,10 +74,6 @@ struct SurfaceHit {
     bool has_uv = false;
 };
 
-RTSSS_HD inline float ray_epsilon(Vec3 p) {
-    return 1e-5f * (1.f + fmaxf(fabsf(p.x), fmaxf(fabsf(p.y), fabsf(p.z))));
-}
-
 RTSSS_HD inline SurfaceHit make_surface(const SceneView& s, const Hit& h) {
     SurfaceHit sh;
     sh.tri = h.tri;

@@ -2,7 +2,11 @@
 // (Embree on the CPU, a BVH kernel on the GPU) provides:
 //   Hit  intersect(Vec3 o, Vec3 d, float tmin, float tmax) const;
 //   bool occluded(Vec3 o, Vec3 d, float tmin, float tmax) const;
-// with `tri` the GLOBAL triangle index (SceneView numbering).
+//   int  intersect_all(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits, int max_hits) const;
+// with `tri` the GLOBAL triangle index (SceneView numbering). intersect_all
+// gives the nearest hits in (tmin, tmax) sorted by t, at most max_hits; a
+// surface crossed at a shared edge may appear twice (at equal t), which
+// callers skip with ray_epsilon.
 #pragma once
 
 #include <rtsss/rtsss.h>
@@ -15,5 +19,11 @@ struct Hit {
     float u = 0.f, v = 0.f;  // barycentrics of vertices 1 and 2
     RTSSS_HD bool valid() const { return tri >= 0; }
 };
+
+// Offset that moves a ray origin off the surface at p (scaled to the
+// coordinates' magnitude), and the gap after a hit before the next one.
+RTSSS_HD inline float ray_epsilon(Vec3 p) {
+    return 1e-5f * (1.f + fmaxf(fabsf(p.x), fmaxf(fabsf(p.y), fabsf(p.z))));
+}
 
 }  // namespace rtsss::render
