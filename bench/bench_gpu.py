@@ -132,6 +132,8 @@ def frame_times(scene, name):
         st = r.stats
         RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]
         RESULTS[f"{name}_{cfg}_frame_min_ms"] = st["min_frame_ms"]
+        if "rays_closest" not in st:  # an older build (bench/gpu.sh baseline runs)
+            continue
         # Queries per pixel in one counted pass, and the rate the megakernel traces them at.
         rays = st["rays_closest"] + st["rays_shadow"] + st["rays_all"]
         npix = scene.width * scene.height
@@ -139,8 +141,9 @@ def frame_times(scene, name):
         RESULTS[f"{name}_{cfg}_rays_split_closest_shadow_probe"] = (
             f"{st['rays_closest'] / npix:.2f} / {st['rays_shadow'] / npix:.2f} / {st['rays_all'] / npix:.2f}")
         RESULTS[f"{name}_{cfg}_megakernel_grays"] = rays / st["mean_frame_ms"] / 1e6
-    RESULTS["render_kernel_registers"] = st["kernel_registers"]
-    RESULTS["render_kernel_local_bytes"] = st["kernel_local_bytes"]
+    if "kernel_registers" in st:
+        RESULTS["render_kernel_registers"] = st["kernel_registers"]
+        RESULTS["render_kernel_local_bytes"] = st["kernel_local_bytes"]
     RESULTS[f"{name}_first_frame_ms"] = st["first_frame_ms"]
     RESULTS[f"{name}_bvh_build_ms"] = st["build_ms"]
     RESULTS[f"{name}_device_mib"] = st["device_bytes"] / 2**20
@@ -199,10 +202,12 @@ def main():
     ok, why = _core.cuda_available()
     if not ok:
         sys.exit(f"no CUDA: {why}")
-    if "--frames-only" in sys.argv:
+    if "--frames-only" in sys.argv or "--frames-and-rays" in sys.argv:
         for n in ("head", "dragon"):
             if scene_named(n) is not None:
                 frame_times(scene_named(n), n)
+                if "--frames-and-rays" in sys.argv:
+                    throughput(scene_named(n), n)
         for k, v in RESULTS.items():
             print(f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |")
         return

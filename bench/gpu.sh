@@ -22,10 +22,30 @@ if [ -n "${RTSSS_WHEELS:-}" ]; then
 fi
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader
 nvcc --version | tail -1
+# Optional build variants, e.g. RTSSS_GPU_VARIANTS="RTSSS_CUDA_MAXRREGCOUNT=128 RTSSS_CUDA_MAXRREGCOUNT=168":
+# each is built (in parallel with the main build) into its own
+# folder and timed on the frame benchmark only, after the main run.
+pids=()
+for v in ${RTSSS_GPU_VARIANTS:-}; do
+  tag=$(echo "$v" | tr -c 'A-Za-z0-9\n' '_')
+  mkdir -p "/tmp/rtsss-variant-$tag"
+  [ -n "${RTSSS_WHEELS:-}" ] && python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --upgrade --target "/tmp/rtsss-variant-$tag" "$RTSSS_WHEELS"/*.whl
+  ( python3 -m pip install -q --no-build-isolation --no-deps --no-compile --target "/tmp/rtsss-variant-$tag" --upgrade \
+      -Cbuild-dir="build/gpu-$tag" -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 -Ccmake.define."$v" . \
+      > "/tmp/rtsss-variant-$tag.log" 2>&1 ) &
+  pids+=($!)
+done
 t0=$(date +%s)
 CMAKE_BUILD_PARALLEL_LEVEL=$(nproc) python3 -m pip install -q --no-build-isolation --no-deps --no-compile \
   --target "$SITE" --upgrade -Cbuild-dir=build/gpu -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 .
 echo "build: $(( $(date +%s) - t0 )) s"
+for p in "${pids[@]}"; do wait "$p" || echo "variant build failed (see /tmp/rtsss-variant-*.log)"; done
 export PYTHONPATH="$SITE:${PYTHONPATH:-}"
 cd /tmp && python3 -c "import rtsss, rtsss._core as c; print('rtsss', rtsss.__version__, 'cuda', c.cuda_available())"
-cd "$ROOT" && PYTHONUNBUFFERED=1 python3 bench/bench_gpu.py
+cd "$ROOT" && PYTHONUNBUFFERED=1 python3 bench/bench_gpu.py ${RTSSS_GPU_BENCH_ARGS:-}
+for v in ${RTSSS_GPU_VARIANTS:-}; do
+  tag=$(echo "$v" | tr -c 'A-Za-z0-9\n' '_')
+  echo "== variant $v"
+  tail -3 "/tmp/rtsss-variant-$tag.log"
+  PYTHONPATH="/tmp/rtsss-variant-$tag" PYTHONUNBUFFERED=1 python3 bench/bench_gpu.py --frames-only || true
+done
