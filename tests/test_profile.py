@@ -139,6 +139,28 @@ def test_single_scattering_profile_matches_depth_integral(g, sigma_t):
     assert np.allclose(ours, ref, rtol=2e-3, atol=1e-30)
 
 
+@pytest.mark.parametrize("g", [-0.7, 0.0, 0.3, 0.8, 0.95])
+def test_single_scattering_table_matches_quadrature(g):
+    # The renderer's table against the quadrature it tabulates, over the whole
+    # range (rho = sigma_t r from 1e-5 to 30, zero beyond), plus the same through r and sigma_t.
+    rng = np.random.default_rng()
+    rho = np.concatenate([np.geomspace(1e-5, 29.9, 400), np.exp(rng.uniform(np.log(1e-5), np.log(30), 400))])
+    exact = lib.single_scattering_profile(rho, 1.0, 1.0, g)
+    tab = lib.single_scattering_profile_tabulated(rho, 1.0, 1.0, g)
+    assert np.max(np.abs(tab / exact - 1)) < 1e-3
+    far = np.linspace(30, 40, 50)
+    assert np.all(lib.single_scattering_profile_tabulated(far, 1.0, 1.0, g) == 0.0)
+    assert np.all(lib.single_scattering_profile(far, 1.0, 1.0, g) * far < 1e-12)
+    r = rng.uniform(0, 0.05, 200)
+    assert np.allclose(lib.single_scattering_profile_tabulated(r, 300.0, 0.7, g),
+                       lib.single_scattering_profile(r, 300.0, 0.7, g), rtol=1e-3, atol=0)
+    assert lib.single_scattering_profile_tabulated(41.0, 1.0, 1.0, g) == 0.0
+    # Below the table's range J is held: the 1/r singularity is kept.
+    tiny = np.array([1e-7, 1e-6])
+    assert np.allclose(lib.single_scattering_profile_tabulated(tiny, 1.0, 1.0, g),
+                       lib.single_scattering_profile(tiny, 1.0, 1.0, g), rtol=2e-3)
+
+
 def test_single_scattering_profile_limits():
     # Near the beam R1 ~ alpha sigma_t p(-1) / r; its total is (alpha/2)(1 - ln 2) for g = 0.
     r = 1e-4

@@ -112,8 +112,11 @@ RTSSS_FN float burley_sample_truncated(float u, float d, float r_max) {
 // panels (beyond it the integrand is below e^-40). Exact up to quadrature
 // error; the test suite checks it against adaptive quadrature and against
 // the single-scattered photons of the searchlight random walk.
-RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, float g) {
-    const float rho = sigma_t * fmaxf(r, 1e-7f / sigma_t);
+//
+// The integral depends on rho = sigma_t r and g only: J(rho; g), with
+// R1(r) = alpha sigma_t J(rho; g) / r.
+RTSSS_FN float single_scattering_integral(float rho, float g) {
+    rho = fmaxf(rho, 1e-7f);
     if (rho >= 40.f) return 0.f;
     const float t_max = logf(40.f / rho);
     auto f = [&](float t) {
@@ -123,9 +126,51 @@ RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, fl
         return expf(-rho * et) * hg_phase(-th, g) * th * sech;
     };
     const float a = t_max * 0.15f, b = t_max * 0.45f;
-    const float integral = integrate_gauss_legendre16(f, 0.f, a) + integrate_gauss_legendre16(f, a, b) +
-                           integrate_gauss_legendre16(f, b, t_max);
-    return alpha * sigma_t / fmaxf(r, 1e-7f / sigma_t) * integral;
+    return integrate_gauss_legendre16(f, 0.f, a) + integrate_gauss_legendre16(f, a, b) +
+           integrate_gauss_legendre16(f, b, t_max);
+}
+RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, float g) {
+    r = fmaxf(r, 1e-7f / sigma_t);
+    return alpha * sigma_t / r * single_scattering_integral(sigma_t * r, g);
+}
+
+// The same profile from a table, for renderers that evaluate it at every
+// probe hit: the quadrature above costs 48 phase-function evaluations per
+// channel, the table one logarithm, one exponential and a lerp. It holds
+// ln(J(rho; g) e^rho) (smooth, slowly varying) at rho log-spaced on
+// [1e-5, 30], for one g, and interpolates it linearly in ln rho; build it
+// once per material (on the host, or on the device into memory the caller
+// owns). Below rho = 1e-5 J is held at its value there (J tends to a
+// constant there); beyond rho = 30, where R1 r < 1e-13, it is zero.
+// tests/test_profile.py measures the error against the quadrature: below
+// 1e-3 relative.
+constexpr int kSingleScatteringTableSize = 128;
+constexpr float kSingleScatteringRhoMin = 1e-5f, kSingleScatteringRhoMax = 30.f;
+struct SingleScatteringTable {
+    float g;
+    float log_rho_min, inv_step;          // x = (ln rho - log_rho_min) * inv_step indexes v
+    float v[kSingleScatteringTableSize];  // ln(J(rho_i) e^{rho_i})
+};
+RTSSS_FN void build_single_scattering_table(SingleScatteringTable& t, float g) {
+    t.g = g;
+    t.log_rho_min = logf(kSingleScatteringRhoMin);
+    const float step = (logf(kSingleScatteringRhoMax) - t.log_rho_min) / float(kSingleScatteringTableSize - 1);
+    t.inv_step = 1.f / step;
+    for (int i = 0; i < kSingleScatteringTableSize; ++i) {
+        const float rho = expf(t.log_rho_min + float(i) * step);
+        t.v[i] = logf(fmaxf(single_scattering_integral(rho, g), 1e-37f)) + rho;
+    }
+}
+RTSSS_FN float single_scattering_integral(float rho, const SingleScatteringTable& t) {
+    if (!(rho < kSingleScatteringRhoMax)) return 0.f;
+    const float x = fmaxf((logf(fmaxf(rho, kSingleScatteringRhoMin)) - t.log_rho_min) * t.inv_step, 0.f);
+    const int i = int(x) < kSingleScatteringTableSize - 2 ? int(x) : kSingleScatteringTableSize - 2;
+    const float f = x - float(i);
+    return expf((1.f - f) * t.v[i] + f * t.v[i + 1] - rho);
+}
+RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, const SingleScatteringTable& t) {
+    r = fmaxf(r, 1e-7f / sigma_t);
+    return alpha * sigma_t / r * single_scattering_integral(sigma_t * r, t);
 }
 
 // Total single scattering of a half-space for light entering at direction
@@ -180,6 +225,10 @@ struct DiffusionProfile {
     float single_scattering_scale;  // multiplies R1 (1: normal incidence; see single_scattering_diffuse_scale)
     Spectrum sigma_t, albedo;
     float g;
+    // Optional: a table of the single-scattering integral for g (built by
+    // build_single_scattering_table); null evaluates the quadrature. On a GPU
+    // it must point to device memory.
+    const SingleScatteringTable* ss_table;
 };
 
 // Builds the profile of a material. r_max is the radius that holds fraction
@@ -208,6 +257,7 @@ RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k
     p.sigma_t = k.sigma_t;
     p.albedo = k.albedo;
     p.g = k.g;
+    p.ss_table = nullptr;
     return p;
 }
 
@@ -216,9 +266,11 @@ RTSSS_FN Spectrum profile_eval(const DiffusionProfile& p, float r) {
     Spectrum R;
     for (int i = 0; i < 3; ++i) {
         float v = burley_profile(r, p.A[i], p.d[i]);
-        if (p.subtract_single_scattering)
-            v = fmaxf(v - p.single_scattering_scale * single_scattering_profile(r, p.sigma_t[i], p.albedo[i], p.g),
-                      0.f);
+        if (p.subtract_single_scattering) {
+            const float r1 = p.ss_table ? single_scattering_profile(r, p.sigma_t[i], p.albedo[i], *p.ss_table)
+                                        : single_scattering_profile(r, p.sigma_t[i], p.albedo[i], p.g);
+            v = fmaxf(v - p.single_scattering_scale * r1, 0.f);
+        }
         R[i] = v;
     }
     return R;

@@ -191,6 +191,11 @@ _def("burley_sample_truncated", [_u("u"), _s("d", positive), _s("r_max", positiv
      "Exact sample of the radial density truncated to [0, r_max].")
 _def("single_scattering_profile", [_s("r", nonnegative), _s("sigma_t", positive), _s("alpha", unit_interval), _g],
      [("R1", 1)], "Single-scattering radial exitance of a normal pencil beam into an index-matched half-space.")
+_def("single_scattering_integral", [_s("rho", nonnegative), _g], [("J", 1)],
+     "The dimensionless integral J(rho; g) of the single-scattering profile: R1(r) = alpha sigma_t J(sigma_t r) / r.")
+_def("single_scattering_profile_tabulated",
+     [_s("r", nonnegative), _s("sigma_t", positive), _s("alpha", unit_interval), _g], [("R1", 1)],
+     "single_scattering_profile from the renderer's SingleScatteringTable (built once per g).")
 _def("single_scattering_at_incidence", [_s("mu_i", unit_interval), _g], [("T", 1)],
      "Total single scattering of a half-space per unit albedo for entry direction cosine mu_i (HG phase).")
 _def("single_scattering_diffuse_scale", [_g], [("scale", 1)],

@@ -164,8 +164,15 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     std::vector<const float*> image_dev(scene.images.size());
     for (size_t i = 0; i < scene.images.size(); ++i) image_dev[i] = arena.upload(scene.images[i]);
     std::vector<Material> mats = scene.materials;
-    for (Material& m : mats)
+    const SingleScatteringTable* ss_dev = arena.upload(scene.ss_tables);
+    auto to_device = [&](const SingleScatteringTable* t) {
+        return t ? ss_dev + (t - scene.ss_tables.data()) : nullptr;
+    };
+    for (Material& m : mats) {
         if (m.texture.image >= 0) m.texture.data = image_dev[size_t(m.texture.image)];
+        m.profile.ss_table = to_device(m.profile.ss_table);
+        m.profile_full.ss_table = to_device(m.profile_full.ss_table);
+    }
     std::vector<Light> lights = scene.lights;
     for (Light& L : lights) {
         if (L.image.image >= 0) L.image.data = image_dev[size_t(L.image.image)];

@@ -22,6 +22,12 @@ inline SubsurfaceMaterial material_at(const float* a) {
     m.anisotropy = a[7];
     return m;
 }
+// The single-scattering table of the last g asked for (one per thread).
+inline const SingleScatteringTable& table_for(float g) {
+    thread_local SingleScatteringTable t{2.f, 0.f, 0.f, {}};
+    if (t.g != g) build_single_scattering_table(t, g);
+    return t;
+}
 // Profile block: material(8) fit subtract_single_scattering quantile r_max_override.
 constexpr int kProfileCols = 12;
 inline DiffusionProfile profile_at(const float* a) {
@@ -109,6 +115,8 @@ const std::map<std::string, Kernel> kTable = {
     K(burley_pdf_truncated, 3, 1, o[0] = burley_pdf_truncated(a[0], a[1], a[2])),
     K(burley_sample_truncated, 3, 1, o[0] = burley_sample_truncated(a[0], a[1], a[2])),
     K(single_scattering_profile, 4, 1, o[0] = single_scattering_profile(a[0], a[1], a[2], a[3])),
+    K(single_scattering_integral, 2, 1, o[0] = single_scattering_integral(a[0], a[1])),
+    K(single_scattering_profile_tabulated, 4, 1, o[0] = single_scattering_profile(a[0], a[1], a[2], table_for(a[3]))),
     K(single_scattering_at_incidence, 2, 1, o[0] = single_scattering_at_incidence(a[0], a[1])),
     K(single_scattering_diffuse_scale, 1, 1, o[0] = single_scattering_diffuse_scale(a[0])),
     K(diffusion_profile, kProfileCols, 10, const DiffusionProfile p = profile_at(a); W(o, p.A); W(o + 3, p.d);

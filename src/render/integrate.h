@@ -434,6 +434,7 @@ struct Integrator {
                     const float rmax = m.profile.r_max;
                     prof = make_diffusion_profile(k, ProfileFit(int(m.profile_fit)), opt.single_scattering, 0.999f, rmax,
                                                   m.ss_scale);
+                    prof.ss_table = m.profile.ss_table;  // g is not textured: the material's table holds
                 }
                 CenterLight cl;
                 if (opt.rtxcr_center_light) cl = center_light(sh.p, sh.ng, rng);

@@ -57,6 +57,14 @@ SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const s
         t.data = images[size_t(t.image)].data();
     };
     for (size_t i = 0; i < materials.size(); ++i) bind(materials[i].texture, at("materials", i) + ".texture");
+    // The single-scattering tables of the subsurface profiles (one per material).
+    ss_tables.resize(materials.size());
+    for (size_t i = 0; i < materials.size(); ++i) {
+        Material& m = materials[i];
+        if (m.type != MaterialType::subsurface) continue;
+        build_single_scattering_table(ss_tables[i], m.coeffs.g);
+        m.profile.ss_table = m.profile_full.ss_table = &ss_tables[i];
+    }
     for (size_t i = 0; i < lights.size(); ++i) bind(lights[i].image, at("lights", i) + ".image");
     if (meshes.empty()) throw std::invalid_argument("meshes: the scene has no geometry");
     for (size_t m = 0; m < meshes.size(); ++m) {

@@ -29,6 +29,10 @@ public:
     SceneData(const CameraInput& camera, std::vector<Material> materials, const std::vector<MeshInput>& meshes,
               std::vector<Light> lights, std::vector<std::vector<float>> images);
 
+    // Materials and lights point into this object's arrays: not copyable.
+    SceneData(const SceneData&) = delete;
+    SceneData& operator=(const SceneData&) = delete;
+
     SceneView view() const;
 
     std::vector<float> positions, normals, uvs, tri_emission, emissive_cdf;
@@ -39,6 +43,7 @@ public:
     std::vector<Light> lights;
     std::vector<std::vector<float>> images;  // texture / environment pixels, referenced by pointer
     std::vector<std::vector<float>> env_tables;
+    std::vector<SingleScatteringTable> ss_tables;  // per material, referenced by its profiles
     int environment = -1;
     CameraInput camera;
 };
