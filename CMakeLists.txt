@@ -63,7 +63,10 @@ if(RTSSS_CUDA AND CMAKE_CUDA_COMPILER)
   if(RTSSS_CUDA_FAST_MATH)
     target_compile_options(rtsss_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:--use_fast_math>)
   endif()
-  set(RTSSS_CUDA_MAXRREGCOUNT "" CACHE STRING "Register cap per thread for the CUDA kernels (empty: none)")
+  # 128 registers: the megakernel wants 255, which leaves 8 warps per SM; capped at
+  # 128 it spills a little but runs 16, and frames are 1.3-1.5x faster
+  # (bench/RESULTS.md, measured against 96, 168 and no cap).
+  set(RTSSS_CUDA_MAXRREGCOUNT "128" CACHE STRING "Register cap per thread for the CUDA kernels (empty or 0: none)")
   if(RTSSS_CUDA_MAXRREGCOUNT)
     target_compile_options(rtsss_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-maxrregcount=${RTSSS_CUDA_MAXRREGCOUNT}>)
   endif()

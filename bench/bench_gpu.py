@@ -25,7 +25,7 @@ import asset_scenes  # noqa: E402
 
 from rtsss import Scene, _core, render  # noqa: E402
 from rtsss.default_scene import default_scene  # noqa: E402
-from rtsss.rendering import check_options  # noqa: E402
+from rtsss.rendering import DEFAULT_OPTIONS, check_options  # noqa: E402
 
 RESULTS = {}
 
@@ -127,12 +127,14 @@ def frame_times(scene, name):
     scene.width, scene.height = 1920, 1080
     tris = sum(len(m["indices"]) for m in scene.to_core()["meshes"])
     for cfg, extra in FRAME_CONFIGS.items():
+        if "count_queries" in DEFAULT_OPTIONS:  # (not in builds before it: bench/gpu.sh baseline runs)
+            extra = dict(extra, count_queries=True)
         r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", profile_samples=4,
                    transmission_samples=1, scattering_samples=4, **extra)
         st = r.stats
         RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]
         RESULTS[f"{name}_{cfg}_frame_min_ms"] = st["min_frame_ms"]
-        if "rays_closest" not in st:  # an older build (bench/gpu.sh baseline runs)
+        if not st.get("rays_closest"):  # not counted (older builds)
             continue
         # Queries per pixel in one counted pass, and the rate the megakernel traces them at.
         rays = st["rays_closest"] + st["rays_shadow"] + st["rays_all"]

@@ -38,6 +38,7 @@ DEFAULT_OPTIONS = {
     "max_scatter": 100000,        # randomwalk: scattering events before a path is dropped
     "tracer": "embree",           # CPU ray tracer: embree | bvh (the GPU backend's BVH, traversed on the CPU)
     "device": "cpu",              # cpu | cuda (the same integrators on the GPU; the image matches within noise)
+    "count_queries": False,       # cuda: one extra, untimed pass counting traversals (stats rays_*)
     # Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8), for the study;
     # "rtxcr": true switches all five on.
     "rtxcr": False,
@@ -77,7 +78,8 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
         raise ValueError(f"unknown integrator option(s): {', '.join(sorted(unknown))}; "
                          f"known: {', '.join(DEFAULT_OPTIONS)}")
     opts = dict(DEFAULT_OPTIONS, **options)
-    for k in ("specular", "diffusion", "transmission", "single_scattering", "sss_indirect", "rtxcr") + RTXCR_SWITCHES:
+    for k in ("specular", "diffusion", "transmission", "single_scattering", "sss_indirect", "rtxcr",
+              "count_queries") + RTXCR_SWITCHES:
         if not isinstance(opts[k], (bool, np.bool_)):
             raise ValueError(f"{k} = {opts[k]!r}: expected true or false")
         opts[k] = bool(opts[k])

@@ -131,7 +131,7 @@ bool cuda_available(std::string* why) {
 }
 
 RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                         const std::function<bool(int, int)>& progress, CudaStats* stats) {
+                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries) {
     std::string why;
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
     CudaStats st;
@@ -238,6 +238,8 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
         check(cudaFuncGetAttributes(&fa, render_pass), "cudaFuncGetAttributes");
         st.kernel_registers = fa.numRegs;
         st.kernel_local_bytes = int(fa.localSizeBytes);
+    }
+    if (count_queries) {
         unsigned long long* counts = arena.alloc<unsigned long long>(3);
         check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
         count_pass<<<grid, block>>>(v, bv, options, seed, 0, counts);

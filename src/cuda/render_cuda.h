@@ -24,16 +24,18 @@ struct CudaStats {
     int bvh_nodes = 0;
     int kernel_registers = 0;     // of the render kernel, per thread
     int kernel_local_bytes = 0;   // its local memory (stack frame), per thread
-    // Traversals in one extra counted pass (not timed): closest-hit, shadow
-    // (any-hit) and all-hits (probe) queries.
+    // Traversals in one extra counted pass (not timed; count_queries):
+    // closest-hit, shadow (any-hit) and all-hits (probe) queries.
     uint64_t rays_closest = 0, rays_shadow = 0, rays_all = 0;
 };
 
 // True if this build has CUDA and a device is present; `why` says otherwise.
 bool cuda_available(std::string* why);
 
+// count_queries: after the timed passes, one more pass counting the
+// traversal queries into stats (its image is discarded).
 RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                         const std::function<bool(int, int)>& progress, CudaStats* stats);
+                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries = false);
 
 // Traces n rays (origins, directions: 3 floats each) on the GPU with the BVH,
 // closest hit (any_hit false) or any hit; writes t (-1 for a miss) and the

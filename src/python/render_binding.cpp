@@ -248,6 +248,7 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
     const int spp = nb::cast<int>(opts["spp"]);
     const uint64_t seed = nb::cast<uint64_t>(opts["seed"]);
     const int threads = nb::cast<int>(opts["threads"]);
+    const bool count_queries = nb::cast<bool>(opts["count_queries"]);
     const int pixels = scene->camera.width * scene->camera.height;
     const CpuTracer tracer = nb::cast<std::string>(opts["tracer"]) == "bvh" ? CpuTracer::bvh : CpuTracer::embree;
     const bool use_cuda = nb::cast<std::string>(opts["device"]) == "cuda";
@@ -265,7 +266,7 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
             nb::object r = progress(done * pixels, total * pixels);
             return r.is_none() || nb::cast<bool>(r);
         };
-        if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats);
+        if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats, count_queries);
         else out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer);
     }
     nb::dict res;
