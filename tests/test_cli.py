@@ -437,3 +437,15 @@ def test_ctrl_c_stops_a_real_render(tmp_path):
     assert m and 1 <= int(m.group(1)) < 100000, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["stop.exr", "stop.png"]
     assert imageio.read_exr(exr)["color"].shape == (48, 48, 3)
+
+
+def test_render_preset_realtime_and_opt_override(tmp_path, fake, capsys):
+    scene, calls = fake()
+    rc = cli.main(["render", "-o", str(tmp_path / "img.exr"), "--preset", "realtime", "--opt", "max_depth=2"])
+    assert rc == 0, capsys.readouterr().err
+    assert calls[0]["options"] == {"profile_samples": 4, "transmission_samples": 1, "scattering_samples": 4,
+                                   "max_depth": 2, "sss_indirect": False}
+    # Every preset is a valid set of integrator options.
+    from rtsss.rendering import check_options
+    for name, opts in cli.PRESETS.items():
+        check_options("rtsss", 1, 0, 0, dict(opts))

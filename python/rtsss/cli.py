@@ -135,6 +135,10 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--exposure", type=_finite_float, default=0.0, metavar="E",
                         help="PNG exposure in stops (default 0)")
     render.add_argument("--tonemap", choices=TONEMAPS, default="aces", help="PNG tone mapping (default aces)")
+    render.add_argument("--preset", choices=tuple(PRESETS),
+                        help="integrator settings by name (--opt wins): realtime = the real-time configuration "
+                             "of bench/RESULTS.md (4 probes, 1 transmission ray, 4 scattering samples, one bounce "
+                             "with SSS at the first vertex only)")
     render.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
                         help="integrator option, VALUE a JSON literal (true, 4, 0.01, normal); repeatable; "
                              "see rtsss.rendering.DEFAULT_OPTIONS")
@@ -355,10 +359,17 @@ def _renderer():
 # Commands
 
 
+# Named integrator settings for `render --preset`.
+PRESETS = {
+    "realtime": {"profile_samples": 4, "transmission_samples": 1, "scattering_samples": 4, "max_depth": 1,
+                 "sss_indirect": False},
+}
+
+
 def cmd_render(args) -> int:
     from . import imageio
 
-    options = parse_options(args.opt)
+    options = dict(PRESETS.get(args.preset or "", {}), **parse_options(args.opt))
     exr_path, png_path = output_paths(args.output, scene_stem(args.scene))
     render = _renderer()
     imageio.check_writers()
