@@ -42,6 +42,10 @@ echo "build: $(( $(date +%s) - t0 )) s"
 for p in "${pids[@]}"; do wait "$p" || echo "variant build failed (see /tmp/rtsss-variant-*.log)"; done
 export PYTHONPATH="$SITE:${PYTHONPATH:-}"
 cd /tmp && python3 -c "import rtsss, rtsss._core as c; print('rtsss', rtsss.__version__, 'cuda', c.cuda_available())"
+# The GPU tests of the suite (parity, hits, nvcc header check), where pytest is installed.
+if python3 -c "import pytest" 2>/dev/null; then
+  cd "$ROOT" && python3 -m pytest -q -p no:cacheprovider tests/test_cuda.py tests/test_bvh.py tests/test_compile.py 2>&1 | tail -8 || true
+fi
 cd "$ROOT" && PYTHONUNBUFFERED=1 python3 bench/bench_gpu.py ${RTSSS_GPU_BENCH_ARGS:-}
 for v in ${RTSSS_GPU_VARIANTS:-}; do
   tag=$(echo "$v" | tr -c 'A-Za-z0-9\n' '_')
