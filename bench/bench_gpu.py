@@ -28,6 +28,8 @@ from rtsss.default_scene import default_scene  # noqa: E402
 from rtsss.rendering import DEFAULT_OPTIONS, check_options  # noqa: E402
 
 RESULTS = {}
+# RTSSS_BVH_BUILDER=embree times the frames and rays with Embree's BVH builder instead of ours.
+BUILDER = {"bvh_builder": os.environ["RTSSS_BVH_BUILDER"]} if os.environ.get("RTSSS_BVH_BUILDER") else {}
 
 
 def scene_named(name):
@@ -102,7 +104,11 @@ def primary_rays(scene, w, h, spp=4, seed=3):
 
 
 def throughput(scene, name):
-    opts = check_options("path", 1, 0, 0, {})
+    opts = check_options("path", 1, 0, 0, dict(BUILDER))
+    if hasattr(_core, "bvh_info"):
+        info = _core.bvh_info(scene.to_core(), opts)
+        RESULTS[f"{name}_bvh_sah_cost"] = info["sah_cost"]
+        RESULTS[f"{name}_bvh_references_per_triangle"] = info["references"] / info["triangles"]
     core = scene.to_core()
     o, d = incoherent_rays(scene, 16_000_000)
     _, _, ms = _core.trace_rays(core, opts, o, d, 1e30, False, 5, "cuda")
@@ -130,7 +136,7 @@ def frame_times(scene, name):
         if "count_queries" in DEFAULT_OPTIONS:  # (not in builds before it: bench/gpu.sh baseline runs)
             extra = dict(extra, count_queries=True)
         r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", profile_samples=4,
-                   transmission_samples=1, scattering_samples=4, **extra)
+                   transmission_samples=1, scattering_samples=4, **extra, **BUILDER)
         st = r.stats
         RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]
         RESULTS[f"{name}_{cfg}_frame_min_ms"] = st["min_frame_ms"]

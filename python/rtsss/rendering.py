@@ -38,6 +38,7 @@ DEFAULT_OPTIONS = {
     "max_scatter": 100000,        # randomwalk: scattering events before a path is dropped
     "tracer": "embree",           # CPU ray tracer: embree | bvh (the GPU backend's BVH, traversed on the CPU)
     "device": "cpu",              # cpu | cuda (the same integrators on the GPU; the image matches within noise)
+    "bvh_builder": "sah",         # BVH of the GPU (and tracer="bvh"): sah (ours) | embree (rtcBuildBVH, spatial splits)
     "count_queries": False,       # cuda: one extra, untimed pass counting traversals (stats rays_*)
     # Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8), for the study;
     # "rtxcr": true switches all five on.
@@ -95,7 +96,7 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
     opts["max_radius"] = float(mr)
     for k, allowed in (("probe_kernel", PROBE_KERNELS), ("boundary", BOUNDARIES), ("profile_fit", PROFILE_FITS),
                        ("far_side_hits", ("auto", "keep", "skip")), ("tracer", ("embree", "bvh")),
-                       ("device", ("cpu", "cuda"))):
+                       ("device", ("cpu", "cuda")), ("bvh_builder", ("sah", "embree"))):
         if opts[k] not in allowed:
             raise ValueError(f"{k} = {opts[k]!r} is not one of {', '.join(map(repr, allowed))}")
     if opts.pop("rtxcr"):

@@ -140,7 +140,7 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     st.device = prop.name;
 
     double t0 = now_ms();
-    const Bvh bvh(scene.positions, scene.indices);
+    const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
     st.build_ms = now_ms() - t0;
     st.bvh_nodes = int(bvh.nodes.size());
 
@@ -280,7 +280,7 @@ double trace_cuda(const SceneData& scene, const float* origins, const float* dir
                   bool any_hit, int repeats, float* t_out, int* tri_out) {
     std::string why;
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
-    const Bvh bvh(scene.positions, scene.indices);
+    const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
     DeviceArena arena;
     BvhView bv;
     bv.nodes = arena.upload(bvh.nodes);

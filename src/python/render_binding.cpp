@@ -238,8 +238,13 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
     nb::list ls = nb::cast<nb::list>(item(core, "lights", "lights"));
     for (size_t i = 0; i < nb::len(ls); ++i) lights.push_back(light(ls[i], "lights[" + std::to_string(i) + "]", images));
 
+    const BvhBuilder builder = opts.contains("bvh_builder") && nb::cast<std::string>(opts["bvh_builder"]) == "embree"
+                                   ? BvhBuilder::embree
+                                   : BvhBuilder::sah;
     nb::gil_scoped_release release;
-    return std::make_unique<SceneData>(camera, std::move(materials), meshes, std::move(lights), std::move(images));
+    auto scene = std::make_unique<SceneData>(camera, std::move(materials), meshes, std::move(lights), std::move(images));
+    scene->bvh_builder = builder;
+    return scene;
 }
 
 nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
@@ -345,6 +350,24 @@ nb::dict compare_tracers_py(nb::dict core, nb::dict opts, uint64_t rays, uint64_
     return d;
 }
 
+nb::dict bvh_info_py(nb::dict core, nb::dict opts) {
+    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
+    std::unique_ptr<Bvh> bvh;
+    {
+        nb::gil_scoped_release release;
+        bvh = std::make_unique<Bvh>(scene->positions, scene->indices, 4, scene->bvh_builder);
+    }
+    nb::dict d;
+    d["inner_nodes"] = bvh->nodes.size();
+    d["triangles"] = scene->indices.size() / 3;
+    d["references"] = bvh->tris.size();
+    d["depth"] = bvh->depth;
+    d["sah_cost"] = bvh->sah_cost;
+    d["build_ms"] = bvh->build_ms;
+    d["bytes"] = bvh->nodes.size() * sizeof(BvhNode) + bvh->tris.size() * (sizeof(BvhTriangle) + sizeof(int));
+    return d;
+}
+
 using Rays = nb::ndarray<const float, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 
 // (t, tri, best kernel ms) of tracing rays on the GPU; and the same rays with Embree for comparison.
@@ -396,6 +419,8 @@ void bind_render(nb::module_& m) {
     m.def("trace_rays", &trace_rays_py, nb::arg("core"), nb::arg("options"), nb::arg("origins"),
           nb::arg("directions"), nb::arg("tmax"), nb::arg("any_hit"), nb::arg("repeats"), nb::arg("device"),
           "Traces rays with the GPU BVH (device 'cuda') or Embree ('cpu'): (t, tri, best kernel ms).");
+    m.def("bvh_info", &bvh_info_py, nb::arg("core"), nb::arg("options"),
+          "The GPU BVH of a scene (options['bvh_builder']): nodes, references, depth, SAH cost, build time.");
     m.def("compare_tracers", &compare_tracers_py, nb::arg("core"), nb::arg("options"), nb::arg("rays"),
           nb::arg("seed"), "Agreement of the GPU-layout BVH tracer with Embree on random rays.");
     m.def("bench_trace", &bench_trace, nb::arg("core"), nb::arg("options"), nb::arg("primary"), nb::arg("rounds"),

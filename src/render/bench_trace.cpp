@@ -106,7 +106,7 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
 
 TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t seed) {
     const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
-    const Bvh bvh(scene.positions, scene.indices);
+    const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
     const BvhTracer bt{bvh.view()};
     Vec3 lo(1e30f), hi(-1e30f);
     for (size_t i = 0; i < scene.positions.size(); i += 3) {

@@ -1,6 +1,9 @@
 #include "bvh.h"
 
+#include <embree3/rtcore.h>
+
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -133,9 +136,110 @@ struct Builder {
     }
 };
 
+// ---------------------------------------------------------------- Embree's builder
+// rtcBuildBVH calls back to create nodes and leaves in Embree's thread-local
+// memory; the tree is then copied into BuildNode form (the same as our
+// builder's), so both go through one flattening step.
+struct EmbreeNode {
+    bool leaf;
+    EmbreeNode* child[2];
+    RTCBounds bounds[2];
+    unsigned count;
+    unsigned prim[1];  // leaf: `count` primitive ids (allocated with the leaf)
+};
+
+void* embree_create_node(RTCThreadLocalAllocator alloc, unsigned, void*) {
+    void* p = rtcThreadLocalAlloc(alloc, sizeof(EmbreeNode), 16);
+    EmbreeNode* n = static_cast<EmbreeNode*>(p);
+    n->leaf = false;
+    n->child[0] = n->child[1] = nullptr;
+    n->count = 0;
+    return n;
+}
+void embree_set_children(void* node, void** children, unsigned count, void*) {
+    EmbreeNode* n = static_cast<EmbreeNode*>(node);
+    for (unsigned i = 0; i < count && i < 2; ++i) n->child[i] = static_cast<EmbreeNode*>(children[i]);
+}
+void embree_set_bounds(void* node, const RTCBounds** bounds, unsigned count, void*) {
+    EmbreeNode* n = static_cast<EmbreeNode*>(node);
+    for (unsigned i = 0; i < count && i < 2; ++i) n->bounds[i] = *bounds[i];
+}
+void* embree_create_leaf(RTCThreadLocalAllocator alloc, const RTCBuildPrimitive* prims, size_t count, void*) {
+    void* p = rtcThreadLocalAlloc(alloc, sizeof(EmbreeNode) + sizeof(unsigned) * count, 16);
+    EmbreeNode* n = static_cast<EmbreeNode*>(p);
+    n->leaf = true;
+    n->child[0] = n->child[1] = nullptr;
+    n->count = unsigned(count);
+    for (size_t i = 0; i < count; ++i) n->prim[i] = prims[i].primID;
+    return n;
+}
+// Bounds of the two parts of triangle `primID`'s box clipped at a plane: the
+// triangle's own vertices and its edges' crossings of the plane, per side.
+struct EmbreeSplitData {
+    const std::vector<float>* positions;
+    const std::vector<int>* indices;
+};
+void embree_split(const RTCBuildPrimitive* prim, unsigned dim, float pos, RTCBounds* lb, RTCBounds* rb, void* user) {
+    const EmbreeSplitData& d = *static_cast<const EmbreeSplitData*>(user);
+    Box L, R;
+    Vec3 v[3];
+    for (int k = 0; k < 3; ++k) {
+        const size_t vi = 3 * size_t((*d.indices)[3 * size_t(prim->primID) + size_t(k)]);
+        v[k] = Vec3((*d.positions)[vi], (*d.positions)[vi + 1], (*d.positions)[vi + 2]);
+    }
+    for (int k = 0; k < 3; ++k) {
+        const Vec3 a = v[k], b = v[(k + 1) % 3];
+        if (a[int(dim)] <= pos) L.grow(a);
+        if (a[int(dim)] >= pos) R.grow(a);
+        if ((a[int(dim)] < pos && b[int(dim)] > pos) || (a[int(dim)] > pos && b[int(dim)] < pos)) {
+            const float t = (pos - a[int(dim)]) / (b[int(dim)] - a[int(dim)]);
+            Vec3 c = a + t * (b - a);
+            c[int(dim)] = pos;
+            L.grow(c);
+            R.grow(c);
+        }
+    }
+    // Clip to the primitive's current box (it may already be a split part).
+    const Vec3 lo(prim->lower_x, prim->lower_y, prim->lower_z), hi(prim->upper_x, prim->upper_y, prim->upper_z);
+    L.lo = vmax(L.lo, lo); L.hi = vmin(L.hi, hi);
+    R.lo = vmax(R.lo, lo); R.hi = vmin(R.hi, hi);
+    L.hi[int(dim)] = std::min(L.hi[int(dim)], pos);
+    R.lo[int(dim)] = std::max(R.lo[int(dim)], pos);
+    *lb = {L.lo.x, L.lo.y, L.lo.z, 0.f, L.hi.x, L.hi.y, L.hi.z, 0.f};
+    *rb = {R.lo.x, R.lo.y, R.lo.z, 0.f, R.hi.x, R.hi.y, R.hi.z, 0.f};
+}
+
+// Copies an Embree tree into build nodes; leaf triangles are appended to `refs`.
+int copy_embree(const EmbreeNode* e, const Box& box, std::vector<BuildNode>& out, std::vector<int>& refs, int depth,
+                int& max_depth) {
+    max_depth = std::max(max_depth, depth);
+    const int node = int(out.size());
+    out.emplace_back();
+    out[size_t(node)].box = box;
+    if (e->leaf) {
+        if (e->count > unsigned(kMaxLeafSize)) throw std::runtime_error("bvh: Embree made a leaf too large");
+        out[size_t(node)].first = int(refs.size());
+        out[size_t(node)].count = int(e->count);
+        for (unsigned i = 0; i < e->count; ++i) refs.push_back(int(e->prim[i]));
+        return node;
+    }
+    Box cb[2];
+    for (int i = 0; i < 2; ++i) {
+        const RTCBounds& b = e->bounds[i];
+        cb[i].lo = Vec3(b.lower_x, b.lower_y, b.lower_z);
+        cb[i].hi = Vec3(b.upper_x, b.upper_y, b.upper_z);
+    }
+    const int l = copy_embree(e->child[0], cb[0], out, refs, depth + 1, max_depth);
+    const int r = copy_embree(e->child[1], cb[1], out, refs, depth + 1, max_depth);
+    out[size_t(node)].left = l;
+    out[size_t(node)].right = r;
+    return node;
+}
+
 }  // namespace
 
-Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size) {
+Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size, BvhBuilder builder) {
+    const auto t_start = std::chrono::steady_clock::now();
     const size_t n = indices.size() / 3;
     if (n == 0) throw std::invalid_argument("bvh: no triangles");
     if (n >= (size_t(1) << (31 - kLeafBits)))
@@ -151,11 +255,73 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
         p.tri = int(t);
     }
     std::vector<BuildNode> bn;
-    bn.reserve(2 * n / size_t(leaf_size) + 3);
-    Builder b{prims, bn, leaf_size};
-    b.build(0, int(n), 0);
-    depth = b.max_depth;
+    std::vector<int> refs;  // triangle references in leaf order (global triangle indices)
+    if (builder == BvhBuilder::embree && n > 1) {
+        RTCDevice dev = rtcNewDevice(nullptr);
+        if (!dev) throw std::runtime_error("bvh: rtcNewDevice failed");
+        RTCBVH ebvh = rtcNewBVH(dev);
+        // Spatial splits need room for the extra references: twice the triangles.
+        std::vector<RTCBuildPrimitive> ep(2 * n);
+        for (size_t t = 0; t < n; ++t) {
+            const Box& bx = prims[t].box;
+            ep[t] = {bx.lo.x, bx.lo.y, bx.lo.z, 0u, bx.hi.x, bx.hi.y, bx.hi.z, unsigned(t)};
+        }
+        EmbreeSplitData split{&positions, &indices};
+        RTCBuildArguments a = rtcDefaultBuildArguments();
+        a.buildQuality = RTC_BUILD_QUALITY_HIGH;
+        a.maxBranchingFactor = 2;
+        a.maxDepth = 48;
+        a.minLeafSize = 1;
+        a.maxLeafSize = unsigned(leaf_size);
+        a.traversalCost = 1.f;
+        a.intersectionCost = 1.f;
+        a.bvh = ebvh;
+        a.primitives = ep.data();
+        a.primitiveCount = n;
+        a.primitiveArrayCapacity = ep.size();
+        a.createNode = embree_create_node;
+        a.setNodeChildren = embree_set_children;
+        a.setNodeBounds = embree_set_bounds;
+        a.createLeaf = embree_create_leaf;
+        a.splitPrimitive = embree_split;
+        a.userPtr = &split;
+        const EmbreeNode* root = static_cast<const EmbreeNode*>(rtcBuildBVH(&a));
+        if (!root || rtcGetDeviceError(dev) != RTC_ERROR_NONE) {
+            rtcReleaseBVH(ebvh);
+            rtcReleaseDevice(dev);
+            throw std::runtime_error("bvh: Embree's builder failed");
+        }
+        Box all;
+        for (size_t t = 0; t < n; ++t) all.grow(prims[t].box);
+        int md = 0;
+        if (root->leaf) {  // the root must be an inner node: a leaf and an empty sibling
+            bn.emplace_back();
+            bn[0].box = all;
+            const int l = copy_embree(root, all, bn, refs, 1, md);
+            const int r = int(bn.size());
+            bn.emplace_back();
+            bn[size_t(r)].box = all;
+            bn[size_t(r)].first = 0;
+            bn[size_t(r)].count = 0;
+            bn[0].left = l;
+            bn[0].right = r;
+        } else {
+            copy_embree(root, all, bn, refs, 0, md);
+        }
+        depth = md;
+        rtcReleaseBVH(ebvh);
+        rtcReleaseDevice(dev);
+    } else {
+        bn.reserve(2 * n / size_t(leaf_size) + 3);
+        Builder b{prims, bn, leaf_size};
+        b.build(0, int(n), 0);
+        depth = b.max_depth;
+        refs.resize(n);
+        for (size_t i = 0; i < n; ++i) refs[i] = prims[i].tri;
+    }
     if (depth >= kMaxBvhDepth) throw std::runtime_error("bvh: depth " + std::to_string(depth) + " exceeds the stack");
+    if (refs.size() >= (size_t(1) << (31 - kLeafBits)))
+        throw std::invalid_argument("bvh: too many triangle references (" + std::to_string(refs.size()) + ")");
 
     // Inner nodes in depth-first order (children of a node follow it closely).
     std::vector<int> inner_index(bn.size(), -1);
@@ -174,15 +340,24 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
         o.z = {L.lo.z, L.hi.z, R.lo.z, R.hi.z};
         o.child = {ref(bn[i].left), ref(bn[i].right), 0, 0};
     }
-    tris.resize(n);
-    tri_ids.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        const int t = prims[i].tri;
+    // Surface-area cost (traversal and intersection cost 1).
+    const float root_area = bn[0].box.area();
+    double cost = 0.0;
+    for (const BuildNode& b : bn)
+        cost += double(b.box.area()) * (b.left >= 0 ? 1.0 : double(b.count));
+    sah_cost = root_area > 0.f ? cost / double(root_area) : 0.0;
+
+    const size_t nr = refs.size();
+    tris.resize(nr);
+    tri_ids.resize(nr);
+    for (size_t i = 0; i < nr; ++i) {
+        const int t = refs[i];
         const Vec3 a = P(indices[3 * size_t(t)]), bb = P(indices[3 * size_t(t) + 1]), c = P(indices[3 * size_t(t) + 2]);
         const Vec3 e1 = bb - a, e2 = c - a;
         tris[i] = {{a.x, a.y, a.z, 0.f}, {e1.x, e1.y, e1.z, 0.f}, {e2.x, e2.y, e2.z, 0.f}};
         tri_ids[i] = t;
     }
+    build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
 }
 
 }  // namespace rtsss::render

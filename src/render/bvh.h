@@ -54,15 +54,27 @@ struct BvhView {
     const int* tri_ids = nullptr;  // leaf order -> global triangle index (SceneView numbering)
 };
 
+// Who builds the tree (both are flattened into the same layout):
+//   sah:    our binned SAH builder (16 bins on the widest centroid axis).
+//   embree: Embree's builder API (rtcBuildBVH), high quality with spatial
+//           splits: a triangle may be referenced from several leaves.
+enum class BvhBuilder : int { sah = 0, embree = 1 };
+
 class Bvh {
 public:
     // positions: 3 floats per vertex; indices: 3 ints per triangle (global).
-    Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size = 4);
+    Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size = 4,
+        BvhBuilder builder = BvhBuilder::sah);
     BvhView view() const { return {nodes.data(), tris.data(), tri_ids.data()}; }
     std::vector<BvhNode> nodes;  // inner nodes; nodes[0] is the root
-    std::vector<BvhTriangle> tris;
+    std::vector<BvhTriangle> tris;  // triangle references in leaf order
     std::vector<int> tri_ids;
     int depth = 0;
+    // Surface-area cost of the tree, relative to the root's area: the expected
+    // node visits plus triangle tests of a ray through the scene's bounds
+    // (a measure of tree quality, independent of the machine).
+    double sah_cost = 0.0;
+    double build_ms = 0.0;
 };
 
 struct BvhTracer {

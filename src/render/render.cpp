@@ -78,7 +78,7 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         int threads, const std::function<bool(int, int)>& progress, CpuTracer tracer) {
     if (tracer == CpuTracer::bvh) {
-        const Bvh bvh(scene.positions, scene.indices);
+        const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
         return render_with(scene, BvhTracer{bvh.view()}, options, spp, seed, threads, progress);
     }
     const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);

@@ -4,6 +4,7 @@
 #include <memory>
 #include <vector>
 
+#include "bvh.h"
 #include "scene.h"
 
 namespace rtsss::render {
@@ -44,6 +45,7 @@ public:
     std::vector<std::vector<float>> images;  // texture / environment pixels, referenced by pointer
     std::vector<std::vector<float>> env_tables;
     std::vector<SingleScatteringTable> ss_tables;  // per material, referenced by its profiles
+    BvhBuilder bvh_builder = BvhBuilder::sah;      // for the BVH of the GPU (and tracer="bvh")
     int environment = -1;
     CameraInput camera;
 };
