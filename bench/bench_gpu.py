@@ -206,10 +206,47 @@ def textured_parity():
         RESULTS[f"parity_textured_{integ}_mean_rel"] = float(abs(a.color.mean() - b.color.mean()) / a.color.mean())
 
 
+def lights_parity():
+    """Every light type except the environment map (textured_parity has it) and every material type."""
+    from rtsss import Scene
+    s = Scene.from_dict({
+        "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 45},
+        "film": {"width": 64, "height": 64, "spp": 64},
+        "materials": {"d": {"type": "diffuse", "color": [0.6, 0.5, 0.4]},
+                      "c": {"type": "conductor", "color": [0.9, 0.7, 0.4], "roughness": 0.3},
+                      "p": {"type": "plastic", "color": [0.2, 0.4, 0.7], "roughness": 0.2, "ior": 1.5},
+                      "skin": dict(asset_scenes.SKIN, scale=0.05),
+                      "lamp": {"type": "diffuse", "color": 0.0}},
+        "shapes": [{"type": "plane", "center": [0, -0.6, 0], "size": [4, 4], "material": "d"},
+                   {"type": "sphere", "center": [-0.7, -0.2, 0], "radius": 0.35, "material": "c"},
+                   {"type": "sphere", "center": [0.7, -0.2, 0], "radius": 0.35, "material": "p"},
+                   {"type": "sphere", "center": [0, 0.1, -0.3], "radius": 0.45, "material": "skin"},
+                   {"type": "plane", "size": [0.5, 0.5], "material": "lamp", "emission": 8,
+                    "transform": {"rotate": [180, 0, 0], "translate": [0, 1.4, 0]}}],
+        "lights": [{"type": "point", "position": [1.2, 1.0, 1.0], "intensity": [2, 2, 2]},
+                   {"type": "spot", "position": [-1.2, 1.2, 1.0], "look_at": [0, 0, 0], "intensity": [4, 3, 2],
+                    "cone_angle": 25, "falloff_angle": 5},
+                   {"type": "directional", "direction": [0.3, -1, -0.4], "irradiance": [0.5, 0.5, 0.5]},
+                   {"type": "sphere", "center": [0, 0.5, -1.5], "radius": 0.2, "radiance": [20, 18, 15]},
+                   {"type": "constant", "radiance": [0.05, 0.06, 0.08]}]})
+    for integ in ("path", "rtsss", "randomwalk"):
+        a = render(s, spp=64, integrator=integ, seed=9, device="cpu")
+        b = render(s, spp=64, integrator=integ, seed=10, device="cuda")
+        d = (a.color - b.color).mean(axis=2).ravel()
+        RESULTS[f"parity_lights_{integ}_z"] = float(d.mean() / (d.std(ddof=1) / np.sqrt(d.size)))
+        RESULTS[f"parity_lights_{integ}_mean_rel"] = float(abs(a.color.mean() - b.color.mean()) / a.color.mean())
+
+
 def main():
     ok, why = _core.cuda_available()
     if not ok:
         sys.exit(f"no CUDA: {why}")
+    if "--parity-only" in sys.argv:
+        for fn in (textured_parity, lights_parity):
+            fn()
+        for k, v in RESULTS.items():
+            print(f"| {k} | {v:.4g} |")
+        return
     if "--frames-only" in sys.argv or "--frames-and-rays" in sys.argv:
         for n in ("head", "dragon"):
             if scene_named(n) is not None:
@@ -219,7 +256,7 @@ def main():
         for k, v in RESULTS.items():
             print(f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |")
         return
-    steps = [("textured parity", textured_parity), ("hits default", lambda: RESULTS.update({f"hits_default_{k}": v for k, v in hits_agreement(scene_named("default")).items()}))]
+    steps = [("textured parity", textured_parity), ("lights parity", lights_parity), ("hits default", lambda: RESULTS.update({f"hits_default_{k}": v for k, v in hits_agreement(scene_named("default")).items()}))]
     for n in ("head", "dragon"):
         if scene_named(n) is not None:
             steps.append((f"hits {n}", lambda n=n: RESULTS.update({f"hits_{n}_{k}": v for k, v in hits_agreement(scene_named(n)).items()})))
