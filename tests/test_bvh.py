@@ -35,6 +35,8 @@ def check(d):
     # crosses several surfaces, so a slip at an edge is a few times likelier.
     assert d["all_hits_agree"] / d["rays"] >= 1 - 3e-4, d
     assert d["all_hits_total"] > d["hits"], d
+    # Each triangle once in a hit list, even where spatial splits reference it from several leaves.
+    assert d["all_hits_duplicates"] == 0, d
     assert d["hits"] > 0.2 * d["rays"], d
 
 

@@ -228,7 +228,7 @@ struct DiffusionProfile {
     // Optional: a table of the single-scattering integral for g (built by
     // build_single_scattering_table); null evaluates the quadrature. On a GPU
     // it must point to device memory.
-    const SingleScatteringTable* ss_table;
+    const SingleScatteringTable* ss_table = nullptr;
 };
 
 // Builds the profile of a material. r_max is the radius that holds fraction

@@ -170,6 +170,7 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     };
     for (Material& m : mats) {
         if (m.texture.image >= 0) m.texture.data = image_dev[size_t(m.texture.image)];
+        if (m.type != MaterialType::subsurface) continue;
         m.profile.ss_table = to_device(m.profile.ss_table);
         m.profile_full.ss_table = to_device(m.profile_full.ss_table);
     }
@@ -239,7 +240,7 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
         st.kernel_registers = fa.numRegs;
         st.kernel_local_bytes = int(fa.localSizeBytes);
     }
-    if (count_queries) {
+    if (count_queries && !stopped) {
         unsigned long long* counts = arena.alloc<unsigned long long>(3);
         check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
         count_pass<<<grid, block>>>(v, bv, options, seed, 0, counts);

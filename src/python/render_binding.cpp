@@ -344,6 +344,7 @@ nb::dict compare_tracers_py(nb::dict core, nb::dict opts, uint64_t rays, uint64_
     d["occlusion_agree"] = a.occlusion_agree;
     d["all_hits_agree"] = a.all_hits_agree;
     d["all_hits_total"] = a.all_hits_total;
+    d["all_hits_duplicates"] = a.all_hits_duplicates;
     d["max_relative_t_error"] = a.max_relative_t_error;
     d["bvh_nodes"] = a.bvh_nodes;
     d["bvh_depth"] = a.bvh_depth;

@@ -160,7 +160,12 @@ TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t 
         };
         float ta[16], tb[16];
         const int na = surfaces(ha, embree.intersect_all(o, d, 0.f, tmax, ha, 16), ta);
-        const int nb = surfaces(hb2, bt.intersect_all(o, d, 0.f, tmax, hb2, 16), tb);
+        const int nraw = bt.intersect_all(o, d, 0.f, tmax, hb2, 16);
+        bool dup = false;
+        for (int j = 0; j < nraw; ++j)
+            for (int k = 0; k < j; ++k) dup = dup || hb2[j].tri == hb2[k].tri;
+        a.all_hits_duplicates += dup ? 1 : 0;
+        const int nb = surfaces(hb2, nraw, tb);
         bool same = na == nb;
         for (int j = 0; same && j < na; ++j) same = std::fabs(ta[j] - tb[j]) <= 1e-4f * std::max(ta[j], 1e-30f);
         a.all_hits_agree += same ? 1 : 0;

@@ -28,6 +28,7 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
 struct TracerAgreement {
     uint64_t rays = 0, hits = 0, same_triangle = 0, same_distance = 0, occlusion_agree = 0;
     uint64_t all_hits_agree = 0, all_hits_total = 0;  // rays, and surfaces found by Embree
+    uint64_t all_hits_duplicates = 0;                 // rays whose BVH hit list repeats a triangle
     double max_relative_t_error = 0.0;
     int bvh_nodes = 0, bvh_depth = 0;
 };

@@ -68,7 +68,8 @@ struct Builder {
         const Vec3 ext = cb.hi - cb.lo;
         const int axis = ext.x > ext.y ? (ext.x > ext.z ? 0 : 2) : (ext.y > ext.z ? 1 : 2);
         int mid = -1;
-        if (depth < kSahDepth && ext[axis] > 0.f) {
+        // (A tiny extent would overflow the bin scale: those take the median split.)
+        if (depth < kSahDepth && ext[axis] > 1e-30f) {
             // Binned SAH over the axis of largest centroid extent.
             Box bins[kBins];
             int counts[kBins] = {};
@@ -257,9 +258,20 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
     std::vector<BuildNode> bn;
     std::vector<int> refs;  // triangle references in leaf order (global triangle indices)
     if (builder == BvhBuilder::embree && n > 1) {
-        RTCDevice dev = rtcNewDevice(nullptr);
-        if (!dev) throw std::runtime_error("bvh: rtcNewDevice failed");
-        RTCBVH ebvh = rtcNewBVH(dev);
+        // Embree's device and BVH are released however this block is left.
+        struct EmbreeHandles {
+            RTCDevice dev = nullptr;
+            RTCBVH bvh = nullptr;
+            ~EmbreeHandles() {
+                if (bvh) rtcReleaseBVH(bvh);
+                if (dev) rtcReleaseDevice(dev);
+            }
+        } handles;
+        handles.dev = rtcNewDevice(nullptr);
+        if (!handles.dev) throw std::runtime_error("bvh: rtcNewDevice failed");
+        RTCDevice dev = handles.dev;
+        handles.bvh = rtcNewBVH(dev);
+        RTCBVH ebvh = handles.bvh;
         // Spatial splits need room for the extra references: twice the triangles.
         std::vector<RTCBuildPrimitive> ep(2 * n);
         for (size_t t = 0; t < n; ++t) {
@@ -286,11 +298,7 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
         a.splitPrimitive = embree_split;
         a.userPtr = &split;
         const EmbreeNode* root = static_cast<const EmbreeNode*>(rtcBuildBVH(&a));
-        if (!root || rtcGetDeviceError(dev) != RTC_ERROR_NONE) {
-            rtcReleaseBVH(ebvh);
-            rtcReleaseDevice(dev);
-            throw std::runtime_error("bvh: Embree's builder failed");
-        }
+        if (!root || rtcGetDeviceError(dev) != RTC_ERROR_NONE) throw std::runtime_error("bvh: Embree's builder failed");
         Box all;
         for (size_t t = 0; t < n; ++t) all.grow(prims[t].box);
         int md = 0;
@@ -309,8 +317,6 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
             copy_embree(root, all, bn, refs, 0, md);
         }
         depth = md;
-        rtcReleaseBVH(ebvh);
-        rtcReleaseDevice(dev);
     } else {
         bn.reserve(2 * n / size_t(leaf_size) + 3);
         Builder b{prims, bn, leaf_size};

@@ -203,11 +203,16 @@ struct BvhTracer {
                 const float t = hit_triangle(bvh.tris + i, o, d, tmin, best, u, v);
                 if (!(t > 0.f)) continue;
                 if (M == Mode::all) {
+                    // A triangle referenced from several leaves (spatial splits) is listed once.
+                    const int id = bvh.tri_ids[i];
+                    bool listed = false;
+                    for (int k = 0; k < n_hits; ++k) listed = listed || hits[k].tri == id;
+                    if (listed) continue;
                     // Insert into the sorted list, dropping the farthest when full.
                     int k = n_hits < max_hits ? n_hits++ : max_hits - 1;
                     while (k > 0 && hits[k - 1].t > t) { hits[k] = hits[k - 1]; --k; }
                     hits[k].t = t;
-                    hits[k].tri = bvh.tri_ids[i];
+                    hits[k].tri = id;
                     hits[k].u = u;
                     hits[k].v = v;
                     if (n_hits == max_hits) best = hits[max_hits - 1].t;

@@ -4,9 +4,9 @@
 //   bool occluded(Vec3 o, Vec3 d, float tmin, float tmax) const;
 //   int  intersect_all(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits, int max_hits) const;
 // with `tri` the GLOBAL triangle index (SceneView numbering). intersect_all
-// gives the nearest hits in (tmin, tmax) sorted by t, at most max_hits; a
-// surface crossed at a shared edge may appear twice (at equal t), which
-// callers skip with ray_epsilon.
+// gives the nearest hits in (tmin, tmax) sorted by t, at most max_hits, each
+// triangle once; a surface crossed at a shared edge may appear twice (two
+// triangles at equal t), which callers skip with ray_epsilon.
 #pragma once
 
 #include <rtsss/rtsss.h>
