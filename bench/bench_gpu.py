@@ -255,6 +255,7 @@ def main():
                     throughput(scene_named(n), n)
         for k, v in RESULTS.items():
             print(f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |")
+        summary()
         return
     steps = [("textured parity", textured_parity), ("lights parity", lights_parity), ("hits default", lambda: RESULTS.update({f"hits_default_{k}": v for k, v in hits_agreement(scene_named("default")).items()}))]
     for n in ("head", "dragon"):
@@ -283,6 +284,32 @@ def main():
     print("\n| measurement | value |\n|---|---|")
     for k, v in RESULTS.items():
         print(f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |")
+    summary()
+
+
+def summary():
+    """The issue's targets, last."""
+    R = RESULTS
+    rows = []
+    for n in ("head", "dragon"):
+        if f"{n}_realtime_frame_ms" in R:
+            rows.append((f"{n} 1080p frame, real-time settings (target <= 16 ms)", f"{R[f'{n}_realtime_frame_ms']:.2f} ms"))
+            rows.append((f"{n} 1080p frame, renderer defaults", f"{R[f'{n}_full_frame_ms']:.2f} ms"))
+        if f"{n}_incoherent_grays" in R:
+            rows.append((f"{n} incoherent rays (target >= 1 Gray/s) / primary",
+                         f"{R[f'{n}_incoherent_grays']:.2f} / {R[f'{n}_primary_grays']:.1f} Gray/s"))
+        if f"{n}_scene_mib_per_mtri" in R:
+            rows.append((f"{n} scene on the GPU", f"{R[f'{n}_scene_mib_per_mtri']:.0f} MiB per million triangles"))
+    if "head_randomwalk_gpu_paths_per_s" in R:
+        g, c = R["head_randomwalk_gpu_paths_per_s"], R["head_randomwalk_cpu_paths_per_s"]
+        rows.append(("randomwalk paths/s, GPU / CPU", f"{g / 1e6:.2f} M / {c / 1e6:.2f} M ({g / c:.1f}x)"))
+    zs = [v for k, v in R.items() if k.endswith("_z")]
+    if zs:
+        rows.append(("parity z-scores, CPU vs GPU (all scenes)", f"{min(zs):+.2f} .. {max(zs):+.2f}"))
+    if rows:
+        print(f"\n| target | value ({R.get('gpu', 'GPU')}) |\n|---|---|")
+        for a, b in rows:
+            print(f"| {a} | {b} |")
 
 
 if __name__ == "__main__":
