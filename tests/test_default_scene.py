@@ -103,7 +103,7 @@ def test_bad_resolution():
 
 
 def test_scene_dict_contents(scene_dict):
-    assert scene_dict["film"] == {"width": 512, "height": 512, "spp": 16}
+    assert scene_dict["film"] == {"width": 512, "height": 512, "spp": 64}
     assert scene_dict["integrator"]["type"] == "rtsss"
     skin = scene_dict["materials"]["skin"]
     assert skin["type"] == "subsurface"
@@ -183,7 +183,7 @@ def test_loads_through_scene_from_dict(tmp_path):
     from rtsss.scene import Scene
 
     scene = Scene.from_dict(ds.default_scene_dict(), base_dir=tmp_path)
-    assert (scene.width, scene.height, scene.spp) == (512, 512, 16)
+    assert (scene.width, scene.height, scene.spp) == (512, 512, 64)
     assert isinstance(scene.info(), str) and scene.info()
     scene = ds.default_scene()
-    assert (scene.width, scene.height, scene.spp) == (512, 512, 16)
+    assert (scene.width, scene.height, scene.spp) == (512, 512, 64)

@@ -273,7 +273,7 @@ def default_scene_dict(resolution: int = 96) -> dict:
     positions, indices, normals = _placed_shell(resolution)
     return {
         "camera": deepcopy(CAMERA),
-        "film": {"width": 512, "height": 512, "spp": 16},
+        "film": {"width": 512, "height": 512, "spp": 64},
         "integrator": {"type": "rtsss"},
         "materials": {"skin": deepcopy(SKIN), "ground": deepcopy(GROUND)},
         "shapes": [
