@@ -169,6 +169,31 @@ def test_emissive_mesh_light():
     assert np.all(np.abs(m - exp) <= Z * se + 3e-3 * exp), f"mesh light {m} vs {exp}"
 
 
+@pytest.mark.parametrize("two_sided", [False, True])
+def test_emitter_seen_from_its_back(two_sided):
+    # The square of test_emissive_mesh_light turned to face up, away from the
+    # receiver: one-sided, the receiver gets nothing; two-sided, the same
+    # irradiance as when it faces down (light sampling: max_depth 0; and
+    # with bounces, where BSDF-sampled rays also find its back).
+    a, h, L = 0.5, 2.0, 3.0
+    E, _ = integrate.dblquad(lambda y, x: L * h * h / (x * x + y * y + h * h) ** 2, -a, a, -a, a)
+    scene = plane_scene([])
+    scene["materials"].append(diffuse((0, 0, 0)))
+    lamp = quad_mesh((0, h, 0), a, 1, 1, facing_down=False, emission=(L, L, L))
+    lamp["two_sided"] = two_sided
+    scene["meshes"].append(lamp)
+    scene["camera"]["position"] = [0.01, 1.0, 0.0]
+    exp = ALBEDO / np.pi * E if two_sided else 0.0
+    for depth in (0, 2):
+        m, se = mean_and_se(run(scene, "path", 256, seed=11 + depth, max_depth=depth).color)
+        assert np.all(np.abs(m - exp) <= Z * se + 3e-3 * exp + 1e-6), f"depth {depth}: {m} vs {exp}"
+    # Seen directly from below, its back shows its radiance only when two-sided.
+    scene["camera"]["position"], scene["camera"]["look_at"] = [0.0, 0.5, 0.01], [0.0, 3.0, 0.0]
+    r = run(scene, "path", 4, seed=3, max_depth=0)
+    centre = r.aovs["emission"][4:-4, 4:-4].mean()
+    assert centre == pytest.approx(L if two_sided else 0.0, abs=1e-5)
+
+
 def test_mis_direct_and_indirect_agree():
     # With one bounce allowed, the area light is found by both strategies and
     # MIS-combined; with none, by light sampling alone: same expectation.

@@ -720,7 +720,7 @@ def test_to_core_matches_the_core_scene_spec(tmp_path):
     meshes = core["meshes"]
     assert len(meshes) == 5
     for mesh, shape in zip(meshes, d["shapes"]):
-        assert set(mesh) == {"positions", "indices", "normals", "uvs", "material", "object", "emission"}
+        assert set(mesh) == {"positions", "indices", "normals", "uvs", "material", "object", "emission", "two_sided"}
         assert mesh["positions"].dtype == np.float32 and mesh["positions"].ndim == 2 and mesh["positions"].shape[1] == 3
         assert mesh["indices"].dtype == np.int32 and mesh["indices"].shape[1] == 3
         assert mesh["positions"].flags.c_contiguous and mesh["indices"].flags.c_contiguous
@@ -868,6 +868,20 @@ def test_gltf_camera_lights_and_emission(tmp_path):
     assert spot["cone_angle"] == pytest.approx(30) and spot["falloff_angle"] == pytest.approx(10)
     floor = next(m for m in s.shapes if m.material == "floor")
     assert floor.emission == (1.0, 1.0, 0.0)
+    assert not floor.two_sided
+
+
+def test_gltf_double_sided_emitter_is_two_sided(tmp_path):
+    def edit(gltf):
+        for m in gltf["materials"]:
+            m["doubleSided"] = True
+            if m["name"] == "floor":
+                m["emissiveFactor"] = [1, 1, 1]
+    s = Scene.from_file(write_glb(tmp_path / "scene.glb", edit, gltf_meshes()))
+    # Only the emissive material's shapes become two-sided emitters; doubleSided alone changes nothing.
+    assert {m.material: m.two_sided for m in s.shapes}["floor"] is True
+    assert all(not m.two_sided for m in s.shapes if m.material != "floor")
+    assert any(m["two_sided"] for m in s.to_core()["meshes"])
 
 
 def test_gltf_open_subsurface_mesh_falls_back(tmp_path):
@@ -959,3 +973,20 @@ def test_missing_trimesh_and_pillow_are_clear_errors(tmp_path, monkeypatch):
     with pytest.raises(SceneError, match=r"^materials\.floor\.color\.texture: cannot read image '/.*a\.png': "
                                          r"reading \.png files needs Pillow \(pip install pillow\)$"):
         load(mutated(("materials.floor.color", {"texture": "a.png"})), base_dir=tmp_path)
+
+
+def test_two_sided_emitters():
+    base = {"camera": {"position": [0, 0, 3], "look_at": [0, 0, 0]},
+            "materials": {"lamp": {"type": "diffuse", "color": 0.0}}}
+    lamp = {"type": "plane", "material": "lamp", "emission": 5}
+    s = Scene.from_dict(dict(base, shapes=[dict(lamp, two_sided=True)]))
+    assert s.shapes[0].two_sided and s.to_core()["meshes"][0]["two_sided"] is True
+    assert "emission (5, 5, 5) (two-sided)" in s.info()
+    assert Scene.from_dict(dict(base, shapes=[lamp])).to_core()["meshes"][0]["two_sided"] is False
+    with pytest.raises(SceneError, match=r"^shapes\[0\]\.two_sided = 'yes': expected true or false$"):
+        Scene.from_dict(dict(base, shapes=[dict(lamp, two_sided="yes")]))
+    with pytest.raises(SceneError, match=r"^shapes\[0\]\.two_sided: applies to emitters only"):
+        Scene.from_dict(dict(base, shapes=[{"type": "plane", "material": "lamp", "two_sided": True}]))
+    m = Scene.from_dict(dict(base, shapes=[lamp])).add_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], "lamp", emission=1,
+                                       two_sided=True)
+    assert m.two_sided

@@ -274,6 +274,13 @@ def _choice(options: Sequence[str]) -> Callable:
     return read
 
 
+def _boolean(v, path):
+    """Reader of true / false."""
+    if not isinstance(v, (bool, np.bool_)):
+        _invalid(path, v, "true or false", wrong_type=True)
+    return bool(v)
+
+
 def _string(v, path):
     """Reader of a non-empty string (or path)."""
     if not isinstance(v, (str, os.PathLike)) or not str(v):
@@ -502,6 +509,7 @@ _SHAPE_COMMON = {
     "material": _Field(_string),
     "transform": _Field(_read_transform, None),
     "emission": _Field(_rgb(NONNEGATIVE), 0.0),
+    "two_sided": _Field(_boolean, False),
     "object": _Field(_string, None),
 }
 _SHAPES = {
@@ -1024,6 +1032,9 @@ def gltf_scene_dict(file: Path) -> dict:
         shapes.append({"type": "mesh", "positions": g.positions, "indices": g.indices, "normals": g.normals,
                        "uvs": g.uvs, "material": name, "object": node_names[ni] if ni is not None else str(node),
                        "emission": _gltf_emission(gl_materials[mi]) if mi is not None else 0.0})
+        # glTF's doubleSided: an emissive double-sided material emits from both faces.
+        if mi is not None and gl_materials[mi].get("doubleSided") and np.any(shapes[-1]["emission"]):
+            shapes[-1]["two_sided"] = True
     scene = {"materials": materials, "shapes": shapes, "lights": _gltf_lights(gltf, world)}
     camera, aspect = _gltf_camera(gltf, world)
     if camera is not None:
@@ -1051,6 +1062,7 @@ class Mesh:
     object: str | None = None             # object group name (shapes sharing it share an object id)
     kind: str = "mesh"                    # what it was made from: mesh, mesh file, sphere, plane
     dropped: int = 0                      # degenerate triangles dropped
+    two_sided: bool = False               # an emitter that emits from both faces (else the front, by winding)
 
     @property
     def num_triangles(self) -> int:
@@ -1192,12 +1204,12 @@ class Scene:
         return name
 
     def add_mesh(self, positions, indices, material: str, normals=None, uvs=None, emission=None, transform=None,
-                 object: str | None = None) -> Mesh:
+                 object: str | None = None, two_sided: bool = False) -> Mesh:
         """Adds a triangle mesh from arrays (N x 3 positions, M x 3 indices,
         optional N x 3 normals and N x 2 uvs); `transform` is a transform dict
         or a 4x4 matrix. Returns the world-space Mesh."""
         return self.add_shape("mesh", positions=positions, indices=indices, material=material, normals=normals,
-                              uvs=uvs, emission=emission, transform=transform, object=object)
+                              uvs=uvs, emission=emission, transform=transform, object=object, two_sided=two_sided)
 
     def add_shape(self, type: str, **params) -> Mesh:
         """Adds a shape of `type` (mesh, sphere, plane) with the keys of
@@ -1296,6 +1308,9 @@ class Scene:
         s = _read_typed(value, path, _SHAPES)
         if s["material"] not in self.materials:
             _unknown_name(_join(path, "material"), "material", s["material"], list(self.materials), suggest=False)
+        if s["two_sided"] and not any(c > 0 for c in s["emission"]):
+            _error(_join(path, "two_sided"), "applies to emitters only: give the shape an emission (every face "
+                                             "is shaded from both sides already)")
         name = Path(s["file"]).name if s.get("file") else s["object"]
         label = f"{path} ({name})" if name else path
         geometry, kind = self._shape_geometry(s, path, label)
@@ -1310,7 +1325,7 @@ class Scene:
         positions, normals, uvs, kept = _compact(positions, normals, geometry.uvs, kept)
         mesh = Mesh(label, _f32(positions), np.ascontiguousarray(kept, dtype=np.int32),
                     None if normals is None else _f32(normals), None if uvs is None else _f32(uvs),
-                    s["material"], s["emission"], s["object"], kind, len(indices) - len(kept))
+                    s["material"], s["emission"], s["object"], kind, len(indices) - len(kept), s["two_sided"])
         self.shapes.append(mesh)
         if check_volume and mesh.object is None:   # its own object: complete already
             self.check_volumes()
@@ -1493,7 +1508,8 @@ class Scene:
                        "height": int(self.height)},
             "materials": [_core_material(m) for m in self.materials.values()],
             "meshes": [{"positions": s.positions, "indices": s.indices, "normals": s.normals, "uvs": s.uvs,
-                        "material": material_ids[s.material], "object": oid, "emission": _f32(s.emission)}
+                        "material": material_ids[s.material], "object": oid, "emission": _f32(s.emission),
+                        "two_sided": bool(s.two_sided)}
                        for s, oid in zip(self.shapes, self.object_ids())],
             "lights": [_core_light(light) for light in self.lights],
         }
@@ -1561,7 +1577,7 @@ def _info_lines(scene: Scene) -> list[str]:
              f"triangles: {tris:,} in {len(scene.shapes)} shape{'s' if len(scene.shapes) != 1 else ''}, "
              f"vertices: {verts:,}"]
     for s, oid in zip(scene.shapes, scene.object_ids()):
-        extras = [f"emission {_vec(s.emission)}"] if s.is_emissive else []
+        extras = [f"emission {_vec(s.emission)}" + (" (two-sided)" if s.two_sided else "")] if s.is_emissive else []
         extras += [f"{s.dropped} degenerate dropped"] if s.dropped else []
         lines.append(f"  {s.label}: {s.kind}, {s.num_triangles:,} triangles, {s.num_vertices:,} vertices, "
                      f"material {s.material!r}, object {oid}{''.join(', ' + e for e in extras)}")

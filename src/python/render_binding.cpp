@@ -232,6 +232,7 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
         mi.material = nb::cast<int>(item(md, "material", path));
         mi.object = has(md, "object") ? nb::cast<int>(item(md, "object", path)) : int(i);
         mi.emission = has(md, "emission") ? vec3(md, "emission", path) : Spectrum(0.f);
+        mi.two_sided = has(md, "two_sided") && nb::cast<bool>(item(md, "two_sided", path));
         meshes.push_back(std::move(mi));
     }
     std::vector<Light> lights;

@@ -342,7 +342,7 @@ struct Integrator {
             const SurfaceHit sh = make_surface(s, h);
             const int light_id = s.tri_light[sh.tri];
             if (light_id >= 0) {  // emitters are black: add their radiance and stop
-                if (dot(sh.ng, d) < 0.f) {
+                if (dot(sh.ng, d) < 0.f || s.lights[light_id].two_sided) {
                     const Spectrum Le(s.tri_emission[3 * sh.tri], s.tri_emission[3 * sh.tri + 1],
                                       s.tri_emission[3 * sh.tri + 2]);
                     const float w = prev_delta ? 1.f

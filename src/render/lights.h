@@ -221,7 +221,7 @@ RTSSS_HD inline LightSample sample_light(const SceneView& s, const Light& L, Vec
             if (d2 <= 0.f) break;
             ls.dist = sqrtf(d2);
             ls.wi = d / ls.dist;
-            if (dot(nq, -ls.wi) <= 0.f) break;  // one-sided emitters
+            if (!L.two_sided && dot(nq, -ls.wi) <= 0.f) break;  // the back of a one-sided emitter
             ls.pdf = mesh_light_pdf(L, p, q, nq);
             ls.Li = Spectrum(s.tri_emission[3 * tri], s.tri_emission[3 * tri + 1], s.tri_emission[3 * tri + 2]);
             ls.valid = ls.pdf > 0.f;

@@ -72,6 +72,7 @@ struct Light {
     // global emissive-triangle table, sampled by area.
     int first_triangle = 0, triangle_count = 0, cdf_offset = 0;
     float area = 0.f;
+    bool two_sided = false;  // mesh: emits from both faces (else from the front, by winding)
 };
 
 // Global triangle data (all meshes concatenated).

@@ -133,6 +133,7 @@ SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const s
             ml.triangle_count = int(nt);
             ml.area = float(area);
             ml.color = mi.emission;
+            ml.two_sided = mi.two_sided;
             lights.push_back(ml);
         }
     }

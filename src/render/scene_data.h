@@ -14,6 +14,7 @@ struct MeshInput {
     std::vector<int> indices;
     int material = 0, object = 0;
     Spectrum emission;
+    bool two_sided = false;  // an emitter that emits from both faces
 };
 
 struct CameraInput {
