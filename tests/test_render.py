@@ -153,6 +153,23 @@ def test_environment_lights(kind):
     expect([light], E * np.ones(3), spp=256, rel_floor=5e-3)
 
 
+@pytest.mark.parametrize("depth", [0, 1])
+def test_several_environment_lights_add_up(depth):
+    # A constant environment (0.3) plus a map bright in the upper hemisphere
+    # only (0.7) plus a second constant (0.2): E = pi * 1.2 on an upward-facing
+    # plane. depth 0: light sampling alone; depth 1: also BSDF-sampled rays
+    # that escape, MIS-weighted against each environment's own sampling.
+    img = np.full((32, 64, 3), 0.7, np.float32)
+    img[16:] = 0.0
+    lights = [{"type": "constant", "radiance": [0.3, 0.3, 0.3]},
+              {"type": "envmap", "image": img, "scale": 1.0, "rotation": 0.0},
+              {"type": "constant", "radiance": [0.2, 0.2, 0.2]}]
+    r = run(plane_scene(lights), "path", 256, seed=5 + depth, max_depth=depth)
+    m, se = mean_and_se(r.color)
+    exp = ALBEDO / np.pi * np.pi * 1.2
+    assert np.all(np.abs(m - exp) <= Z * se + 5e-3 * exp), f"{m} vs {exp}"
+
+
 def test_emissive_mesh_light():
     # A square emitter of side 2a, radiance L, facing down at height h: irradiance
     # at the point below by quadrature of L cos cos' / r^2.

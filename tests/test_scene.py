@@ -221,8 +221,6 @@ ERRORS = [
      r"^lights\[0\]: a spot light needs exactly one of 'look_at' and 'direction'$"),
     (("lights[0]", {"type": "envmap", "file": "sky.tga"}), r"^lights\[0\]\.file = 'sky\.tga': expected a \.png"),
     (("lights[0]", {"type": "envmap", "file": "sky.hdr"}), r"^lights\[0\]\.file: no such file '/.*sky\.hdr'$"),
-    (("lights", [{"type": "constant", "radiance": 1}, {"type": "constant", "radiance": 1}]),
-     r"^lights\[1\]: only one environment light \(constant or envmap\) is allowed; lights\[0\] is one already$"),
     (("integrator.type", "rtss"),
      r"^integrator\.type = 'rtss': expected one of 'rtsss', 'randomwalk', 'path' \(did you mean 'rtsss'\?\)$"),
     (("integrator.max_dpeth", 3), r"^integrator: unknown key 'max_dpeth' \(did you mean 'max_depth'\?\)$"),

@@ -1428,11 +1428,6 @@ class Scene:
         """Validates a light dict and adds it in core form."""
         light = _read_typed(value, path, _LIGHTS)
         kind = light["type"]
-        if kind in ENVIRONMENT_LIGHTS:
-            others = [i for i, other in enumerate(self.lights) if other["type"] in ENVIRONMENT_LIGHTS]
-            if others:
-                _error(path, f"only one environment light (constant or envmap) is allowed; "
-                             f"lights[{others[0]}] is one already")
         if kind == "directional":
             light["direction"] = light["direction"] / np.linalg.norm(light["direction"])
         elif kind == "spot":

@@ -185,7 +185,6 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     v.materials = arena.upload(mats);
     Light* dev_lights = arena.upload(lights);
     v.lights = dev_lights;
-    v.environment = scene.environment >= 0 ? dev_lights + scene.environment : nullptr;
     BvhView bv;
     bv.nodes = arena.upload(bvh.nodes);
     bv.tris = arena.upload(bvh.tris);

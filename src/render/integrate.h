@@ -329,11 +329,15 @@ struct Integrator {
                 break;
             }
             if (!h.valid()) {
-                if (s.environment) {
-                    const Spectrum Le = eval_environment(*s.environment, d);
+                // Every environment light (constant, envmap) adds its radiance, each
+                // MIS-weighted against its own light-sampling strategy.
+                for (int i = 0; i < s.light_count; ++i) {
+                    const Light& L = s.lights[i];
+                    if (L.type != LightType::constant && L.type != LightType::envmap) continue;
+                    const Spectrum Le = eval_environment(L, d);
                     const float w = prev_delta ? 1.f
                                                : power_heuristic(1.f, prev_pdf, 1.f,
-                                                                 environment_pdf(*s.environment, d) * light_select_pdf());
+                                                                 environment_pdf(L, d) * light_select_pdf());
                     add(beta * Le * w, comp);
                     if (depth == 0) out.emission += Le;
                 }

@@ -91,7 +91,6 @@ struct SceneView {
     int material_count = 0;
     const Light* lights = nullptr;
     int light_count = 0;
-    const Light* environment = nullptr;  // the constant/envmap light, or null
     // Emissive triangles (global triangle ids) and their area CDF per light.
     const int* emissive_triangles = nullptr;
     const float* emissive_cdf = nullptr;

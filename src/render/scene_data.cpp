@@ -137,13 +137,10 @@ SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const s
             lights.push_back(ml);
         }
     }
-    // Environment tables (at most one environment light).
+    // Sampling tables of the environment maps (reserved: the lights point into them).
     env_tables.reserve(2 * lights.size());
     for (size_t i = 0; i < lights.size(); ++i) {
         Light& L = lights[i];
-        if (L.type != LightType::constant && L.type != LightType::envmap) continue;
-        if (environment >= 0) throw std::invalid_argument(at("lights", i) + ": only one environment light is allowed");
-        environment = int(i);
         if (L.type == LightType::envmap) {
             env_tables.emplace_back();
             env_tables.emplace_back();
@@ -168,7 +165,6 @@ SceneView SceneData::view() const {
     v.material_count = int(materials.size());
     v.lights = lights.data();
     v.light_count = int(lights.size());
-    v.environment = environment >= 0 ? &lights[size_t(environment)] : nullptr;
     v.emissive_triangles = emissive_triangles.data();
     v.emissive_cdf = emissive_cdf.data();
     v.tri_emission = tri_emission.data();

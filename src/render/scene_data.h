@@ -47,7 +47,6 @@ public:
     std::vector<std::vector<float>> env_tables;
     std::vector<SingleScatteringTable> ss_tables;  // per material, referenced by its profiles
     BvhBuilder bvh_builder = BvhBuilder::sah;      // for the BVH of the GPU (and tracer="bvh")
-    int environment = -1;
     CameraInput camera;
 };
 
