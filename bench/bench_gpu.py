@@ -207,7 +207,7 @@ def textured_parity():
 
 
 def lights_parity():
-    """Every light type except the environment map (textured_parity has it) and every material type."""
+    """Every light type (two environments, a two-sided lamp seen from its back) and every material type."""
     from rtsss import Scene
     s = Scene.from_dict({
         "camera": {"position": [0, 0.4, 3], "look_at": [0, 0, 0], "fov": 45},
@@ -222,13 +222,18 @@ def lights_parity():
                    {"type": "sphere", "center": [0.7, -0.2, 0], "radius": 0.35, "material": "p"},
                    {"type": "sphere", "center": [0, 0.1, -0.3], "radius": 0.45, "material": "skin"},
                    {"type": "plane", "size": [0.5, 0.5], "material": "lamp", "emission": 8,
-                    "transform": {"rotate": [180, 0, 0], "translate": [0, 1.4, 0]}}],
+                    "transform": {"rotate": [180, 0, 0], "translate": [0, 1.4, 0]}},
+                   # a two-sided lamp that the camera sees from its back
+                   {"type": "plane", "size": [0.4, 0.4], "material": "lamp", "emission": 6, "two_sided": True,
+                    "transform": {"rotate": [-60, 0, 0], "translate": [0.9, 0.6, -0.6]}}],
         "lights": [{"type": "point", "position": [1.2, 1.0, 1.0], "intensity": [2, 2, 2]},
                    {"type": "spot", "position": [-1.2, 1.2, 1.0], "look_at": [0, 0, 0], "intensity": [4, 3, 2],
                     "cone_angle": 25, "falloff_angle": 5},
                    {"type": "directional", "direction": [0.3, -1, -0.4], "irradiance": [0.5, 0.5, 0.5]},
                    {"type": "sphere", "center": [0, 0.5, -1.5], "radius": 0.2, "radiance": [20, 18, 15]},
-                   {"type": "constant", "radiance": [0.05, 0.06, 0.08]}]})
+                   {"type": "constant", "radiance": [0.05, 0.06, 0.08]},
+                   {"type": "envmap", "image": np.random.default_rng(6).random((16, 32, 3)).astype(np.float32) * 0.2,
+                    "scale": 1.0, "rotation": 45.0}]})
     for integ in ("path", "rtsss", "randomwalk"):
         a = render(s, spp=64, integrator=integ, seed=9, device="cpu")
         b = render(s, spp=64, integrator=integ, seed=10, device="cuda")

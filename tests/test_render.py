@@ -153,6 +153,21 @@ def test_environment_lights(kind):
     expect([light], E * np.ones(3), spp=256, rel_floor=5e-3)
 
 
+def test_sphere_light_casts_shadows():
+    # A point light whose light reaches the patch below the camera only
+    # through a sphere light: the sphere blocks it, and adds its own
+    # irradiance pi L (r/d)^2 cos(theta) (a sphere wholly above the horizon).
+    c, r, L = np.array([1.0, 1.0, 0.0]), 0.3, 2.0
+    lights = [{"type": "point", "position": [2.0, 2.0, 0.0], "intensity": [4, 4, 4]},
+              {"type": "sphere", "center": c.tolist(), "radius": r, "radiance": [L, L, L]}]
+    d = np.linalg.norm(c)
+    E = np.pi * L * (r / d) ** 2 * (c[1] / d)
+    for depth in (0, 1):
+        m, se = mean_and_se(run(plane_scene(lights), "path", 256, seed=21 + depth, max_depth=depth).color)
+        exp = ALBEDO / np.pi * E
+        assert np.all(np.abs(m - exp) <= Z * se + 3e-3 * exp), f"depth {depth}: {m} vs {exp}"
+
+
 @pytest.mark.parametrize("depth", [0, 1])
 def test_several_environment_lights_add_up(depth):
     # A constant environment (0.3) plus a map bright in the upper hemisphere

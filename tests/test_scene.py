@@ -985,6 +985,13 @@ def test_two_sided_emitters():
         Scene.from_dict(dict(base, shapes=[dict(lamp, two_sided="yes")]))
     with pytest.raises(SceneError, match=r"^shapes\[0\]\.two_sided: applies to emitters only"):
         Scene.from_dict(dict(base, shapes=[{"type": "plane", "material": "lamp", "two_sided": True}]))
+    # The core refuses a non-boolean with the field's path (the reader sends bools).
+    from rtsss import _core
+    from rtsss.rendering import check_options
+    core = Scene.from_dict(dict(base, shapes=[dict(lamp, two_sided=True)])).to_core()
+    core["meshes"][0]["two_sided"] = 1
+    with pytest.raises(ValueError, match=r"^meshes\[0\]\.two_sided: expected true or false$"):
+        _core.render(core, check_options("path", 1, 0, 1, {}))
     m = Scene.from_dict(dict(base, shapes=[lamp])).add_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], "lamp", emission=1,
                                        two_sided=True)
     assert m.two_sided

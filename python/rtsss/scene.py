@@ -54,7 +54,6 @@ MAX_SUBDIVISIONS = 8            # icosphere: 20 * 4^8 = 1.3M triangles
 MESH_EXTENSIONS = (".obj", ".ply", ".gltf", ".glb")
 LDR_EXTENSIONS = (".png", ".jpg", ".jpeg")
 HDR_EXTENSIONS = (".exr", ".hdr")
-ENVIRONMENT_LIGHTS = ("constant", "envmap")
 
 # Lighting and framing for scenes that bring none (glTF files; JSON without "camera").
 DEFAULT_FOV = 40.0

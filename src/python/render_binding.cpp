@@ -232,7 +232,11 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
         mi.material = nb::cast<int>(item(md, "material", path));
         mi.object = has(md, "object") ? nb::cast<int>(item(md, "object", path)) : int(i);
         mi.emission = has(md, "emission") ? vec3(md, "emission", path) : Spectrum(0.f);
-        mi.two_sided = has(md, "two_sided") && nb::cast<bool>(item(md, "two_sided", path));
+        if (has(md, "two_sided")) {
+            nb::handle f = item(md, "two_sided", path);
+            if (!nb::isinstance<nb::bool_>(f)) fail(path + ".two_sided", "expected true or false");
+            mi.two_sided = nb::cast<bool>(f);
+        }
         meshes.push_back(std::move(mi));
     }
     std::vector<Light> lights;

@@ -47,12 +47,24 @@ struct Integrator {
         const Vec3 o = offset(p, dot(ls.wi, ng) >= 0.f ? ng : -ng);
         const float tmax = ls.dist >= 1e29f ? 1e30f : ls.dist * (1.f - 1e-4f) - ray_epsilon(p);
         c.wi = ls.wi;
-        c.Li_over_pdf = tr.occluded(o, ls.wi, 0.f, tmax) ? Spectrum(0.f) : ls.Li * (float(s.light_count) / ls.pdf);
+        c.Li_over_pdf = shadowed(o, ls.wi, tmax, li) ? Spectrum(0.f) : ls.Li * (float(s.light_count) / ls.pdf);
         c.valid = true;
         return c;
     }
 
     RTSSS_HD Vec3 offset(Vec3 p, Vec3 n) const { return p + n * ray_epsilon(p); }
+
+    // Shadow test: the scene's triangles (the tracer), and the analytic sphere
+    // lights other than `except` (they are not in the BVH, but block light
+    // from behind them as camera and bounce rays see them do).
+    RTSSS_HD bool shadowed(Vec3 o, Vec3 d, float tmax, int except) const {
+        for (int i = 0; i < s.light_count; ++i) {
+            const Light& L = s.lights[i];
+            if (i != except && L.type == LightType::sphere && intersect_sphere(L.position, L.radius, o, d, 0.f, tmax) > 0.f)
+                return true;
+        }
+        return tr.occluded(o, d, 0.f, tmax);
+    }
 
     // First hit on object `object` along the ray, skipping other objects.
     RTSSS_HD Hit trace_same_object(Vec3 o, Vec3 d, float tmax, int object) const {
@@ -85,7 +97,7 @@ struct Integrator {
         if (is_black(be.f_cos)) return Spectrum(0.f);
         const Vec3 o = offset(p, dot(ls.wi, ng) >= 0.f ? ng : -ng);
         const float tmax = ls.dist >= 1e29f ? 1e30f : ls.dist * (1.f - 1e-4f) - ray_epsilon(p);
-        if (tr.occluded(o, ls.wi, 0.f, tmax)) return Spectrum(0.f);
+        if (shadowed(o, ls.wi, tmax, li)) return Spectrum(0.f);
         const float psel = light_select_pdf();
         if (ls.delta) return be.f_cos * ls.Li / psel;
         const float lp = ls.pdf * psel;
