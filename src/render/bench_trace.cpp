@@ -153,7 +153,7 @@ TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t 
             float t0 = 0.f;
             for (int j = 0; j < n; ++j) {
                 if (hs[j].t <= t0) continue;
-                t0 = hs[j].t + ray_epsilon(o + hs[j].t * d);
+                t0 = past_hit(o, d, hs[j].t);
                 ts[k++] = hs[j].t;
             }
             return k;

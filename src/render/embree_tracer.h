@@ -31,7 +31,7 @@ public:
             const Hit h = intersect(o, d, t0, tmax);
             if (!h.valid()) break;
             hits[n++] = h;
-            t0 = h.t + ray_epsilon(o + h.t * d);
+            t0 = past_hit(o, d, h.t);
         }
         return n;
     }

@@ -72,7 +72,7 @@ struct Integrator {
         for (int i = 0; i < kMaxProbeHits; ++i) {
             Hit h = tr.intersect(o, d, t0, tmax);
             if (!h.valid() || s.tri_object[h.tri] == object) return h;
-            t0 = h.t + ray_epsilon(o + h.t * d);
+            t0 = past_hit(o, d, h.t);
         }
         return Hit();
     }
@@ -171,7 +171,7 @@ struct Integrator {
                 for (int j = 0; j < n_hits; ++j) {
                     const Hit& h = hits[j];
                     if (h.t <= t0) continue;  // the same surface again (a shared edge)
-                    t0 = h.t + ray_epsilon(pr.origin + h.t * pr.dir);
+                    t0 = past_hit(pr.origin, pr.dir, h.t);
                     if (opt.rtxcr_first_hit) {  // first hit only, rejected on another mesh part
                         if (s.tri_object[h.tri] == sh.object && s.tri_material[h.tri] == sh.material) {
                             const ExitVertex e = exit_at(h);

@@ -26,4 +26,9 @@ RTSSS_HD inline float ray_epsilon(Vec3 p) {
     return 1e-5f * (1.f + fmaxf(fabsf(p.x), fmaxf(fabsf(p.y), fabsf(p.z))));
 }
 
+// Where the next surface along o + t d may begin after a hit at t: the hit's
+// own surface, and a neighbour met at the same point (a shared edge), are
+// skipped. The one rule for walking from surface to surface along a ray.
+RTSSS_HD inline float past_hit(Vec3 o, Vec3 d, float t) { return t + ray_epsilon(o + t * d); }
+
 }  // namespace rtsss::render
