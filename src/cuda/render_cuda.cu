@@ -44,6 +44,15 @@ struct DeviceArena {
     T* upload(const std::vector<T>& v) { return upload(v.data(), v.size()); }
 };
 
+// Device copies of a BVH's arrays.
+BvhView upload_bvh(DeviceArena& arena, const Bvh& bvh) {
+    BvhView bv;
+    bv.nodes = arena.upload(bvh.nodes);
+    bv.tris = arena.upload(bvh.tris);
+    bv.tri_ids = arena.upload(bvh.tri_ids);
+    return bv;
+}
+
 struct Accum {
     float *color, *albedo, *normal, *emission, *depth, *comp;  // comp: 4 x 3 per pixel
 };
@@ -185,10 +194,7 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     v.materials = arena.upload(mats);
     Light* dev_lights = arena.upload(lights);
     v.lights = dev_lights;
-    BvhView bv;
-    bv.nodes = arena.upload(bvh.nodes);
-    bv.tris = arena.upload(bvh.tris);
-    bv.tri_ids = arena.upload(bvh.tri_ids);
+    const BvhView bv = upload_bvh(arena, bvh);
 
     st.scene_bytes = arena.bytes;
     const int W = v.width, H = v.height;
@@ -282,10 +288,7 @@ double trace_cuda(const SceneData& scene, const float* origins, const float* dir
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
     const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
     DeviceArena arena;
-    BvhView bv;
-    bv.nodes = arena.upload(bvh.nodes);
-    bv.tris = arena.upload(bvh.tris);
-    bv.tri_ids = arena.upload(bvh.tri_ids);
+    const BvhView bv = upload_bvh(arena, bvh);
     const float* o = arena.upload(origins, 3 * n);
     const float* d = arena.upload(directions, 3 * n);
     float* t = arena.alloc<float>(n);
