@@ -168,11 +168,25 @@ def parity(name, integrator, w=96, spp=64):
     b = render(s, spp=spp, integrator=integrator, seed=5, device="cuda")
     close = float(np.all(np.isclose(a.color, b.color, rtol=1e-3, atol=1e-5), axis=2).mean())
     c = render(s, spp=spp, integrator=integrator, seed=6, device="cpu")
-    da = (c.color - b.color).mean(axis=2).ravel()
-    z = float(da.mean() / (da.std(ddof=1) / np.sqrt(da.size)))
+    z, rel = mean_difference(c.color, b.color)
     RESULTS[f"parity_{name}_{integrator}_same_seed_close"] = close
     RESULTS[f"parity_{name}_{integrator}_embree_vs_gpu_z"] = z
-    RESULTS[f"parity_{name}_{integrator}_mean_rel"] = float(abs(c.color.mean() - b.color.mean()) / c.color.mean())
+    RESULTS[f"parity_{name}_{integrator}_mean_rel"] = rel
+
+
+def mean_difference(a, b):
+    """z-score of the mean per-pixel difference of two independent renders a - b
+    (pixels as independent samples), and the relative difference of their means."""
+    d = (a - b).mean(axis=2).ravel()
+    return float(d.mean() / (d.std(ddof=1) / np.sqrt(d.size))), float(abs(a.mean() - b.mean()) / a.mean())
+
+
+def cpu_gpu_parity(tag, scene, integrators, seed):
+    """Each integrator on the CPU (seed) and the GPU (seed + 1), 64 spp: z and relative difference."""
+    for integ in integrators:
+        a = render(scene, spp=64, integrator=integ, seed=seed, device="cpu")
+        b = render(scene, spp=64, integrator=integ, seed=seed + 1, device="cuda")
+        RESULTS[f"parity_{tag}_{integ}_z"], RESULTS[f"parity_{tag}_{integ}_mean_rel"] = mean_difference(a.color, b.color)
 
 
 def randomwalk_speed(name):
@@ -198,12 +212,7 @@ def textured_parity():
         "shapes": [{"type": "plane", "center": [0, -0.5, 0], "size": [3, 3], "material": "t"},
                    {"type": "sphere", "center": [0, 0.2, 0], "radius": 0.6, "material": "skin"}],
         "lights": [{"type": "envmap", "image": env, "scale": 1.0, "rotation": 30.0}]})
-    for integ in ("path", "rtsss"):
-        a = render(s, spp=64, integrator=integ, seed=7, device="cpu")
-        b = render(s, spp=64, integrator=integ, seed=8, device="cuda")
-        d = (a.color - b.color).mean(axis=2).ravel()
-        RESULTS[f"parity_textured_{integ}_z"] = float(d.mean() / (d.std(ddof=1) / np.sqrt(d.size)))
-        RESULTS[f"parity_textured_{integ}_mean_rel"] = float(abs(a.color.mean() - b.color.mean()) / a.color.mean())
+    cpu_gpu_parity("textured", s, ("path", "rtsss"), seed=7)
 
 
 def lights_parity():
@@ -234,12 +243,7 @@ def lights_parity():
                    {"type": "constant", "radiance": [0.05, 0.06, 0.08]},
                    {"type": "envmap", "image": np.random.default_rng(6).random((16, 32, 3)).astype(np.float32) * 0.2,
                     "scale": 1.0, "rotation": 45.0}]})
-    for integ in ("path", "rtsss", "randomwalk"):
-        a = render(s, spp=64, integrator=integ, seed=9, device="cpu")
-        b = render(s, spp=64, integrator=integ, seed=10, device="cuda")
-        d = (a.color - b.color).mean(axis=2).ravel()
-        RESULTS[f"parity_lights_{integ}_z"] = float(d.mean() / (d.std(ddof=1) / np.sqrt(d.size)))
-        RESULTS[f"parity_lights_{integ}_mean_rel"] = float(abs(a.color.mean() - b.color.mean()) / a.color.mean())
+    cpu_gpu_parity("lights", s, ("path", "rtsss", "randomwalk"), seed=9)
 
 
 def main():
