@@ -1,0 +1,204 @@
+"""Files a scene refers to: name resolution, JSON scene files, textures and
+environment images, and mesh files read with trimesh.
+
+Rule: opening, decoding and checking a file belongs here; trimesh, Pillow
+and ``rtsss.imageio`` are imported only here, and only when a scene uses
+them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ._messages import SceneError, _error, _invalid, _show
+from .geometry import _Geometry, _transform_geometry
+from .schema import NONNEGATIVE, _check_range, _Range
+
+MESH_EXTENSIONS = (".obj", ".ply", ".gltf", ".glb")
+LDR_EXTENSIONS = (".png", ".jpg", ".jpeg")
+HDR_EXTENSIONS = (".exr", ".hdr")
+
+
+# =================================================================== files
+def _resolve(base_dir: Path, name: str) -> Path:
+    """`name` as an absolute path, relative names against base_dir."""
+    p = Path(os.path.expanduser(name))
+    return (p if p.is_absolute() else base_dir / p).resolve()
+
+
+def _require_file(file: Path, path: str, extensions: Sequence[str], what: str):
+    """Checks a referenced file's extension, then that it exists."""
+    if file.suffix.lower() not in extensions:
+        _invalid(path, str(file.name), f"a {', '.join(extensions)} {what}", wrong_type=True)
+    if not file.is_file():
+        _error(path, f"no such file '{file}'")
+
+
+def _reason(e: BaseException) -> str:
+    """An exception as a one-line reason for a message."""
+    text = str(e).strip().splitlines()[0] if str(e).strip() else ""
+    return f"{type(e).__name__}: {text}" if text else type(e).__name__
+
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    """The exact sRGB decoding curve (IEC 61966-2-1), for values in [0, 1]."""
+    c = np.asarray(c, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def _pil_to_linear(img) -> np.ndarray:
+    """An 8- or 16-bit sRGB Pillow image as linear float32 (H, W, 3)."""
+    if img.mode.startswith("I;16") or img.mode == "I":
+        grey = np.asarray(img, dtype=np.float64) / 65535.0
+        a = np.repeat(grey[..., None], 3, axis=2)
+    else:
+        a = np.asarray(img.convert("RGB"), dtype=np.float64) / 255.0
+    return srgb_to_linear(np.clip(a, 0, 1)).astype(np.float32)
+
+
+def read_texture(file: Path, path: str = "texture") -> np.ndarray:
+    """Reads an image as linear float32 (H, W, 3): PNG/JPG decoded from sRGB
+    (Pillow), EXR/HDR linear (``rtsss.imageio.read_image``)."""
+    file = Path(file)
+    _require_file(file, path, LDR_EXTENSIONS + HDR_EXTENSIONS, "image")
+    reader = _image_reader(file, path)
+    try:
+        image = np.asarray(reader(), dtype=np.float32)
+    except Exception as e:  # noqa: BLE001 - any decoder failure is a bad file
+        _error(path, f"cannot read image '{file}': {_reason(e)}")
+    return _check_image(path, image)
+
+
+def _image_reader(file: Path, path: str) -> Callable[[], np.ndarray]:
+    """The function that decodes `file` (Pillow for PNG/JPG, rtsss.imageio
+    for EXR/HDR), imported now so that a missing one is named."""
+    if file.suffix.lower() in LDR_EXTENSIONS:
+        try:
+            from PIL import Image
+        except ImportError:
+            _error(path, f"cannot read image '{file}': reading {file.suffix} files needs Pillow (pip install pillow)")
+
+        def read_ldr():
+            with Image.open(file) as img:
+                return _pil_to_linear(img)
+
+        return read_ldr
+    try:
+        from ..imageio import read_image
+    except ImportError:
+        _error(path, f"cannot read image '{file}': reading {file.suffix} files needs rtsss.imageio")
+    return lambda: read_image(str(file))
+
+
+def _check_image(path: str, image, rng: _Range = NONNEGATIVE) -> np.ndarray:
+    """A texture or environment image: float32 C-contiguous (H, W, 3), each
+    value in rng."""
+    a = np.asarray(image) if isinstance(image, np.ndarray) else None
+    if a is None or a.dtype.kind not in "iuf" or a.ndim != 3 or a.shape[2] != 3 or a.size == 0:
+        _invalid(path, image, "an H x W x 3 float image", wrong_type=True)
+    _check_range(path, a, rng)
+    return np.ascontiguousarray(a, dtype=np.float32)
+
+
+def _import_trimesh(path: str, file: Path):
+    """trimesh, or a SceneError saying that reading `file` needs it."""
+    try:
+        import trimesh
+    except ImportError:
+        _error(path, f"cannot read mesh '{file}': reading {file.suffix} files needs trimesh (pip install trimesh)")
+    return trimesh
+
+
+def _file_normals(mesh) -> np.ndarray | None:
+    """Vertex normals the file itself gave (trimesh keeps them in its cache
+    until the mesh is modified), or None: trimesh would otherwise compute
+    smooth ones on access, which must not replace a file's flat shading."""
+    return np.asarray(mesh.vertex_normals) if "vertex_normals" in mesh._cache else None
+
+
+def _file_uvs(mesh) -> np.ndarray | None:
+    """The mesh's per-vertex UVs, if it has them."""
+    uv = getattr(mesh.visual, "uv", None)
+    return np.asarray(uv, dtype=np.float64) if uv is not None and len(uv) == len(mesh.vertices) else None
+
+
+def _trimesh_parts(scene) -> list:
+    """[(node name, trimesh.Trimesh, world matrix)] of a trimesh Scene, triangles only."""
+    import trimesh
+    parts = []
+    for node in scene.graph.nodes_geometry:
+        matrix, name = scene.graph[node]
+        mesh = scene.geometry.get(name)
+        if isinstance(mesh, trimesh.Trimesh) and len(mesh.faces):
+            parts.append((node, mesh, np.asarray(matrix, dtype=np.float64)))
+    return parts
+
+
+def _concatenate(parts: list) -> _Geometry:
+    """One mesh from [(trimesh.Trimesh, matrix)]; normals and UVs are kept
+    only if every part has them."""
+    pos, idx, nrm, uvs, offset = [], [], [], [], 0
+    for mesh, matrix in parts:
+        p, n, i = _transform_geometry(matrix, np.asarray(mesh.vertices, dtype=np.float64), _file_normals(mesh),
+                                      np.asarray(mesh.faces, dtype=np.int64))
+        pos.append(p), idx.append(i + offset), nrm.append(n), uvs.append(_file_uvs(mesh))
+        offset += len(p)
+    join = (lambda xs: None if any(x is None for x in xs) else np.concatenate(xs))
+    return _Geometry(np.concatenate(pos), np.concatenate(idx), join(nrm), join(uvs))
+
+
+def read_mesh_file(file: Path, path: str = "file") -> _Geometry:
+    """Reads an OBJ, PLY or glTF/GLB file with trimesh into one mesh
+    (glTF node transforms baked in; materials ignored)."""
+    file = Path(file)
+    _require_file(file, path, MESH_EXTENSIONS, "mesh file")
+    trimesh = _import_trimesh(path, file)
+    try:
+        scene = trimesh.load(str(file), force="scene", process=False)
+        parts = [(mesh, matrix) for _, mesh, matrix in _trimesh_parts(scene)]
+    except Exception as e:  # noqa: BLE001 - any parser failure is a bad file
+        _error(path, f"cannot read mesh '{file}': {_reason(e)}")
+    if not parts:
+        _error(path, f"cannot read mesh '{file}': the file holds no triangles")
+    geometry = _concatenate(parts)
+    bad = ~np.isfinite(geometry.positions).all(axis=1)
+    if np.any(bad):
+        _error(path, f"cannot read mesh '{file}': vertex {int(np.argmax(bad))} is not finite")
+    return geometry
+
+
+def read_json(file: Path) -> dict:
+    """Parses a JSON scene file; malformed JSON names the line and column."""
+    name = str(file)
+    try:
+        text = Path(file).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        _error(name, f"no such file '{Path(file).resolve()}'")
+    except (OSError, UnicodeDecodeError) as e:
+        _error(name, f"cannot read the scene file: {_reason(e)}")
+    try:
+        data = json.loads(text, object_pairs_hook=_no_duplicate_keys)
+    except json.JSONDecodeError as e:
+        _error(name, f"malformed JSON at line {e.lineno}, column {e.colno}: {e.msg}")
+    except RecursionError:
+        _error(name, "malformed JSON: nested too deeply")
+    except SceneError as e:
+        _error(name, str(e))
+    if not isinstance(data, dict):
+        _error(name, f"expected a JSON object at the top level, got {_show(data)}")
+    return data
+
+
+def _no_duplicate_keys(pairs):
+    """json object_pairs_hook: a key given twice is an error, not silently the last."""
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise SceneError(f"duplicate key {key!r} in an object")
+        seen[key] = value
+    return seen

@@ -1,0 +1,174 @@
+"""Triangle-mesh geometry: affine transforms, mesh clean-up and checks,
+closure and volume, and the primitive shapes (icosphere, quad).
+
+Rule: computations on arrays of positions, normals, UVs and indices belong
+here; reading them from a scene dict or a file does not (schema.py,
+files.py).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ._messages import _error, _invalid
+
+
+class _Geometry(NamedTuple):
+    """Object-space triangle mesh before validation (float64 / int64)."""
+    positions: np.ndarray
+    indices: np.ndarray
+    normals: np.ndarray | None = None
+    uvs: np.ndarray | None = None
+
+
+# =================================================================== transforms
+def _rotation(degrees) -> np.ndarray:
+    """Euler rotation applied about X, then Y, then Z (R = Rz Ry Rx)."""
+    rx, ry, rz = np.radians(degrees)
+
+    def axis(a, i, j):
+        r = np.eye(3)
+        r[i, i] = r[j, j] = math.cos(a)
+        r[j, i], r[i, j] = math.sin(a), -math.sin(a)
+        return r
+
+    return axis(rz, 0, 1) @ axis(ry, 2, 0) @ axis(rx, 1, 2)
+
+
+def _compose(translate=None, rotate=None, scale=None) -> np.ndarray:
+    """4x4 matrix applying scale, then rotate, then translate."""
+    m = np.eye(4)
+    m[:3, :3] = _rotation(rotate if rotate is not None else (0, 0, 0)) @ np.diag(
+        scale if scale is not None else (1.0, 1.0, 1.0))
+    if translate is not None:
+        m[:3, 3] = translate
+    return m
+
+
+def _transform_geometry(m: np.ndarray, positions, normals, indices):
+    """Applies the affine matrix m: positions directly, normals by the inverse
+    transpose (renormalised); a mirroring m flips the winding so that faces
+    keep pointing outward."""
+    a = m[:3, :3]
+    positions = positions @ a.T + m[:3, 3]
+    if normals is not None:
+        normals = normals @ np.linalg.inv(a)
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    if np.linalg.det(a) < 0:
+        indices = indices[:, ::-1].copy()
+    return positions, normals, indices
+
+
+# =================================================================== mesh processing
+def _check_indices(path: str, indices: np.ndarray, n_vertices: int):
+    """Every index of a mesh in [0, n_vertices)."""
+    bad = (indices < 0) | (indices >= n_vertices)
+    if np.any(bad):
+        _error(path, f"index {int(indices[bad][0])} out of range for {n_vertices} vertices")
+
+
+def _check_unit_normals(path: str, normals: np.ndarray):
+    """Inline normals normalised; a zero one is an error."""
+    length = np.linalg.norm(normals, axis=1)
+    if np.any(length == 0):
+        i = int(np.argmax(length == 0))
+        _invalid(f"{path}[{i}]", normals[i], "a non-zero vector")
+    return normals / length[:, None]
+
+
+def _drop_degenerate(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """The triangles with non-zero area at float32 precision."""
+    p = positions.astype(np.float32).astype(np.float64)[indices]
+    e1, e2, e3 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 2] - p[:, 1]
+    twice_area = np.linalg.norm(np.cross(e1, e2), axis=1)
+    longest = np.max([np.einsum("ij,ij->i", e, e) for e in (e1, e2, e3)], axis=0)
+    return indices[twice_area > 1e-9 * longest]
+
+
+def _compact(positions, normals, uvs, indices):
+    """Drops vertices no triangle uses."""
+    used = np.unique(indices)
+    if len(used) == len(positions):
+        return positions, normals, uvs, indices
+    remap = np.full(len(positions), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    pick = (lambda a: None if a is None else a[used])
+    return positions[used], pick(normals), pick(uvs), remap[indices]
+
+
+def closure(positions: np.ndarray, indices: np.ndarray) -> tuple[int, int]:
+    """(boundary edges, non-manifold edges) of a triangle mesh after merging
+    duplicate vertex positions; (0, 0) means closed (trimesh's
+    ``is_watertight``: every edge shared by exactly two triangles)."""
+    pos = np.ascontiguousarray(positions, dtype=np.float32) + np.float32(0)  # -0.0 -> 0.0
+    _, merged = np.unique(pos, axis=0, return_inverse=True)
+    tri = merged.reshape(-1)[indices]
+    edges = np.sort(tri[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    return int(np.sum(counts == 1)), int(np.sum(counts > 2))
+
+
+def signed_volume(positions: np.ndarray, indices: np.ndarray) -> float:
+    """Volume enclosed by a closed mesh; positive when faces point outward."""
+    p = positions.astype(np.float64)[indices]
+    return float(np.einsum("ij,ij->", p[:, 0], np.cross(p[:, 1], p[:, 2])) / 6.0)
+
+
+# =================================================================== primitives
+_PHI = (1 + 5 ** 0.5) / 2
+_ICOSAHEDRON_V = [(-1, _PHI, 0), (1, _PHI, 0), (-1, -_PHI, 0), (1, -_PHI, 0), (0, -1, _PHI), (0, 1, _PHI),
+                  (0, -1, -_PHI), (0, 1, -_PHI), (_PHI, 0, -1), (_PHI, 0, 1), (-_PHI, 0, -1), (-_PHI, 0, 1)]
+_ICOSAHEDRON_F = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
+                  (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5),
+                  (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+
+
+def icosphere(subdivisions: int):
+    """Unit icosphere: (positions, indices, normals, uvs), outward winding.
+    UVs are longitude/latitude (u = 0.5 faces +Z, v = 1 at +Y); vertices on
+    the seam and at the poles are split, so the mesh is closed only after
+    merging duplicate positions (which the closure check does)."""
+    v = np.array(_ICOSAHEDRON_V, dtype=np.float64)
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    f = np.array(_ICOSAHEDRON_F, dtype=np.int64)
+    for _ in range(subdivisions):
+        edges = np.sort(f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+        unique, inverse = np.unique(edges, axis=0, return_inverse=True)
+        mid = v[unique].sum(axis=1)
+        v = np.vstack([v, mid / np.linalg.norm(mid, axis=1, keepdims=True)])
+        ab, bc, ca = (len(v) - len(unique) + inverse.reshape(-1, 3)).T
+        a, b, c = f.T
+        f = np.stack([np.stack(t, axis=1) for t in ((a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca))],
+                     axis=1).reshape(-1, 3)
+    return _split_sphere_uvs(v, f)
+
+
+def _split_sphere_uvs(v: np.ndarray, f: np.ndarray):
+    """Per-corner lat-long UVs with the seam and pole fixed, corners with the
+    same (vertex, uv) merged again."""
+    p = v[f]
+    u = 0.5 + np.arctan2(p[..., 0] + 0.0, p[..., 2]) / (2 * np.pi)
+    w = 0.5 + np.arcsin(np.clip(p[..., 1], -1, 1)) / np.pi
+    pole = (np.abs(p[..., 0]) < 1e-12) & (np.abs(p[..., 2]) < 1e-12)
+    u[pole] = np.nan
+    wraps = np.nanmax(u, axis=1) - np.nanmin(u, axis=1) > 0.5
+    u[wraps] = np.where(u[wraps] < 0.5, u[wraps] + 1.0, u[wraps])
+    rows = np.nonzero(pole.any(axis=1))[0]
+    u[rows] = np.where(pole[rows], np.nanmean(u[rows], axis=1, keepdims=True), u[rows])
+    corners = np.column_stack([f.reshape(-1), u.reshape(-1), w.reshape(-1)])
+    unique, inverse = np.unique(corners, axis=0, return_inverse=True)
+    positions = v[unique[:, 0].astype(np.int64)]
+    return positions, inverse.reshape(-1, 3), positions.copy(), unique[:, 1:]
+
+
+def quad(size) -> tuple:
+    """A quad in the XZ plane facing +Y: (positions, indices, normals, uvs);
+    u runs along +X, v along -Z."""
+    sx, sz = np.asarray(size, dtype=np.float64) / 2
+    positions = np.array([(-sx, 0, sz), (sx, 0, sz), (sx, 0, -sz), (-sx, 0, -sz)])
+    normals = np.tile([0.0, 1.0, 0.0], (4, 1))
+    uvs = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)])
+    return positions, np.array([(0, 1, 2), (0, 2, 3)]), normals, uvs

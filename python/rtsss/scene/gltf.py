@@ -1,0 +1,232 @@
+"""glTF/GLB scenes: the JSON and binary chunks of a file, and its conversion
+to an rtsss scene dict (meshes, materials, camera, lights).
+
+Rule: everything that knows the glTF format belongs here; the dict it makes
+is read by ``Scene.from_dict`` like any other.
+"""
+
+from __future__ import annotations
+
+import copy
+import io
+import json
+import math
+import re
+import struct
+from collections import Counter
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .files import _concatenate, _pil_to_linear, _trimesh_parts
+from .schema import DEFAULT_ENVIRONMENT, DEFAULT_FOV, DEFAULT_SUN, MAX_RESOLUTION
+
+
+# =================================================================== glTF scenes
+_GLB_MAGIC, _CHUNK_JSON, _CHUNK_BIN = b"glTF", 0x4E4F534A, 0x004E4942
+_TOKEN_MATERIAL, _TOKEN_NODE = "rtsss-material-", "rtsss-node-"
+
+
+def read_gltf_json(file: Path) -> tuple[dict, bytes | None]:
+    """The JSON part of a .gltf or .glb file (and a .glb's binary chunk);
+    trimesh does not keep material extras, so rtsss reads them here."""
+    data = Path(file).read_bytes()
+    if Path(file).suffix.lower() != ".glb":
+        return json.loads(data), None
+    if len(data) < 20 or data[:4] != _GLB_MAGIC:
+        raise ValueError("not a GLB file (bad magic)")
+    length, kind = struct.unpack_from("<II", data, 12)
+    if kind != _CHUNK_JSON:
+        raise ValueError("the first GLB chunk is not JSON")
+    gltf = json.loads(data[20:20 + length])
+    binary, offset = None, 20 + length
+    if offset + 8 <= len(data):
+        n, kind = struct.unpack_from("<II", data, offset)
+        if kind == _CHUNK_BIN:
+            binary = data[offset + 8:offset + 8 + n]
+    return gltf, binary
+
+
+def pack_glb(gltf: dict, binary: bytes | None = None) -> bytes:
+    """A .glb file from its JSON and binary chunk."""
+    text = json.dumps(gltf, separators=(",", ":")).encode()
+    text += b" " * (-len(text) % 4)
+    chunks = struct.pack("<II", len(text), _CHUNK_JSON) + text
+    if binary is not None:
+        binary = binary + b"\0" * (-len(binary) % 4)
+        chunks += struct.pack("<II", len(binary), _CHUNK_BIN) + binary
+    return _GLB_MAGIC + struct.pack("<II", 2, 12 + len(chunks)) + chunks
+
+
+def _load_gltf_tagged(file: Path, gltf: dict, binary):
+    """Loads a glTF with trimesh after renaming its materials and nodes to
+    index tokens, so each trimesh geometry can be traced back to its glTF
+    material and node."""
+    import trimesh
+    tagged = copy.deepcopy(gltf)
+    for i, m in enumerate(tagged.get("materials", [])):
+        m["name"] = f"{_TOKEN_MATERIAL}{i}"
+        m.pop("extras", None)
+    for k, n in enumerate(tagged.get("nodes", [])):
+        n["name"] = f"{_TOKEN_NODE}{k}"
+    if file.suffix.lower() == ".glb":
+        return trimesh.load(io.BytesIO(pack_glb(tagged, binary)), file_type="glb", force="scene", process=False)
+    return trimesh.load(io.BytesIO(json.dumps(tagged).encode()), file_type="gltf", force="scene", process=False,
+                        resolver=trimesh.resolvers.FilePathResolver(str(file)))
+
+
+def _token(name, prefix: str) -> int | None:
+    """The index in a token name (``rtsss-node-3_ab12`` -> 3), or None."""
+    match = re.match(re.escape(prefix) + r"(\d+)", str(name or ""))
+    return int(match.group(1)) if match else None
+
+
+def _unique_names(names: Sequence[str | None], fallback: str) -> list[str]:
+    """`names` made unique (``name#2``), unnamed ones ``fallback<i>``."""
+    out, seen = [], Counter()
+    for i, name in enumerate(names):
+        base = name or f"{fallback}{i}"
+        seen[base] += 1
+        out.append(base if seen[base] == 1 else f"{base}#{seen[base]}")
+    return out
+
+
+def _gltf_material(gm: dict, tm_material) -> dict:
+    """A glTF material as an rtsss material dict: subsurface if its extras hold
+    an ``rtsss`` block (whose keys win), else diffuse; the base colour (factor
+    times texture, decoded to linear) is the transmission colour / colour."""
+    pbr = gm.get("pbrMetallicRoughness", {})
+    factor = np.asarray(pbr.get("baseColorFactor", [1, 1, 1, 1]), dtype=np.float64)[:3]
+    colour: Any = tuple(factor)
+    texture = getattr(tm_material, "baseColorTexture", None) if "baseColorTexture" in pbr else None
+    if texture is not None:
+        colour = {"texture": _pil_to_linear(texture) * factor.astype(np.float32)}
+    block = (gm.get("extras") or {}).get("rtsss")
+    if not isinstance(block, dict):
+        return {"type": "diffuse", "color": colour}
+    out = {"type": "subsurface", **block}
+    key = "transmission_color" if out["type"] == "subsurface" else "color"
+    if out["type"] in ("conductor", "plastic") and isinstance(colour, dict):
+        colour = tuple(factor)
+    out.setdefault(key, colour)
+    return out
+
+
+def _gltf_emission(gm: dict) -> tuple:
+    """emissiveFactor times KHR_materials_emissive_strength."""
+    strength = gm.get("extensions", {}).get("KHR_materials_emissive_strength", {}).get("emissiveStrength", 1.0)
+    return tuple(float(c) * strength for c in gm.get("emissiveFactor", (0, 0, 0)))
+
+
+def _node_matrix(node: dict) -> np.ndarray:
+    """A glTF node's local matrix (column-major `matrix`, or T R S)."""
+    if "matrix" in node:
+        return np.asarray(node["matrix"], dtype=np.float64).reshape(4, 4).T
+    x, y, z, w = node.get("rotation", (0, 0, 0, 1))
+    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    m = np.eye(4)
+    m[:3, :3] = r @ np.diag(node.get("scale", (1, 1, 1)))
+    m[:3, 3] = node.get("translation", (0, 0, 0))
+    return m
+
+
+def _gltf_world_matrices(gltf: dict) -> dict[int, np.ndarray]:
+    """World matrix of every node reachable from the default scene."""
+    nodes = gltf.get("nodes", [])
+    scenes = gltf.get("scenes")
+    if scenes:
+        roots = scenes[gltf.get("scene", 0)].get("nodes", [])
+    else:
+        children = {c for n in nodes for c in n.get("children", [])}
+        roots = [i for i in range(len(nodes)) if i not in children]
+    world, stack = {}, [(i, np.eye(4)) for i in roots]
+    while stack:
+        i, parent = stack.pop()
+        if i in world:
+            continue
+        world[i] = parent @ _node_matrix(nodes[i])
+        stack.extend((c, world[i]) for c in nodes[i].get("children", []))
+    return world
+
+
+def _gltf_camera(gltf: dict, world: dict) -> tuple[dict | None, float | None]:
+    """The first perspective camera as (rtsss camera, aspect ratio)."""
+    for i in sorted(world):
+        node = gltf["nodes"][i]
+        if "camera" not in node:
+            continue
+        cam = gltf["cameras"][node["camera"]]
+        if cam.get("type") != "perspective":
+            continue
+        m = world[i]
+        forward = m[:3, :3] @ (0, 0, -1.0)
+        position = m[:3, 3]
+        persp = cam.get("perspective", {})
+        camera = {"position": position, "look_at": position + forward / np.linalg.norm(forward),
+                  "up": m[:3, :3] @ (0, 1.0, 0), "fov": math.degrees(persp.get("yfov", math.radians(DEFAULT_FOV)))}
+        return camera, persp.get("aspectRatio")
+    return None, None
+
+
+def _gltf_lights(gltf: dict, world: dict) -> list[dict]:
+    """KHR_lights_punctual lights (photometric numbers are used as they are:
+    intensity -> W/sr for point and spot lights, lux -> irradiance)."""
+    defs = gltf.get("extensions", {}).get("KHR_lights_punctual", {}).get("lights", [])
+    lights = []
+    for i in sorted(world):
+        ref = gltf["nodes"][i].get("extensions", {}).get("KHR_lights_punctual")
+        if not ref:
+            continue
+        d, m = defs[ref["light"]], world[i]
+        colour = tuple(float(c) * d.get("intensity", 1.0) for c in d.get("color", (1, 1, 1)))
+        direction = m[:3, :3] @ (0, 0, -1.0)
+        if d["type"] == "directional":
+            lights.append({"type": "directional", "direction": direction, "irradiance": colour})
+        elif d["type"] == "point":
+            lights.append({"type": "point", "position": m[:3, 3], "intensity": colour})
+        elif d["type"] == "spot":
+            spot = d.get("spot", {})
+            outer, inner = spot.get("outerConeAngle", math.pi / 4), spot.get("innerConeAngle", 0.0)
+            lights.append({"type": "spot", "position": m[:3, 3], "direction": direction, "intensity": colour,
+                           "cone_angle": math.degrees(outer), "falloff_angle": math.degrees(outer - inner)})
+    return lights
+
+
+def gltf_scene_dict(file: Path) -> dict:
+    """Converts a glTF/GLB file to an rtsss scene dict (world-space inline
+    meshes, materials, camera and lights), to be read by Scene.from_dict."""
+    gltf, binary = read_gltf_json(file)
+    tm_scene = _load_gltf_tagged(file, gltf, binary)
+    world = _gltf_world_matrices(gltf)
+    gl_materials = gltf.get("materials", [])
+    gl_nodes = gltf.get("nodes", [])
+    mat_names = _unique_names([m.get("name") for m in gl_materials] + ["default"], "material")
+    node_names = _unique_names([n.get("name") for n in gl_nodes], "node")
+    materials, shapes = {}, []
+    for node, mesh, matrix in _trimesh_parts(tm_scene):
+        mi = _token(getattr(getattr(mesh.visual, "material", None), "name", None), _TOKEN_MATERIAL)
+        name = mat_names[mi if mi is not None else -1]
+        if name not in materials:
+            materials[name] = _gltf_material(gl_materials[mi], mesh.visual.material) if mi is not None \
+                else {"type": "diffuse"}
+        ni = _token(node, _TOKEN_NODE)
+        g = _concatenate([(mesh, matrix)])
+        shapes.append({"type": "mesh", "positions": g.positions, "indices": g.indices, "normals": g.normals,
+                       "uvs": g.uvs, "material": name, "object": node_names[ni] if ni is not None else str(node),
+                       "emission": _gltf_emission(gl_materials[mi]) if mi is not None else 0.0})
+        # glTF's doubleSided: an emissive double-sided material emits from both faces.
+        if mi is not None and gl_materials[mi].get("doubleSided") and np.any(shapes[-1]["emission"]):
+            shapes[-1]["two_sided"] = True
+    scene = {"materials": materials, "shapes": shapes, "lights": _gltf_lights(gltf, world)}
+    camera, aspect = _gltf_camera(gltf, world)
+    if camera is not None:
+        scene["camera"] = camera
+        if aspect:
+            scene["film"] = {"width": max(1, min(MAX_RESOLUTION, round(512 * aspect))), "height": 512}
+    if not scene["lights"] and not any(np.any(s["emission"]) for s in shapes):
+        scene["lights"] = [{"type": "constant", "radiance": DEFAULT_ENVIRONMENT},
+                           {"type": "directional", **DEFAULT_SUN}]
+    return scene
