@@ -28,17 +28,37 @@ target_link_libraries(rtsss_validation PUBLIC Threads::Threads)
 target_compile_options(rtsss_validation PRIVATE -Wall -Wextra)
 
 # ---------------------------------------------------------------- renderer core (CPU)
-find_package(embree 3 CONFIG)
-find_package(TBB CONFIG)
-if(NOT embree_FOUND OR NOT TBB_FOUND)
-  message(FATAL_ERROR "rtsss needs Embree 3 and TBB (Debian: apt-get install libembree-dev libtbb-dev; "
-                      "./rtsss.sh setup installs them)")
+# Needs Embree 3 and TBB. Without them only the SDK (and the validation
+# tools) are configured, unless the Python extension is asked for.
+option(RTSSS_PYTHON "Build the Python extension" ON)
+option(RTSSS_EXAMPLES "Build the C++ examples (examples/)" OFF)
+find_package(embree 3 CONFIG QUIET)
+find_package(TBB CONFIG QUIET)
+if(embree_FOUND AND TBB_FOUND)
+  set(RTSSS_HAVE_RENDERER ON)
+elseif(RTSSS_PYTHON OR RTSSS_EXAMPLES)
+  message(FATAL_ERROR "the rtsss renderer needs Embree 3 and TBB (Debian: apt-get install libembree-dev libtbb-dev; "
+                      "./rtsss.sh setup installs them). For the header-only SDK alone, configure with "
+                      "-DRTSSS_PYTHON=OFF.")
+else()
+  set(RTSSS_HAVE_RENDERER OFF)
+  message(STATUS "rtsss: Embree 3 / TBB not found: the header SDK only (no renderer core)")
 endif()
+
+if(RTSSS_HAVE_RENDERER)
 add_library(rtsss_render STATIC src/render/scene_data.cpp src/render/embree_tracer.cpp src/render/render.cpp
-            src/render/bench_trace.cpp src/render/bvh.cpp)
+            src/render/bvh.cpp src/render/materials.cpp src/render/option_table.cpp)
 target_link_libraries(rtsss_render PUBLIC rtsss embree TBB::tbb)
+target_include_directories(rtsss_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set_target_properties(rtsss_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(rtsss_render PRIVATE -Wall -Wextra)
+
+# Benchmark and cross-check code (tracing throughput against a bare Embree
+# loop, GPU-BVH agreement): not part of the renderer core.
+add_library(rtsss_bench STATIC src/bench/bench_trace.cpp)
+target_link_libraries(rtsss_bench PUBLIC rtsss_render)
+set_target_properties(rtsss_bench PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(rtsss_bench PRIVATE -Wall -Wextra)
 
 # ---------------------------------------------------------------- CUDA backend
 # Built when nvcc is found (and RTSSS_CUDA is not OFF); otherwise a stub that
@@ -80,8 +100,15 @@ set_target_properties(rtsss_cuda PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The backend uses the scene representation and BVH builder of the renderer core.
 target_link_libraries(rtsss_cuda PUBLIC rtsss_render)
 
+# ---------------------------------------------------------------- C++ examples
+if(RTSSS_EXAMPLES)
+  add_executable(render_sphere examples/render_sphere.cpp)
+  target_link_libraries(render_sphere PRIVATE rtsss_render)
+  target_compile_options(render_sphere PRIVATE ${RTSSS_WARNINGS})
+endif()
+endif()  # RTSSS_HAVE_RENDERER
+
 # ---------------------------------------------------------------- Python extension
-option(RTSSS_PYTHON "Build the Python extension" ON)
 if(RTSSS_PYTHON)
   find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
   if(NOT nanobind_DIR)
@@ -90,7 +117,7 @@ if(RTSSS_PYTHON)
   endif()
   find_package(nanobind CONFIG REQUIRED)
   nanobind_add_module(_core NB_STATIC src/python/module.cpp src/python/kernels.cpp src/python/render_binding.cpp)
-  target_link_libraries(_core PRIVATE rtsss rtsss_validation rtsss_render rtsss_cuda)
+  target_link_libraries(_core PRIVATE rtsss rtsss_validation rtsss_render rtsss_bench rtsss_cuda)
   install(TARGETS _core LIBRARY DESTINATION rtsss COMPONENT python)
 endif()
 

@@ -141,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "with SSS at the first vertex only)")
     render.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
                         help="integrator option, VALUE a JSON literal (true, 4, 0.01, normal); repeatable; "
-                             "see rtsss.rendering.DEFAULT_OPTIONS")
+                             "see docs/renderer.md or python -m rtsss.options")
     render.set_defaults(run=cmd_render)
 
     info = sub.add_parser("info", help="describe a scene", description="Print a summary of SCENE.")
@@ -172,13 +172,13 @@ def build_parser() -> argparse.ArgumentParser:
 def parse_option(pair: str) -> tuple:
     """``"KEY=VALUE"`` -> (key, value): VALUE parsed as a JSON literal (true,
     false, numbers, "strings"); anything that isn't JSON is a bare string."""
-    from .rendering import DEFAULT_OPTIONS
+    from .options import DEFAULT_OPTIONS, KNOWN_KEYS
 
     key, sep, text = pair.partition("=")
     key = key.strip()
     if not sep or not key:
         raise CliError(f"--opt {pair!r}: expected KEY=VALUE")
-    if key not in DEFAULT_OPTIONS:
+    if key not in KNOWN_KEYS:
         raise CliError(f"--opt {key}: unknown integrator option; known: {', '.join(DEFAULT_OPTIONS)}")
     try:
         value = json.loads(text)

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "../render/bvh.h"
-#include "../render/integrate.h"
+#include "../render/path.h"
 
 namespace rtsss::render {
 
@@ -75,12 +75,15 @@ struct CountingTracer {
     }
 };
 
+// One sample per pixel. Policy: Production, or RtxcrStudy (a kernel of its
+// own, so the production kernel carries none of the study's code).
+template <class Policy>
 __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass, Accum acc) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
     const size_t pix = size_t(y) * size_t(s.width) + size_t(x);
     const BvhTracer tracer{bvh};
-    const Integrator<BvhTracer> integ{s, tracer, opt};
+    const Integrator<BvhTracer, Policy> integ{s, tracer, opt};
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     for (int c = 0; c < 3; ++c) {
         acc.color[3 * pix + c] += ps.color[c];
@@ -93,12 +96,13 @@ __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uin
 }
 
 // One pass that only counts the queries (its image is discarded).
+template <class Policy>
 __global__ void count_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass,
                            unsigned long long* counts) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
     const CountingTracer tracer{BvhTracer{bvh}};
-    const Integrator<CountingTracer> integ{s, tracer, opt};
+    const Integrator<CountingTracer, Policy> integ{s, tracer, opt};
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     (void)ps;
     atomicAdd(counts + 0, (unsigned long long)tracer.closest);
@@ -144,6 +148,7 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     std::string why;
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
     CudaStats st;
+    const bool study = options.any_rtxcr();  // the RTXCR study kernel, else the production one
     cudaDeviceProp prop;
     check(cudaGetDeviceProperties(&prop, 0), "cudaGetDeviceProperties");
     st.device = prop.name;
@@ -223,7 +228,8 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     double sum_ms = 0.0, min_ms = 1e30;
     for (int pass = 0; pass < spp; ++pass) {
         check(cudaEventRecord(e0), "event");
-        render_pass<<<grid, block>>>(v, bv, options, seed, pass, acc);
+        if (study) render_pass<RtxcrStudy><<<grid, block>>>(v, bv, options, seed, pass, acc);
+        else render_pass<Production><<<grid, block>>>(v, bv, options, seed, pass, acc);
         check(cudaGetLastError(), "kernel launch");
         check(cudaEventRecord(e1), "event");
         check(cudaEventSynchronize(e1), "kernel");
@@ -241,14 +247,15 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     cudaEventDestroy(e1);
     {
         cudaFuncAttributes fa;
-        check(cudaFuncGetAttributes(&fa, render_pass), "cudaFuncGetAttributes");
+        check(cudaFuncGetAttributes(&fa, study ? render_pass<RtxcrStudy> : render_pass<Production>), "cudaFuncGetAttributes");
         st.kernel_registers = fa.numRegs;
         st.kernel_local_bytes = int(fa.localSizeBytes);
     }
     if (count_queries && !stopped) {
         unsigned long long* counts = arena.alloc<unsigned long long>(3);
         check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
-        count_pass<<<grid, block>>>(v, bv, options, seed, 0, counts);
+        if (study) count_pass<RtxcrStudy><<<grid, block>>>(v, bv, options, seed, 0, counts);
+        else count_pass<Production><<<grid, block>>>(v, bv, options, seed, 0, counts);
         check(cudaGetLastError(), "count kernel launch");
         unsigned long long h[3];
         check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");

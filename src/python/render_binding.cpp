@@ -1,5 +1,7 @@
 // rtsss._core.render: the core-scene dict (docs/core-scene.md) -> SceneData,
-// the options dict -> IntegratorOptions, then the CPU render loop.
+// the options dict -> RenderSettings (src/render/option_table.h), then the
+// CPU or CUDA render loop. The binding only converts: what a material, an
+// option or a limit means is decided in src/render.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
@@ -10,8 +12,10 @@
 #include <string>
 
 #include "../cuda/render_cuda.h"
-#include "../render/bench_trace.h"
+#include "../bench/bench_trace.h"
 #include "../render/embree_tracer.h"
+#include "../render/materials.h"
+#include "../render/option_table.h"
 #include "../render/render.h"
 
 namespace nb = nanobind;
@@ -66,58 +70,28 @@ Texture image(nb::handle h, std::vector<std::vector<float>>& images, const std::
     return t;
 }
 
+// A material dict (docs/core-scene.md) -> MaterialDesc; prepare_material
+// (src/render/materials.h) validates it and computes the rest.
 Material material(nb::handle d, const std::string& path, std::vector<std::vector<float>>& images,
-                  const nb::dict& opts) {
-    Material m;
+                  const MaterialOptions& opts) {
     const std::string type = str(d, "type", path);
-    if (type == "subsurface") {
-        m.type = MaterialType::subsurface;
+    const MaterialType t = MaterialType(parse_choice(path + ".type", type, enum_names(kMaterialTypeNames)));
+    MaterialDesc m = default_material(t);
+    if (t == MaterialType::subsurface) {
         m.sss.transmission_color = vec3(d, "transmission_color", path);
         m.sss.scattering_color = vec3(d, "scattering_color", path);
         m.sss.scale = number(d, "scale", path);
         m.sss.anisotropy = number(d, "anisotropy", path);
-        const MaterialCheck c = validate(m.sss);
-        if (!c.ok())
-            fail(path + "." + c.field_name() + (c.channel >= 0 ? "[" + std::to_string(c.channel) + "]" : ""),
-                 std::to_string(c.value) + " is out of range: expected " + c.expected());
-        m.color = m.sss.transmission_color;
         m.roughness = number(d, "roughness", path);
         m.ior = number(d, "ior", path);
         if (has(d, "transmission_texture")) m.texture = image(item(d, "transmission_texture", path), images, path + ".transmission_texture");
-        const std::string fit_name = nb::cast<std::string>(opts["profile_fit"]);
-        const ProfileFit fit = fit_name == "perpendicular_mfp" ? ProfileFit::perpendicular_mfp
-                               : fit_name == "searchlight_dmfp" ? ProfileFit::searchlight_dmfp
-                                                                 : ProfileFit::diffuse_transmission_mfp;
-        m.profile_fit = int(fit);
-        const float r_max = nb::cast<float>(opts["max_radius"]);
-        m.coeffs = compute_coefficients(m.sss);
-        m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
-        m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale);
-        m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max);
-        // Textured materials: a radius that covers the widest colour of the texture too.
-        if (m.texture.image >= 0 && r_max <= 0.f) {
-            SubsurfaceMaterial wide = m.sss;
-            wide.transmission_color = Spectrum(1.f);
-            const float r = make_diffusion_profile(compute_coefficients(wide), fit, false).r_max;
-            m.profile.r_max = m.profile_full.r_max = fmaxf(m.profile.r_max, r);
-        }
-    } else if (type == "diffuse") {
-        m.type = MaterialType::diffuse;
-        m.color = vec3(d, "color", path);
-        if (has(d, "texture")) m.texture = image(item(d, "texture", path), images, path + ".texture");
-    } else if (type == "conductor") {
-        m.type = MaterialType::conductor;
-        m.color = vec3(d, "color", path);
-        m.roughness = number(d, "roughness", path);
-    } else if (type == "plastic") {
-        m.type = MaterialType::plastic;
-        m.color = vec3(d, "color", path);
-        m.roughness = number(d, "roughness", path);
-        m.ior = number(d, "ior", path);
     } else {
-        fail(path + ".type", "unknown material type '" + type + "'");
+        m.color = vec3(d, "color", path);
+        if (t == MaterialType::diffuse && has(d, "texture")) m.texture = image(item(d, "texture", path), images, path + ".texture");
+        if (t != MaterialType::diffuse) m.roughness = number(d, "roughness", path);
+        if (t == MaterialType::plastic) m.ior = number(d, "ior", path);
     }
-    return m;
+    return prepare_material(m, opts, path);
 }
 
 Light light(nb::handle d, const std::string& path, std::vector<std::vector<float>>& images) {
@@ -157,37 +131,25 @@ Light light(nb::handle d, const std::string& path, std::vector<std::vector<float
     return L;
 }
 
-IntegratorOptions options(const nb::dict& o) {
-    IntegratorOptions opt;
-    const std::string integ = nb::cast<std::string>(o["integrator"]);
-    opt.type = integ == "randomwalk" ? IntegratorType::randomwalk : integ == "path" ? IntegratorType::path
-                                                                                    : IntegratorType::rtsss;
-    opt.max_depth = nb::cast<int>(o["max_depth"]);
-    opt.specular = nb::cast<bool>(o["specular"]);
-    opt.diffusion = nb::cast<bool>(o["diffusion"]);
-    opt.transmission = nb::cast<bool>(o["transmission"]);
-    opt.single_scattering = nb::cast<bool>(o["single_scattering"]);
-    opt.sss_indirect = nb::cast<bool>(o["sss_indirect"]);
-    opt.profile_samples = nb::cast<int>(o["profile_samples"]);
-    opt.transmission_samples = nb::cast<int>(o["transmission_samples"]);
-    opt.scattering_samples = nb::cast<int>(o["scattering_samples"]);
-    const std::string k = nb::cast<std::string>(o["probe_kernel"]);
-    opt.probe_kernel = k == "normal" ? ProbeKernel::normal : k == "camera_facing" ? ProbeKernel::camera_facing
-                                                                                   : ProbeKernel::three_axis;
-    const std::string b = nb::cast<std::string>(o["boundary"]);
-    opt.boundary = b == "dielectric" ? BoundaryModel::dielectric
-                   : b == "index_matched" ? BoundaryModel::index_matched
-                   : b == "smooth_dielectric" ? BoundaryModel::smooth_dielectric : BoundaryModel::diffuse;
-    opt.max_scatter = nb::cast<int>(o["max_scatter"]);
-    const std::string fs = nb::cast<std::string>(o["far_side_hits"]);
-    opt.far_side_hits = fs == "keep" ? IntegratorOptions::FarSide::keep
-                        : fs == "skip" ? IntegratorOptions::FarSide::skip : IntegratorOptions::FarSide::automatic;
-    opt.rtxcr_ss_uniform = nb::cast<bool>(o["rtxcr_ss_uniform"]);
-    opt.rtxcr_probe_axis = nb::cast<bool>(o["rtxcr_probe_axis"]);
-    opt.rtxcr_first_hit = nb::cast<bool>(o["rtxcr_first_hit"]);
-    opt.rtxcr_center_light = nb::cast<bool>(o["rtxcr_center_light"]);
-    opt.rtxcr_no_fresnel = nb::cast<bool>(o["rtxcr_no_fresnel"]);
-    return opt;
+// The options dict -> RenderSettings, each value by its Python type (a bool
+// is not taken for an integer), named and range-checked by the option table
+// (src/render/options.h).
+OptionValue option_value(nb::handle v, const std::string& name) {
+    if (nb::isinstance<nb::bool_>(v)) return OptionValue::of(nb::cast<bool>(v));
+    if (nb::isinstance<nb::int_>(v)) return OptionValue::of(nb::cast<long long>(v));
+    if (nb::isinstance<nb::float_>(v)) return OptionValue::of(nb::cast<double>(v));
+    if (nb::isinstance<nb::str>(v)) return OptionValue::of(nb::cast<std::string>(v));
+    throw std::invalid_argument(name + " = " + nb::cast<std::string>(nb::repr(v)) + ": unsupported value type");
+}
+
+RenderSettings settings(const nb::dict& o) {
+    RenderSettings rs;
+    for (auto [k, v] : o) {
+        const std::string name = nb::cast<std::string>(k);
+        set_option(rs, name, option_value(v, name));
+    }
+    check_settings(rs);
+    return rs;
 }
 
 template <class T>
@@ -198,7 +160,7 @@ nb::ndarray<nb::numpy, float> image_out(const std::vector<T>& v, int h, int w, i
     return nb::ndarray<nb::numpy, float>(data, {size_t(h), size_t(w), size_t(c)}, owner);
 }
 
-std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
+std::unique_ptr<SceneData> parse_scene(nb::dict core, const RenderSettings& rs) {
     nb::handle cam = item(core, "camera", "camera");
     CameraInput camera;
     camera.position = vec3(cam, "position", "camera");
@@ -207,8 +169,12 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
     camera.fov = number(cam, "fov", "camera");
     camera.width = nb::cast<int>(item(cam, "width", "camera"));
     camera.height = nb::cast<int>(item(cam, "height", "camera"));
-    if (camera.width < 1 || camera.width > 16384) fail("camera.width", std::to_string(camera.width) + " is out of range [1, 16384]");
-    if (camera.height < 1 || camera.height > 16384) fail("camera.height", std::to_string(camera.height) + " is out of range [1, 16384]");
+    const std::string res_range = " is out of range [1, " + std::to_string(kMaxResolution) + "]";
+    if (camera.width < 1 || camera.width > kMaxResolution) fail("camera.width", std::to_string(camera.width) + res_range);
+    if (camera.height < 1 || camera.height > kMaxResolution) fail("camera.height", std::to_string(camera.height) + res_range);
+    if (int64_t(camera.width) * int64_t(camera.height) > kMaxPixels)
+        fail("camera", std::to_string(camera.width) + " x " + std::to_string(camera.height) + " is more than " +
+                           std::to_string(kMaxPixels) + " pixels");
     if (!(camera.fov > 0.f && camera.fov < 180.f)) fail("camera.fov", "must be in (0, 180)");
     const Vec3 fwd = camera.look_at - camera.position;
     if (!(length(fwd) > 0.f) || !(length(cross(fwd, camera.up)) > 0.f)) fail("camera", "degenerate view (look_at = position, or up parallel to the view)");
@@ -216,7 +182,7 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
     std::vector<std::vector<float>> images;
     std::vector<Material> materials;
     nb::list mats = nb::cast<nb::list>(item(core, "materials", "materials"));
-    for (size_t i = 0; i < nb::len(mats); ++i) materials.push_back(material(mats[i], "materials[" + std::to_string(i) + "]", images, opts));
+    for (size_t i = 0; i < nb::len(mats); ++i) materials.push_back(material(mats[i], "materials[" + std::to_string(i) + "]", images, rs.material));
     std::vector<MeshInput> meshes;
     nb::list ms = nb::cast<nb::list>(item(core, "meshes", "meshes"));
     for (size_t i = 0; i < nb::len(ms); ++i) {
@@ -243,9 +209,7 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
     nb::list ls = nb::cast<nb::list>(item(core, "lights", "lights"));
     for (size_t i = 0; i < nb::len(ls); ++i) lights.push_back(light(ls[i], "lights[" + std::to_string(i) + "]", images));
 
-    const BvhBuilder builder = opts.contains("bvh_builder") && nb::cast<std::string>(opts["bvh_builder"]) == "embree"
-                                   ? BvhBuilder::embree
-                                   : BvhBuilder::sah;
+    const BvhBuilder builder = rs.backend.bvh_builder;
     nb::gil_scoped_release release;
     auto scene = std::make_unique<SceneData>(camera, std::move(materials), meshes, std::move(lights), std::move(images));
     scene->bvh_builder = builder;
@@ -253,15 +217,16 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, nb::dict opts) {
 }
 
 nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
-    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
-    const IntegratorOptions opt = options(opts);
-    const int spp = nb::cast<int>(opts["spp"]);
-    const uint64_t seed = nb::cast<uint64_t>(opts["seed"]);
-    const int threads = nb::cast<int>(opts["threads"]);
-    const bool count_queries = nb::cast<bool>(opts["count_queries"]);
+    const RenderSettings rs = settings(opts);
+    std::unique_ptr<SceneData> scene = parse_scene(core, rs);
+    const IntegratorOptions& opt = rs.integrator;
+    const int spp = rs.spp;
+    const uint64_t seed = rs.seed;
+    const int threads = rs.threads;
+    const bool count_queries = rs.backend.count_queries;
     const int pixels = scene->camera.width * scene->camera.height;
-    const CpuTracer tracer = nb::cast<std::string>(opts["tracer"]) == "bvh" ? CpuTracer::bvh : CpuTracer::embree;
-    const bool use_cuda = nb::cast<std::string>(opts["device"]) == "cuda";
+    const CpuTracer tracer = rs.backend.tracer;
+    const bool use_cuda = rs.backend.device == Device::cuda;
     if (use_cuda) {
         std::string why;
         if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
@@ -316,7 +281,7 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
 }  // namespace
 
 nb::dict bench_trace(nb::dict core, nb::dict opts, uint64_t primary, int rounds, uint64_t seed) {
-    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
+    std::unique_ptr<SceneData> scene = parse_scene(core, settings(opts));
     TraceBenchmark b;
     {
         nb::gil_scoped_release release;
@@ -335,7 +300,7 @@ nb::dict bench_trace(nb::dict core, nb::dict opts, uint64_t primary, int rounds,
 }
 
 nb::dict compare_tracers_py(nb::dict core, nb::dict opts, uint64_t rays, uint64_t seed) {
-    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
+    std::unique_ptr<SceneData> scene = parse_scene(core, settings(opts));
     TracerAgreement a;
     {
         nb::gil_scoped_release release;
@@ -357,7 +322,7 @@ nb::dict compare_tracers_py(nb::dict core, nb::dict opts, uint64_t rays, uint64_
 }
 
 nb::dict bvh_info_py(nb::dict core, nb::dict opts) {
-    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
+    std::unique_ptr<SceneData> scene = parse_scene(core, settings(opts));
     std::unique_ptr<Bvh> bvh;
     {
         nb::gil_scoped_release release;
@@ -381,7 +346,7 @@ nb::tuple trace_rays_py(nb::dict core, nb::dict opts, Rays origins, Rays directi
                         int repeats, std::string device) {
     if (origins.shape(1) != 3 || directions.shape(1) != 3 || origins.shape(0) != directions.shape(0))
         fail("origins, directions", "expected two float32 arrays of shape (N, 3)");
-    std::unique_ptr<SceneData> scene = parse_scene(core, opts);
+    std::unique_ptr<SceneData> scene = parse_scene(core, settings(opts));
     const size_t n = origins.shape(0);
     float* t = new float[n];
     int* tri = new int[n];
@@ -420,7 +385,93 @@ nb::tuple cuda_available_py() {
     return nb::make_tuple(ok, why);
 }
 
+nb::list spectrum(Spectrum c) {
+    nb::list l;
+    for (int i = 0; i < 3; ++i) l.append(c[i]);
+    return l;
+}
+
+// The option table (src/render/options.h) as a list of dicts, in table order.
+nb::list option_table_py() {
+    nb::list rows;
+    for (const OptionSpec& o : option_table()) {
+        nb::dict d;
+        static const char* kinds[] = {"boolean", "integer", "number", "choice"};
+        d["name"] = o.name;
+        d["kind"] = kinds[int(o.kind)];
+        d["group"] = o.group;
+        d["applies"] = o.applies;
+        d["doc"] = o.doc;
+        switch (o.kind) {
+            case OptionKind::boolean: d["default"] = o.default_value != 0.0; break;
+            case OptionKind::integer:
+                d["default"] = (long long)o.default_value;
+                d["min"] = (long long)o.lo;
+                d["max"] = (long long)o.hi;
+                break;
+            case OptionKind::number: d["default"] = o.default_value; d["min"] = o.lo; break;
+            case OptionKind::choice: {
+                nb::list names;
+                for (int i = 0; i < o.choices.count; ++i) names.append(o.choices.names[i]);
+                d["choices"] = names;
+                d["default"] = o.choices.names[int(o.default_value)];
+                break;
+            }
+        }
+        rows.append(d);
+    }
+    return rows;
+}
+
+nb::dict enum_names_py() {
+    auto list = [](EnumNames e) {
+        nb::list l;
+        for (int i = 0; i < e.count; ++i) l.append(e.names[i]);
+        return l;
+    };
+    nb::dict d;
+    d["integrator"] = list(enum_names(kIntegratorNames));
+    d["material"] = list(enum_names(kMaterialTypeNames));
+    for (const OptionSpec& o : option_table())
+        if (o.kind == OptionKind::choice) d[o.name] = list(o.choices);
+    return d;
+}
+
+nb::dict limits_py() {
+    nb::dict d;
+    d["max_resolution"] = kMaxResolution;
+    d["max_pixels"] = kMaxPixels;
+    d["max_spp"] = kMaxSpp;
+    d["max_threads"] = kMaxThreads;
+    return d;
+}
+
+nb::dict material_defaults_py() {
+    nb::dict out;
+    for (int t = 0; t < 4; ++t) {
+        const MaterialDesc m = default_material(MaterialType(t));
+        nb::dict d;
+        if (m.type == MaterialType::subsurface) {
+            d["transmission_color"] = spectrum(m.sss.transmission_color);
+            d["scattering_color"] = spectrum(m.sss.scattering_color);
+            d["scale"] = m.sss.scale;
+            d["anisotropy"] = m.sss.anisotropy;
+        } else {
+            d["color"] = spectrum(m.color);
+        }
+        if (m.type != MaterialType::diffuse) d["roughness"] = m.roughness;
+        if (m.type == MaterialType::subsurface || m.type == MaterialType::plastic) d["ior"] = m.ior;
+        out[kMaterialTypeNames[t]] = d;
+    }
+    return out;
+}
+
 void bind_render(nb::module_& m) {
+    m.def("option_table", &option_table_py,
+          "Every render option (name, kind, group, default, min/max or choices, applies, doc), in table order.");
+    m.def("enum_names", &enum_names_py, "The names of every enum value a scene or option may name.");
+    m.def("limits", &limits_py, "Resolution, pixel, spp and thread limits shared by every front end.");
+    m.def("material_defaults", &material_defaults_py, "The default of every material field, by material type.");
     m.def("cuda_available", &cuda_available_py, "(available, reason) of the CUDA backend in this build.");
     m.def("trace_rays", &trace_rays_py, nb::arg("core"), nb::arg("options"), nb::arg("origins"),
           nb::arg("directions"), nb::arg("tmax"), nb::arg("any_hit"), nb::arg("repeats"), nb::arg("device"),

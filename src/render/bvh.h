@@ -15,6 +15,7 @@
 
 #include <vector>
 
+#include "options.h"
 #include "tracer.h"
 
 #if defined(__CUDACC__)
@@ -54,11 +55,10 @@ struct BvhView {
     const int* tri_ids = nullptr;  // leaf order -> global triangle index (SceneView numbering)
 };
 
-// Who builds the tree (both are flattened into the same layout):
+// Who builds the tree (BvhBuilder, options.h; both are flattened into the same layout):
 //   sah:    our binned SAH builder (16 bins on the widest centroid axis).
 //   embree: Embree's builder API (rtcBuildBVH), high quality with spatial
 //           splits: a triangle may be referenced from several leaves.
-enum class BvhBuilder : int { sah = 0, embree = 1 };
 
 class Bvh {
 public:

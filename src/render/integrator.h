@@ -21,36 +21,12 @@
 #pragma once
 
 #include "lights.h"
+#include "options.h"
 #include "tracer.h"
 
 namespace rtsss::render {
 
-enum class IntegratorType : int { rtsss = 0, randomwalk = 1, path = 2 };
-// index_matched and smooth_dielectric: randomwalk only (their lobes are deltas,
-// which the rtsss estimators cannot light by next-event estimation).
-enum class BoundaryModel : int { diffuse = 0, dielectric = 1, index_matched = 2, smooth_dielectric = 3 };
-
-struct IntegratorOptions {
-    IntegratorType type = IntegratorType::rtsss;
-    int max_depth = 8;
-    bool specular = true, diffusion = true, transmission = true, single_scattering = true, sss_indirect = true;
-    int profile_samples = 1, transmission_samples = 1, scattering_samples = 1;
-    ProbeKernel probe_kernel = ProbeKernel::three_axis;
-    BoundaryModel boundary = BoundaryModel::diffuse;
-    int max_scatter = 100000;
-    // Reproductions of the RTXCR estimator's choices (REFERENCE.md section 8),
-    // each switchable, for the ground-truth study; all off by default.
-    // Probe hits on the far side of the object (normal facing away from the
-    // shading normal) carry light through the object, which the transmission
-    // estimators also carry. auto: skipped while transmission or single
-    // scattering is on, kept otherwise (as pbrt does); keep; skip.
-    enum class FarSide : int { automatic = 0, keep = 1, skip = 2 } far_side_hits = FarSide::automatic;
-    bool rtxcr_ss_uniform = false;    // single scattering: N uniform steps, weight L/(N+1), then / N
-    bool rtxcr_probe_axis = false;    // one probe axis: normal, or camera-facing with probability 1/2, no MIS
-    bool rtxcr_first_hit = false;     // keep the first probe hit only, and only on the same object
-    bool rtxcr_center_light = false;  // probe hits reuse the centre point's light direction and shadow ray
-    bool rtxcr_no_fresnel = false;    // no Fresnel at entry or exit, whatever the boundary
-};
+constexpr int kMaxProbeHits = 16;  // surfaces one probe (or same-object) query may pass
 
 // Components of the subsurface material's response (AOVs).
 enum Component : int { kSpecular = 0, kDiffusion = 1, kTransmission = 2, kSingleScattering = 3, kNone = 4 };
@@ -104,32 +80,72 @@ RTSSS_HD inline Spectrum base_color(const Material& m, const SurfaceHit& sh) {
     return (m.texture.valid() && sh.has_uv) ? m.texture.eval(sh.u, sh.v) : m.color;
 }
 
-// ---------------------------------------------------------------- BSDF values
-struct BsdfEval {
-    Spectrum f_cos;  // f * |cos| at wi
-    float pdf;       // solid-angle pdf of the continuation sampler at wi
+// ---------------------------------------------------------------- the integrator
+// Which estimator the integrator compiles. Production: the method as rtsss
+// defines it; the rtxcr_* study switches are constant false, so none of
+// their code (nor their registers) is in the production kernels. RtxcrStudy:
+// the same source with the switches read from the options, for the study of
+// NVIDIA RTXCR's estimator choices (docs/theory.md §9); a render with any
+// rtxcr_* option on runs this instantiation.
+struct Production {
+    static constexpr bool study = false;
+};
+struct RtxcrStudy {
+    static constexpr bool study = true;
 };
 
-// Local frame around shading normal n (on wo's side).
-struct ShadingFrame {
-    Frame f;
-    Vec3 ng;  // geometric normal on wo's side
+// What every step of a path reads: the scene, the tracer, the options. The
+// steps themselves are free functions, one file per strategy:
+//   surface_bsdf.h             the surface lobes (GGX layer, Lambert, conductor, plastic)
+//   direct_light.h             next-event estimation with MIS, shadow rays
+//   subsurface.h               exit vertices, their lighting and the reservoir
+//   subsurface_probe.h         rtsss: diffusion-profile probes, transmission, single scattering
+//   subsurface_random_walk.h   randomwalk: the volumetric walk
+//   path.h                     the path loop, as a sequence of named steps
+template <class Tracer, class Policy = Production>
+struct Integrator {
+    const SceneView& s;
+    const Tracer& tr;
+    const IntegratorOptions& opt;
+
+    // The study switches: constant false in the production instantiation.
+    RTSSS_HD bool rtxcr_ss_uniform() const { return Policy::study && opt.rtxcr_ss_uniform; }
+    RTSSS_HD bool rtxcr_probe_axis() const { return Policy::study && opt.rtxcr_probe_axis; }
+    RTSSS_HD bool rtxcr_first_hit() const { return Policy::study && opt.rtxcr_first_hit; }
+    RTSSS_HD bool rtxcr_center_light() const { return Policy::study && opt.rtxcr_center_light; }
+    RTSSS_HD bool rtxcr_no_fresnel() const { return Policy::study && opt.rtxcr_no_fresnel; }
+
+    // The light-crossing model of a subsurface material's surface.
+    RTSSS_HD SubsurfaceBoundary boundary(const Material& m) const {
+        return (opt.interface == InterfaceModel::dielectric && !rtxcr_no_fresnel())
+                   ? SubsurfaceBoundary::dielectric(m.ior)
+                   : SubsurfaceBoundary::diffuse();
+    }
+
+    RTSSS_HD Vec3 offset(Vec3 p, Vec3 n) const { return p + n * ray_epsilon(p); }
+
+    // Shadow test: the scene's triangles (the tracer), and the analytic sphere
+    // lights other than `except` (they are not in the BVH, but block light
+    // from behind them as camera and bounce rays see them do).
+    RTSSS_HD bool shadowed(Vec3 o, Vec3 d, float tmax, int except) const {
+        for (int i = 0; i < s.light_count; ++i) {
+            const Light& L = s.lights[i];
+            if (i != except && L.type == LightType::sphere && intersect_sphere(L.position, L.radius, o, d, 0.f, tmax) > 0.f)
+                return true;
+        }
+        return tr.occluded(o, d, 0.f, tmax);
+    }
+
+    // First hit on object `object` along the ray, skipping other objects.
+    RTSSS_HD Hit trace_same_object(Vec3 o, Vec3 d, float tmax, int object) const {
+        float t0 = 0.f;
+        for (int i = 0; i < kMaxProbeHits; ++i) {
+            Hit h = tr.intersect(o, d, t0, tmax);
+            if (!h.valid() || s.tri_object[h.tri] == object) return h;
+            t0 = past_hit(o, d, h.t);
+        }
+        return Hit();
+    }
 };
-
-RTSSS_HD inline float schlick_weight(float c) {
-    const float m = clampf(1.f - c, 0.f, 1.f);
-    return m * m * m * m * m;
-}
-
-// GGX with per-channel Schlick Fresnel (conductor); local directions.
-RTSSS_HD inline Spectrum ggx_conductor_eval(const GGX& g, Spectrum f0, Vec3 wo, Vec3 wi) {
-    if (wo.z <= 0.f || wi.z <= 0.f) return Spectrum(0.f);
-    Vec3 wm = wo + wi;
-    if (length_squared(wm) == 0.f) return Spectrum(0.f);
-    wm = normalize(wm);
-    const float w = schlick_weight(dot(wo, wm));
-    const Spectrum F = f0 + (Spectrum(1.f) - f0) * w;
-    return F * (g.D(wm) * g.G(wo, wi) / (4.f * wo.z * wi.z));
-}
 
 }  // namespace rtsss::render

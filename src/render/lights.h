@@ -231,4 +231,33 @@ RTSSS_HD inline LightSample sample_light(const SceneView& s, const Light& L, Vec
     return ls;
 }
 
+// ---------------------------------------------------------------- emitters found by paths (MIS)
+// Light selection is uniform: the probability of the light a sample uses.
+RTSSS_HD inline float light_select_pdf(const SceneView& s) {
+    return s.light_count > 0 ? 1.f / float(s.light_count) : 0.f;
+}
+
+// MIS weight (power heuristic) of an emitter that a path's continuation hit,
+// against next-event estimation from the previous vertex: `light_pdf()` is
+// the solid-angle pdf with which that light would have sampled the
+// direction. A continuation with a delta lobe (and the camera ray) is the
+// only strategy that can find it: weight 1.
+template <class LightPdf>
+RTSSS_HD float emitter_mis_weight(const SceneView& s, bool prev_delta, float prev_pdf, const LightPdf& light_pdf) {
+    return prev_delta ? 1.f : power_heuristic(1.f, prev_pdf, 1.f, light_pdf() * light_select_pdf(s));
+}
+
+// The nearest analytic sphere light along the ray before t_max (they are not
+// in the BVH), or -1; t_max becomes its distance.
+RTSSS_HD inline int nearest_sphere_light(const SceneView& s, Vec3 o, Vec3 d, float& t_max) {
+    int sphere = -1;
+    for (int i = 0; i < s.light_count; ++i) {
+        const Light& L = s.lights[i];
+        if (L.type != LightType::sphere) continue;
+        const float t = intersect_sphere(L.position, L.radius, o, d, 0.f, t_max);
+        if (t > 0.f) { t_max = t; sphere = i; }
+    }
+    return sphere;
+}
+
 }  // namespace rtsss::render

@@ -8,17 +8,17 @@
 
 #include "bvh.h"
 #include "embree_tracer.h"
-#include "integrate.h"
+#include "path.h"
 
 namespace rtsss::render {
 
 namespace {
 
-template <class Tracer>
+template <class Tracer, class Policy>
 RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options, int spp,
                          uint64_t seed, int threads, const std::function<bool(int, int)>& progress) {
     const SceneView view = scene.view();
-    const Integrator<Tracer> integ{view, tracer, options};
+    const Integrator<Tracer, Policy> integ{view, tracer, options};
     const int W = view.width, H = view.height;
     const size_t N = size_t(W) * size_t(H);
     std::vector<double> sum_color(3 * N, 0.0), sum_comp[4];
@@ -73,16 +73,25 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
     return out;
 }
 
+// The production estimator, or the RTXCR study's when any rtxcr_* switch is on.
+template <class Tracer>
+RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options, int spp,
+                           uint64_t seed, int threads, const std::function<bool(int, int)>& progress) {
+    if (options.any_rtxcr())
+        return render_with<Tracer, RtxcrStudy>(scene, tracer, options, spp, seed, threads, progress);
+    return render_with<Tracer, Production>(scene, tracer, options, spp, seed, threads, progress);
+}
+
 }  // namespace
 
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         int threads, const std::function<bool(int, int)>& progress, CpuTracer tracer) {
     if (tracer == CpuTracer::bvh) {
         const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
-        return render_with(scene, BvhTracer{bvh.view()}, options, spp, seed, threads, progress);
+        return render_policy(scene, BvhTracer{bvh.view()}, options, spp, seed, threads, progress);
     }
     const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
-    return render_with(scene, embree, options, spp, seed, threads, progress);
+    return render_policy(scene, embree, options, spp, seed, threads, progress);
 }
 
 }  // namespace rtsss::render

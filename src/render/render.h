@@ -19,9 +19,9 @@ struct RenderOutput {
     bool stopped = false;
 };
 
-// Which tracer the CPU loop uses: Embree (default), or the BVH that the GPU
-// backend traverses (bvh.h), to check that backend's hits on the CPU.
-enum class CpuTracer : int { embree = 0, bvh = 1 };
+// Which tracer the CPU loop uses (CpuTracer, options.h): Embree (default), or
+// the BVH that the GPU backend traverses (bvh.h), to check that backend's
+// hits on the CPU.
 
 // progress(done_passes, total_passes) is called between passes from the
 // calling thread; returning false stops after the pass in progress.

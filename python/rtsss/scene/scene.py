@@ -21,7 +21,7 @@ from typing import Mapping
 import numpy as np
 
 from .. import lib
-from ..rendering import DEFAULT_OPTIONS, INTEGRATORS, check_options
+from ..options import DEFAULT_OPTIONS, INTEGRATORS, KNOWN_KEYS, check_options, resolve_aliases
 from ._messages import SceneError, _error, _invalid, _join, _unknown_name
 from .files import _check_image, _import_trimesh, _reason, _resolve, read_json, read_mesh_file, read_texture
 from .geometry import (_Geometry, _check_indices, _check_unit_normals, _compact, _drop_degenerate,
@@ -179,7 +179,7 @@ class Scene:
 
     def set_integrator(self, type: str = "rtsss", **options):
         """Integrator ("rtsss", "randomwalk" or "path") and its options
-        (keys of ``rtsss.rendering.DEFAULT_OPTIONS``)."""
+        (keys of ``rtsss.options.DEFAULT_OPTIONS``)."""
         self._read_integrator({"type": type, **options}, "integrator")
 
     def add_material(self, name: str, type: str, **params) -> str:
@@ -242,10 +242,11 @@ class Scene:
     def _read_integrator(self, value, path: str):
         """Validates and sets the integrator type and options (rtsss.rendering.check_options)."""
         value = _expect_object(value, path)
-        _check_keys(value, path, ("type", *DEFAULT_OPTIONS))
+        _check_keys(value, path, ("type", *KNOWN_KEYS))
         kind = _choice(INTEGRATORS)("rtsss" if value.get("type") is None else value["type"], _join(path, "type"))
         options = {k: v for k, v in value.items() if k != "type" and v is not None}   # null: the default
         try:
+            options = resolve_aliases(options)
             check_options(kind, 1, 0, 0, options)
         except ValueError as e:   # "<option> = <value> ..." or a remark on a combination of options
             key = str(e).split(" ", 1)[0]

@@ -15,12 +15,11 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
+from .. import _core
+from ..options import MAX_PIXELS, MAX_RESOLUTION, MAX_SPP  # noqa: F401 (the core's limits)
 from ._messages import _did_you_mean, _error, _invalid, _join, _show, _unknown_name
 from .geometry import _compose
 
-MAX_RESOLUTION = 16384          # pixels per side
-MAX_PIXELS = 2 ** 27            # width * height
-MAX_SPP = 1_000_000
 MAX_SUBDIVISIONS = 8            # icosphere: 20 * 4^8 = 1.3M triangles
 
 # Lighting and framing for scenes that bring none (glTF files; JSON without "camera").
@@ -352,19 +351,23 @@ _TRANSFORM = {
     "scale": _Field(_rgb(NONZERO), None),
 }
 # Subsurface colours, scale and anisotropy are range-checked by lib.validate_material.
+# The defaults are the core's (src/render/materials.h, kMaterialDefaults): one set for every front end.
+_MD = _core.material_defaults()
 _MATERIALS = {
     "subsurface": _typed({
-        "transmission_color": _Field(_color_or_texture(None), 0.8),
-        "scattering_color": _Field(_rgb(None), 1.0),
-        "scale": _Field(_number(None), 1.0),
-        "anisotropy": _Field(_number(None), 0.0),
-        "roughness": _Field(_number(UNIT), 0.4),
-        "ior": _Field(_number(_Range(1, 3)), 1.4),
+        "transmission_color": _Field(_color_or_texture(None), tuple(_MD["subsurface"]["transmission_color"])),
+        "scattering_color": _Field(_rgb(None), tuple(_MD["subsurface"]["scattering_color"])),
+        "scale": _Field(_number(None), _MD["subsurface"]["scale"]),
+        "anisotropy": _Field(_number(None), _MD["subsurface"]["anisotropy"]),
+        "roughness": _Field(_number(UNIT), _MD["subsurface"]["roughness"]),
+        "ior": _Field(_number(_Range(1, 3)), _MD["subsurface"]["ior"]),
     }),
-    "diffuse": _typed({"color": _Field(_color_or_texture(UNIT), 0.8)}),
-    "conductor": _typed({"color": _Field(_rgb(UNIT), 0.9), "roughness": _Field(_number(UNIT), 0.3)}),
-    "plastic": _typed({"color": _Field(_rgb(UNIT), 0.5), "roughness": _Field(_number(UNIT), 0.3),
-                       "ior": _Field(_number(_Range(1, 3)), 1.5)}),
+    "diffuse": _typed({"color": _Field(_color_or_texture(UNIT), tuple(_MD["diffuse"]["color"]))}),
+    "conductor": _typed({"color": _Field(_rgb(UNIT), tuple(_MD["conductor"]["color"])),
+                         "roughness": _Field(_number(UNIT), _MD["conductor"]["roughness"])}),
+    "plastic": _typed({"color": _Field(_rgb(UNIT), tuple(_MD["plastic"]["color"])),
+                       "roughness": _Field(_number(UNIT), _MD["plastic"]["roughness"]),
+                       "ior": _Field(_number(_Range(1, 3)), _MD["plastic"]["ior"])}),
 }
 _SHAPE_COMMON = {
     "material": _Field(_string),

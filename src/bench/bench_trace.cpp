@@ -7,9 +7,9 @@
 #include <cmath>
 #include <vector>
 
-#include "bvh.h"
-#include "embree_tracer.h"
-#include "integrator.h"
+#include "../render/bvh.h"
+#include "../render/embree_tracer.h"
+#include "../render/integrator.h"
 
 namespace rtsss::render {
 

@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "scene_data.h"
+#include "../render/scene_data.h"
 
 namespace rtsss::render {
 

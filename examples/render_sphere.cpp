@@ -1,0 +1,129 @@
+// A C++ program that renders a scene with the rtsss renderer core, without
+// Python: a subsurface sphere on a diffuse ground under a point light and a
+// sky, rendered with the rtsss integrator (or any other, by option), written
+// as a PFM image.
+//
+//   render_sphere OUT.pfm [name=value ...]      e.g. spp=16 integrator=randomwalk interface=dielectric
+//
+// Built with -DRTSSS_EXAMPLES=ON (it links the target rtsss_render); the
+// option names are those of docs/renderer.md.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "render/materials.h"
+#include "render/option_table.h"
+#include "render/render.h"
+
+using namespace rtsss;
+using namespace rtsss::render;
+
+namespace {
+
+// A UV sphere of n rings and 2n segments, outward winding.
+MeshInput sphere(Vec3 c, float r, int n, int material, int object) {
+    MeshInput m;
+    for (int i = 0; i <= n; ++i) {
+        const float th = kPi * float(i) / float(n);
+        for (int j = 0; j < 2 * n; ++j) {
+            const float ph = kPi * float(j) / float(n);
+            const Vec3 d(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph));
+            for (int k = 0; k < 3; ++k) m.positions.push_back(c[k] + r * d[k]);
+            for (int k = 0; k < 3; ++k) m.normals.push_back(d[k]);
+        }
+    }
+    auto v = [&](int i, int j) { return i * 2 * n + (j % (2 * n)); };
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < 2 * n; ++j) {
+            if (i > 0) m.indices.insert(m.indices.end(), {v(i, j), v(i, j + 1), v(i + 1, j)});
+            if (i < n - 1) m.indices.insert(m.indices.end(), {v(i, j + 1), v(i + 1, j + 1), v(i + 1, j)});
+        }
+    m.material = material;
+    m.object = object;
+    return m;
+}
+
+MeshInput ground(float y, float half, int material, int object) {
+    MeshInput m;
+    m.positions = {-half, y, -half, half, y, -half, half, y, half, -half, y, half};
+    m.indices = {0, 2, 1, 0, 3, 2};
+    m.material = material;
+    m.object = object;
+    return m;
+}
+
+// name=value -> the option's typed value (true/false, an integer, a number, or a name).
+OptionValue parse_value(const std::string& s) {
+    if (s == "true" || s == "false") return OptionValue::of(s == "true");
+    char* end = nullptr;
+    const long long i = std::strtoll(s.c_str(), &end, 10);
+    if (end && *end == '\0' && !s.empty()) return OptionValue::of(i);
+    const double f = std::strtod(s.c_str(), &end);
+    if (end && *end == '\0' && !s.empty()) return OptionValue::of(f);
+    return OptionValue::of(s);
+}
+
+void write_pfm(const std::string& path, const RenderOutput& out) {
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) throw std::runtime_error(path + ": cannot open for writing");
+    std::fprintf(f, "PF\n%d %d\n-1.0\n", out.width, out.height);
+    for (int y = out.height - 1; y >= 0; --y)  // PFM rows run bottom to top
+        std::fwrite(out.color.data() + size_t(y) * size_t(out.width) * 3, sizeof(float), size_t(out.width) * 3, f);
+    std::fclose(f);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: %s OUT.pfm [name=value ...]\n", argv[0]);
+        return 2;
+    }
+    try {
+        RenderSettings rs;
+        rs.spp = 8;
+        for (int i = 2; i < argc; ++i) {
+            const std::string a = argv[i];
+            const size_t eq = a.find('=');
+            if (eq == std::string::npos) throw std::invalid_argument(a + ": expected name=value");
+            set_option(rs, a.substr(0, eq), parse_value(a.substr(eq + 1)));
+        }
+        check_settings(rs);
+
+        MaterialDesc skin = default_material(MaterialType::subsurface);  // the SDK's skin
+        skin.sss.scale = 0.05f;
+        MaterialDesc floor = default_material(MaterialType::diffuse);
+        std::vector<Material> materials = {prepare_material(skin, rs.material, "materials[0]"),
+                                           prepare_material(floor, rs.material, "materials[1]")};
+        std::vector<MeshInput> meshes = {sphere(Vec3(0.f, 0.f, 0.f), 0.5f, 48, 0, 0), ground(-0.5f, 3.f, 1, 1)};
+        Light point;
+        point.type = LightType::point;
+        point.position = Vec3(1.5f, 2.f, 1.f);
+        point.color = Spectrum(6.f);
+        Light sky;
+        sky.type = LightType::constant;
+        sky.color = Spectrum(0.3f, 0.35f, 0.4f);
+        CameraInput cam;
+        cam.position = Vec3(0.f, 0.4f, 2.6f);
+        cam.look_at = Vec3(0.f, 0.f, 0.f);
+        cam.up = Vec3(0.f, 1.f, 0.f);
+        cam.fov = 40.f;
+        cam.width = 96;
+        cam.height = 72;
+
+        const SceneData scene(cam, std::move(materials), meshes, {point, sky}, {});
+        const RenderOutput out = render_cpu(scene, rs.integrator, rs.spp, rs.seed, rs.threads, nullptr,
+                                            rs.backend.tracer);
+        write_pfm(argv[1], out);
+        double sum = 0.0;
+        for (float v : out.color) sum += v;
+        std::printf("%d x %d, %d spp, mean %.6f\n", out.width, out.height, out.spp, sum / double(out.color.size()));
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "render_sphere: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

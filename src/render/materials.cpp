@@ -1,0 +1,89 @@
+#include "materials.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace rtsss::render {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+    throw std::invalid_argument(path + ": " + what);
+}
+
+void check_finite(float v, const std::string& path) {
+    if (!std::isfinite(v)) fail(path, "not a finite number");
+}
+
+// The subsurface part: coefficients (material.h), both profiles (with and
+// without the single-scattered part subtracted, profile.h), and a probe
+// radius wide enough for every colour a texture may give.
+void prepare_subsurface(Material& m, const MaterialOptions& opts, const std::string& path) {
+    const MaterialCheck c = validate(m.sss);
+    if (!c.ok())
+        fail(path + "." + c.field_name() + (c.channel >= 0 ? "[" + std::to_string(c.channel) + "]" : ""),
+             std::to_string(c.value) + " is out of range: expected " + c.expected());
+    m.color = m.sss.transmission_color;
+    const ProfileFit fit = opts.profile_fit;
+    m.profile_fit = int(fit);
+    const float r_max = opts.max_radius;
+    m.coeffs = compute_coefficients(m.sss);
+    m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
+    m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale);
+    m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max);
+    // Textured materials: a radius that covers the widest colour of the texture too.
+    if (m.texture.image >= 0 && r_max <= 0.f) {
+        SubsurfaceMaterial wide = m.sss;
+        wide.transmission_color = Spectrum(1.f);
+        const float r = make_diffusion_profile(compute_coefficients(wide), fit, false).r_max;
+        m.profile.r_max = m.profile_full.r_max = fmaxf(m.profile.r_max, r);
+    }
+}
+
+}  // namespace
+
+MaterialDesc default_material(MaterialType type) {
+    const MaterialDefaults& D = kMaterialDefaults;
+    MaterialDesc d;
+    d.type = type;
+    switch (type) {
+        case MaterialType::subsurface:
+            d.sss = D.subsurface;
+            d.color = D.subsurface.transmission_color;
+            d.roughness = D.subsurface_roughness;
+            d.ior = D.subsurface_ior;
+            break;
+        case MaterialType::diffuse: d.color = D.diffuse_color; break;
+        case MaterialType::conductor:
+            d.color = D.conductor_color;
+            d.roughness = D.conductor_roughness;
+            break;
+        case MaterialType::plastic:
+            d.color = D.plastic_color;
+            d.roughness = D.plastic_roughness;
+            d.ior = D.plastic_ior;
+            break;
+    }
+    return d;
+}
+
+Material prepare_material(const MaterialDesc& d, const MaterialOptions& opts, const std::string& path) {
+    Material m;
+    m.type = d.type;
+    m.color = d.color;
+    m.texture = d.texture;
+    m.roughness = d.roughness;
+    m.ior = d.ior;
+    check_finite(d.roughness, path + ".roughness");
+    check_finite(d.ior, path + ".ior");
+    if (!(d.roughness >= 0.f && d.roughness <= 1.f)) fail(path + ".roughness", "must be in [0, 1]");
+    if (!(d.ior >= 1.f && d.ior <= 3.f)) fail(path + ".ior", "must be in [1, 3]");
+    for (int i = 0; i < 3; ++i) check_finite(d.color[i], path + ".color");
+    if (d.type == MaterialType::subsurface) {
+        m.sss = d.sss;
+        prepare_subsurface(m, opts, path);
+    }
+    return m;
+}
+
+}  // namespace rtsss::render

@@ -1,0 +1,143 @@
+// The renderer's options: ONE table of every option a user can set (name,
+// type, default, range or choices, which integrators read it, a one-line
+// doc), and every enum's names. The C++ structs below are generated from it;
+// the Python checks (rtsss.options), the CLI's --opt and the option tables of
+// docs/renderer.md are derived from it through rtsss._core.option_table(), and
+// tests/test_options.py fails when a doc table disagrees with it.
+//
+// To add an option: one line in RTSSS_OPTIONS below, then read it where it
+// acts, then run `python -m rtsss.options --markdown` to refresh the docs.
+#pragma once
+
+#include <rtsss/rtsss.h>
+
+#include <cstdint>
+
+namespace rtsss::render {
+
+// ---------------------------------------------------------------- enums and their names
+// Each enum's names, in the order of its values. Names are the only spelling
+// accepted anywhere (scene files, Python, the CLI); an unknown name is an
+// error naming the field and the choices.
+enum class IntegratorType : int { rtsss = 0, randomwalk = 1, path = 2 };
+// The interface of a subsurface object, between the outside and the medium
+// (docs/theory.md §5). index_matched and smooth_dielectric: randomwalk only
+// (their lobes are deltas, which the rtsss estimators cannot light by
+// next-event estimation).
+enum class InterfaceModel : int { diffuse = 0, dielectric = 1, index_matched = 2, smooth_dielectric = 3 };
+// Probe hits on the far side of the object. automatic: skipped while
+// transmission or single scattering is on (their paths carry that light),
+// kept otherwise, as pbrt does.
+enum class FarSide : int { automatic = 0, keep = 1, skip = 2 };
+enum class CpuTracer : int { embree = 0, bvh = 1 };
+enum class Device : int { cpu = 0, cuda = 1 };
+enum class BvhBuilder : int { sah = 0, embree = 1 };
+
+struct EnumNames {
+    const char* const* names;
+    int count;
+};
+inline constexpr const char* kIntegratorNames[] = {"rtsss", "randomwalk", "path"};
+inline constexpr const char* kInterfaceNames[] = {"diffuse", "dielectric", "index_matched", "smooth_dielectric"};
+inline constexpr const char* kFarSideNames[] = {"auto", "keep", "skip"};
+inline constexpr const char* kProbeKernelNames[] = {"normal", "camera_facing", "three_axis"};
+inline constexpr const char* kProfileFitNames[] = {"perpendicular_mfp", "diffuse_transmission_mfp",
+                                                   "searchlight_dmfp"};
+inline constexpr const char* kTracerNames[] = {"embree", "bvh"};
+inline constexpr const char* kDeviceNames[] = {"cpu", "cuda"};
+inline constexpr const char* kBvhBuilderNames[] = {"sah", "embree"};
+static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_dmfp) == 2,
+              "the name tables above follow the enums' values");
+
+// ---------------------------------------------------------------- the table
+// B(name, default, applies, doc)                 boolean
+// I(name, default, lo, hi, applies, doc)         integer in [lo, hi]
+// F(name, default, lo, applies, doc)             finite number >= lo
+// E(name, Type, default, names, applies, doc)    one of names (Type's values)
+// `applies`: which integrators (or backends) read it. The `group` macro
+// argument G(...) below splits the table by the struct that holds the value.
+#define RTSSS_INTEGRATOR_OPTIONS(B, I, F, E)                                                                       \
+    I(max_depth, 8, 0, 1000, "all", "indirect bounces")                                                            \
+    B(specular, true, "rtsss, randomwalk", "the GGX specular layer of subsurface materials")                       \
+    B(diffusion, true, "rtsss", "diffusion-profile multiple scattering")                                           \
+    B(transmission, true, "rtsss", "ray-traced transmission through thin parts (the seed's boundary term)")        \
+    B(single_scattering, true, "rtsss", "single scattering along the refraction ray")                              \
+    B(sss_indirect, true, "rtsss, randomwalk", "subsurface scattering also at indirect path vertices")             \
+    I(probe_samples, 1, 0, 1024, "rtsss", "probe rays per shading point (diffusion profile)")                      \
+    I(transmission_samples, 1, 0, 1024, "rtsss", "refraction rays per shading point")                              \
+    I(scattering_samples, 1, 0, 1024, "rtsss", "distance samples per refraction ray")                              \
+    E(probe_kernel, ProbeKernel, three_axis, kProbeKernelNames, "rtsss",                                           \
+      "probe axes: `normal`, `camera_facing`, or `three_axis` (1/2, 1/4, 1/4 with MIS over axes)")                 \
+    E(far_side_hits, FarSide, automatic, kFarSideNames, "rtsss",                                                   \
+      "probe hits on the object's far side: `auto` (skipped while transmission or single scattering is on), "      \
+      "`keep`, `skip`")                                                                                            \
+    E(interface, InterfaceModel, diffuse, kInterfaceNames, "rtsss, randomwalk",                                    \
+      "the surface of a subsurface object: `diffuse` or `dielectric`; with randomwalk only, `index_matched` (no "  \
+      "interface at all) or `smooth_dielectric` (Fresnel reflection and refraction, delta lobes)")                 \
+    I(max_scatter, 100000, 1, 100000000, "randomwalk", "scattering events before a path is dropped")               \
+    B(rtxcr_ss_uniform, false, "rtsss", "single scattering by N uniform steps weighted L/(N+1), then / N")         \
+    B(rtxcr_probe_axis, false, "rtsss", "one probe axis (normal or camera-facing, probability 1/2 each), no MIS")  \
+    B(rtxcr_first_hit, false, "rtsss", "first probe hit only, rejected on other mesh parts")                       \
+    B(rtxcr_center_light, false, "rtsss", "probe hits reuse the centre point's light direction and shadow")        \
+    B(rtxcr_no_fresnel, false, "rtsss", "no Fresnel at entry or exit")
+
+// Options read when the scene's materials are prepared (prepare_material).
+#define RTSSS_MATERIAL_OPTIONS(B, I, F, E)                                                                         \
+    F(max_radius, 0.0, 0.0, "rtsss", "probe radius in scene units (0: the profile's own r_max)")                   \
+    E(profile_fit, ProfileFit, diffuse_transmission_mfp, kProfileFitNames, "rtsss",                                \
+      "the Christensen-Burley scaling fit: `diffuse_transmission_mfp`, `perpendicular_mfp` or `searchlight_dmfp`")
+
+// Options of the render loop and the backends.
+#define RTSSS_BACKEND_OPTIONS(B, I, F, E)                                                                          \
+    E(tracer, CpuTracer, embree, kTracerNames, "all",                                                              \
+      "CPU ray tracer: `embree`, or `bvh` (the GPU backend's BVH traversed on the CPU)")                           \
+    E(device, Device, cpu, kDeviceNames, "all", "`cpu`, or `cuda` (the same integrators on the GPU)")              \
+    E(bvh_builder, BvhBuilder, sah, kBvhBuilderNames, "all (cuda, `tracer=\"bvh\"`)",                              \
+      "who builds the GPU BVH: `sah` (our binned SAH builder) or `embree` (Embree's `rtcBuildBVH`, high quality "  \
+      "with spatial splits); the same node layout either way")                                                     \
+    B(count_queries, false, "all (cuda)",                                                                          \
+      "after the timed passes, one untimed pass that counts the traversal queries (closest-hit, shadow, probe) "   \
+      "into the render's stats")
+
+// ---------------------------------------------------------------- the structs
+#define RTSSS_FIELD_B(name, def, applies, doc) bool name = def;
+#define RTSSS_FIELD_I(name, def, lo, hi, applies, doc) int name = def;
+#define RTSSS_FIELD_F(name, def, lo, applies, doc) float name = float(def);
+#define RTSSS_FIELD_E(name, Type, def, names, applies, doc) Type name = Type::def;
+
+// What the integrators read (passed by value to the GPU kernels).
+struct IntegratorOptions {
+    IntegratorType type = IntegratorType::rtsss;
+    RTSSS_INTEGRATOR_OPTIONS(RTSSS_FIELD_B, RTSSS_FIELD_I, RTSSS_FIELD_F, RTSSS_FIELD_E)
+    // True when any rtxcr_* study switch is on: the render then runs the
+    // study instantiation of the integrator (integrator.h, RtxcrStudy).
+    RTSSS_HD bool any_rtxcr() const {
+        return rtxcr_ss_uniform || rtxcr_probe_axis || rtxcr_first_hit || rtxcr_center_light || rtxcr_no_fresnel;
+    }
+};
+
+struct MaterialOptions {
+    RTSSS_MATERIAL_OPTIONS(RTSSS_FIELD_B, RTSSS_FIELD_I, RTSSS_FIELD_F, RTSSS_FIELD_E)
+};
+
+struct BackendOptions {
+    RTSSS_BACKEND_OPTIONS(RTSSS_FIELD_B, RTSSS_FIELD_I, RTSSS_FIELD_F, RTSSS_FIELD_E)
+};
+
+// Everything a render takes besides the scene.
+struct RenderSettings {
+    IntegratorOptions integrator;
+    MaterialOptions material;
+    BackendOptions backend;
+    int spp = 16;
+    uint64_t seed = 0;
+    int threads = 0;  // 0: all cores
+};
+
+// Limits shared by every front end (scene files, Python, the CLI, the core).
+inline constexpr int kMaxResolution = 16384;           // pixels per side
+inline constexpr int64_t kMaxPixels = int64_t(1) << 27;  // width * height
+inline constexpr int kMaxSpp = 1000000;
+inline constexpr int kMaxThreads = 4096;
+
+}  // namespace rtsss::render

@@ -1,0 +1,73 @@
+// What every subsurface estimator produces: exit vertices, points on the
+// same object where light leaves the volume, each with a path weight
+// (docs/theory.md §4-§8). Each is lit by next-event estimation as it is
+// found, and ONE is kept by weighted reservoir sampling for the path's
+// continuation, so a path never branches and no list of them is stored.
+#pragma once
+
+#include "direct_light.h"
+
+namespace rtsss::render {
+
+struct ExitVertex {
+    Vec3 q, ng, ns;  // point, outward geometric and shading normals
+    Spectrum weight;
+    int component;
+    bool straight = false;  // delta exit (index-matched, smooth dielectric): light leaves along `dir`
+    Vec3 dir;
+    bool fixed_light = false;  // rtxcr_center_light: lit by the centre point's light sample
+};
+
+RTSSS_HD inline ExitVertex make_exit(Vec3 q, Vec3 ng, Vec3 ns, Spectrum w, int comp) {
+    ExitVertex e;
+    e.q = q; e.ng = ng; e.ns = ns; e.weight = w; e.component = comp;
+    return e;
+}
+
+// The exit vertex at a hit, weight not yet set.
+RTSSS_HD inline ExitVertex exit_at(const SceneView& s, const Hit& h) {
+    const SurfaceHit sh = make_surface(s, h);
+    ExitVertex e;
+    e.q = sh.p; e.ng = sh.ng; e.ns = sh.ns;
+    return e;
+}
+
+// Light arriving from outside at exit vertex e, through the cosine-weighted
+// entry lobe of boundary b.
+template <class Tracer, class Policy>
+RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const ExitVertex& e,
+                                    const SubsurfaceBoundary& b, Sampler& rng, bool use_mis, const CenterLight& cl) {
+    if (e.straight) return Spectrum(0.f);  // a delta lobe: found by the continuation
+    if (Policy::study && e.fixed_light) {
+        const float c = dot(e.ns, cl.wi);
+        if (!cl.valid || c <= 0.f) return Spectrum(0.f);
+        return e.weight * cl.Li_over_pdf * (c * b.entry_lobe(c));
+    }
+    auto eval = [&](Vec3 wi) {
+        BsdfEval be;
+        const float c = dot(e.ns, wi);
+        if (c <= 0.f || dot(e.ng, wi) <= 0.f) { be.f_cos = Spectrum(0.f); be.pdf = 0.f; return be; }
+        be.f_cos = Spectrum(c * b.entry_lobe(c));
+        be.pdf = c * kInvPi;
+        return be;
+    };
+    return e.weight * next_event(it, e.q, e.ng, eval, rng, use_mis);
+}
+
+// Weighted reservoir over the exit vertices of one shading point: each is
+// kept with probability proportional to its largest channel.
+struct ExitReservoir {
+    ExitVertex chosen;
+    float weight_sum = 0.f;
+    int count = 0;
+
+    RTSSS_HD void add(const ExitVertex& e, float u) {
+        const float mw = max_component(e.weight);
+        weight_sum += mw;
+        ++count;
+        if (u * weight_sum < mw) chosen = e;
+    }
+    RTSSS_HD bool empty() const { return count == 0 || !(weight_sum > 0.f); }
+};
+
+}  // namespace rtsss::render

@@ -1,0 +1,93 @@
+// randomwalk: the brute-force volumetric estimator of a subsurface material
+// (docs/theory.md §8), the ground truth the rtsss estimators are judged by.
+// One path inside the object: analog in direction (HG), one-sample spectral
+// MIS in distance, through the chosen interface, ending where it leaves.
+#pragma once
+
+#include "subsurface.h"
+
+namespace rtsss::render {
+
+// Entry through the interface at sh: the refracted direction and weight; a
+// smooth dielectric may reflect instead (emitted as a delta exit vertex).
+template <class Tracer, class Policy, class Emit>
+RTSSS_HD bool random_walk_entry(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
+                                const SubsurfaceBoundary& b, Vec3 wo, Sampler& rng, const Emit& emit,
+                                RefractionSample& rs) {
+    const bool matched = it.opt.interface == InterfaceModel::index_matched;
+    const bool smooth = it.opt.interface == InterfaceModel::smooth_dielectric;
+    rs = sample_refraction_diffuse(sh.ng, wo, rng.next(), rng.next(), b);
+    if (matched) {  // no interface: light goes straight in
+        rs.dir = -wo;
+        rs.weight = Spectrum(1.f);
+        rs.valid = dot(rs.dir, sh.ng) < 0.f;
+    }
+    if (smooth) {  // smooth dielectric: Fresnel reflection or refraction, both deltas, chosen by F
+        const float F = fresnel_dielectric(dot(sh.ng, wo), m.ior);
+        if (rng.next() < F) {
+            ExitVertex x = make_exit(sh.p, sh.ng, sh.ns, Spectrum(1.f), kSpecular);
+            x.straight = true;
+            x.dir = reflect(wo, sh.ng);
+            emit(x);
+            return false;
+        }
+        rs.valid = refract(wo, sh.ng, m.ior, rs.dir);
+        rs.weight = Spectrum(1.f);
+    }
+    return rs.valid;
+}
+
+template <class Tracer, class Policy, class Emit>
+RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
+                              const SubsurfaceCoefficients& k, Vec3 wo, Sampler& rng, const Emit& emit) {
+    const SubsurfaceBoundary b = it.boundary(m);
+    const bool matched = it.opt.interface == InterfaceModel::index_matched;
+    const bool smooth = it.opt.interface == InterfaceModel::smooth_dielectric;
+    RefractionSample rs;
+    if (!random_walk_entry(it, sh, m, b, wo, rng, emit, rs)) return;
+    Spectrum T = rs.weight;
+    Vec3 x = it.offset(sh.p, -sh.ng), d = rs.dir;
+    for (int scatter = 0; scatter <= it.opt.max_scatter; ++scatter) {
+        const Hit h = it.trace_same_object(x, d, 1e30f, sh.object);
+        if (!h.valid()) return;  // leaked out of a non-closed mesh
+        const float L = h.t;
+        // Channel by throughput; untruncated free flight; one-sample MIS.
+        const Spectrum P = discrete3_probabilities(T);
+        float uc = rng.next(), prob;
+        const int c = sample_discrete3(T, uc, prob);
+        const float t = sample_exponential(rng.next(), k.sigma_t[c]);
+        if (t < L) {  // scatter inside
+            const Spectrum tr_t = beer_lambert(k.sigma_t, t);
+            const float pdf = dot(P, k.sigma_t * tr_t);
+            T = T * k.sigma_s * tr_t / pdf;
+            x = x + t * d;
+            d = normalize(hg_sample(d, k.g, rng.next(), rng.next()));
+        } else {  // reach the boundary: reflect back in, or leave
+            const Spectrum tr_L = beer_lambert(k.sigma_t, L);
+            T = T * tr_L / dot(P, tr_L);
+            const ExitVertex e = exit_at(it.s, h);
+            const float cos_in = dot(e.ng, d);
+            if (cos_in <= 0.f) return;
+            if ((b.fresnel || smooth) && rng.next() < fresnel_dielectric(-cos_in, m.ior)) {
+                d = normalize(d - 2.f * cos_in * e.ng);  // internal reflection (total beyond the critical angle)
+                x = it.offset(e.q, -e.ng);
+                continue;
+            }
+            ExitVertex xv = make_exit(e.q, e.ng, e.ns, T, kDiffusion);
+            xv.straight = matched || smooth;
+            xv.dir = d;
+            if (smooth && !refract(-d, e.ng, m.ior, xv.dir)) return;  // (TIR was handled above)
+            emit(xv);
+            return;
+        }
+        // Russian roulette once the throughput is small.
+        const float mx = max_component(T);
+        if (scatter > 8 && mx < 0.5f) {
+            const float q = fmaxf(mx * 2.f, 0.05f);
+            if (rng.next() >= q) return;
+            T = T / q;
+        }
+    }
+}
+
+}  // namespace rtsss::render

@@ -1,0 +1,107 @@
+// The surface lobes of every material, and their sampling: the GGX specular
+// layer (dielectric Fresnel) of subsurface and plastic materials, the GGX
+// conductor, the Lambertian lobe of diffuse and plastic materials, and of a
+// subsurface material where no subsurface estimator runs (docs/theory.md §5).
+// A SurfaceBsdf is built once per path vertex in the shading frame and
+// evaluated for light samples and the continuation alike.
+#pragma once
+
+#include "integrator.h"
+
+namespace rtsss::render {
+
+struct BsdfEval {
+    Spectrum f_cos;  // f * |cos| at wi
+    float pdf;       // solid-angle pdf of the continuation sampler at wi
+};
+
+RTSSS_HD inline float schlick_weight(float c) {
+    const float m = clampf(1.f - c, 0.f, 1.f);
+    return m * m * m * m * m;
+}
+
+// GGX with per-channel Schlick Fresnel (conductor); local directions.
+RTSSS_HD inline Spectrum ggx_conductor_eval(const GGX& g, Spectrum f0, Vec3 wo, Vec3 wi) {
+    if (wo.z <= 0.f || wi.z <= 0.f) return Spectrum(0.f);
+    Vec3 wm = wo + wi;
+    if (length_squared(wm) == 0.f) return Spectrum(0.f);
+    wm = normalize(wm);
+    const float w = schlick_weight(dot(wo, wm));
+    const Spectrum F = f0 + (Spectrum(1.f) - f0) * w;
+    return F * (g.D(wm) * g.G(wo, wi) / (4.f * wo.z * wi.z));
+}
+
+struct SurfaceBsdf {
+    Frame fr;        // around the shading normal, on wo's side
+    Vec3 ng;         // geometric normal on wo's side
+    Vec3 wol;        // wo in the local frame
+    Spectrum color;  // base colour at the hit (texture applied)
+    MaterialType type;
+    float ior;
+    GGX ggx;
+    bool has_spec, has_diffuse;
+    float F_o;            // dielectric Fresnel reflectance at wo
+    float diffuse_scale;  // plastic: (1 - F_o); else 1
+    float p_spec;         // probability of sampling the specular lobe
+
+    RTSSS_HD bool any() const { return has_spec || has_diffuse; }
+
+    RTSSS_HD BsdfEval eval(Vec3 wi) const {
+        BsdfEval be;
+        be.f_cos = Spectrum(0.f);
+        be.pdf = 0.f;
+        const Vec3 wil = fr.to_local(wi);
+        if (wil.z <= 0.f || dot(wi, ng) <= 0.f) return be;
+        if (has_spec) {
+            const Spectrum fs = type == MaterialType::conductor ? ggx_conductor_eval(ggx, color, wol, wil)
+                                                                : Spectrum(ggx_reflection_eval(ggx, ior, wol, wil));
+            be.f_cos += fs * wil.z;
+            be.pdf += p_spec * ggx_reflection_pdf(ggx, wol, wil);
+        }
+        if (has_diffuse) {
+            const float fd = type == MaterialType::plastic ? (1.f - fresnel_dielectric(wil.z, ior)) : 1.f;
+            be.f_cos += color * (diffuse_scale * fd * kInvPi * wil.z);
+            be.pdf += (1.f - p_spec) * wil.z * kInvPi;
+        }
+        return be;
+    }
+
+    // A continuation direction: the specular lobe with probability p_spec
+    // (u_lobe), else the cosine lobe, from (u1, u2). False where the GGX
+    // sample leaves the hemisphere.
+    RTSSS_HD bool sample(float u1, float u2, float u_lobe, Vec3& wi) const {
+        Vec3 wil;
+        if (u_lobe < p_spec) {
+            float pdf;
+            if (!ggx_reflection_sample(ggx, wol, u1, u2, wil, pdf)) return false;
+        } else {
+            wil = sample_cosine_hemisphere(u1, u2);
+        }
+        wi = fr.to_world(wil);
+        return true;
+    }
+};
+
+// The lobes of material m at a vertex: has_spec / has_diffuse say which the
+// integrator keeps there (a subsurface material whose volume is estimated
+// keeps only its specular layer; see path.h).
+RTSSS_HD inline SurfaceBsdf make_surface_bsdf(const Material& m, Spectrum color, Vec3 ns, Vec3 ng, Vec3 wo,
+                                              bool has_spec, bool has_diffuse) {
+    SurfaceBsdf b;
+    b.fr = Frame::from_normal(ns);
+    b.ng = ng;
+    b.wol = b.fr.to_local(wo);
+    b.color = color;
+    b.type = m.type;
+    b.ior = m.ior;
+    b.ggx = GGX(roughness_to_alpha(m.roughness));
+    b.has_spec = has_spec;
+    b.has_diffuse = has_diffuse;
+    b.F_o = fresnel_dielectric(b.wol.z, m.ior);
+    // Diffuse part of plastic is Fresnel-weighted; of the "no SSS" subsurface fallback, not.
+    b.diffuse_scale = m.type == MaterialType::plastic ? (1.f - b.F_o) : 1.f;
+    b.p_spec = has_spec ? (has_diffuse ? clampf(b.F_o * 2.f + 0.1f, 0.1f, 0.9f) : 1.f) : 0.f;
+    return b;
+}
+
+}  // namespace rtsss::render
