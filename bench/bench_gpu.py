@@ -135,7 +135,9 @@ def frame_times(scene, name):
     for cfg, extra in FRAME_CONFIGS.items():
         if "count_queries" in DEFAULT_OPTIONS:  # (not in builds before it: bench/gpu.sh baseline runs)
             extra = dict(extra, count_queries=True)
-        r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", profile_samples=4,
+        # probe_samples was profile_samples before 0.2 (bench/gpu.sh times older builds too)
+        probes = "probe_samples" if "probe_samples" in DEFAULT_OPTIONS else "profile_samples"
+        r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", **{probes: 4},
                    transmission_samples=1, scattering_samples=4, **extra, **BUILDER)
         st = r.stats
         RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]

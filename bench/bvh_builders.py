@@ -46,7 +46,7 @@ def main():
         for rep in range(2):
             for b in BUILDERS:
                 r = render(s, spp=4, integrator="rtsss", seed=1, tracer="bvh", bvh_builder=b, threads=1,
-                           profile_samples=4, transmission_samples=1, scattering_samples=4, max_depth=1,
+                           probe_samples=4, transmission_samples=1, scattering_samples=4, max_depth=1,
                            sss_indirect=False)
                 print(f"head 240x135x4 real-time settings, one thread, tracer=bvh, builder {b}: {r.seconds:.3f} s")
 

@@ -63,7 +63,9 @@ def small_default():
     return s
 
 
-# (name, scene factory, integrator, spp, options)
+# (name, scene factory, integrator, spp, options). Options keep the names of
+# before 0.2 ("boundary", "profile_samples": deprecated aliases now), so
+# that the same battery runs on commits before and after the rename.
 CASES = [
     ("default_rtsss", small_default, "rtsss", 4, {}),
     ("default_rtsss_dielectric", small_default, "rtsss", 4, {"boundary": "dielectric"}),

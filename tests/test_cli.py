@@ -66,7 +66,8 @@ def test_render_argument_defaults():
     ("max_radius=1e-3", ("max_radius", 1e-3)),
     ("probe_kernel=normal", ("probe_kernel", "normal")),
     ('probe_kernel="camera_facing"', ("probe_kernel", "camera_facing")),
-    (" boundary = dielectric", ("boundary", "dielectric")),
+    (" interface = dielectric", ("interface", "dielectric")),
+    ("boundary=dielectric", ("boundary", "dielectric")),  # a deprecated name is still accepted
 ])
 def test_parse_option(pair, expected):
     assert cli.parse_option(pair) == expected
@@ -443,7 +444,7 @@ def test_render_preset_realtime_and_opt_override(tmp_path, fake, capsys):
     scene, calls = fake()
     rc = cli.main(["render", "-o", str(tmp_path / "img.exr"), "--preset", "realtime", "--opt", "max_depth=2"])
     assert rc == 0, capsys.readouterr().err
-    assert calls[0]["options"] == {"profile_samples": 4, "transmission_samples": 1, "scattering_samples": 4,
+    assert calls[0]["options"] == {"probe_samples": 4, "transmission_samples": 1, "scattering_samples": 4,
                                    "max_depth": 2, "sss_indirect": False}
     # Every preset is a valid set of integrator options.
     from rtsss.rendering import check_options

@@ -45,8 +45,8 @@ def test_rtsss_with_sss_off_equals_path():
         assert np.all(np.abs(dd.mean(0)) <= Z * dd.std(0, ddof=1) / np.sqrt(dd.shape[0]) + 1e-6)
 
 
-@pytest.mark.parametrize("boundary", ["diffuse", "index_matched", "smooth_dielectric"])
-def test_randomwalk_white_furnace(boundary):
+@pytest.mark.parametrize("interface", ["diffuse", "index_matched", "smooth_dielectric"])
+def test_randomwalk_white_furnace(interface):
     # A non-absorbing sphere (transmission_color 1 -> single-scattering albedo 1)
     # in a constant environment of radiance 1: every path that enters leaves,
     # so every pixel equals the environment.
@@ -54,9 +54,9 @@ def test_randomwalk_white_furnace(boundary):
             "materials": [subsurface(tc=(1, 1, 1), sc=(1, 1, 1), scale=0.25)],
             "meshes": [sphere_mesh(radius=1.0)],
             "lights": [{"type": "constant", "radiance": [1, 1, 1]}]}
-    r = run(core, "randomwalk", 16, seed=5, specular=False, boundary=boundary, max_depth=50)
+    r = run(core, "randomwalk", 16, seed=5, specular=False, interface=interface, max_depth=50)
     m, se = mean_and_se(r.color)
-    assert np.all(np.abs(m - 1) <= Z * se + 1e-3), f"furnace {boundary}: {m} +- {se}"
+    assert np.all(np.abs(m - 1) <= Z * se + 1e-3), f"furnace {interface}: {m} +- {se}"
 
 
 def test_rtsss_components_add_up_and_are_finite():
@@ -244,7 +244,7 @@ def test_bad_options():
     with pytest.raises(ValueError, match="unknown integrator option"):
         run(core, "path", 1, bogus=True)
     with pytest.raises(ValueError, match="index_matched"):
-        run(core, "rtsss", 1, boundary="index_matched")
+        run(core, "rtsss", 1, interface="index_matched")
     bad = sss_scene(width=8)
     bad["meshes"][0]["material"] = 7
     with pytest.raises(ValueError, match=r"meshes\[0\]\.material = 7"):

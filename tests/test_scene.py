@@ -227,7 +227,7 @@ ERRORS = [
     (("integrator.max_depth", -1), r"^integrator\.max_depth = -1 is out of range: expected an integer in \[0, 1000\]$"),
     (("integrator.probe_kernel", "disk"), r"^integrator\.probe_kernel = 'disk' is not one of"),
     (("integrator.specular", 1), r"^integrator\.specular = 1: expected true or false$"),
-    (("integrator", {"type": "path", "boundary": "index_matched"}), r"^integrator\.boundary = 'index_matched' is only"),
+    (("integrator", {"type": "path", "interface": "index_matched"}), r"^integrator\.interface = 'index_matched' is only"),
     (("integrator", {"type": "path", "rtxcr": True}),
      r"^integrator: the rtxcr_\* options apply to integrator 'rtsss' only$"),
 ]
@@ -932,8 +932,9 @@ def test_docs_describe_every_key():
     for where, fields in tables.items():
         for key in fields:
             assert f"`{key}`" in doc, f"docs/scene.md does not mention {where} key {key!r}"
-    for key in scene_module.DEFAULT_OPTIONS:
-        assert f"`{key}`" in doc, f"docs/scene.md does not mention integrator option {key!r}"
+    # The integrator options are described once, in the generated table of docs/renderer.md
+    # (tests/test_options.py checks it), to which scene.md points.
+    assert "renderer.md#options" in doc
 
 
 def test_docs_example_loads(tmp_path):

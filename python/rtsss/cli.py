@@ -148,6 +148,12 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
     info.set_defaults(run=cmd_info)
 
+    opts = sub.add_parser("options", help="list the render options (the core's option table)",
+                          description="List every render option: name, type, default and meaning.")
+    opts.add_argument("--markdown", action="store_true", help="print the table of docs/renderer.md")
+    opts.add_argument("--update", metavar="FILE", help="regenerate the option table between the markers of FILE")
+    opts.set_defaults(run=cmd_options)
+
     check = sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
     check.set_defaults(run=cmd_selfcheck)
 
@@ -361,7 +367,7 @@ def _renderer():
 
 # Named integrator settings for `render --preset`.
 PRESETS = {
-    "realtime": {"profile_samples": 4, "transmission_samples": 1, "scattering_samples": 4, "max_depth": 1,
+    "realtime": {"probe_samples": 4, "transmission_samples": 1, "scattering_samples": 4, "max_depth": 1,
                  "sss_indirect": False},
 }
 
@@ -441,6 +447,18 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def cmd_options(args) -> int:
+    from . import options
+
+    if args.update:
+        path = Path(args.update)
+        path.write_text(options.update_doc(path.read_text(encoding="utf-8")), encoding="utf-8")
+        print(f"{path}: option table updated")
+    else:
+        print(options.markdown_table() if args.markdown else options.describe())
+    return 0
+
+
 def cmd_selfcheck(args) -> int:
     from . import __version__
 
@@ -471,7 +489,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        parser.error("choose a command: render, info, compare or selfcheck")
+        parser.error("choose a command: render, info, compare, options or selfcheck")
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = _show_warning

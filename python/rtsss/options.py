@@ -4,7 +4,7 @@ core (``src/render/options.h``, exported as ``rtsss._core.option_table()``).
 Everything here is computed from that table: the defaults
 (``DEFAULT_OPTIONS``), the checks (``check_options``), the names every enum
 accepts, the limits shared with the scene reader, and the option tables of
-the documentation (``python -m rtsss.options --markdown``; a test fails when
+the documentation (``rtsss options --markdown``; a test fails when
 docs/renderer.md disagrees with the table).
 
 Renamed options keep their old names as deprecated aliases
@@ -14,9 +14,7 @@ new one.
 
 from __future__ import annotations
 
-import argparse
 import re
-import sys
 import warnings
 
 import numpy as np
@@ -149,38 +147,23 @@ def markdown_table() -> str:
     return "\n".join(rows)
 
 
-BEGIN, END = "<!-- options:begin (python -m rtsss.options --markdown) -->", "<!-- options:end -->"
+BEGIN, END = "<!-- options:begin (rtsss options --update FILE) -->", "<!-- options:end -->"
+_MARKED = re.compile(re.escape(BEGIN) + r"\n(.*?)" + re.escape(END), re.S)
 
 
 def doc_table(text: str) -> str | None:
     """The generated part of a document, between the markers, or None."""
-    m = re.search(re.escape(BEGIN) + r"\n(.*?)\n" + re.escape(END), text, re.S)
-    return m.group(1) if m else None
+    m = _MARKED.search(text)
+    return m.group(1).strip("\n") if m else None
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m rtsss.options", description="The render options of rtsss.")
-    ap.add_argument("--markdown", action="store_true", help="print the docs' option table")
-    ap.add_argument("--update", metavar="FILE", help="rewrite the table between the markers of FILE")
-    a = ap.parse_args(argv)
-    if a.update:
-        with open(a.update, encoding="utf-8") as f:
-            text = f.read()
-        if doc_table(text) is None:
-            print(f"{a.update}: no options markers", file=sys.stderr)
-            return 1
-        text = re.sub(re.escape(BEGIN) + r"\n.*?\n" + re.escape(END),
-                      lambda _: f"{BEGIN}\n{markdown_table()}\n{END}", text, flags=re.S)
-        with open(a.update, "w", encoding="utf-8") as f:
-            f.write(text)
-        return 0
-    if a.markdown:
-        print(markdown_table())
-        return 0
-    for o in OPTION_TABLE:
-        print(f"{o['name']:22s} {_type_text(o):22s} {o['default']!s:26s} {o['doc']}")
-    return 0
+def update_doc(text: str) -> str:
+    """`text` with the part between the markers regenerated."""
+    if doc_table(text) is None:
+        raise ValueError("no options markers (" + BEGIN + " ... " + END + ")")
+    return _MARKED.sub(lambda _: f"{BEGIN}\n{markdown_table()}\n{END}", text)
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def describe() -> str:
+    """One line per option: name, type, default, meaning (``rtsss options``)."""
+    return "\n".join(f"{o['name']:22s} {_type_text(o):22s} {o['default']!s:26s} {o['doc']}" for o in OPTION_TABLE)
