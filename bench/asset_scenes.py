@@ -3,7 +3,7 @@ benchmarks on the development machines only; the meshes are never copied
 into the repository). Each function returns a scene dict in the JSON scene
 schema (docs/scene.md), or None when the asset is absent.
 
-Units are metres; the scale factors come from ../shared/assets/SOURCES.md.
+Units are metres; docs/theory.md §12 (Test assets) lists the scale factors.
 """
 
 from __future__ import annotations

@@ -7,9 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtsss import imageio
+# The shared test assets: ../shared/assets beside the checkout, or $RTSSS_ASSETS (bench/asset_scenes.py).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+import asset_scenes  # noqa: E402
 
-VENICE = Path("/work/shared/assets/venice_sunset_1k.hdr")
+from rtsss import imageio  # noqa: E402
+
+VENICE = asset_scenes.ASSETS / "venice_sunset_1k.hdr"
 
 
 def bits(a):

@@ -8,7 +8,7 @@ Tolerances and why:
 * Profile shape, index-matched pencil beam, perpendicular fit, single-
   scattering albedo 0.95-0.99: Christensen and Burley report this fit within
   a few percent, and an independent walk found 4-5% mean relative error over
-  0.1-10 mfp (REFERENCE.md section 1). We allow 5% plus three times the
+  0.1-10 mfp (docs/theory.md §3). We allow 5% plus three times the
   tally's own mean relative noise.
 * rtsss's default chain (transmission_color -> Kulla-Conty -> diffuse-
   transmission fit, diffuse entry): 10% mean relative error over 0.1-10 mfp

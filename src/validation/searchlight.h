@@ -1,5 +1,5 @@
 // Searchlight random walk: the Monte Carlo ground truth the diffusion profile
-// approximates (Christensen and Burley 2015, section 3; REFERENCE.md section 6).
+// approximates (Christensen and Burley 2015, section 3; docs/theory.md §11).
 //
 // A pencil beam enters a homogeneous semi-infinite slab (z < 0) at the origin.
 // Lengths are in mean free paths (sigma_t = 1). Photons are traced with analog
