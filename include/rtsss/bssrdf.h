@@ -1,5 +1,6 @@
 // rtsss/bssrdf.h - evaluating the separable BSSRDF from a probe hit and the
 // light arriving there.
+// The theory, in our words with the derivations: docs/theory.md §5.
 //
 //   S(p_o, w_o; p_i, w_i) = W_out(w_o) R(|p_o - p_i|) W_in(w_i) / pi
 //

@@ -1,5 +1,6 @@
 // rtsss/material.h - the subsurface material as artists set it, and its
 // mapping to the volume coefficients every estimator of rtsss uses.
+// The theory, in our words with the derivations: docs/theory.md §1-§2.
 //
 // Parameters (names as in the RTXCR material and most DCC tools):
 //   transmission_color  RGB in [0, 1]. The multiple-scattering ("surface")

@@ -1,5 +1,6 @@
 // rtsss/probe.h - turning profile samples into probe rays, and the density of
 // the surface points that probe rays find.
+// The theory, in our words with the derivations: docs/theory.md §4.
 //
 // A probe is a segment through a point of the disk of radius r_max around the
 // shading point, along the disk's axis, clipped to the sphere of radius r_max

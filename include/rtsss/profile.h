@@ -1,6 +1,7 @@
 // rtsss/profile.h - the Christensen-Burley normalized diffusion profile
 // [Christensen and Burley 2015, "Approximate Reflectance Profiles for Efficient
 // Subsurface Scattering", Pixar technical memo 15-04].
+// The theory, in our words with the derivations: docs/theory.md §3, §7.1.
 //
 //   R(r) = A (exp(-r/d) + exp(-r/(3d))) / (8 pi d r)       per unit area
 //

@@ -1,4 +1,5 @@
 // rtsss/single_scattering.h - single scattering along the refraction ray.
+// The theory, in our words with the derivations: docs/theory.md §7.
 //
 // Along the refraction ray (direction dir, length L to the far side) a
 // distance t is importance-sampled from the extinction, the light scatters

@@ -1,4 +1,5 @@
 // rtsss/transmission.h - the ray-traced transmission path for thin geometry.
+// The theory, in our words with the derivations: docs/theory.md §6.
 //
 // At the shading point p (outward normal n, viewer direction wo) a direction
 // is sampled INTO the volume, the engine traces it to the far side of the same

@@ -1,4 +1,4 @@
-// The CUDA backend: the same integrators (src/render/integrate.h) on the
+// The CUDA backend: the same integrators (src/render/path.h) on the
 // GPU, traversing the host-built BVH (src/render/bvh.h). One thread per
 // pixel, one kernel launch per pass (a "megakernel": see docs/renderer.md
 // for why), accumulation on the device.

@@ -1,5 +1,5 @@
 // Next-event estimation: one light sample from a point, its shadow ray, and
-// its MIS weight against the lobe's own continuation (docs/theory.md §8;
+// its MIS weight against the lobe's own continuation (docs/theory.md §5.3;
 // Veach 1997). Shared by the surface lobes and every subsurface exit vertex.
 #pragma once
 

@@ -1,0 +1,78 @@
+"""The layers stand on their own: the header SDK configures and builds
+without Embree or TBB, and a C++ program (examples/render_sphere.cpp)
+renders a scene with the renderer core, without Python."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CMAKE = shutil.which("cmake")
+GEN = ["-G", "Ninja"] if shutil.which("ninja") else []
+pytestmark = pytest.mark.skipif(CMAKE is None or shutil.which("g++") is None, reason="cmake or g++ not found")
+
+
+def cmake(*args, cwd=None):
+    r = subprocess.run([CMAKE, *args], capture_output=True, text=True, cwd=cwd)
+    assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-4000:]
+    return r.stdout + r.stderr
+
+
+def test_header_sdk_configures_without_embree(tmp_path):
+    out = cmake("-S", str(ROOT), "-B", str(tmp_path), *GEN, "-DRTSSS_PYTHON=OFF", "-DRTSSS_CUDA=OFF",
+                "-DCMAKE_DISABLE_FIND_PACKAGE_embree=ON", "-DCMAKE_DISABLE_FIND_PACKAGE_TBB=ON")
+    assert "header SDK only" in out
+    cmake("--build", str(tmp_path), "-j", "2")
+    # ...but the renderer, which needs them, says so in one line instead of failing obscurely.
+    r = subprocess.run([CMAKE, "-S", str(ROOT), "-B", str(tmp_path / "py"), *GEN, "-DRTSSS_CUDA=OFF",
+                        "-DCMAKE_DISABLE_FIND_PACKAGE_embree=ON"], capture_output=True, text=True)
+    assert r.returncode != 0 and "needs Embree 3 and TBB" in r.stdout + r.stderr
+
+
+@pytest.fixture(scope="module")
+def render_sphere():
+    """The example, built once into build/cpp-example (kept between runs: incremental)."""
+    build = ROOT / "build" / "cpp-example"
+    cmake("-S", str(ROOT), "-B", str(build), *GEN, "-DRTSSS_PYTHON=OFF", "-DRTSSS_EXAMPLES=ON", "-DRTSSS_CUDA=OFF",
+          "-DCMAKE_BUILD_TYPE=Release")
+    cmake("--build", str(build), "--target", "render_sphere", "-j", "2")
+    return build / "render_sphere"
+
+
+def read_pfm(path: Path) -> np.ndarray:
+    data = path.read_bytes()
+    head, rest = data.split(b"\n", 3)[:3], data.split(b"\n", 3)[3]
+    assert head[0] == b"PF"
+    w, h = map(int, head[1].split())
+    assert float(head[2]) < 0  # little-endian
+    return np.frombuffer(rest, "<f4").reshape(h, w, 3)[::-1]
+
+
+@pytest.mark.parametrize("args", [["spp=4"], ["spp=2", "integrator=randomwalk", "interface=dielectric"],
+                                  ["spp=2", "integrator=path"]])
+def test_cpp_program_renders_without_python(render_sphere, tmp_path, args):
+    out = tmp_path / "img.pfm"
+    r = subprocess.run([str(render_sphere), str(out), *args], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    img = read_pfm(out)
+    assert img.shape == (72, 96, 3) and np.all(np.isfinite(img))
+    assert 0.01 < img.mean() < 10
+    # the sphere (centre) is lit and shows the skin's red-first colour; the image is a function of the seed
+    centre = img[30:42, 42:54].mean(axis=(0, 1))
+    assert centre[0] > centre[1] > centre[2] > 0
+    again = tmp_path / "again.pfm"
+    subprocess.run([str(render_sphere), str(again), *args], check=True, capture_output=True)
+    assert again.read_bytes() == out.read_bytes()
+
+
+def test_cpp_program_names_a_bad_option(render_sphere, tmp_path):
+    r = subprocess.run([str(render_sphere), str(tmp_path / "x.pfm"), "probe_kernel=sideways"],
+                       capture_output=True, text=True)
+    assert r.returncode == 1
+    assert r.stderr.strip() == ("render_sphere: probe_kernel = 'sideways' is not one of 'normal', 'camera_facing', "
+                                "'three_axis'")
