@@ -19,11 +19,10 @@ double now() {
 }
 }  // namespace
 
-TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int rounds, uint64_t seed) {
-    const SceneView v = scene.view();
-    const EmbreeTracer tracer(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
-    // The same scene as a bare Embree scene, built the same way.
-    RTCDevice dev = rtcNewDevice(nullptr);
+namespace {
+
+// The same scene as a bare Embree scene, built the same way as EmbreeTracer's.
+RTCScene bare_embree_scene(RTCDevice dev, const SceneData& scene) {
     RTCScene es = rtcNewScene(dev);
     rtcSetSceneBuildQuality(es, RTC_BUILD_QUALITY_HIGH);
     RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -37,9 +36,12 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
     rtcAttachGeometry(es, g);
     rtcReleaseGeometry(g);
     rtcCommitScene(es);
+    return es;
+}
 
-    // Generate the rays once: primary, then one cosine bounce from each hit.
-    std::vector<Vec3> org, dir;
+// The rays, generated once: primary, then one cosine bounce from each hit.
+void benchmark_rays(const SceneView& v, const EmbreeTracer& tracer, uint64_t primary, uint64_t seed,
+                    std::vector<Vec3>& org, std::vector<Vec3>& dir) {
     org.reserve(2 * primary);
     dir.reserve(2 * primary);
     Pcg32 rng(seed, 7);
@@ -57,9 +59,53 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
             dir.push_back(Frame::from_normal(n).to_world(sample_cosine_hemisphere(rng.next_float(), rng.next_float())));
         }
     }
+}
+
+uint64_t bare_intersect(RTCScene es, const std::vector<Vec3>& org, const std::vector<Vec3>& dir) {
+    uint64_t hits = 0;
+    for (size_t i = 0; i < org.size(); ++i) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRayHit rh;
+        rh.ray.org_x = org[i].x; rh.ray.org_y = org[i].y; rh.ray.org_z = org[i].z;
+        rh.ray.dir_x = dir[i].x; rh.ray.dir_y = dir[i].y; rh.ray.dir_z = dir[i].z;
+        rh.ray.tnear = 0.f; rh.ray.tfar = 1e30f; rh.ray.time = 0.f; rh.ray.mask = 0xffffffffu;
+        rh.ray.id = 0; rh.ray.flags = 0;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(es, &ctx, &rh);
+        hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
+    }
+    return hits;
+}
+
+uint64_t bare_occluded(RTCScene es, const std::vector<Vec3>& org, const std::vector<Vec3>& dir) {
+    uint64_t hits = 0;
+    for (size_t i = 0; i < org.size(); ++i) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        RTCRay ray;
+        ray.org_x = org[i].x; ray.org_y = org[i].y; ray.org_z = org[i].z;
+        ray.dir_x = dir[i].x; ray.dir_y = dir[i].y; ray.dir_z = dir[i].z;
+        ray.tnear = 0.f; ray.tfar = 1e30f; ray.time = 0.f; ray.mask = 0xffffffffu; ray.id = 0; ray.flags = 0;
+        rtcOccluded1(es, &ctx, &ray);
+        hits += ray.tfar < 0.f ? 1 : 0;
+    }
+    return hits;
+}
+
+}  // namespace
+
+TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int rounds, uint64_t seed) {
+    const SceneView v = scene.view();
+    const EmbreeTracer tracer(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
+    RTCDevice dev = rtcNewDevice(nullptr);
+    RTCScene es = bare_embree_scene(dev, scene);
+    std::vector<Vec3> org, dir;
+    benchmark_rays(v, tracer, primary, seed, org, dir);
     TraceBenchmark b;
     b.rays = uint64_t(org.size()) * uint64_t(rounds);
-    // Interleave the two loops round by round so that machine noise hits both alike.
+    // Interleave the loops round by round so that machine noise hits them alike.
     for (int r = 0; r < rounds; ++r) {
         double t0 = now();
         uint64_t hits = 0;
@@ -67,35 +113,13 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
         b.tracer_seconds += now() - t0;
         b.hits += hits;
         t0 = now();
-        uint64_t bare_hits = 0;
-        for (size_t i = 0; i < org.size(); ++i) {
-            RTCIntersectContext ctx;
-            rtcInitIntersectContext(&ctx);
-            RTCRayHit rh;
-            rh.ray.org_x = org[i].x; rh.ray.org_y = org[i].y; rh.ray.org_z = org[i].z;
-            rh.ray.dir_x = dir[i].x; rh.ray.dir_y = dir[i].y; rh.ray.dir_z = dir[i].z;
-            rh.ray.tnear = 0.f; rh.ray.tfar = 1e30f; rh.ray.time = 0.f; rh.ray.mask = 0xffffffffu;
-            rh.ray.id = 0; rh.ray.flags = 0;
-            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-            rtcIntersect1(es, &ctx, &rh);
-            bare_hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
-        }
+        uint64_t bare_hits = bare_intersect(es, org, dir);
         b.bare_seconds += now() - t0;
         t0 = now();
         for (size_t i = 0; i < org.size(); ++i) b.hits += tracer.occluded(org[i], dir[i], 0.f, 1e30f) ? 1 : 0;
         b.tracer_shadow_seconds += now() - t0;
         t0 = now();
-        for (size_t i = 0; i < org.size(); ++i) {
-            RTCIntersectContext ctx;
-            rtcInitIntersectContext(&ctx);
-            RTCRay ray;
-            ray.org_x = org[i].x; ray.org_y = org[i].y; ray.org_z = org[i].z;
-            ray.dir_x = dir[i].x; ray.dir_y = dir[i].y; ray.dir_z = dir[i].z;
-            ray.tnear = 0.f; ray.tfar = 1e30f; ray.time = 0.f; ray.mask = 0xffffffffu; ray.id = 0; ray.flags = 0;
-            rtcOccluded1(es, &ctx, &ray);
-            bare_hits += ray.tfar < 0.f ? 1 : 0;
-        }
+        bare_hits += bare_occluded(es, org, dir);
         b.bare_shadow_seconds += now() - t0;
         b.bare_hits += bare_hits;
     }

@@ -130,36 +130,9 @@ double now_ms() {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-}  // namespace
-
-bool cuda_available(std::string* why) {
-    int n = 0;
-    const cudaError_t e = cudaGetDeviceCount(&n);
-    if (e != cudaSuccess || n == 0) {
-        if (why) *why = std::string("no CUDA device is available (") +
-                        (e != cudaSuccess ? cudaGetErrorString(e) : "no devices") + ")";
-        return false;
-    }
-    return true;
-}
-
-RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries) {
-    std::string why;
-    if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
-    CudaStats st;
-    const bool study = options.any_rtxcr();  // the RTXCR study kernel, else the production one
-    cudaDeviceProp prop;
-    check(cudaGetDeviceProperties(&prop, 0), "cudaGetDeviceProperties");
-    st.device = prop.name;
-
-    double t0 = now_ms();
-    const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
-    st.build_ms = now_ms() - t0;
-    st.bvh_nodes = int(bvh.nodes.size());
-
-    t0 = now_ms();
-    DeviceArena arena;
+// Device copies of the scene's arrays; materials and lights re-pointed to the
+// device copies of their images and tables.
+SceneView upload_scene(DeviceArena& arena, const SceneData& scene) {
     SceneView v = scene.view();
     v.positions = arena.upload(scene.positions);
     v.normals = arena.upload(scene.normals);
@@ -174,7 +147,6 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     v.emissive_triangles = arena.upload(scene.emissive_triangles);
     v.emissive_cdf = arena.upload(scene.emissive_cdf);
     v.tri_emission = arena.upload(scene.tri_emission);
-    // Images and tables referenced by materials and lights: re-point to device copies.
     std::vector<const float*> image_dev(scene.images.size());
     for (size_t i = 0; i < scene.images.size(); ++i) image_dev[i] = arena.upload(scene.images[i]);
     std::vector<Material> mats = scene.materials;
@@ -197,13 +169,12 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
         }
     }
     v.materials = arena.upload(mats);
-    Light* dev_lights = arena.upload(lights);
-    v.lights = dev_lights;
-    const BvhView bv = upload_bvh(arena, bvh);
+    v.lights = arena.upload(lights);
+    return v;
+}
 
-    st.scene_bytes = arena.bytes;
-    const int W = v.width, H = v.height;
-    const size_t N = size_t(W) * size_t(H);
+// The film's accumulators on the device, zeroed.
+Accum alloc_accum(DeviceArena& arena, size_t N) {
     Accum acc;
     acc.color = arena.alloc<float>(3 * N);
     acc.albedo = arena.alloc<float>(3 * N);
@@ -214,22 +185,23 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     for (float* p : {acc.color, acc.albedo, acc.normal, acc.emission, acc.comp})
         check(cudaMemset(p, 0, (p == acc.comp ? 12 : 3) * N * sizeof(float)), "cudaMemset");
     check(cudaMemset(acc.depth, 0, N * sizeof(float)), "cudaMemset");
-    check(cudaDeviceSynchronize(), "upload");
-    st.upload_ms = now_ms() - t0;
-    st.device_bytes = arena.bytes;
+    return acc;
+}
 
+// The timed passes of one policy's kernel: frame times into st; the passes done.
+template <class Policy>
+int timed_passes(const SceneView& v, const BvhView& bv, const IntegratorOptions& options, int spp, uint64_t seed,
+                 const Accum& acc, const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped) {
     cudaEvent_t e0, e1;
     check(cudaEventCreate(&e0), "event");
     check(cudaEventCreate(&e1), "event");
     const dim3 block(16, 8);
-    const dim3 grid(unsigned((W + 15) / 16), unsigned((H + 7) / 8));
+    const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
     int done = 0;
-    bool stopped = false;
     double sum_ms = 0.0, min_ms = 1e30;
     for (int pass = 0; pass < spp; ++pass) {
         check(cudaEventRecord(e0), "event");
-        if (study) render_pass<RtxcrStudy><<<grid, block>>>(v, bv, options, seed, pass, acc);
-        else render_pass<Production><<<grid, block>>>(v, bv, options, seed, pass, acc);
+        render_pass<Policy><<<grid, block>>>(v, bv, options, seed, pass, acc);
         check(cudaGetLastError(), "kernel launch");
         check(cudaEventRecord(e1), "event");
         check(cudaEventSynchronize(e1), "kernel");
@@ -245,27 +217,35 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     }
     cudaEventDestroy(e0);
     cudaEventDestroy(e1);
-    {
-        cudaFuncAttributes fa;
-        check(cudaFuncGetAttributes(&fa, study ? render_pass<RtxcrStudy> : render_pass<Production>), "cudaFuncGetAttributes");
-        st.kernel_registers = fa.numRegs;
-        st.kernel_local_bytes = int(fa.localSizeBytes);
-    }
-    if (count_queries && !stopped) {
-        unsigned long long* counts = arena.alloc<unsigned long long>(3);
-        check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
-        if (study) count_pass<RtxcrStudy><<<grid, block>>>(v, bv, options, seed, 0, counts);
-        else count_pass<Production><<<grid, block>>>(v, bv, options, seed, 0, counts);
-        check(cudaGetLastError(), "count kernel launch");
-        unsigned long long h[3];
-        check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
-        st.rays_closest = h[0];
-        st.rays_shadow = h[1];
-        st.rays_all = h[2];
-    }
+    cudaFuncAttributes fa;
+    check(cudaFuncGetAttributes(&fa, render_pass<Policy>), "cudaFuncGetAttributes");
+    st.kernel_registers = fa.numRegs;
+    st.kernel_local_bytes = int(fa.localSizeBytes);
     st.mean_frame_ms = done > 1 ? sum_ms / double(done - 1) : st.first_frame_ms;
     st.min_frame_ms = done > 1 ? min_ms : st.first_frame_ms;
+    return done;
+}
 
+// One untimed pass counting the traversal queries.
+template <class Policy>
+void count_queries_pass(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
+                        uint64_t seed, CudaStats& st) {
+    unsigned long long* counts = arena.alloc<unsigned long long>(3);
+    check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
+    const dim3 block(16, 8);
+    const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
+    count_pass<Policy><<<grid, block>>>(v, bv, options, seed, 0, counts);
+    check(cudaGetLastError(), "count kernel launch");
+    unsigned long long h[3];
+    check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+    st.rays_closest = h[0];
+    st.rays_shadow = h[1];
+    st.rays_all = h[2];
+}
+
+// The accumulators, averaged over `done` passes, into the host image.
+RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stopped) {
+    const size_t N = size_t(W) * size_t(H);
     RenderOutput out;
     out.width = W;
     out.height = H;
@@ -285,6 +265,61 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     out.depth = download(acc.depth, N);
     const std::vector<float> comp = download(acc.comp, 12 * N);
     for (int k = 0; k < 4; ++k) out.component[k].assign(comp.begin() + long(3 * N * size_t(k)), comp.begin() + long(3 * N * size_t(k + 1)));
+    return out;
+}
+
+// The whole render with one policy's kernels (integrator.h: Production or RtxcrStudy).
+template <class Policy>
+RenderOutput render_with(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
+                         int spp, uint64_t seed, const std::function<bool(int, int)>& progress, CudaStats& st,
+                         bool count_queries) {
+    const Accum acc = alloc_accum(arena, size_t(v.width) * size_t(v.height));
+    check(cudaDeviceSynchronize(), "upload");
+    st.device_bytes = arena.bytes;
+    bool stopped = false;
+    const int done = timed_passes<Policy>(v, bv, options, spp, seed, acc, progress, st, stopped);
+    if (count_queries && !stopped) count_queries_pass<Policy>(arena, v, bv, options, seed, st);
+    return download_film(acc, v.width, v.height, done, stopped);
+}
+
+}  // namespace
+
+bool cuda_available(std::string* why) {
+    int n = 0;
+    const cudaError_t e = cudaGetDeviceCount(&n);
+    if (e != cudaSuccess || n == 0) {
+        if (why) *why = std::string("no CUDA device is available (") +
+                        (e != cudaSuccess ? cudaGetErrorString(e) : "no devices") + ")";
+        return false;
+    }
+    return true;
+}
+
+RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries) {
+    std::string why;
+    if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
+    CudaStats st;
+    cudaDeviceProp prop;
+    check(cudaGetDeviceProperties(&prop, 0), "cudaGetDeviceProperties");
+    st.device = prop.name;
+
+    double t0 = now_ms();
+    const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
+    st.build_ms = now_ms() - t0;
+    st.bvh_nodes = int(bvh.nodes.size());
+
+    t0 = now_ms();
+    DeviceArena arena;
+    const SceneView v = upload_scene(arena, scene);
+    const BvhView bv = upload_bvh(arena, bvh);
+    st.scene_bytes = arena.bytes;
+    check(cudaDeviceSynchronize(), "upload");
+    st.upload_ms = now_ms() - t0;
+    // The RTXCR study's kernels when any rtxcr_* switch is on, else the production ones.
+    RenderOutput out = options.any_rtxcr()
+                           ? render_with<RtxcrStudy>(arena, v, bv, options, spp, seed, progress, st, count_queries)
+                           : render_with<Production>(arena, v, bv, options, spp, seed, progress, st, count_queries);
     if (stats) *stats = st;
     return out;
 }

@@ -237,6 +237,103 @@ int copy_embree(const EmbreeNode* e, const Box& box, std::vector<BuildNode>& out
     return node;
 }
 
+// Embree's builder (rtcBuildBVH, spatial splits), copied into BuildNodes and
+// leaf-ordered references; returns the depth.
+int build_with_embree(const std::vector<Prim>& prims, const std::vector<float>& positions,
+                      const std::vector<int>& indices, int leaf_size, std::vector<BuildNode>& bn,
+                      std::vector<int>& refs) {
+    const size_t n = prims.size();
+    // Embree's device and BVH are released however this block is left.
+    struct EmbreeHandles {
+        RTCDevice dev = nullptr;
+        RTCBVH bvh = nullptr;
+        ~EmbreeHandles() {
+            if (bvh) rtcReleaseBVH(bvh);
+            if (dev) rtcReleaseDevice(dev);
+        }
+    } handles;
+    handles.dev = rtcNewDevice(nullptr);
+    if (!handles.dev) throw std::runtime_error("bvh: rtcNewDevice failed");
+    RTCDevice dev = handles.dev;
+    handles.bvh = rtcNewBVH(dev);
+    RTCBVH ebvh = handles.bvh;
+    // Spatial splits need room for the extra references: twice the triangles.
+    std::vector<RTCBuildPrimitive> ep(2 * n);
+    for (size_t t = 0; t < n; ++t) {
+        const Box& bx = prims[t].box;
+        ep[t] = {bx.lo.x, bx.lo.y, bx.lo.z, 0u, bx.hi.x, bx.hi.y, bx.hi.z, unsigned(t)};
+    }
+    EmbreeSplitData split{&positions, &indices};
+    RTCBuildArguments a = rtcDefaultBuildArguments();
+    a.buildQuality = RTC_BUILD_QUALITY_HIGH;
+    a.maxBranchingFactor = 2;
+    a.maxDepth = 48;
+    a.minLeafSize = 1;
+    a.maxLeafSize = unsigned(leaf_size);
+    a.traversalCost = 1.f;
+    a.intersectionCost = 1.f;
+    a.bvh = ebvh;
+    a.primitives = ep.data();
+    a.primitiveCount = n;
+    a.primitiveArrayCapacity = ep.size();
+    a.createNode = embree_create_node;
+    a.setNodeChildren = embree_set_children;
+    a.setNodeBounds = embree_set_bounds;
+    a.createLeaf = embree_create_leaf;
+    a.splitPrimitive = embree_split;
+    a.userPtr = &split;
+    const EmbreeNode* root = static_cast<const EmbreeNode*>(rtcBuildBVH(&a));
+    if (!root || rtcGetDeviceError(dev) != RTC_ERROR_NONE) throw std::runtime_error("bvh: Embree's builder failed");
+    Box all;
+    for (size_t t = 0; t < n; ++t) all.grow(prims[t].box);
+    int md = 0;
+    if (root->leaf) {  // the root must be an inner node: a leaf and an empty sibling
+        bn.emplace_back();
+        bn[0].box = all;
+        const int l = copy_embree(root, all, bn, refs, 1, md);
+        const int r = int(bn.size());
+        bn.emplace_back();
+        bn[size_t(r)].box = all;
+        bn[size_t(r)].first = 0;
+        bn[size_t(r)].count = 0;
+        bn[0].left = l;
+        bn[0].right = r;
+    } else {
+        copy_embree(root, all, bn, refs, 0, md);
+    }
+    return md;
+}
+
+// Inner nodes in depth-first order (children of a node follow it closely),
+// each holding both children's boxes.
+void flatten_nodes(const std::vector<BuildNode>& bn, std::vector<BvhNode>& nodes) {
+    std::vector<int> inner_index(bn.size(), -1);
+    int n_inner = 0;
+    for (size_t i = 0; i < bn.size(); ++i)
+        if (bn[i].left >= 0) inner_index[i] = n_inner++;
+    nodes.resize(size_t(n_inner));
+    auto ref = [&](int c) { return bn[size_t(c)].left >= 0 ? inner_index[size_t(c)] : leaf_ref(bn[size_t(c)].first, bn[size_t(c)].count); };
+    for (size_t i = 0; i < bn.size(); ++i) {
+        if (bn[i].left < 0) continue;
+        const Box& L = bn[size_t(bn[i].left)].box;
+        const Box& R = bn[size_t(bn[i].right)].box;
+        BvhNode& o = nodes[size_t(inner_index[i])];
+        o.lxy = {L.lo.x, L.hi.x, L.lo.y, L.hi.y};
+        o.rxy = {R.lo.x, R.hi.x, R.lo.y, R.hi.y};
+        o.z = {L.lo.z, L.hi.z, R.lo.z, R.hi.z};
+        o.child = {ref(bn[i].left), ref(bn[i].right), 0, 0};
+    }
+}
+
+// Surface-area cost (traversal and intersection cost 1).
+double sah_cost_of(const std::vector<BuildNode>& bn) {
+    const float root_area = bn[0].box.area();
+    double cost = 0.0;
+    for (const BuildNode& b : bn)
+        cost += double(b.box.area()) * (b.left >= 0 ? 1.0 : double(b.count));
+    return root_area > 0.f ? cost / double(root_area) : 0.0;
+}
+
 }  // namespace
 
 Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size, BvhBuilder builder) {
@@ -258,65 +355,7 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
     std::vector<BuildNode> bn;
     std::vector<int> refs;  // triangle references in leaf order (global triangle indices)
     if (builder == BvhBuilder::embree && n > 1) {
-        // Embree's device and BVH are released however this block is left.
-        struct EmbreeHandles {
-            RTCDevice dev = nullptr;
-            RTCBVH bvh = nullptr;
-            ~EmbreeHandles() {
-                if (bvh) rtcReleaseBVH(bvh);
-                if (dev) rtcReleaseDevice(dev);
-            }
-        } handles;
-        handles.dev = rtcNewDevice(nullptr);
-        if (!handles.dev) throw std::runtime_error("bvh: rtcNewDevice failed");
-        RTCDevice dev = handles.dev;
-        handles.bvh = rtcNewBVH(dev);
-        RTCBVH ebvh = handles.bvh;
-        // Spatial splits need room for the extra references: twice the triangles.
-        std::vector<RTCBuildPrimitive> ep(2 * n);
-        for (size_t t = 0; t < n; ++t) {
-            const Box& bx = prims[t].box;
-            ep[t] = {bx.lo.x, bx.lo.y, bx.lo.z, 0u, bx.hi.x, bx.hi.y, bx.hi.z, unsigned(t)};
-        }
-        EmbreeSplitData split{&positions, &indices};
-        RTCBuildArguments a = rtcDefaultBuildArguments();
-        a.buildQuality = RTC_BUILD_QUALITY_HIGH;
-        a.maxBranchingFactor = 2;
-        a.maxDepth = 48;
-        a.minLeafSize = 1;
-        a.maxLeafSize = unsigned(leaf_size);
-        a.traversalCost = 1.f;
-        a.intersectionCost = 1.f;
-        a.bvh = ebvh;
-        a.primitives = ep.data();
-        a.primitiveCount = n;
-        a.primitiveArrayCapacity = ep.size();
-        a.createNode = embree_create_node;
-        a.setNodeChildren = embree_set_children;
-        a.setNodeBounds = embree_set_bounds;
-        a.createLeaf = embree_create_leaf;
-        a.splitPrimitive = embree_split;
-        a.userPtr = &split;
-        const EmbreeNode* root = static_cast<const EmbreeNode*>(rtcBuildBVH(&a));
-        if (!root || rtcGetDeviceError(dev) != RTC_ERROR_NONE) throw std::runtime_error("bvh: Embree's builder failed");
-        Box all;
-        for (size_t t = 0; t < n; ++t) all.grow(prims[t].box);
-        int md = 0;
-        if (root->leaf) {  // the root must be an inner node: a leaf and an empty sibling
-            bn.emplace_back();
-            bn[0].box = all;
-            const int l = copy_embree(root, all, bn, refs, 1, md);
-            const int r = int(bn.size());
-            bn.emplace_back();
-            bn[size_t(r)].box = all;
-            bn[size_t(r)].first = 0;
-            bn[size_t(r)].count = 0;
-            bn[0].left = l;
-            bn[0].right = r;
-        } else {
-            copy_embree(root, all, bn, refs, 0, md);
-        }
-        depth = md;
+        depth = build_with_embree(prims, positions, indices, leaf_size, bn, refs);
     } else {
         bn.reserve(2 * n / size_t(leaf_size) + 3);
         Builder b{prims, bn, leaf_size};
@@ -328,31 +367,8 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
     if (depth >= kMaxBvhDepth) throw std::runtime_error("bvh: depth " + std::to_string(depth) + " exceeds the stack");
     if (refs.size() >= (size_t(1) << (31 - kLeafBits)))
         throw std::invalid_argument("bvh: too many triangle references (" + std::to_string(refs.size()) + ")");
-
-    // Inner nodes in depth-first order (children of a node follow it closely).
-    std::vector<int> inner_index(bn.size(), -1);
-    int n_inner = 0;
-    for (size_t i = 0; i < bn.size(); ++i)
-        if (bn[i].left >= 0) inner_index[i] = n_inner++;
-    nodes.resize(size_t(n_inner));
-    auto ref = [&](int c) { return bn[size_t(c)].left >= 0 ? inner_index[size_t(c)] : leaf_ref(bn[size_t(c)].first, bn[size_t(c)].count); };
-    for (size_t i = 0; i < bn.size(); ++i) {
-        if (bn[i].left < 0) continue;
-        const Box& L = bn[size_t(bn[i].left)].box;
-        const Box& R = bn[size_t(bn[i].right)].box;
-        BvhNode& o = nodes[size_t(inner_index[i])];
-        o.lxy = {L.lo.x, L.hi.x, L.lo.y, L.hi.y};
-        o.rxy = {R.lo.x, R.hi.x, R.lo.y, R.hi.y};
-        o.z = {L.lo.z, L.hi.z, R.lo.z, R.hi.z};
-        o.child = {ref(bn[i].left), ref(bn[i].right), 0, 0};
-    }
-    // Surface-area cost (traversal and intersection cost 1).
-    const float root_area = bn[0].box.area();
-    double cost = 0.0;
-    for (const BuildNode& b : bn)
-        cost += double(b.box.area()) * (b.left >= 0 ? 1.0 : double(b.count));
-    sah_cost = root_area > 0.f ? cost / double(root_area) : 0.0;
-
+    flatten_nodes(bn, nodes);
+    sah_cost = sah_cost_of(bn);
     const size_t nr = refs.size();
     tris.resize(nr);
     tri_ids.resize(nr);

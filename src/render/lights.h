@@ -139,96 +139,112 @@ RTSSS_HD inline float mesh_light_pdf(const Light& L, Vec3 p, Vec3 q, Vec3 nq) {
     return d2 / (cosl * L.area);
 }
 
-// Samples the chosen light L from point p.
-RTSSS_HD inline LightSample sample_light(const SceneView& s, const Light& L, Vec3 p, float u1, float u2, float u3) {
+RTSSS_HD inline LightSample no_light_sample() {
     LightSample ls;
     ls.valid = false;
     ls.delta = false;
     ls.pdf = 0.f;
     ls.dist = 0.f;
     ls.Li = Spectrum(0.f);
+    return ls;
+}
+
+// Point and spot lights (intensity; the spot's smoothstep falloff).
+RTSSS_HD inline LightSample sample_point_light(const Light& L, Vec3 p) {
+    LightSample ls = no_light_sample();
+    const Vec3 d = L.position - p;
+    const float d2 = length_squared(d);
+    if (d2 <= 0.f) return ls;
+    ls.dist = sqrtf(d2);
+    ls.wi = d / ls.dist;
+    float k = 1.f;
+    if (L.type == LightType::spot) {
+        const float c = dot(-ls.wi, L.direction);
+        if (c <= L.cos_cone) k = 0.f;
+        else if (c < L.cos_falloff_start) {
+            const float t = (c - L.cos_cone) / (L.cos_falloff_start - L.cos_cone);
+            k = t * t * (3.f - 2.f * t);  // smoothstep
+        }
+    }
+    ls.Li = L.color * (k / d2);
+    ls.pdf = 1.f;
+    ls.delta = true;
+    ls.valid = k > 0.f;
+    return ls;
+}
+
+// Sphere lights: uniform over the cone of the visible cap.
+RTSSS_HD inline LightSample sample_sphere_light(const Light& L, Vec3 p, float u1, float u2) {
+    LightSample ls = no_light_sample();
+    const Vec3 d = L.position - p;
+    const float d2 = length_squared(d);
+    const float r2 = L.radius * L.radius;
+    if (d2 <= r2) return ls;
+    const float dist_c = sqrtf(d2);
+    const float cos_max = sqrtf(fmaxf(0.f, 1.f - r2 / d2));
+    const float cos_t = 1.f - u1 * (1.f - cos_max);
+    const float sin_t = safe_sqrt(1.f - cos_t * cos_t);
+    const float phi = kTwoPi * u2;
+    const Frame f = Frame::from_normal(d / dist_c);
+    ls.wi = normalize(f.to_world(Vec3(sin_t * cosf(phi), sin_t * sinf(phi), cos_t)));
+    const float t = intersect_sphere(L.position, L.radius, p, ls.wi, 0.f, 1e30f);
+    ls.dist = t > 0.f ? t : dist_c - L.radius;
+    ls.Li = L.color;
+    ls.pdf = 1.f / (kTwoPi * (1.f - cos_max));
+    ls.valid = true;
+    return ls;
+}
+
+// Emissive meshes: a triangle by area (u3), then a uniform point on it.
+RTSSS_HD inline LightSample sample_mesh_light(const SceneView& s, const Light& L, Vec3 p, float u1, float u2,
+                                              float u3) {
+    LightSample ls = no_light_sample();
+    const float* cdf = s.emissive_cdf + L.cdf_offset;  // triangle_count + 1 entries
+    int lo = 0, hi = L.triangle_count - 1;
+    const float x = u3;
+    while (lo < hi) {
+        const int mid = (lo + hi) / 2;
+        if (cdf[mid + 1] <= x) lo = mid + 1; else hi = mid;
+    }
+    const int tri = s.emissive_triangles[L.first_triangle + lo];
+    const Vec3 a = vertex(s, s.indices[3 * tri]), b = vertex(s, s.indices[3 * tri + 1]),
+               c = vertex(s, s.indices[3 * tri + 2]);
+    const float su = sqrtf(u1);
+    const Vec3 q = a * (1.f - su) + b * (su * (1.f - u2)) + c * (su * u2);
+    const Vec3 nq = triangle_normal(s, tri);
+    const Vec3 d = q - p;
+    const float d2 = length_squared(d);
+    if (d2 <= 0.f) return ls;
+    ls.dist = sqrtf(d2);
+    ls.wi = d / ls.dist;
+    if (!L.two_sided && dot(nq, -ls.wi) <= 0.f) return ls;  // the back of a one-sided emitter
+    ls.pdf = mesh_light_pdf(L, p, q, nq);
+    ls.Li = Spectrum(s.tri_emission[3 * tri], s.tri_emission[3 * tri + 1], s.tri_emission[3 * tri + 2]);
+    ls.valid = ls.pdf > 0.f;
+    return ls;
+}
+
+// Samples the chosen light L from point p.
+RTSSS_HD inline LightSample sample_light(const SceneView& s, const Light& L, Vec3 p, float u1, float u2, float u3) {
     switch (L.type) {
-        case LightType::directional:
+        case LightType::directional: {
+            LightSample ls = no_light_sample();
             ls.wi = -L.direction;
             ls.dist = 1e30f;
             ls.Li = L.color;
             ls.pdf = 1.f;
             ls.delta = true;
             ls.valid = true;
-            break;
+            return ls;
+        }
         case LightType::point:
-        case LightType::spot: {
-            const Vec3 d = L.position - p;
-            const float d2 = length_squared(d);
-            if (d2 <= 0.f) break;
-            ls.dist = sqrtf(d2);
-            ls.wi = d / ls.dist;
-            float k = 1.f;
-            if (L.type == LightType::spot) {
-                const float c = dot(-ls.wi, L.direction);
-                if (c <= L.cos_cone) k = 0.f;
-                else if (c < L.cos_falloff_start) {
-                    const float t = (c - L.cos_cone) / (L.cos_falloff_start - L.cos_cone);
-                    k = t * t * (3.f - 2.f * t);  // smoothstep
-                }
-            }
-            ls.Li = L.color * (k / d2);
-            ls.pdf = 1.f;
-            ls.delta = true;
-            ls.valid = k > 0.f;
-            break;
-        }
-        case LightType::sphere: {
-            const Vec3 d = L.position - p;
-            const float d2 = length_squared(d);
-            const float r2 = L.radius * L.radius;
-            if (d2 <= r2) break;
-            const float dist_c = sqrtf(d2);
-            const float cos_max = sqrtf(fmaxf(0.f, 1.f - r2 / d2));
-            const float cos_t = 1.f - u1 * (1.f - cos_max);
-            const float sin_t = safe_sqrt(1.f - cos_t * cos_t);
-            const float phi = kTwoPi * u2;
-            const Frame f = Frame::from_normal(d / dist_c);
-            ls.wi = normalize(f.to_world(Vec3(sin_t * cosf(phi), sin_t * sinf(phi), cos_t)));
-            const float t = intersect_sphere(L.position, L.radius, p, ls.wi, 0.f, 1e30f);
-            ls.dist = t > 0.f ? t : dist_c - L.radius;
-            ls.Li = L.color;
-            ls.pdf = 1.f / (kTwoPi * (1.f - cos_max));
-            ls.valid = true;
-            break;
-        }
+        case LightType::spot: return sample_point_light(L, p);
+        case LightType::sphere: return sample_sphere_light(L, p, u1, u2);
         case LightType::constant:
-        case LightType::envmap:
-            ls = sample_environment(L, u1, u2);
-            break;
-        case LightType::mesh: {
-            // Triangle by area, then a uniform point on it.
-            const float* cdf = s.emissive_cdf + L.cdf_offset;  // triangle_count + 1 entries
-            int lo = 0, hi = L.triangle_count - 1;
-            const float x = u3;
-            while (lo < hi) {
-                const int mid = (lo + hi) / 2;
-                if (cdf[mid + 1] <= x) lo = mid + 1; else hi = mid;
-            }
-            const int tri = s.emissive_triangles[L.first_triangle + lo];
-            const Vec3 a = vertex(s, s.indices[3 * tri]), b = vertex(s, s.indices[3 * tri + 1]),
-                       c = vertex(s, s.indices[3 * tri + 2]);
-            const float su = sqrtf(u1);
-            const Vec3 q = a * (1.f - su) + b * (su * (1.f - u2)) + c * (su * u2);
-            const Vec3 nq = triangle_normal(s, tri);
-            const Vec3 d = q - p;
-            const float d2 = length_squared(d);
-            if (d2 <= 0.f) break;
-            ls.dist = sqrtf(d2);
-            ls.wi = d / ls.dist;
-            if (!L.two_sided && dot(nq, -ls.wi) <= 0.f) break;  // the back of a one-sided emitter
-            ls.pdf = mesh_light_pdf(L, p, q, nq);
-            ls.Li = Spectrum(s.tri_emission[3 * tri], s.tri_emission[3 * tri + 1], s.tri_emission[3 * tri + 2]);
-            ls.valid = ls.pdf > 0.f;
-            break;
-        }
+        case LightType::envmap: return sample_environment(L, u1, u2);
+        case LightType::mesh: return sample_mesh_light(s, L, p, u1, u2, u3);
     }
-    return ls;
+    return no_light_sample();
 }
 
 // ---------------------------------------------------------------- emitters found by paths (MIS)

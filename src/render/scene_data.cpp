@@ -50,13 +50,7 @@ SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const s
                      std::vector<Light> ls, std::vector<std::vector<float>> imgs)
     : materials(std::move(mats)), lights(std::move(ls)), images(std::move(imgs)), camera(cam) {
     if (materials.empty()) throw std::invalid_argument("materials: at least one material is required");
-    auto bind = [&](Texture& t, const std::string& what) {
-        if (t.image < 0) return;
-        if (size_t(t.image) >= images.size() || images[size_t(t.image)].size() != size_t(t.width) * size_t(t.height) * 3)
-            throw std::invalid_argument(what + ": image size does not match its width and height");
-        t.data = images[size_t(t.image)].data();
-    };
-    for (size_t i = 0; i < materials.size(); ++i) bind(materials[i].texture, at("materials", i) + ".texture");
+    for (size_t i = 0; i < materials.size(); ++i) bind_image(materials[i].texture, at("materials", i) + ".texture");
     // The single-scattering tables of the subsurface profiles (one per material).
     ss_tables.resize(materials.size());
     for (size_t i = 0; i < materials.size(); ++i) {
@@ -65,78 +59,9 @@ SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const s
         build_single_scattering_table(ss_tables[i], m.coeffs.g);
         m.profile.ss_table = m.profile_full.ss_table = &ss_tables[i];
     }
-    for (size_t i = 0; i < lights.size(); ++i) bind(lights[i].image, at("lights", i) + ".image");
+    for (size_t i = 0; i < lights.size(); ++i) bind_image(lights[i].image, at("lights", i) + ".image");
     if (meshes.empty()) throw std::invalid_argument("meshes: the scene has no geometry");
-    for (size_t m = 0; m < meshes.size(); ++m) {
-        const MeshInput& mi = meshes[m];
-        const size_t nv = mi.positions.size() / 3, nt = mi.indices.size() / 3;
-        if (nt == 0) throw std::invalid_argument(at("meshes", m) + ".indices: no triangles");
-        if (mi.material < 0 || size_t(mi.material) >= materials.size())
-            throw std::invalid_argument(at("meshes", m) + ".material = " + std::to_string(mi.material) +
-                                        " is not a material index (have " + std::to_string(materials.size()) + ")");
-        if (!mi.normals.empty() && mi.normals.size() != mi.positions.size())
-            throw std::invalid_argument(at("meshes", m) + ".normals: expected one normal per vertex");
-        if (!mi.uvs.empty() && mi.uvs.size() / 2 != nv)
-            throw std::invalid_argument(at("meshes", m) + ".uvs: expected one uv per vertex");
-        for (float v : mi.positions)
-            if (!std::isfinite(v)) throw std::invalid_argument(at("meshes", m) + ".positions: non-finite coordinate");
-        const int v0 = int(positions.size() / 3);
-        mesh_first_vertex.push_back(v0);
-        mesh_first_triangle.push_back(int(indices.size() / 3));
-        positions.insert(positions.end(), mi.positions.begin(), mi.positions.end());
-        if (mi.normals.empty()) normals.insert(normals.end(), mi.positions.size(), 0.f);
-        else normals.insert(normals.end(), mi.normals.begin(), mi.normals.end());
-        if (mi.uvs.empty()) uvs.insert(uvs.end(), 2 * nv, 0.f);
-        else uvs.insert(uvs.end(), mi.uvs.begin(), mi.uvs.end());
-        const bool emissive = mi.emission.x > 0.f || mi.emission.y > 0.f || mi.emission.z > 0.f;
-        const int light_id = emissive ? int(lights.size()) : -1;
-        Light ml;
-        if (emissive) {
-            ml.type = LightType::mesh;
-            ml.first_triangle = int(emissive_triangles.size());
-            ml.cdf_offset = int(emissive_cdf.size());
-            emissive_cdf.push_back(0.f);
-        }
-        double area = 0.0;
-        for (size_t t = 0; t < nt; ++t) {
-            for (int k = 0; k < 3; ++k) {
-                const int idx = mi.indices[3 * t + size_t(k)];
-                if (idx < 0 || size_t(idx) >= nv)
-                    throw std::invalid_argument(at("meshes", m) + ".indices: index " + std::to_string(idx) +
-                                                " out of range for " + std::to_string(nv) + " vertices");
-                indices.push_back(v0 + idx);
-            }
-            const int tri = int(indices.size() / 3) - 1;
-            tri_material.push_back(mi.material);
-            tri_object.push_back(mi.object);
-            tri_light.push_back(light_id);
-            tri_has_normals.push_back(mi.normals.empty() ? 0 : 1);
-            tri_has_uvs.push_back(mi.uvs.empty() ? 0 : 1);
-            tri_emission.push_back(mi.emission.x);
-            tri_emission.push_back(mi.emission.y);
-            tri_emission.push_back(mi.emission.z);
-            if (emissive) {
-                auto P = [&](int i) {
-                    return Vec3(positions[3 * size_t(i)], positions[3 * size_t(i) + 1], positions[3 * size_t(i) + 2]);
-                };
-                const Vec3 a = P(indices[3 * size_t(tri)]), b = P(indices[3 * size_t(tri) + 1]),
-                           c = P(indices[3 * size_t(tri) + 2]);
-                area += 0.5 * double(length(cross(b - a, c - a)));
-                emissive_triangles.push_back(tri);
-                emissive_cdf.push_back(float(area));
-            }
-        }
-        if (emissive) {
-            if (!(area > 0.0)) throw std::invalid_argument(at("meshes", m) + ": emissive mesh has zero area");
-            for (size_t i = size_t(ml.cdf_offset); i < emissive_cdf.size(); ++i) emissive_cdf[i] = float(emissive_cdf[i] / area);
-            emissive_cdf.back() = 1.f;
-            ml.triangle_count = int(nt);
-            ml.area = float(area);
-            ml.color = mi.emission;
-            ml.two_sided = mi.two_sided;
-            lights.push_back(ml);
-        }
-    }
+    for (size_t m = 0; m < meshes.size(); ++m) add_mesh(meshes[m], at("meshes", m));
     // Sampling tables of the environment maps (reserved: the lights point into them).
     env_tables.reserve(2 * lights.size());
     for (size_t i = 0; i < lights.size(); ++i) {
@@ -147,6 +72,81 @@ SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const s
             build_env_tables(L, env_tables[env_tables.size() - 2], env_tables.back());
         }
     }
+}
+
+void SceneData::bind_image(Texture& t, const std::string& what) {
+    if (t.image < 0) return;
+    if (size_t(t.image) >= images.size() || images[size_t(t.image)].size() != size_t(t.width) * size_t(t.height) * 3)
+        throw std::invalid_argument(what + ": image size does not match its width and height");
+    t.data = images[size_t(t.image)].data();
+}
+
+void SceneData::add_mesh(const MeshInput& mi, const std::string& path) {
+    const size_t nv = mi.positions.size() / 3, nt = mi.indices.size() / 3;
+    if (nt == 0) throw std::invalid_argument(path + ".indices: no triangles");
+    if (mi.material < 0 || size_t(mi.material) >= materials.size())
+        throw std::invalid_argument(path + ".material = " + std::to_string(mi.material) +
+                                    " is not a material index (have " + std::to_string(materials.size()) + ")");
+    if (!mi.normals.empty() && mi.normals.size() != mi.positions.size())
+        throw std::invalid_argument(path + ".normals: expected one normal per vertex");
+    if (!mi.uvs.empty() && mi.uvs.size() / 2 != nv) throw std::invalid_argument(path + ".uvs: expected one uv per vertex");
+    for (float v : mi.positions)
+        if (!std::isfinite(v)) throw std::invalid_argument(path + ".positions: non-finite coordinate");
+    const int v0 = int(positions.size() / 3);
+    const int first_tri = int(indices.size() / 3);
+    mesh_first_vertex.push_back(v0);
+    mesh_first_triangle.push_back(first_tri);
+    positions.insert(positions.end(), mi.positions.begin(), mi.positions.end());
+    if (mi.normals.empty()) normals.insert(normals.end(), mi.positions.size(), 0.f);
+    else normals.insert(normals.end(), mi.normals.begin(), mi.normals.end());
+    if (mi.uvs.empty()) uvs.insert(uvs.end(), 2 * nv, 0.f);
+    else uvs.insert(uvs.end(), mi.uvs.begin(), mi.uvs.end());
+    const bool emissive = mi.emission.x > 0.f || mi.emission.y > 0.f || mi.emission.z > 0.f;
+    const int light_id = emissive ? int(lights.size()) : -1;
+    for (size_t t = 0; t < nt; ++t) {
+        for (int k = 0; k < 3; ++k) {
+            const int idx = mi.indices[3 * t + size_t(k)];
+            if (idx < 0 || size_t(idx) >= nv)
+                throw std::invalid_argument(path + ".indices: index " + std::to_string(idx) + " out of range for " +
+                                            std::to_string(nv) + " vertices");
+            indices.push_back(v0 + idx);
+        }
+        tri_material.push_back(mi.material);
+        tri_object.push_back(mi.object);
+        tri_light.push_back(light_id);
+        tri_has_normals.push_back(mi.normals.empty() ? 0 : 1);
+        tri_has_uvs.push_back(mi.uvs.empty() ? 0 : 1);
+        tri_emission.push_back(mi.emission.x);
+        tri_emission.push_back(mi.emission.y);
+        tri_emission.push_back(mi.emission.z);
+    }
+    if (emissive) add_mesh_light(mi, path, first_tri, int(nt));
+}
+
+// The mesh light of triangles [first_tri, first_tri + count): sampled by
+// area through a CDF over its triangles.
+void SceneData::add_mesh_light(const MeshInput& mi, const std::string& path, int first_tri, int count) {
+    Light ml;
+    ml.type = LightType::mesh;
+    ml.first_triangle = int(emissive_triangles.size());
+    ml.cdf_offset = int(emissive_cdf.size());
+    emissive_cdf.push_back(0.f);
+    auto P = [&](int i) { return Vec3(positions[3 * size_t(i)], positions[3 * size_t(i) + 1], positions[3 * size_t(i) + 2]); };
+    double area = 0.0;
+    for (int tri = first_tri; tri < first_tri + count; ++tri) {
+        const Vec3 a = P(indices[3 * size_t(tri)]), b = P(indices[3 * size_t(tri) + 1]), c = P(indices[3 * size_t(tri) + 2]);
+        area += 0.5 * double(length(cross(b - a, c - a)));
+        emissive_triangles.push_back(tri);
+        emissive_cdf.push_back(float(area));
+    }
+    if (!(area > 0.0)) throw std::invalid_argument(path + ": emissive mesh has zero area");
+    for (size_t i = size_t(ml.cdf_offset); i < emissive_cdf.size(); ++i) emissive_cdf[i] = float(emissive_cdf[i] / area);
+    emissive_cdf.back() = 1.f;
+    ml.triangle_count = count;
+    ml.area = float(area);
+    ml.color = mi.emission;
+    ml.two_sided = mi.two_sided;
+    lights.push_back(ml);
 }
 
 SceneView SceneData::view() const {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "bvh.h"
@@ -48,6 +49,11 @@ public:
     std::vector<SingleScatteringTable> ss_tables;  // per material, referenced by its profiles
     BvhBuilder bvh_builder = BvhBuilder::sah;      // for the BVH of the GPU (and tracer="bvh")
     CameraInput camera;
+
+private:
+    void bind_image(Texture& t, const std::string& what);
+    void add_mesh(const MeshInput& mi, const std::string& path);
+    void add_mesh_light(const MeshInput& mi, const std::string& path, int first_tri, int count);
 };
 
 }  // namespace rtsss::render
