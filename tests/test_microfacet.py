@@ -37,7 +37,7 @@ def test_visible_normals_normalised_and_sampled(rng, ax, ay, theta):
     # integral of G1(w) max(0, w.m) D(m) dm = cos(theta_w): D_visible integrates to one.
     assert abs(expected.sum() - 1) < 3e-3
     u = rng.random((N, 2))
-    m = lib.ggx_sample_visible_normal(ax, ay, w, u[:, 0], u[:, 1])
+    m = lib.sample_ggx_visible_normal(ax, ay, w, u[:, 0], u[:, 1])
     assert np.allclose(np.linalg.norm(m, axis=1), 1, atol=1e-5)
     assert np.all(m @ w >= -1e-6)  # never back-facing to the viewer
     h = direction_histogram(m, ce, pe)
@@ -49,8 +49,8 @@ def test_visible_normals_normalised_and_sampled(rng, ax, ay, theta):
 def test_reflection_sampler_matches_pdf(rng, ax, ay, theta):
     wo = unit(theta, 1.1)
     u = rng.random((N, 2))
-    wi, pdf, valid = lib.ggx_reflection_sample(ax, ay, wo, u[:, 0], u[:, 1])
-    assert np.allclose(pdf[valid], lib.ggx_reflection_pdf(ax, ay, wo, wi[valid]), rtol=1e-3)
+    wi, pdf, valid = lib.sample_ggx_reflection(ax, ay, wo, u[:, 0], u[:, 1])
+    assert np.allclose(pdf[valid], lib.pdf_ggx_reflection(ax, ay, wo, wi[valid]), rtol=1e-3)
     # Bin around the mirror direction, where narrow lobes concentrate.
     wr = np.array([-wo[0], -wo[1], wo[2]])
     t, b = lib.frame_from_normal(wr)
@@ -59,7 +59,7 @@ def test_reflection_sampler_matches_pdf(rng, ax, ay, theta):
     ce, pe = hemi_bins(min(ax, ay))
     ce = np.unique(np.concatenate([-ce[::-1], ce]))  # the lobe can extend past 90 degrees from wr
     # The pdf is discontinuous at the horizon, which these bins do not follow: fine sub-quadrature.
-    expected = integrate_over_bins(lambda x: lib.ggx_reflection_pdf(ax, ay, wo, x @ basis), ce, pe, sub=40)
+    expected = integrate_over_bins(lambda x: lib.pdf_ggx_reflection(ax, ay, wo, x @ basis), ce, pe, sub=40)
     # Directions below the horizon are the missing mass: the pdf integrates to at most one.
     assert expected.sum() <= 1 + 3e-3
     h = direction_histogram(local, ce, pe)
@@ -83,13 +83,13 @@ def test_masking_properties():
 def test_reflection_is_reciprocal_and_bounded(rng, alpha):
     wo = lib.sample_cosine_hemisphere(rng.random(2000), rng.random(2000))
     wi = lib.sample_cosine_hemisphere(rng.random(2000), rng.random(2000))
-    f1 = lib.ggx_reflection_eval(alpha, alpha, 1.4, wo, wi)
-    f2 = lib.ggx_reflection_eval(alpha, alpha, 1.4, wi, wo)
+    f1 = lib.eval_ggx_reflection(alpha, alpha, 1.4, wo, wi)
+    f2 = lib.eval_ggx_reflection(alpha, alpha, 1.4, wi, wo)
     assert np.allclose(f1, f2, rtol=1e-4, atol=1e-6)
     # Directional albedo <= 1 (single-scattering GGX loses energy, never gains).
     for theta in (0.0, 0.8, 1.4):
         w = unit(theta)
         ce, pe = hemi_bins(alpha)
-        albedo = integrate_over_bins(lambda x: lib.ggx_reflection_eval(alpha, alpha, 1.4, w, x) * x[:, 2], ce, pe,
+        albedo = integrate_over_bins(lambda x: lib.eval_ggx_reflection(alpha, alpha, 1.4, w, x) * x[:, 2], ce, pe,
                                      sub=16).sum()
         assert 0 < albedo < 1

@@ -14,18 +14,18 @@ GS = [-0.9, -0.5, -1e-4, 0.0, 1e-4, 0.3, 0.8, 0.95]
 @pytest.mark.parametrize("g", GS)
 def test_pdf_integrates_to_one(g):
     edges = graded_edges(-1, 1, 1.0 if g >= 0 else -1.0)
-    total = gauss_legendre(lambda c: 2 * np.pi * lib.hg_phase(c, g), edges).sum()
+    total = gauss_legendre(lambda c: 2 * np.pi * lib.eval_hg(c, g), edges).sum()
     assert abs(total - 1) < 1e-5
 
 
 @pytest.mark.parametrize("g", GS)
 def test_cos_theta_sampler_matches_pdf(rng, g):
-    c = lib.hg_sample_cos_theta(rng.random(N), g)
+    c = lib.sample_hg_cos_theta(rng.random(N), g)
     assert np.all(np.abs(c) <= 1)
     # Edges uniform in the CDF of a reference pdf computed independently by quadrature.
     edges = np.linspace(-1, 1, 41)
     fine = np.unique(np.concatenate([edges, graded_edges(-1, 1, 1.0 if g >= 0 else -1.0)]))
-    per_fine = gauss_legendre(lambda x: 2 * np.pi * lib.hg_phase(x, g), fine)
+    per_fine = gauss_legendre(lambda x: 2 * np.pi * lib.eval_hg(x, g), fine)
     prob = np.array([per_fine[(fine[:-1] >= a) & (fine[1:] <= b)].sum() for a, b in zip(edges[:-1], edges[1:])])
     h, _ = np.histogram(c, edges)
     assert_chi2(h, prob, N, f"HG cos theta g={g}")
@@ -33,16 +33,16 @@ def test_cos_theta_sampler_matches_pdf(rng, g):
 
 @pytest.mark.parametrize("g", GS)
 def test_mean_cosine_is_g(rng, g):
-    c = lib.hg_sample_cos_theta(rng.random(N), g)
+    c = lib.sample_hg_cos_theta(rng.random(N), g)
     assert_mean(c, g, f"HG mean cosine g={g}")
 
 
 def test_forward_convention():
     # g = 0.9 scatters forward: the scattered direction stays close to the
     # propagation direction, and the density is largest at cos theta = 1.
-    assert lib.hg_phase(1.0, 0.9) > 100 * lib.hg_phase(-1.0, 0.9)
+    assert lib.eval_hg(1.0, 0.9) > 100 * lib.eval_hg(-1.0, 0.9)
     d = np.array([0.0, 0.0, -1.0])
-    out, _ = lib.hg_sample(d, 0.9, np.random.default_rng(1).random(1000), np.random.default_rng(2).random(1000))
+    out, _ = lib.sample_hg(d, 0.9, np.random.default_rng(1).random(1000), np.random.default_rng(2).random(1000))
     assert np.mean(out @ d) > 0.85
 
 
@@ -51,12 +51,12 @@ def test_direction_sampler_matches_pdf(rng, g):
     d = rng.normal(size=3)
     d /= np.linalg.norm(d)
     u = rng.random((N, 2))
-    w, pdf = lib.hg_sample(d, g, u[:, 0], u[:, 1])
+    w, pdf = lib.sample_hg(d, g, u[:, 0], u[:, 1])
     assert np.allclose(np.linalg.norm(w, axis=1), 1, atol=1e-5)
-    assert np.allclose(pdf, lib.hg_pdf(d, w, g), rtol=1e-4)
+    assert np.allclose(pdf, lib.pdf_hg(d, w, g), rtol=1e-4)
     ce, pe = sphere_bins(16, 12)
     h = direction_histogram(w, ce, pe)
-    expected = integrate_over_bins(lambda x: lib.hg_pdf(d, x, g), ce, pe, sub=12)
+    expected = integrate_over_bins(lambda x: lib.pdf_hg(d, x, g), ce, pe, sub=12)
     assert abs(expected.sum() - 1) < 1e-3
     assert_chi2(h, expected, N, f"HG directions g={g}")
 
@@ -64,4 +64,4 @@ def test_direction_sampler_matches_pdf(rng, g):
 def test_rejects_bad_anisotropy():
     for g in (1.0, -1.0, np.nan, 2.0):
         with pytest.raises(ValueError, match="g"):
-            lib.hg_phase(0.5, g)
+            lib.eval_hg(0.5, g)

@@ -38,7 +38,7 @@ def sphere_integral(radius, r_max, kw):
     e = graded_edges(0.0, theta_max, 0.0, n=100, smallest=1e-9)
     out = []
     for c in range(3):
-        out.append(gauss_legendre(lambda th: lib.profile_eval(**kw, r=2 * radius * np.sin(th / 2))[..., c]
+        out.append(gauss_legendre(lambda th: lib.eval_profile(**kw, r=2 * radius * np.sin(th / 2))[..., c]
                                   * 2 * np.pi * radius ** 2 * np.sin(th), e).sum())
     return np.array(out)
 
@@ -75,10 +75,10 @@ def test_plane_density_is_disk_density(rng):
     r = np.geomspace(1e-4, 0.99, 50) * float(lib.diffusion_profile(**MAT).r_max)
     phi = rng.random(50) * 2 * np.pi
     q = np.stack([r * np.cos(phi), r * np.sin(phi), 0 * r], 1)
-    pdf = lib.probe_hit_pdf(**kw, q=q, n_q=np.array([0, 0, 1.0]))
-    assert np.allclose(pdf, lib.profile_pdf_area(**MAT, r=r), rtol=1e-4)
+    pdf = lib.pdf_probe_hit(**kw, q=q, n_q=np.array([0, 0, 1.0]))
+    assert np.allclose(pdf, lib.pdf_profile_area(**MAT, r=r), rtol=1e-4)
     # Outside the ball there is no density.
-    assert lib.probe_hit_pdf(**kw, q=np.array([2 * r[-1], 0, 0]), n_q=np.array([0, 0, 1.0])) == 0
+    assert lib.pdf_probe_hit(**kw, q=np.array([2 * r[-1], 0, 0]), n_q=np.array([0, 0, 1.0])) == 0
 
 
 def test_three_axis_probabilities(rng):

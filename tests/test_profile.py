@@ -26,17 +26,17 @@ def test_profile_integrates_to_albedo(A, d):
 @pytest.mark.parametrize("d", [0.02, 1.0, 7.0])
 def test_pdf_cdf_consistent(d):
     e = radial_edges(80 * d)
-    pdf_int = np.cumsum(gauss_legendre(lambda r: lib.burley_pdf(r, d), e))
+    pdf_int = np.cumsum(gauss_legendre(lambda r: lib.pdf_burley(r, d), e))
     assert abs(pdf_int[-1] - 1) < 1e-5
     assert np.allclose(pdf_int, lib.burley_cdf(e[1:], d), atol=2e-6)
     # The pdf is the profile's radial density: 2 pi r R(r) / A.
     r = np.geomspace(1e-3 * d, 30 * d, 50)
-    assert np.allclose(lib.burley_pdf(r, d), 2 * np.pi * r * lib.burley_profile(r, 0.6, d) / 0.6, rtol=1e-5)
+    assert np.allclose(lib.pdf_burley(r, d), 2 * np.pi * r * lib.burley_profile(r, 0.6, d) / 0.6, rtol=1e-5)
 
 
 @pytest.mark.parametrize("d", [0.05, 1.0])
 def test_sampler_matches_cdf(rng, d):
-    r = lib.burley_sample(rng.random(N), d)
+    r = lib.sample_burley(rng.random(N), d)
     edges = np.concatenate([[0], np.geomspace(1e-3 * d, 40 * d, 50), [np.inf]])
     cdf = np.concatenate([[0], lib.burley_cdf(edges[1:-1], d).astype(np.float64), [1]])
     h, _ = np.histogram(r, edges)
@@ -45,13 +45,13 @@ def test_sampler_matches_cdf(rng, d):
 
 @pytest.mark.parametrize("d,r_max", [(1.0, 0.5), (1.0, 4.0), (0.3, 20.0)])
 def test_truncated_sampler_matches_cdf(rng, d, r_max):
-    r = lib.burley_sample_truncated(rng.random(N), d, r_max)
+    r = lib.sample_burley_truncated(rng.random(N), d, r_max)
     assert np.all((r >= 0) & (r <= r_max))
     edges = np.linspace(0, r_max, 41)
     cdf = lib.burley_cdf(edges, d).astype(np.float64) / float(lib.burley_cdf(r_max, d))
     h, _ = np.histogram(r, edges)
     assert_chi2(h, np.diff(cdf), N, f"truncated burley d={d} r_max={r_max}")
-    total = gauss_legendre(lambda x: lib.burley_pdf_truncated(x, d, r_max), radial_edges(r_max)).sum()
+    total = gauss_legendre(lambda x: lib.pdf_burley_truncated(x, d, r_max), radial_edges(r_max)).sum()
     assert abs(total - 1) < 1e-5
 
 
@@ -94,22 +94,22 @@ def test_profile_sample_matches_pdf_and_is_unbiased(rng, subtract):
     kw = dict(MAT, subtract_single_scattering=subtract)
     p = lib.diffusion_profile(**kw)
     u = rng.random((N, 3))
-    s = lib.profile_sample(**kw, u_channel=u[:, 0], u_radius=u[:, 1], u_phi=u[:, 2])
+    s = lib.sample_profile(**kw, u_channel=u[:, 0], u_radius=u[:, 1], u_phi=u[:, 2])
     assert np.all((s.r >= 0) & (s.r <= p.r_max * (1 + 1e-6)))
     assert np.all((s.phi >= 0) & (s.phi < 2 * np.pi))
-    assert np.allclose(s.pdf_area, lib.profile_pdf_area(**kw, r=s.r), rtol=1e-5)
+    assert np.allclose(s.pdf_area, lib.pdf_profile_area(**kw, r=s.r), rtol=1e-5)
     # Radii follow the channel-mixture density.
     edges = np.concatenate([[0], np.geomspace(1e-4 * p.r_max, p.r_max, 40)])
-    prob = [gauss_legendre(lambda r: lib.profile_pdf_radius(**kw, r=r), radial_edges(b - a, 20) + a).sum()
+    prob = [gauss_legendre(lambda r: lib.pdf_profile_radius(**kw, r=r), radial_edges(b - a, 20) + a).sum()
             for a, b in zip(edges[:-1], edges[1:])]
     assert abs(sum(prob) - 1) < 1e-4
     h, _ = np.histogram(s.r, edges)
-    assert_chi2(h, np.array(prob), N, "profile_sample radii")
+    assert_chi2(h, np.array(prob), N, "sample_profile radii")
     # One-sample MIS over channels: the mean weight of every channel is the
     # profile's integral over the disk, whichever channel drew the radius.
     e = radial_edges(float(p.r_max), 120)
     for c in range(3):
-        exact = gauss_legendre(lambda r: lib.profile_eval(**kw, r=r)[..., c] * 2 * np.pi * r, e).sum()
+        exact = gauss_legendre(lambda r: lib.eval_profile(**kw, r=r)[..., c] * 2 * np.pi * r, e).sum()
         if not subtract:
             assert exact == pytest.approx(p.A[c] * lib.burley_cdf(p.r_max, p.d[c]), rel=1e-4)
         assert_mean(s.weight[:, c], exact, f"profile weight channel {c} (subtract={subtract})", rel_floor=1e-4)
@@ -173,8 +173,8 @@ def test_single_scattering_profile_limits():
 
 def test_subtracted_profile_is_nonnegative_and_smaller():
     r = np.geomspace(1e-5, 0.2, 400)
-    R = lib.profile_eval(**MAT, r=r[:, None][:, 0])
-    R_ms = lib.profile_eval(**MAT, r=r, subtract_single_scattering=True)
+    R = lib.eval_profile(**MAT, r=r[:, None][:, 0])
+    R_ms = lib.eval_profile(**MAT, r=r, subtract_single_scattering=True)
     assert np.all(R_ms >= 0)
     assert np.all(R_ms <= R + 1e-6 * R)
     assert np.any(R_ms < 0.99 * R)

@@ -49,7 +49,7 @@ def test_two_sided_distance_sampling_beats_uniform_stepping():
     st = np.ones(3)
     ss = 0.99 * st
     u = rng.random((n, 6))
-    ws, _ = lib.hg_sample(np.array([0.0, 0.0, -1.0]), 0.0, u[:, 2], u[:, 3])
+    ws, _ = lib.sample_hg(np.array([0.0, 0.0, -1.0]), 0.0, u[:, 2], u[:, 3])
 
     def estimate(t, pdf):
         h = np.where(ws[:, 2] < 0, (T - t) / np.maximum(-ws[:, 2], 1e-12), t / np.maximum(ws[:, 2], 1e-12))

@@ -41,7 +41,7 @@ def test_flat_slab_uniform_light_gives_albedo(rng):
     mat = dict(transmission_color=(0.9, 0.6, 0.3), scattering_color=(1.0, 0.5, 0.25), scale=1.0, anisotropy=0.0)
     p = lib.diffusion_profile(**mat)
     u = rng.random((N, 5))
-    s = lib.profile_sample(**mat, u_channel=u[:, 0], u_radius=u[:, 1], u_phi=u[:, 2])
+    s = lib.sample_profile(**mat, u_channel=u[:, 0], u_radius=u[:, 1], u_phi=u[:, 2])
     wl = lib.sample_cosine_hemisphere(u[:, 3], u[:, 4])
     cos = wl[:, 2]
     L = lib.eval_bssrdf(s.weight, (np.pi / np.maximum(cos, 1e-12))[:, None] * np.ones(3), cos, 1.4, True)
@@ -142,7 +142,7 @@ def test_single_scattering_estimator_on_slab(rng, g, T):
     dir_in = np.array([0.0, 0.0, -1.0])
     u = rng.random((N, 6))
     d = lib.sample_distance(SIGMA_T, T, np.ones(3), u[:, 0], u[:, 1])
-    ws, _ = lib.hg_sample(dir_in, g, u[:, 2], u[:, 3])
+    ws, _ = lib.sample_hg(dir_in, g, u[:, 2], u[:, 3])
     h = np.where(ws[:, 2] < 0, (T - d.t) / np.maximum(-ws[:, 2], 1e-12), d.t / np.maximum(ws[:, 2], 1e-12))
     h = np.minimum(h, 1e30)
     pw = lib.single_scattering_weight(sigma_s, SIGMA_T, d.t, h, d.pdf)
@@ -172,7 +172,7 @@ def test_two_sided_single_scattering_is_unbiased_on_slab(rng, T):
     sigma_s = SIGMA_T * np.array([0.9, 0.7, 0.5])
     u = rng.random((N, 7))
     d = lib.sample_distance_two_sided(SIGMA_T, T, np.ones(3), u[:, 0], u[:, 6], u[:, 1])
-    ws, _ = lib.hg_sample(np.array([0.0, 0.0, -1.0]), 0.3, u[:, 2], u[:, 3])
+    ws, _ = lib.sample_hg(np.array([0.0, 0.0, -1.0]), 0.3, u[:, 2], u[:, 3])
     h = np.where(ws[:, 2] < 0, (T - d.t) / np.maximum(-ws[:, 2], 1e-12), d.t / np.maximum(ws[:, 2], 1e-12))
     pw = lib.single_scattering_weight(sigma_s, SIGMA_T, d.t, np.minimum(h, 1e30), d.pdf)
     for c in range(3):

@@ -9,28 +9,28 @@
 namespace rtsss {
 
 // Two-sided: wo and wi on the same side of the surface, either side.
-RTSSS_FN Spectrum lambert_reflection_eval(Spectrum albedo, Vec3 wo, Vec3 wi) {
+RTSSS_FN Spectrum eval_lambert_reflection(Spectrum albedo, Vec3 wo, Vec3 wi) {
     return (wo.z * wi.z > 0.f) ? albedo * kInvPi : Spectrum(0.f);
 }
-RTSSS_FN float lambert_reflection_pdf(Vec3 wo, Vec3 wi) {
+RTSSS_FN float pdf_lambert_reflection(Vec3 wo, Vec3 wi) {
     return (wo.z * wi.z > 0.f) ? fabsf(wi.z) * kInvPi : 0.f;
 }
 // wi on the side of wo, cosine-distributed.
-RTSSS_FN Vec3 lambert_reflection_sample(Vec3 wo, float u1, float u2) {
+RTSSS_FN Vec3 sample_lambert_reflection(Vec3 wo, float u1, float u2) {
     Vec3 wi = sample_cosine_hemisphere(u1, u2);
     if (wo.z < 0.f) wi.z = -wi.z;
     return wi;
 }
 
 // Diffuse transmission with transmittance T: f = T / pi for wo, wi on opposite sides.
-RTSSS_FN Spectrum lambert_transmission_eval(Spectrum transmittance, Vec3 wo, Vec3 wi) {
+RTSSS_FN Spectrum eval_lambert_transmission(Spectrum transmittance, Vec3 wo, Vec3 wi) {
     return (wo.z * wi.z < 0.f) ? transmittance * kInvPi : Spectrum(0.f);
 }
-RTSSS_FN float lambert_transmission_pdf(Vec3 wo, Vec3 wi) {
+RTSSS_FN float pdf_lambert_transmission(Vec3 wo, Vec3 wi) {
     return (wo.z * wi.z < 0.f) ? fabsf(wi.z) * kInvPi : 0.f;
 }
 // wi on the side opposite wo, cosine-distributed.
-RTSSS_FN Vec3 lambert_transmission_sample(Vec3 wo, float u1, float u2) {
+RTSSS_FN Vec3 sample_lambert_transmission(Vec3 wo, float u1, float u2) {
     Vec3 wi = sample_cosine_hemisphere(u1, u2);
     if (wo.z > 0.f) wi.z = -wi.z;
     return wi;

@@ -64,7 +64,7 @@ struct GGX {
 
 // Rough dielectric reflection (the specular layer): f = D G F / (4 cos_o cos_i)
 // with exact Fresnel for relative ior `eta`. Directions in local coordinates.
-RTSSS_FN float ggx_reflection_eval(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
+RTSSS_FN float eval_ggx_reflection(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
     if (wo.z <= 0.f || wi.z <= 0.f) return 0.f;
     Vec3 wm = wo + wi;
     if (length_squared(wm) == 0.f) return 0.f;
@@ -73,8 +73,8 @@ RTSSS_FN float ggx_reflection_eval(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
     return m.D(wm) * m.G(wo, wi) * F / (4.f * wo.z * wi.z);
 }
 
-// Solid-angle pdf of ggx_reflection_sample: D_visible(wo, wm) / (4 |wo.wm|).
-RTSSS_FN float ggx_reflection_pdf(const GGX& m, Vec3 wo, Vec3 wi) {
+// Solid-angle pdf of sample_ggx_reflection: D_visible(wo, wm) / (4 |wo.wm|).
+RTSSS_FN float pdf_ggx_reflection(const GGX& m, Vec3 wo, Vec3 wi) {
     if (wo.z <= 0.f || wi.z <= 0.f) return 0.f;
     Vec3 wm = wo + wi;
     if (length_squared(wm) == 0.f) return 0.f;
@@ -86,7 +86,7 @@ RTSSS_FN float ggx_reflection_pdf(const GGX& m, Vec3 wo, Vec3 wi) {
 // reflected direction goes below the surface (the sample then carries zero).
 // With pdf as above; the density of wi below the horizon is the missing mass.
 // On failure wi = +z and pdf = 0.
-RTSSS_FN bool ggx_reflection_sample(const GGX& m, Vec3 wo, float u1, float u2, Vec3& wi, float& pdf) {
+RTSSS_FN bool sample_ggx_reflection(const GGX& m, Vec3 wo, float u1, float u2, Vec3& wi, float& pdf) {
     wi = Vec3(0.f, 0.f, 1.f);
     pdf = 0.f;
     if (wo.z <= 0.f) return false;

@@ -16,7 +16,7 @@ namespace rtsss {
 // The denominator 1 + g^2 - 2 g cos is evaluated as (1 - g)^2 + 2 g (1 - cos)
 // (or its mirror for g < 0), which keeps full float precision at the peak of
 // strongly anisotropic lobes where the textbook form cancels.
-RTSSS_FN float hg_phase(float cos_theta, float g) {
+RTSSS_FN float eval_hg(float cos_theta, float g) {
     const float denom = g >= 0.f ? sqr(1.f - g) + 2.f * g * (1.f - cos_theta)
                                  : sqr(1.f + g) - 2.f * g * (1.f + cos_theta);
     return kInv4Pi * (1.f - g * g) / (denom * safe_sqrt(denom));
@@ -27,7 +27,7 @@ RTSSS_FN float hg_phase(float cos_theta, float g) {
 // divides by g; multiplied out, the factor g cancels and we get a form that is
 // exact for every g in (-1, 1), g = 0 included (where it reduces to 2u - 1):
 //   cos = (2 u (1 + g^2)(1 - g + g u) - (1 - g)^2) / (1 - g + 2 g u)^2.
-RTSSS_FN float hg_sample_cos_theta(float u, float g) {
+RTSSS_FN float sample_hg_cos_theta(float u, float g) {
     const float d = 1.f - g + 2.f * g * u;
     const float num = 2.f * u * (1.f + g * g) * (1.f - g + g * u) - (1.f - g) * (1.f - g);
     return clampf(num / (d * d), -1.f, 1.f);
@@ -35,15 +35,15 @@ RTSSS_FN float hg_sample_cos_theta(float u, float g) {
 
 // Samples a scattered propagation direction around `dir_in`; `pdf` (optional)
 // receives the solid-angle density, equal to the phase function value.
-RTSSS_FN Vec3 hg_sample(Vec3 dir_in, float g, float u1, float u2, float* pdf = nullptr) {
-    const float cos_t = hg_sample_cos_theta(u1, g);
+RTSSS_FN Vec3 sample_hg(Vec3 dir_in, float g, float u1, float u2, float* pdf = nullptr) {
+    const float cos_t = sample_hg_cos_theta(u1, g);
     const float sin_t = safe_sqrt(1.f - cos_t * cos_t);
     const float phi = kTwoPi * u2;
     const Frame f = Frame::from_normal(dir_in);
-    if (pdf) *pdf = hg_phase(cos_t, g);
+    if (pdf) *pdf = eval_hg(cos_t, g);
     return f.to_world(Vec3(sin_t * cosf(phi), sin_t * sinf(phi), cos_t));
 }
 
-RTSSS_FN float hg_pdf(Vec3 dir_in, Vec3 dir_out, float g) { return hg_phase(dot(dir_in, dir_out), g); }
+RTSSS_FN float pdf_hg(Vec3 dir_in, Vec3 dir_out, float g) { return eval_hg(dot(dir_in, dir_out), g); }
 
 }  // namespace rtsss

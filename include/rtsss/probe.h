@@ -82,7 +82,7 @@ RTSSS_FN ProbeRay sample_probe(const ProbeFrame& f, const DiffusionProfile& prof
         ray.axis = sample_discrete3(Vec3(f.prob[0], f.prob[1], f.prob[2]), u_axis, prob);
     }
     const Frame& fr = f.axis[ray.axis];
-    ray.r = profile_sample_radius(prof, u_channel, u_radius, &ray.channel);
+    ray.r = sample_profile_radius(prof, u_channel, u_radius, &ray.channel);
     const float phi = kTwoPi * u_phi;
     ray.disk_point = f.center + ray.r * (cosf(phi) * fr.t + sinf(phi) * fr.b);
     const float h = safe_sqrt(f.r_max * f.r_max - ray.r * ray.r);
@@ -94,7 +94,7 @@ RTSSS_FN ProbeRay sample_probe(const ProbeFrame& f, const DiffusionProfile& prof
 
 // Density per unit surface area of finding hit point q (normal n_q) with the
 // probes of frame f (see the file comment). Zero outside the sphere.
-RTSSS_FN float probe_hit_pdf(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q) {
+RTSSS_FN float pdf_probe_hit(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q) {
     const Vec3 d = q - f.center;
     if (length_squared(d) > f.r_max * f.r_max) return 0.f;
     float pdf = 0.f;
@@ -102,7 +102,7 @@ RTSSS_FN float probe_hit_pdf(const ProbeFrame& f, const DiffusionProfile& prof, 
         const Frame& fr = f.axis[a];
         const float z = dot(d, fr.n);
         const float r_proj = safe_sqrt(length_squared(d) - z * z);
-        pdf += f.prob[a] * profile_pdf_area(prof, r_proj) * absdot(n_q, fr.n);
+        pdf += f.prob[a] * pdf_profile_area(prof, r_proj) * absdot(n_q, fr.n);
     }
     return pdf;
 }
@@ -110,9 +110,9 @@ RTSSS_FN float probe_hit_pdf(const ProbeFrame& f, const DiffusionProfile& prof, 
 // R(|q - p|) / pdf_A(q): the weight of one probe hit, per channel. Multiply by
 // the irradiance-like term of bssrdf.h and sum over every hit of the probe.
 RTSSS_FN Spectrum probe_hit_weight(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q) {
-    const float pdf = probe_hit_pdf(f, prof, q, n_q);
+    const float pdf = pdf_probe_hit(f, prof, q, n_q);
     if (!(pdf > 0.f)) return Spectrum(0.f);
-    return profile_eval(prof, length(q - f.center)) / pdf;
+    return eval_profile(prof, length(q - f.center)) / pdf;
 }
 
 }  // namespace rtsss

@@ -56,7 +56,7 @@ RTSSS_FN float burley_profile(float r, float A, float d) {
     return A * (expf(-r / d) + expf(-r / (3.f * d))) / (8.f * kPi * d * r);
 }
 // Radial density p(r) = 2 pi r R(r) / A on [0, inf), per unit length.
-RTSSS_FN float burley_pdf(float r, float d) {
+RTSSS_FN float pdf_burley(float r, float d) {
     if (r < 0.f) return 0.f;
     return (expf(-r / d) + expf(-r / (3.f * d))) / (4.f * d);
 }
@@ -66,7 +66,7 @@ RTSSS_FN float burley_cdf(float r, float d) {
 }
 // Exact sample of p(r): the component is chosen with the first 1/4 of u, and
 // u is rescaled and reused for that exponential.
-RTSSS_FN float burley_sample(float u, float d) {
+RTSSS_FN float sample_burley(float u, float d) {
     if (u < 0.25f) return sample_exponential(u * 4.f, 1.f / d);
     return sample_exponential((u - 0.25f) * (4.f / 3.f), 1.f / (3.f * d));
 }
@@ -78,7 +78,7 @@ RTSSS_FN float burley_quantile(float q, float d) {
     float r = fmaxf(3.f * d * logf(0.75f / fmaxf(1.f - q, 1e-12f)), 0.1f * d);
     for (int i = 0; i < 20; ++i) {
         const float f = burley_cdf(r, d) - q;
-        const float df = burley_pdf(r, d);
+        const float df = pdf_burley(r, d);
         if (!(df > 0.f)) break;
         const float next = fmaxf(r - f / df, 0.5f * r);
         if (fabsf(next - r) <= 1e-6f * r) { r = next; break; }
@@ -87,13 +87,13 @@ RTSSS_FN float burley_quantile(float q, float d) {
     return r;
 }
 // p(r) truncated to [0, r_max]: density p(r) / F(r_max).
-RTSSS_FN float burley_pdf_truncated(float r, float d, float r_max) {
+RTSSS_FN float pdf_burley_truncated(float r, float d, float r_max) {
     if (r < 0.f || r > r_max) return 0.f;
-    return burley_pdf(r, d) / burley_cdf(r_max, d);
+    return pdf_burley(r, d) / burley_cdf(r_max, d);
 }
 // Exact sample of the truncated mixture: each component is a truncated
 // exponential, chosen with its share of the truncated mass.
-RTSSS_FN float burley_sample_truncated(float u, float d, float r_max) {
+RTSSS_FN float sample_burley_truncated(float u, float d, float r_max) {
     const float m1 = -0.25f * expm1f(-r_max / d);
     const float m2 = -0.75f * expm1f(-r_max / (3.f * d));
     const float x = u * (m1 + m2);
@@ -124,7 +124,7 @@ RTSSS_FN float single_scattering_integral(float rho, float g) {
         const float et = expf(t);
         const float sech = 2.f / (et + 1.f / et);
         const float th = tanhf(t);
-        return expf(-rho * et) * hg_phase(-th, g) * th * sech;
+        return expf(-rho * et) * eval_hg(-th, g) * th * sech;
     };
     const float a = t_max * 0.15f, b = t_max * 0.45f;
     return integrate_gauss_legendre16(f, 0.f, a) + integrate_gauss_legendre16(f, a, b) +
@@ -184,7 +184,7 @@ RTSSS_FN float single_scattering_at_incidence(float mu_i, float g) {
     const float si = safe_sqrt(1.f - mu_i * mu_i);
     auto over_mu_o = [&](float mu_o) {
         const float so = safe_sqrt(1.f - mu_o * mu_o);
-        auto over_phi = [&](float phi) { return hg_phase(-mu_i * mu_o + si * so * cosf(phi), g); };
+        auto over_phi = [&](float phi) { return eval_hg(-mu_i * mu_o + si * so * cosf(phi), g); };
         // The integrand is even in phi: integrate [0, pi] and double.
         return 2.f * integrate_gauss_legendre16(over_phi, 0.f, kPi) * mu_o / (mu_i + mu_o);
     };
@@ -263,7 +263,7 @@ RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k
 }
 
 // The profile value per channel at distance r (per unit area).
-RTSSS_FN Spectrum profile_eval(const DiffusionProfile& p, float r) {
+RTSSS_FN Spectrum eval_profile(const DiffusionProfile& p, float r) {
     Spectrum R;
     for (int i = 0; i < 3; ++i) {
         float v = burley_profile(r, p.A[i], p.d[i]);
@@ -277,26 +277,26 @@ RTSSS_FN Spectrum profile_eval(const DiffusionProfile& p, float r) {
     return R;
 }
 
-// Radial density of profile_sample_radius: the channel mixture of truncated
+// Radial density of sample_profile_radius: the channel mixture of truncated
 // radial densities, sum_c P_c p_c(r) / F_c(r_max).
-RTSSS_FN float profile_pdf_radius(const DiffusionProfile& p, float r) {
+RTSSS_FN float pdf_profile_radius(const DiffusionProfile& p, float r) {
     float pdf = 0.f;
     for (int i = 0; i < 3; ++i)
-        if (p.channel_prob[i] > 0.f) pdf += p.channel_prob[i] * burley_pdf_truncated(r, p.d[i], p.r_max);
+        if (p.channel_prob[i] > 0.f) pdf += p.channel_prob[i] * pdf_burley_truncated(r, p.d[i], p.r_max);
     return pdf;
 }
 // The same density per unit area of the disk: p(r) / (2 pi r).
-RTSSS_FN float profile_pdf_area(const DiffusionProfile& p, float r) {
-    return profile_pdf_radius(p, r) / (kTwoPi * fmaxf(r, 1e-7f * p.r_max));
+RTSSS_FN float pdf_profile_area(const DiffusionProfile& p, float r) {
+    return pdf_profile_radius(p, r) / (kTwoPi * fmaxf(r, 1e-7f * p.r_max));
 }
 
 // Samples a radius: u_channel picks the channel, u_radius the radius.
-RTSSS_FN float profile_sample_radius(const DiffusionProfile& p, float u_channel, float u_radius,
+RTSSS_FN float sample_profile_radius(const DiffusionProfile& p, float u_channel, float u_radius,
                                      int* channel = nullptr) {
     float prob;
     const int c = sample_discrete3(p.channel_prob, u_channel, prob);
     if (channel) *channel = c;
-    return burley_sample_truncated(u_radius, p.d[c], p.r_max);
+    return sample_burley_truncated(u_radius, p.d[c], p.r_max);
 }
 
 // A point on the disk around the shading point, in the disk's polar
@@ -305,16 +305,16 @@ RTSSS_FN float profile_sample_radius(const DiffusionProfile& p, float u_channel,
 struct ProfileSample {
     float r, phi;
     float pdf_area;   // density per unit disk area
-    Spectrum weight;  // profile_eval(r) / pdf_area
+    Spectrum weight;  // eval_profile(r) / pdf_area
     int channel;
 };
 
-RTSSS_FN ProfileSample profile_sample(const DiffusionProfile& p, float u_channel, float u_radius, float u_phi) {
+RTSSS_FN ProfileSample sample_profile(const DiffusionProfile& p, float u_channel, float u_radius, float u_phi) {
     ProfileSample s;
-    s.r = profile_sample_radius(p, u_channel, u_radius, &s.channel);
+    s.r = sample_profile_radius(p, u_channel, u_radius, &s.channel);
     s.phi = kTwoPi * u_phi;
-    s.pdf_area = profile_pdf_area(p, s.r);
-    s.weight = s.pdf_area > 0.f ? profile_eval(p, s.r) / s.pdf_area : Spectrum(0.f);
+    s.pdf_area = pdf_profile_area(p, s.r);
+    s.weight = s.pdf_area > 0.f ? eval_profile(p, s.r) / s.pdf_area : Spectrum(0.f);
     return s;
 }
 

@@ -15,6 +15,11 @@
 //   bssrdf.h             boundary model, BSSRDF evaluation
 //   transmission.h       refraction sampling, boundary term
 //   single_scattering.h  distance sampling, single-scattering contribution
+//   deprecated.h         the function names before 0.2, forwarding (with a warning)
+//
+// Naming: sample_X draws from X, pdf_X is the density of that sampler,
+// eval_X evaluates X (a lobe, a phase function, a profile); functions that
+// compute a named quantity are nouns (fresnel_dielectric, burley_cdf).
 #pragma once
 
 #include "config.h"
@@ -32,3 +37,4 @@
 #include "bssrdf.h"
 #include "transmission.h"
 #include "single_scattering.h"
+#include "deprecated.h"  // the names before 0.2, forwarding to the new ones

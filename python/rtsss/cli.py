@@ -55,7 +55,7 @@ def _selfcheck() -> int:
     checks.append(("Burley profile integrates to A", abs(integral - A) < 2e-3 * A))
     # HG mean cosine is g.
     g = 0.7
-    cos = lib.hg_sample_cos_theta(rng.random(400000), g)
+    cos = lib.sample_hg_cos_theta(rng.random(400000), g)
     checks.append(("HG mean cosine equals g", abs(cos.mean() - g) < 5 * cos.std() / np.sqrt(cos.size)))
     # Albedo mapping round-trips.
     c = np.linspace(0, 1, 101)

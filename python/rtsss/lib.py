@@ -124,14 +124,14 @@ _def("refract", [_v("wi"), _v("n"), _s("eta", positive)], [("wt", 3), ("valid", 
      "Refracts wi (away from the surface, on n's side) with eta = n_t/n_i; valid is False under TIR.")
 
 # ------------------------------------------------------------------ lambert
-_def("lambert_reflection_eval", [_v("albedo", nonnegative), _v("wo"), _v("wi")], [("f", 3)],
+_def("eval_lambert_reflection", [_v("albedo", nonnegative), _v("wo"), _v("wi")], [("f", 3)],
      "albedo/pi when wo and wi are both above the surface (local frame).")
-_def("lambert_reflection_pdf", [_v("wo"), _v("wi")], [("pdf", 1)], "cos(wi)/pi above the surface.")
-_def("lambert_reflection_sample", [_v("wo"), _u("u1"), _u("u2")], [("wi", 3)], "Cosine-distributed wi on wo's side.")
-_def("lambert_transmission_eval", [_v("transmittance", nonnegative), _v("wo"), _v("wi")], [("f", 3)],
+_def("pdf_lambert_reflection", [_v("wo"), _v("wi")], [("pdf", 1)], "cos(wi)/pi above the surface.")
+_def("sample_lambert_reflection", [_v("wo"), _u("u1"), _u("u2")], [("wi", 3)], "Cosine-distributed wi on wo's side.")
+_def("eval_lambert_transmission", [_v("transmittance", nonnegative), _v("wo"), _v("wi")], [("f", 3)],
      "transmittance/pi when wo and wi are on opposite sides.")
-_def("lambert_transmission_pdf", [_v("wo"), _v("wi")], [("pdf", 1)], "|cos(wi)|/pi on the side opposite wo.")
-_def("lambert_transmission_sample", [_v("wo"), _u("u1"), _u("u2")], [("wi", 3)],
+_def("pdf_lambert_transmission", [_v("wo"), _v("wi")], [("pdf", 1)], "|cos(wi)|/pi on the side opposite wo.")
+_def("sample_lambert_transmission", [_v("wo"), _u("u1"), _u("u2")], [("wi", 3)],
      "Cosine-distributed wi on the side opposite wo.")
 
 # ------------------------------------------------------------------ microfacet
@@ -143,22 +143,22 @@ _def("ggx_G1", _ax + [_v("w")], [("G1", 1)], "Smith masking 1/(1+Lambda).")
 _def("ggx_G", _ax + [_v("wo"), _v("wi")], [("G", 1)], "Height-correlated masking-shadowing.")
 _def("ggx_D_visible", _ax + [_v("w"), _v("wm")], [("pdf", 1)],
      "Visible-normal density G1(w) max(0, w.wm) D(wm) / |w.z|, per steradian of wm.")
-_def("ggx_sample_visible_normal", _ax + [_v("w"), _u("u1"), _u("u2")], [("wm", 3)],
+_def("sample_ggx_visible_normal", _ax + [_v("w"), _u("u1"), _u("u2")], [("wm", 3)],
      "Samples wm from ggx_D_visible(w, .) (Heitz 2018).")
-_def("ggx_reflection_eval", _ax + [_s("eta", positive), _v("wo"), _v("wi")], [("f", 1)],
+_def("eval_ggx_reflection", _ax + [_s("eta", positive), _v("wo"), _v("wi")], [("f", 1)],
      "Rough dielectric reflection D G F / (4 cos_o cos_i) with exact Fresnel.")
-_def("ggx_reflection_pdf", _ax + [_v("wo"), _v("wi")], [("pdf", 1)], "pdf of ggx_reflection_sample per steradian.")
-_def("ggx_reflection_sample", _ax + [_v("wo"), _u("u1"), _u("u2")], [("wi", 3), ("pdf", 1), ("valid", 1)],
+_def("pdf_ggx_reflection", _ax + [_v("wo"), _v("wi")], [("pdf", 1)], "pdf of sample_ggx_reflection per steradian.")
+_def("sample_ggx_reflection", _ax + [_v("wo"), _u("u1"), _u("u2")], [("wi", 3), ("pdf", 1), ("valid", 1)],
      "Reflects wo about a sampled visible normal; valid is False below the horizon.")
 
 # ------------------------------------------------------------------ phase
 _g = Arg("g", 1, anisotropy)
-_def("hg_phase", [_s("cos_theta", cosine), _g], [("p", 1)],
+_def("eval_hg", [_s("cos_theta", cosine), _g], [("p", 1)],
      "Henyey-Greenstein phase function; theta between propagation directions, g > 0 forward.")
-_def("hg_sample_cos_theta", [_u("u"), _g], [("cos_theta", 1)], "Inverse-CDF sample of cos theta (exact for all g).")
-_def("hg_sample", [_v("dir_in"), _g, _u("u1"), _u("u2")], [("dir_out", 3), ("pdf", 1)],
-     "Samples a scattered propagation direction around dir_in; pdf = hg_phase.")
-_def("hg_pdf", [_v("dir_in"), _v("dir_out"), _g], [("pdf", 1)], "hg_phase(dot(dir_in, dir_out), g).")
+_def("sample_hg_cos_theta", [_u("u"), _g], [("cos_theta", 1)], "Inverse-CDF sample of cos theta (exact for all g).")
+_def("sample_hg", [_v("dir_in"), _g, _u("u1"), _u("u2")], [("dir_out", 3), ("pdf", 1)],
+     "Samples a scattered propagation direction around dir_in; pdf = eval_hg.")
+_def("pdf_hg", [_v("dir_in"), _v("dir_out"), _g], [("pdf", 1)], "eval_hg(dot(dir_in, dir_out), g).")
 
 # ------------------------------------------------------------------ material
 _def("compute_coefficients", MATERIAL + [Arg("profile_albedo", 1, None, enum("profile_albedo", PROFILE_ALBEDO),
@@ -181,13 +181,13 @@ _def("burley_scaling_factor", [_s("A", unit_interval), _fit], [("s", 1)], "Chris
 _def("burley_d", [_s("length", positive), _s("A", unit_interval), _fit], [("d", 1)], "d = length / s(A).")
 _def("burley_profile", [_s("r", nonnegative), _s("A", unit_interval), _s("d", positive)], [("R", 1)],
      "R(r) = A (exp(-r/d) + exp(-r/3d)) / (8 pi d r), per unit area.")
-_def("burley_pdf", [_s("r"), _s("d", positive)], [("pdf", 1)], "Radial density (exp(-r/d) + exp(-r/3d)) / 4d.")
+_def("pdf_burley", [_s("r"), _s("d", positive)], [("pdf", 1)], "Radial density (exp(-r/d) + exp(-r/3d)) / 4d.")
 _def("burley_cdf", [_s("r"), _s("d", positive)], [("cdf", 1)], "1 - exp(-r/d)/4 - 3 exp(-r/3d)/4.")
-_def("burley_sample", [_u("u"), _s("d", positive)], [("r", 1)], "Exact mixture sample of burley_pdf.")
+_def("sample_burley", [_u("u"), _s("d", positive)], [("r", 1)], "Exact mixture sample of pdf_burley.")
 _def("burley_quantile", [_u("q"), _s("d", positive)], [("r", 1)], "Inverse CDF (Newton).")
-_def("burley_pdf_truncated", [_s("r"), _s("d", positive), _s("r_max", positive)], [("pdf", 1)],
-     "burley_pdf / burley_cdf(r_max) on [0, r_max].")
-_def("burley_sample_truncated", [_u("u"), _s("d", positive), _s("r_max", positive)], [("r", 1)],
+_def("pdf_burley_truncated", [_s("r"), _s("d", positive), _s("r_max", positive)], [("pdf", 1)],
+     "pdf_burley / burley_cdf(r_max) on [0, r_max].")
+_def("sample_burley_truncated", [_u("u"), _s("d", positive), _s("r_max", positive)], [("r", 1)],
      "Exact sample of the radial density truncated to [0, r_max].")
 _def("single_scattering_profile", [_s("r", nonnegative), _s("sigma_t", positive), _s("alpha", unit_interval), _g],
      [("R1", 1)], "Single-scattering radial exitance of a normal pencil beam into an index-matched half-space.")
@@ -202,23 +202,23 @@ _def("single_scattering_diffuse_scale", [_g], [("scale", 1)],
      "Single scattering under diffuse entry relative to normal incidence (4/3 for g = 0).")
 _def("diffusion_profile", PROFILE, [("A", 3), ("d", 3), ("channel_prob", 3), ("r_max", 1)],
      "The RGB profile a material gets: albedo, shape, channel probabilities and sampling radius.", **_MAT)
-_def("profile_eval", PROFILE + [_s("r", nonnegative)], [("R", 3)],
+_def("eval_profile", PROFILE + [_s("r", nonnegative)], [("R", 3)],
      "The material's profile at distance r (single scattering subtracted if asked).", **_MAT)
-_def("profile_pdf_radius", PROFILE + [_s("r")], [("pdf", 1)], "Channel-mixture radial density of profile_sample.",
+_def("pdf_profile_radius", PROFILE + [_s("r")], [("pdf", 1)], "Channel-mixture radial density of sample_profile.",
      **_MAT)
-_def("profile_pdf_area", PROFILE + [_s("r")], [("pdf", 1)], "profile_pdf_radius / (2 pi r).", **_MAT)
-_def("profile_sample", PROFILE + [_u("u_channel"), _u("u_radius"), _u("u_phi")],
+_def("pdf_profile_area", PROFILE + [_s("r")], [("pdf", 1)], "pdf_profile_radius / (2 pi r).", **_MAT)
+_def("sample_profile", PROFILE + [_u("u_channel"), _u("u_radius"), _u("u_phi")],
      [("r", 1), ("phi", 1), ("pdf_area", 1), ("weight", 3), ("channel", 1)],
-     "Samples a disk point: weight = profile_eval(r) / pdf_area.", ints=("channel",), **_MAT)
+     "Samples a disk point: weight = eval_profile(r) / pdf_area.", ints=("channel",), **_MAT)
 
 # ------------------------------------------------------------------ probe
 _def("sample_probe", PROBE + [_u("u_axis"), _u("u_channel"), _u("u_radius"), _u("u_phi")],
      [("origin", 3), ("dir", 3), ("t_max", 1), ("disk_point", 3), ("r", 1), ("axis", 1), ("channel", 1)],
      "Samples a probe segment for shading point p with geometric normal ng.", ints=("axis", "channel"), **_MAT)
-_def("probe_hit_pdf", PROBE + [_v("q"), _v("n_q")], [("pdf", 1)],
+_def("pdf_probe_hit", PROBE + [_v("q"), _v("n_q")], [("pdf", 1)],
      "Area density of finding surface point q (normal n_q) with the probe strategy (MIS over axes).", **_MAT)
 _def("probe_hit_weight", PROBE + [_v("q"), _v("n_q")], [("weight", 3)],
-     "profile_eval(|q - p|) / probe_hit_pdf: the weight of one probe hit.", **_MAT)
+     "eval_profile(|q - p|) / pdf_probe_hit: the weight of one probe hit.", **_MAT)
 
 # ------------------------------------------------------------------ bssrdf
 _def("boundary_entry_weight", [_s("cos_i", cosine)] + BOUNDARY, [("w", 1)],
@@ -268,3 +268,55 @@ def pcg32_floats(seed: int, pixel: int, sample: int, count: int) -> np.ndarray:
 
 
 __all__.append("pcg32_floats")
+
+
+# ------------------------------------------------------------------ names before 0.2
+# The naming scheme: sample_X draws from X, pdf_X is that sampler's density,
+# eval_X evaluates X. The old names still work, with a DeprecationWarning.
+RENAMED = {
+    "ggx_sample_visible_normal": "sample_ggx_visible_normal",
+    "profile_eval": "eval_profile",
+    "profile_sample": "sample_profile",
+    "profile_sample_radius": "sample_profile_radius",
+    "profile_pdf_area": "pdf_profile_area",
+    "profile_pdf_radius": "pdf_profile_radius",
+    "probe_hit_pdf": "pdf_probe_hit",
+    "hg_sample": "sample_hg",
+    "hg_pdf": "pdf_hg",
+    "hg_phase": "eval_hg",
+    "hg_sample_cos_theta": "sample_hg_cos_theta",
+    "burley_sample": "sample_burley",
+    "burley_pdf": "pdf_burley",
+    "burley_sample_truncated": "sample_burley_truncated",
+    "burley_pdf_truncated": "pdf_burley_truncated",
+    "ggx_reflection_eval": "eval_ggx_reflection",
+    "ggx_reflection_pdf": "pdf_ggx_reflection",
+    "ggx_reflection_sample": "sample_ggx_reflection",
+    "lambert_reflection_eval": "eval_lambert_reflection",
+    "lambert_reflection_pdf": "pdf_lambert_reflection",
+    "lambert_reflection_sample": "sample_lambert_reflection",
+    "lambert_transmission_eval": "eval_lambert_transmission",
+    "lambert_transmission_pdf": "pdf_lambert_transmission",
+    "lambert_transmission_sample": "sample_lambert_transmission"
+}
+
+
+def _deprecated(old: str, new: str):
+    import functools
+    import warnings
+
+    target = globals()[new]
+
+    @functools.wraps(target)
+    def alias(*args, **kwargs):
+        warnings.warn(f"rtsss.lib.{old} is deprecated: it is now rtsss.lib.{new}", DeprecationWarning, stacklevel=2)
+        return target(*args, **kwargs)
+
+    alias.__name__ = alias.__qualname__ = old
+    alias.__doc__ = f"Deprecated name of :func:`{new}` (renamed in 0.2)."
+    return alias
+
+
+for _old, _new in RENAMED.items():
+    if _new in globals():
+        globals()[_old] = _deprecated(_old, _new)

@@ -69,12 +69,12 @@ const std::map<std::string, Kernel> kTable = {
     K(refract, 7, 4, Vec3 wt(0.f); const bool ok = refract(V(a), V(a + 3), a[6], wt); W(o, wt);
       o[3] = ok ? 1.f : 0.f),
     // -------------------------------------------------------------- lambert
-    K(lambert_reflection_eval, 9, 3, W(o, lambert_reflection_eval(V(a), V(a + 3), V(a + 6)))),
-    K(lambert_reflection_pdf, 6, 1, o[0] = lambert_reflection_pdf(V(a), V(a + 3))),
-    K(lambert_reflection_sample, 5, 3, W(o, lambert_reflection_sample(V(a), a[3], a[4]))),
-    K(lambert_transmission_eval, 9, 3, W(o, lambert_transmission_eval(V(a), V(a + 3), V(a + 6)))),
-    K(lambert_transmission_pdf, 6, 1, o[0] = lambert_transmission_pdf(V(a), V(a + 3))),
-    K(lambert_transmission_sample, 5, 3, W(o, lambert_transmission_sample(V(a), a[3], a[4]))),
+    K(eval_lambert_reflection, 9, 3, W(o, eval_lambert_reflection(V(a), V(a + 3), V(a + 6)))),
+    K(pdf_lambert_reflection, 6, 1, o[0] = pdf_lambert_reflection(V(a), V(a + 3))),
+    K(sample_lambert_reflection, 5, 3, W(o, sample_lambert_reflection(V(a), a[3], a[4]))),
+    K(eval_lambert_transmission, 9, 3, W(o, eval_lambert_transmission(V(a), V(a + 3), V(a + 6)))),
+    K(pdf_lambert_transmission, 6, 1, o[0] = pdf_lambert_transmission(V(a), V(a + 3))),
+    K(sample_lambert_transmission, 5, 3, W(o, sample_lambert_transmission(V(a), a[3], a[4]))),
     // -------------------------------------------------------------- microfacet
     K(roughness_to_alpha, 1, 1, o[0] = roughness_to_alpha(a[0])),
     K(ggx_D, 5, 1, o[0] = GGX(a[0], a[1]).D(V(a + 2))),
@@ -82,17 +82,17 @@ const std::map<std::string, Kernel> kTable = {
     K(ggx_G1, 5, 1, o[0] = GGX(a[0], a[1]).G1(V(a + 2))),
     K(ggx_G, 8, 1, o[0] = GGX(a[0], a[1]).G(V(a + 2), V(a + 5))),
     K(ggx_D_visible, 8, 1, o[0] = GGX(a[0], a[1]).D_visible(V(a + 2), V(a + 5))),
-    K(ggx_sample_visible_normal, 7, 3, W(o, GGX(a[0], a[1]).sample_visible_normal(V(a + 2), a[5], a[6]))),
-    K(ggx_reflection_eval, 9, 1, o[0] = ggx_reflection_eval(GGX(a[0], a[1]), a[2], V(a + 3), V(a + 6))),
-    K(ggx_reflection_pdf, 8, 1, o[0] = ggx_reflection_pdf(GGX(a[0], a[1]), V(a + 2), V(a + 5))),
-    K(ggx_reflection_sample, 7, 5, Vec3 wi(0.f); float pdf = 0.f;
-      const bool ok = ggx_reflection_sample(GGX(a[0], a[1]), V(a + 2), a[5], a[6], wi, pdf); W(o, wi);
+    K(sample_ggx_visible_normal, 7, 3, W(o, GGX(a[0], a[1]).sample_visible_normal(V(a + 2), a[5], a[6]))),
+    K(eval_ggx_reflection, 9, 1, o[0] = eval_ggx_reflection(GGX(a[0], a[1]), a[2], V(a + 3), V(a + 6))),
+    K(pdf_ggx_reflection, 8, 1, o[0] = pdf_ggx_reflection(GGX(a[0], a[1]), V(a + 2), V(a + 5))),
+    K(sample_ggx_reflection, 7, 5, Vec3 wi(0.f); float pdf = 0.f;
+      const bool ok = sample_ggx_reflection(GGX(a[0], a[1]), V(a + 2), a[5], a[6], wi, pdf); W(o, wi);
       o[3] = ok ? pdf : 0.f; o[4] = ok ? 1.f : 0.f),
     // -------------------------------------------------------------- phase
-    K(hg_phase, 2, 1, o[0] = hg_phase(a[0], a[1])),
-    K(hg_sample_cos_theta, 2, 1, o[0] = hg_sample_cos_theta(a[0], a[1])),
-    K(hg_sample, 6, 4, float pdf = 0.f; W(o, hg_sample(V(a), a[3], a[4], a[5], &pdf)); o[3] = pdf),
-    K(hg_pdf, 7, 1, o[0] = hg_pdf(V(a), V(a + 3), a[6])),
+    K(eval_hg, 2, 1, o[0] = eval_hg(a[0], a[1])),
+    K(sample_hg_cos_theta, 2, 1, o[0] = sample_hg_cos_theta(a[0], a[1])),
+    K(sample_hg, 6, 4, float pdf = 0.f; W(o, sample_hg(V(a), a[3], a[4], a[5], &pdf)); o[3] = pdf),
+    K(pdf_hg, 7, 1, o[0] = pdf_hg(V(a), V(a + 3), a[6])),
     // -------------------------------------------------------------- material
     K(validate_material, 8, 3, const MaterialCheck c = validate(material_at(a)); o[0] = float(int(c.field));
       o[1] = float(c.channel); o[2] = c.value),
@@ -108,12 +108,12 @@ const std::map<std::string, Kernel> kTable = {
     K(burley_scaling_factor, 2, 1, o[0] = burley_scaling_factor(a[0], ProfileFit(int(a[1])))),
     K(burley_d, 3, 1, o[0] = burley_d(a[0], a[1], ProfileFit(int(a[2])))),
     K(burley_profile, 3, 1, o[0] = burley_profile(a[0], a[1], a[2])),
-    K(burley_pdf, 2, 1, o[0] = burley_pdf(a[0], a[1])),
+    K(pdf_burley, 2, 1, o[0] = pdf_burley(a[0], a[1])),
     K(burley_cdf, 2, 1, o[0] = burley_cdf(a[0], a[1])),
-    K(burley_sample, 2, 1, o[0] = burley_sample(a[0], a[1])),
+    K(sample_burley, 2, 1, o[0] = sample_burley(a[0], a[1])),
     K(burley_quantile, 2, 1, o[0] = burley_quantile(a[0], a[1])),
-    K(burley_pdf_truncated, 3, 1, o[0] = burley_pdf_truncated(a[0], a[1], a[2])),
-    K(burley_sample_truncated, 3, 1, o[0] = burley_sample_truncated(a[0], a[1], a[2])),
+    K(pdf_burley_truncated, 3, 1, o[0] = pdf_burley_truncated(a[0], a[1], a[2])),
+    K(sample_burley_truncated, 3, 1, o[0] = sample_burley_truncated(a[0], a[1], a[2])),
     K(single_scattering_profile, 4, 1, o[0] = single_scattering_profile(a[0], a[1], a[2], a[3])),
     K(single_scattering_integral, 2, 1, o[0] = single_scattering_integral(a[0], a[1])),
     K(single_scattering_profile_tabulated, 4, 1, o[0] = single_scattering_profile(a[0], a[1], a[2], table_for(a[3]))),
@@ -121,19 +121,19 @@ const std::map<std::string, Kernel> kTable = {
     K(single_scattering_diffuse_scale, 1, 1, o[0] = single_scattering_diffuse_scale(a[0])),
     K(diffusion_profile, kProfileCols, 10, const DiffusionProfile p = profile_at(a); W(o, p.A); W(o + 3, p.d);
       W(o + 6, p.channel_prob); o[9] = p.r_max),
-    K(profile_eval, kProfileCols + 1, 3, W(o, profile_eval(profile_at(a), a[kProfileCols]))),
-    K(profile_pdf_radius, kProfileCols + 1, 1, o[0] = profile_pdf_radius(profile_at(a), a[kProfileCols])),
-    K(profile_pdf_area, kProfileCols + 1, 1, o[0] = profile_pdf_area(profile_at(a), a[kProfileCols])),
-    K(profile_sample, kProfileCols + 3, 7,
-      const ProfileSample s = profile_sample(profile_at(a), a[kProfileCols], a[kProfileCols + 1], a[kProfileCols + 2]);
+    K(eval_profile, kProfileCols + 1, 3, W(o, eval_profile(profile_at(a), a[kProfileCols]))),
+    K(pdf_profile_radius, kProfileCols + 1, 1, o[0] = pdf_profile_radius(profile_at(a), a[kProfileCols])),
+    K(pdf_profile_area, kProfileCols + 1, 1, o[0] = pdf_profile_area(profile_at(a), a[kProfileCols])),
+    K(sample_profile, kProfileCols + 3, 7,
+      const ProfileSample s = sample_profile(profile_at(a), a[kProfileCols], a[kProfileCols + 1], a[kProfileCols + 2]);
       o[0] = s.r; o[1] = s.phi; o[2] = s.pdf_area; W(o + 3, s.weight); o[6] = float(s.channel)),
     // -------------------------------------------------------------- probe
     K(sample_probe, kProbeCols + 4, 13, const DiffusionProfile p = profile_at(a);
       const ProbeFrame f = probe_frame_at(a, p); const float* u = a + kProbeCols;
       const ProbeRay r = sample_probe(f, p, u[0], u[1], u[2], u[3]); W(o, r.origin); W(o + 3, r.dir);
       o[6] = r.t_max; W(o + 7, r.disk_point); o[10] = r.r; o[11] = float(r.axis); o[12] = float(r.channel)),
-    K(probe_hit_pdf, kProbeCols + 6, 1, const DiffusionProfile p = profile_at(a);
-      o[0] = probe_hit_pdf(probe_frame_at(a, p), p, V(a + kProbeCols), V(a + kProbeCols + 3))),
+    K(pdf_probe_hit, kProbeCols + 6, 1, const DiffusionProfile p = profile_at(a);
+      o[0] = pdf_probe_hit(probe_frame_at(a, p), p, V(a + kProbeCols), V(a + kProbeCols + 3))),
     K(probe_hit_weight, kProbeCols + 6, 3, const DiffusionProfile p = profile_at(a);
       W(o, probe_hit_weight(probe_frame_at(a, p), p, V(a + kProbeCols), V(a + kProbeCols + 3)))),
     // -------------------------------------------------------------- bssrdf / boundary

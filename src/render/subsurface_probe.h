@@ -77,7 +77,7 @@ RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, cons
             ds.pdf = float(N + 1) / L;
         }
         const Vec3 x = o + ds.t * rs.dir;
-        const Vec3 dir_s = normalize(hg_sample(rs.dir, k.g, ua, ub));
+        const Vec3 dir_s = normalize(sample_hg(rs.dir, k.g, ua, ub));
         const Hit ex = it.trace_same_object(x, dir_s, 1e30f, sh.object);
         if (!ex.valid()) continue;
         const ExitVertex ee = exit_at(it.s, ex);

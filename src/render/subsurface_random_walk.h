@@ -61,7 +61,7 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
             const float pdf = dot(P, k.sigma_t * tr_t);
             T = T * k.sigma_s * tr_t / pdf;
             x = x + t * d;
-            d = normalize(hg_sample(d, k.g, rng.next(), rng.next()));
+            d = normalize(sample_hg(d, k.g, rng.next(), rng.next()));
         } else {  // reach the boundary: reflect back in, or leave
             const Spectrum tr_L = beer_lambert(k.sigma_t, L);
             T = T * tr_L / dot(P, tr_L);

@@ -21,7 +21,7 @@ RTSSS_HD inline float schlick_weight(float c) {
 }
 
 // GGX with per-channel Schlick Fresnel (conductor); local directions.
-RTSSS_HD inline Spectrum ggx_conductor_eval(const GGX& g, Spectrum f0, Vec3 wo, Vec3 wi) {
+RTSSS_HD inline Spectrum eval_ggx_conductor(const GGX& g, Spectrum f0, Vec3 wo, Vec3 wi) {
     if (wo.z <= 0.f || wi.z <= 0.f) return Spectrum(0.f);
     Vec3 wm = wo + wi;
     if (length_squared(wm) == 0.f) return Spectrum(0.f);
@@ -53,10 +53,10 @@ struct SurfaceBsdf {
         const Vec3 wil = fr.to_local(wi);
         if (wil.z <= 0.f || dot(wi, ng) <= 0.f) return be;
         if (has_spec) {
-            const Spectrum fs = type == MaterialType::conductor ? ggx_conductor_eval(ggx, color, wol, wil)
-                                                                : Spectrum(ggx_reflection_eval(ggx, ior, wol, wil));
+            const Spectrum fs = type == MaterialType::conductor ? eval_ggx_conductor(ggx, color, wol, wil)
+                                                                : Spectrum(eval_ggx_reflection(ggx, ior, wol, wil));
             be.f_cos += fs * wil.z;
-            be.pdf += p_spec * ggx_reflection_pdf(ggx, wol, wil);
+            be.pdf += p_spec * pdf_ggx_reflection(ggx, wol, wil);
         }
         if (has_diffuse) {
             const float fd = type == MaterialType::plastic ? (1.f - fresnel_dielectric(wil.z, ior)) : 1.f;
@@ -73,7 +73,7 @@ struct SurfaceBsdf {
         Vec3 wil;
         if (u_lobe < p_spec) {
             float pdf;
-            if (!ggx_reflection_sample(ggx, wol, u1, u2, wil, pdf)) return false;
+            if (!sample_ggx_reflection(ggx, wol, u1, u2, wil, pdf)) return false;
         } else {
             wil = sample_cosine_hemisphere(u1, u2);
         }

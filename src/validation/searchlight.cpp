@@ -64,7 +64,7 @@ void walk(const SearchlightConfig& c, uint64_t first, uint64_t count, float entr
                 ++t.truncated;
                 break;
             }
-            dir = normalize(hg_sample(dir, c.g, rng.next_float(), rng.next_float()));
+            dir = normalize(sample_hg(dir, c.g, rng.next_float(), rng.next_float()));
         }
     }
 }

@@ -40,24 +40,24 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     Vec3 wt;
     acc += refract(wo, n, 1.4f, wt) ? wt.z : 0.f;
 
-    acc += lambert_reflection_eval(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, 1)).x +
-           lambert_reflection_pdf(Vec3(0, 0, 1), Vec3(0, 0, 1)) + lambert_reflection_sample(Vec3(0, 0, 1), u0, u1).z;
-    acc += lambert_transmission_eval(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, -1)).x +
-           lambert_transmission_pdf(Vec3(0, 0, 1), Vec3(0, 0, -1)) +
-           lambert_transmission_sample(Vec3(0, 0, 1), u0, u1).z;
+    acc += eval_lambert_reflection(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, 1)).x +
+           pdf_lambert_reflection(Vec3(0, 0, 1), Vec3(0, 0, 1)) + sample_lambert_reflection(Vec3(0, 0, 1), u0, u1).z;
+    acc += eval_lambert_transmission(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, -1)).x +
+           pdf_lambert_transmission(Vec3(0, 0, 1), Vec3(0, 0, -1)) +
+           sample_lambert_transmission(Vec3(0, 0, 1), u0, u1).z;
 
     const GGX ggx(roughness_to_alpha(0.4f), roughness_to_alpha(0.5f));
     const Vec3 lo = f.to_local(wo);
     acc += ggx.D(Vec3(0, 0, 1)) + ggx.G1(lo) + ggx.G(lo, lo) + ggx.lambda(lo) + ggx.D_visible(lo, Vec3(0, 0, 1));
-    acc += ggx.sample_visible_normal(lo, u0, u1).z + ggx_reflection_eval(ggx, 1.4f, lo, lo) +
-           ggx_reflection_pdf(ggx, lo, lo);
+    acc += ggx.sample_visible_normal(lo, u0, u1).z + eval_ggx_reflection(ggx, 1.4f, lo, lo) +
+           pdf_ggx_reflection(ggx, lo, lo);
     Vec3 wi;
     float pdf;
-    acc += ggx_reflection_sample(ggx, lo, u0, u1, wi, pdf) ? pdf : 0.f;
+    acc += sample_ggx_reflection(ggx, lo, u0, u1, wi, pdf) ? pdf : 0.f;
 
     float hg_pdf_value = 0.f;
-    acc += hg_phase(0.3f, 0.5f) + hg_sample_cos_theta(u0, 0.5f) + hg_sample(n, 0.5f, u0, u1, &hg_pdf_value).x +
-           hg_pdf_value + hg_pdf(n, n, 0.5f);
+    acc += eval_hg(0.3f, 0.5f) + sample_hg_cos_theta(u0, 0.5f) + sample_hg(n, 0.5f, u0, u1, &hg_pdf_value).x +
+           hg_pdf_value + pdf_hg(n, n, 0.5f);
 
     SubsurfaceMaterial m;
     const MaterialCheck check = validate(m);
@@ -67,16 +67,16 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
            surface_albedo_from_coefficients(0.1f, 1.f) + k.sigma_t.x;
 
     acc += burley_scaling_factor(0.5f, ProfileFit::searchlight_dmfp) + burley_d(1.f, 0.5f, ProfileFit::perpendicular_mfp);
-    acc += burley_profile(0.3f, 0.5f, 1.f) + burley_pdf(0.3f, 1.f) + burley_cdf(0.3f, 1.f) + burley_sample(u0, 1.f) +
-           burley_quantile(0.9f, 1.f) + burley_pdf_truncated(0.3f, 1.f, 2.f) + burley_sample_truncated(u0, 1.f, 2.f);
+    acc += burley_profile(0.3f, 0.5f, 1.f) + pdf_burley(0.3f, 1.f) + burley_cdf(0.3f, 1.f) + sample_burley(u0, 1.f) +
+           burley_quantile(0.9f, 1.f) + pdf_burley_truncated(0.3f, 1.f, 2.f) + sample_burley_truncated(u0, 1.f, 2.f);
     acc += single_scattering_profile(0.3f, 1.f, 0.9f, 0.3f) + transport_mfp(k, 0);
     const DiffusionProfile prof = make_diffusion_profile(k, ProfileFit::diffuse_transmission_mfp, true);
-    acc += profile_eval(prof, 0.3f).y + profile_pdf_radius(prof, 0.3f) + profile_pdf_area(prof, 0.3f);
-    acc += float(profile_sample_radius(prof, u0, u1)) + profile_sample(prof, u0, u1, u2).weight.z;
+    acc += eval_profile(prof, 0.3f).y + pdf_profile_radius(prof, 0.3f) + pdf_profile_area(prof, 0.3f);
+    acc += float(sample_profile_radius(prof, u0, u1)) + sample_profile(prof, u0, u1, u2).weight.z;
 
     const ProbeFrame pf = make_probe_frame(ProbeKernel::three_axis, Vec3(0.f), n, wo, prof);
     const ProbeRay ray = sample_probe(pf, prof, u0, u1, u2, u3);
-    acc += ray.t_max + probe_hit_pdf(pf, prof, ray.disk_point, n) + probe_hit_weight(pf, prof, ray.disk_point, n).x;
+    acc += ray.t_max + pdf_probe_hit(pf, prof, ray.disk_point, n) + probe_hit_weight(pf, prof, ray.disk_point, n).x;
 
     const SubsurfaceBoundary b = SubsurfaceBoundary::dielectric(1.4f);
     const SubsurfaceBoundary bd = SubsurfaceBoundary::diffuse();
