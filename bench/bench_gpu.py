@@ -154,6 +154,13 @@ def frame_times(scene, name):
     if "kernel_registers" in st:
         RESULTS["render_kernel_registers"] = st["kernel_registers"]
         RESULTS["render_kernel_local_bytes"] = st["kernel_local_bytes"]
+        # The RTXCR study switches: their own kernel since 0.2 (the same one before). Its
+        # registers, and its frame at real-time settings with every switch on.
+        rs = render(scene, spp=9, integrator="rtsss", seed=1, device="cuda", rtxcr=True, **{probes: 4},
+                    transmission_samples=1, scattering_samples=4, **FRAME_CONFIGS["realtime"], **BUILDER)
+        RESULTS["study_kernel_registers"] = rs.stats["kernel_registers"]
+        RESULTS["study_kernel_local_bytes"] = rs.stats["kernel_local_bytes"]
+        RESULTS[f"{name}_realtime_rtxcr_frame_ms"] = rs.stats["mean_frame_ms"]
     RESULTS[f"{name}_first_frame_ms"] = st["first_frame_ms"]
     RESULTS[f"{name}_bvh_build_ms"] = st["build_ms"]
     RESULTS[f"{name}_device_mib"] = st["device_bytes"] / 2**20

@@ -92,9 +92,12 @@ CASES = [
 ]
 
 
-def run():
+def run(device="cpu"):
     out = {}
     for name, make, integ, spp, opts in CASES:
+        if device != "cpu":
+            opts = {k: v for k, v in opts.items() if k != "tracer"}
+            opts["device"] = device
         r = rtsss.render(make(), spp=spp, integrator=integ, seed=3, threads=2, **opts)
         for k in sorted(r.aovs):
             a = np.ascontiguousarray(r.aovs[k], dtype=np.float32)
@@ -107,8 +110,13 @@ def run():
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--compare", help="a JSON file from an earlier run: list the layers that differ")
+    ap.add_argument("--device", default="cpu", help="cpu (default) or cuda")
+    ap.add_argument("--out", help="write the hashes to this JSON file as well")
     a = ap.parse_args()
-    now = run()
+    now = run(a.device)
+    if a.out:
+        with open(a.out, "w") as f:
+            json.dump(now, f, indent=1)
     if not a.compare:
         json.dump(now, sys.stdout, indent=1)
         return 0
@@ -116,7 +124,7 @@ def main():
     bad = [k for k in before if not k.endswith("_mean") and before[k] != now.get(k)]
     for k in bad:
         case = k.split("/")[0]
-        print(f"DIFFERS {k}: mean {before[case + '/_mean']:.6g} -> {now.get(case + '/_mean')}")
+        print(f"DIFFERS {k}: mean of colour {before[case + '/_mean']:.9g} -> {now.get(case + '/_mean'):.9g}")
     missing = [k for k in before if k not in now]
     print(f"{len(before) - len(bad)} of {len(before)} entries identical; {len(bad)} differ; {len(missing)} missing")
     return 1 if bad else 0
