@@ -20,6 +20,15 @@ JADE = {"type": "subsurface", "transmission_color": [0.55, 0.85, 0.6], "scatteri
         "scale": 0.003, "anisotropy": 0.2, "roughness": 0.25, "ior": 1.5}
 
 
+def _envmap_strength_key() -> str:
+    """'strength' since 0.2, 'scale' before (bench/gpu.sh times older builds with these scenes)."""
+    import rtsss.scene
+    return "strength" if "strength" in getattr(rtsss.scene, "_LIGHTS", {}).get("envmap", {"strength": 0}) else "scale"
+
+
+ENVMAP_STRENGTH = _envmap_strength_key()
+
+
 def asset(name: str) -> Path | None:
     p = ASSETS / name
     return p if p.exists() else None
@@ -30,7 +39,7 @@ def _lights(backlight_at, env=True):
               {"type": "directional", "direction": [-0.3, -0.5, -1.0], "irradiance": [1.5, 1.5, 1.5]}]
     hdr = asset("venice_sunset_1k.hdr")
     if env and hdr is not None:
-        lights.append({"type": "envmap", "file": str(hdr), "scale": 0.3, "rotation": 0.0})
+        lights.append({"type": "envmap", "file": str(hdr), ENVMAP_STRENGTH: 0.3, "rotation": 0.0})
     else:
         lights.append({"type": "constant", "radiance": [0.1, 0.1, 0.12]})
     return lights

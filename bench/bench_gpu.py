@@ -220,7 +220,7 @@ def textured_parity():
                       "skin": dict(asset_scenes.SKIN, transmission_color={"texture": tex}, scale=0.05)},
         "shapes": [{"type": "plane", "center": [0, -0.5, 0], "size": [3, 3], "material": "t"},
                    {"type": "sphere", "center": [0, 0.2, 0], "radius": 0.6, "material": "skin"}],
-        "lights": [{"type": "envmap", "image": env, "scale": 1.0, "rotation": 30.0}]})
+        "lights": [{"type": "envmap", "image": env, "strength": 1.0, "rotation": 30.0}]})
     cpu_gpu_parity("textured", s, ("path", "rtsss"), seed=7)
 
 

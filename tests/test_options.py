@@ -116,3 +116,32 @@ def test_cli_lists_every_option(capsys):
         assert o["name"] in out
     assert cli_main(["options", "--markdown"]) == 0
     assert capsys.readouterr().out.strip() == options.markdown_table().strip()
+
+
+def test_docs_material_defaults_are_the_cores():
+    """docs/scene.md's material tables show the core's defaults (one set of defaults)."""
+    import json
+    import re
+    doc = (REPO / "docs" / "scene.md").read_text()
+    core = _core.material_defaults()
+    for mtype, fields in core.items():
+        section = re.search(rf"### `{mtype}`\n(.*?)\n###", doc, re.S).group(1)
+        for key, want in fields.items():
+            row = re.search(rf"^\| `{key}` \| [^|]* \| `([^`]*)` \|", section, re.M)
+            assert row, f"docs/scene.md: material {mtype} has no row for {key}"
+            got = json.loads(row.group(1))
+            assert np.allclose(np.broadcast_to(got, np.shape(want)), want, atol=5e-7), (mtype, key, got, want)
+
+
+def test_envmap_scale_is_a_deprecated_name_of_strength():
+    from rtsss import Scene
+    env = np.ones((4, 8, 3), np.float32)
+    base = {"camera": {"position": [0, 0, 3], "look_at": [0, 0, 0]}, "film": {"width": 4, "height": 4},
+            "materials": {"d": {"type": "diffuse"}}, "shapes": [{"type": "sphere", "material": "d"}]}
+    with pytest.warns(FutureWarning, match=r"lights\[0\]\.scale is deprecated for an envmap: it is now called "
+                                           "'strength'"):
+        old = Scene.from_dict(dict(base, lights=[{"type": "envmap", "image": env, "scale": 2.0}]))
+    new = Scene.from_dict(dict(base, lights=[{"type": "envmap", "image": env, "strength": 2.0}]))
+    assert old.lights == new.lights or str(old.lights) == str(new.lights)
+    with pytest.raises(ValueError, match="give 'strength' only"):
+        Scene.from_dict(dict(base, lights=[{"type": "envmap", "image": env, "scale": 2.0, "strength": 1.0}]))

@@ -149,7 +149,7 @@ def test_environment_lights(kind):
         E = np.pi * 0.7
         if kind == "envmap_top":  # bright upper hemisphere, black lower one
             img[16:] = 0.0
-        light = {"type": "envmap", "image": img, "scale": 1.0, "rotation": 0.0}
+        light = {"type": "envmap", "image": img, "strength": 1.0, "rotation": 0.0}
     expect([light], E * np.ones(3), spp=256, rel_floor=5e-3)
 
 
@@ -177,7 +177,7 @@ def test_several_environment_lights_add_up(depth):
     img = np.full((32, 64, 3), 0.7, np.float32)
     img[16:] = 0.0
     lights = [{"type": "constant", "radiance": [0.3, 0.3, 0.3]},
-              {"type": "envmap", "image": img, "scale": 1.0, "rotation": 0.0},
+              {"type": "envmap", "image": img, "strength": 1.0, "rotation": 0.0},
               {"type": "constant", "radiance": [0.2, 0.2, 0.2]}]
     r = run(plane_scene(lights), "path", 256, seed=5 + depth, max_depth=depth)
     m, se = mean_and_se(r.color)

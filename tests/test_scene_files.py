@@ -117,12 +117,12 @@ def test_texture_values_are_checked():
 
 def test_envmap_from_png(tmp_path):
     write_png(tmp_path / "sky.png", np.full((4, 8, 3), 255))
-    d = mutated(("lights", [{"type": "envmap", "file": "sky.png", "scale": 2.0, "rotation": 90}]))
+    d = mutated(("lights", [{"type": "envmap", "file": "sky.png", "strength": 2.0, "rotation": 90}]))
     light = load(d, base_dir=tmp_path).to_core()["lights"][0]
-    assert set(light) == {"type", "image", "scale", "rotation"}
+    assert set(light) == {"type", "image", "strength", "rotation"}
     assert light["image"].shape == (4, 8, 3) and light["image"].dtype == np.float32
     np.testing.assert_allclose(light["image"], 1.0)
-    assert (light["scale"], light["rotation"]) == (2.0, 90.0)
+    assert (light["strength"], light["rotation"]) == (2.0, 90.0)
 
 
 @needs_imageio

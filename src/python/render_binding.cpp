@@ -123,7 +123,7 @@ Light light(nb::handle d, const std::string& path, std::vector<std::vector<float
     } else if (type == "envmap") {
         L.type = LightType::envmap;
         L.image = image(item(d, "image", path), images, path + ".image");
-        L.scale = number(d, "scale", path);
+        L.strength = number(d, "strength", path);
         L.rotation = number(d, "rotation", path) * kPi / 180.f;
     } else {
         fail(path + ".type", "unknown light type '" + type + "'");

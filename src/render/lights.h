@@ -41,7 +41,7 @@ RTSSS_HD inline Spectrum eval_environment(const Light& L, Vec3 dir) {
     const int x = imax(0, imin(int(u * float(L.image.width)), L.image.width - 1));
     const int y = imax(0, imin(int(v * float(L.image.height)), L.image.height - 1));
     const float* p = L.image.data + 3 * (size_t(y) * size_t(L.image.width) + size_t(x));
-    return Spectrum(p[0], p[1], p[2]) * L.scale;
+    return Spectrum(p[0], p[1], p[2]) * L.strength;
 }
 
 RTSSS_HD inline int find_interval(const float* cdf, int n, float u) {  // cdf has n + 1 entries
@@ -92,7 +92,7 @@ RTSSS_HD inline LightSample sample_environment(const Light& L, float u1, float u
     const float st = sinf(v * kPi);
     s.pdf = st > 0.f ? p_row * p_col * float(W) * float(H) / (2.f * kPi * kPi * st) : 0.f;
     const float* p = L.image.data + 3 * (size_t(y) * size_t(W) + size_t(x));
-    s.Li = Spectrum(p[0], p[1], p[2]) * L.scale;
+    s.Li = Spectrum(p[0], p[1], p[2]) * L.strength;
     s.valid = s.pdf > 0.f;
     return s;
 }

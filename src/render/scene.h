@@ -64,7 +64,7 @@ struct Light {
     // envmap: image, rotation and the sampling tables (marginal over rows,
     // conditional over columns within each row).
     Texture image;
-    float scale = 1.f, rotation = 0.f;  // rotation in radians about +Y
+    float strength = 1.f, rotation = 0.f;  // radiance multiplier; rotation in radians about +Y
     const float* marginal_cdf = nullptr;     // height + 1 entries
     const float* conditional_cdf = nullptr;  // height * (width + 1) entries
     float distribution_integral = 0.f;

@@ -27,7 +27,7 @@ from .files import _check_image, _import_trimesh, _reason, _resolve, read_json, 
 from .geometry import (_Geometry, _check_indices, _check_unit_normals, _compact, _drop_degenerate,
                        _transform_geometry, closure, icosphere, quad, signed_volume)
 from .gltf import gltf_scene_dict
-from .schema import (_CAMERA, _FILM, _LIGHTS, _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys,
+from .schema import (_renamed_envmap_key, _CAMERA, _FILM, _LIGHTS, _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys,
                      _check_range, _choice, _expect_list, _expect_object, _Range, _read_object, _read_typed,
                      _TextureRef)
 
@@ -412,6 +412,7 @@ class Scene:
 
     def _read_light(self, value, path: str) -> dict:
         """Validates a light dict and adds it in core form."""
+        value = _renamed_envmap_key(value, path)
         light = _read_typed(value, path, _LIGHTS)
         kind = light["type"]
         if kind == "directional":
@@ -522,7 +523,7 @@ _CORE_LIGHT_KEYS = {
     "spot": ("position", "direction", "intensity", "cone_angle", "falloff_angle"),
     "sphere": ("center", "radius", "radiance"),
     "constant": ("radiance",),
-    "envmap": ("image", "scale", "rotation"),
+    "envmap": ("image", "strength", "rotation"),
 }
 
 

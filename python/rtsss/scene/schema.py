@@ -11,6 +11,7 @@ geometry.py, because the schema tables use them.
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
@@ -396,7 +397,22 @@ _LIGHTS = {
                       "radiance": _Field(_rgb())}),
     "constant": _typed({"radiance": _Field(_rgb())}),
     "envmap": _typed({"file": _Field(_string, None), "image": _Field(_anything, None),
-                      "scale": _Field(_number(NONNEGATIVE), 1.0), "rotation": _Field(_number(), 0.0)}),
+                      "strength": _Field(_number(NONNEGATIVE), 1.0), "rotation": _Field(_number(), 0.0)}),
 }
+def _renamed_envmap_key(value, path: str):
+    """An envmap's radiance multiplier was `scale` before 0.2 (a third meaning of
+    `scale` in one file, beside the material's mean free path and the
+    transform's size): read it as `strength`, with a FutureWarning."""
+    if not isinstance(value, Mapping) or value.get("type") != "envmap" or "scale" not in value:
+        return value
+    if "strength" in value:
+        _error(path, "give 'strength' only ('scale' is its deprecated name)")
+    warnings.warn(f"{path}.scale is deprecated for an envmap: it is now called 'strength'", FutureWarning,
+                  stacklevel=5)
+    value = dict(value)
+    value["strength"] = value.pop("scale")
+    return value
+
+
 _TOP = ("camera", "film", "integrator", "materials", "shapes", "lights")
 MATERIAL_TYPES, SHAPE_TYPES, LIGHT_TYPES = tuple(_MATERIALS), tuple(_SHAPES), tuple(_LIGHTS)
