@@ -87,3 +87,27 @@ def test_file_and_function_length(path):
     funcs = python_functions(text) if path.suffix == ".py" else cpp_functions(text)
     long = [(name, line, ln) for name, line, ln in funcs if ln > MAX_FUNCTION]
     assert not long, f"{path.relative_to(ROOT)}: functions over {MAX_FUNCTION} lines: {long}"
+
+
+def call_arguments(text: str):
+    """(name, argument text) of every call f(...) in `text`, parentheses matched."""
+    for m in re.finditer(r"([A-Za-z_]\w*)\s*\(", text):
+        depth, i = 1, m.end()
+        while i < len(text) and depth:
+            depth += {"(": 1, ")": -1}.get(text[i], 0)
+            i += 1
+        yield m.group(1), text[m.end():i - 1]
+
+
+def test_no_call_draws_twice_from_the_sampler():
+    """C++ leaves the evaluation order of a call's arguments open: f(rng.next(), rng.next())
+    draws in one order under g++ and another under nvcc, and the CPU and GPU backends
+    then trace different paths from the same seed. Each draw is its own statement."""
+    assert [n for n, a in call_arguments("f(rng.next(), g(2), rng.next())") if a.count("rng.next()") > 1] == ["f"]
+    bad = []
+    for p in sources((".h", ".cpp", ".cu")):
+        text = strip_cpp(p.read_text())
+        for name, args in call_arguments(text):
+            if name != "next" and args.count("rng.next()") > 1:
+                bad.append(f"{p.relative_to(ROOT)}: {name}({' '.join(args.split())[:60]})")
+    assert not bad, f"several rng.next() in one call: {bad}"

@@ -163,7 +163,12 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
         return Next::delta_exit;
     }
     const Frame fe = Frame::from_normal(e.ns);
-    const Vec3 wl = sample_cosine_hemisphere(rng.next(), rng.next());
+    // Two draws, each its own statement: C++ leaves the order of a call's
+    // arguments open, so rng.next() twice in one call gave different paths
+    // under g++ and nvcc. u2 first: the order g++ drew them in.
+    const float u2 = rng.next();
+    const float u1 = rng.next();
+    const Vec3 wl = sample_cosine_hemisphere(u1, u2);
     const Vec3 wi = fe.to_world(wl);
     if (dot(wi, e.ng) <= 0.f || wl.z <= 0.f) return Next::stop;
     ps.beta = ps.beta * e.weight * (sb.entry_weight(wl.z) / p_pick);

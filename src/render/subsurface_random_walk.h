@@ -16,7 +16,9 @@ RTSSS_HD bool random_walk_entry(const Integrator<Tracer, Policy>& it, const Surf
                                 RefractionSample& rs) {
     const bool matched = it.opt.interface == InterfaceModel::index_matched;
     const bool smooth = it.opt.interface == InterfaceModel::smooth_dielectric;
-    rs = sample_refraction_diffuse(sh.ng, wo, rng.next(), rng.next(), b);
+    const float u1 = rng.next();  // (one statement each: see continue_path in path.h)
+    const float u0 = rng.next();
+    rs = sample_refraction_diffuse(sh.ng, wo, u0, u1, b);
     if (matched) {  // no interface: light goes straight in
         rs.dir = -wo;
         rs.weight = Spectrum(1.f);
@@ -61,7 +63,9 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
             const float pdf = dot(P, k.sigma_t * tr_t);
             T = T * k.sigma_s * tr_t / pdf;
             x = x + t * d;
-            d = normalize(sample_hg(d, k.g, rng.next(), rng.next()));
+            const float u2 = rng.next();  // (one statement each: see continue_path in path.h)
+            const float u1 = rng.next();
+            d = normalize(sample_hg(d, k.g, u1, u2));
         } else {  // reach the boundary: reflect back in, or leave
             const Spectrum tr_L = beer_lambert(k.sigma_t, L);
             T = T * tr_L / dot(P, tr_L);
