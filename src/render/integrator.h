@@ -42,42 +42,20 @@ struct Sampler {
     RTSSS_HD float next() { return rng.next_float(); }
 };
 
-// ---------------------------------------------------------------- geometry
-struct SurfaceHit {
-    Vec3 p, ng, ns;   // position, geometric normal (outward by winding), shading normal (ng's side)
-    float u = 0.f, v = 0.f;
-    int tri = -1, material = 0, object = 0;
-    bool has_uv = false;
+// What a path carries from vertex to vertex.
+struct PathState {
+    Vec3 o, d;              // the ray to trace next
+    Spectrum beta{1.f};     // throughput
+    float prev_pdf = 0.f;   // solid-angle pdf of the last continuation, for emitter MIS
+    bool prev_delta = true;  // camera ray (or a delta lobe): emitters found count fully
+    Vec3 prev_p;            // the vertex the ray left
+    int comp = kNone;       // component of the subsurface response this path belongs to
 };
 
-RTSSS_HD inline SurfaceHit make_surface(const SceneView& s, const Hit& h) {
-    SurfaceHit sh;
-    sh.tri = h.tri;
-    const int i0 = s.indices[3 * h.tri], i1 = s.indices[3 * h.tri + 1], i2 = s.indices[3 * h.tri + 2];
-    const float b0 = 1.f - h.u - h.v;
-    sh.p = b0 * vertex(s, i0) + h.u * vertex(s, i1) + h.v * vertex(s, i2);
-    sh.ng = triangle_normal(s, h.tri);
-    sh.ns = sh.ng;
-    if (s.tri_has_normals[h.tri]) {
-        auto N = [&](int i) { return Vec3(s.normals[3 * i], s.normals[3 * i + 1], s.normals[3 * i + 2]); };
-        const Vec3 n = b0 * N(i0) + h.u * N(i1) + h.v * N(i2);
-        if (length_squared(n) > 0.f) {
-            sh.ns = normalize(n);
-            if (dot(sh.ns, sh.ng) < 0.f) sh.ns = -sh.ns;
-        }
-    }
-    if (s.tri_has_uvs[h.tri]) {
-        sh.has_uv = true;
-        sh.u = b0 * s.uvs[2 * i0] + h.u * s.uvs[2 * i1] + h.v * s.uvs[2 * i2];
-        sh.v = b0 * s.uvs[2 * i0 + 1] + h.u * s.uvs[2 * i1 + 1] + h.v * s.uvs[2 * i2 + 1];
-    }
-    sh.material = s.tri_material[h.tri];
-    sh.object = s.tri_object[h.tri];
-    return sh;
-}
-
-RTSSS_HD inline Spectrum base_color(const Material& m, const SurfaceHit& sh) {
-    return (m.texture.valid() && sh.has_uv) ? m.texture.eval(sh.u, sh.v) : m.color;
+RTSSS_HD inline void accumulate(PixelSample& out, Spectrum L, int comp) {
+    if (!is_finite(L)) return;
+    out.color += L;
+    if (comp != kNone) out.component[comp] += L;
 }
 
 // ---------------------------------------------------------------- the integrator

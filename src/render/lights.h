@@ -119,17 +119,6 @@ RTSSS_HD inline float sphere_light_pdf(const Light& L, Vec3 p) {
     return 1.f / (kTwoPi * (1.f - cos_max));
 }
 
-// ---------------------------------------------------------------- triangles
-RTSSS_HD inline Vec3 vertex(const SceneView& s, int v) { return {s.positions[3 * v], s.positions[3 * v + 1], s.positions[3 * v + 2]}; }
-RTSSS_HD inline float triangle_area(const SceneView& s, int tri) {
-    const Vec3 a = vertex(s, s.indices[3 * tri]), b = vertex(s, s.indices[3 * tri + 1]), c = vertex(s, s.indices[3 * tri + 2]);
-    return 0.5f * length(cross(b - a, c - a));
-}
-RTSSS_HD inline Vec3 triangle_normal(const SceneView& s, int tri) {
-    const Vec3 a = vertex(s, s.indices[3 * tri]), b = vertex(s, s.indices[3 * tri + 1]), c = vertex(s, s.indices[3 * tri + 2]);
-    return normalize(cross(b - a, c - a));
-}
-
 // Solid-angle pdf of sampling point q (normal nq) on mesh light L from p.
 RTSSS_HD inline float mesh_light_pdf(const Light& L, Vec3 p, Vec3 q, Vec3 nq) {
     const Vec3 d = q - p;
@@ -274,6 +263,42 @@ RTSSS_HD inline int nearest_sphere_light(const SceneView& s, Vec3 o, Vec3 d, flo
         if (t > 0.f) { t_max = t; sphere = i; }
     }
     return sphere;
+}
+
+// Step 1 of every path: the emitters that the ray (o, d) found, its nearest
+// surface being h. Each adds found(Le, w): its radiance and its MIS weight
+// against next-event estimation from the previous vertex (prev_*). True
+// when the path ends here: an analytic sphere light, the environment past
+// the scene (every environment light, each weighted on its own), or an
+// emissive triangle (emitters are black: nothing continues from them).
+template <class Found>
+RTSSS_HD bool add_emitters(const SceneView& s, Vec3 o, Vec3 d, const Hit& h, bool prev_delta, float prev_pdf,
+                           Vec3 prev_p, const Found& found) {
+    float t_light = h.valid() ? h.t : 1e30f;
+    const int sphere = nearest_sphere_light(s, o, d, t_light);
+    if (sphere >= 0) {
+        const Light& L = s.lights[sphere];
+        found(L.color, emitter_mis_weight(s, prev_delta, prev_pdf, [&] { return sphere_light_pdf(L, prev_p); }));
+        return true;
+    }
+    if (!h.valid()) {
+        for (int i = 0; i < s.light_count; ++i) {
+            const Light& L = s.lights[i];
+            if (L.type != LightType::constant && L.type != LightType::envmap) continue;
+            found(eval_environment(L, d), emitter_mis_weight(s, prev_delta, prev_pdf, [&] { return environment_pdf(L, d); }));
+        }
+        return true;
+    }
+    const int light_id = s.tri_light[h.tri];
+    if (light_id < 0) return false;
+    const SurfaceHit sh = make_surface(s, h);
+    if (dot(sh.ng, d) < 0.f || s.lights[light_id].two_sided) {
+        const Spectrum Le(s.tri_emission[3 * sh.tri], s.tri_emission[3 * sh.tri + 1], s.tri_emission[3 * sh.tri + 2]);
+        found(Le, emitter_mis_weight(s, prev_delta, prev_pdf, [&] {
+            return mesh_light_pdf(s.lights[light_id], prev_p, sh.p, sh.ng);
+        }));
+    }
+    return true;
 }
 
 }  // namespace rtsss::render

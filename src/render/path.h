@@ -1,127 +1,15 @@
 // The path loop of the three integrators (integrator.h has the model), as a
-// sequence of named steps: find the next surface, add emitters it found,
-// shade the surface lobes, run the subsurface estimator, continue from the
-// surface or from one exit vertex, Russian roulette.
+// sequence of named steps, each in the file of its concept:
+//   1. the next surface, and the emitters the ray found    lights.h           add_emitters
+//   2. the surface lobes there, lit by next-event          surface_bsdf.h     surface_lobes, next_event
+//   3. the subsurface estimator, its exit vertices lit      subsurface_estimator.h  subsurface_exits
+//   4. the next ray: the surface lobes or one exit vertex   here               continue_path
+//   5. Russian roulette                                     here               russian_roulette
 #pragma once
 
-#include "subsurface_probe.h"
-#include "subsurface_random_walk.h"
+#include "subsurface_estimator.h"
 
 namespace rtsss::render {
-
-// What a path carries from vertex to vertex.
-struct PathState {
-    Vec3 o, d;              // the ray to trace next
-    Spectrum beta{1.f};     // throughput
-    float prev_pdf = 0.f;   // solid-angle pdf of the last continuation, for emitter MIS
-    bool prev_delta = true;  // camera ray (or a delta lobe): emitters found count fully
-    Vec3 prev_p;            // the vertex the ray left
-    int comp = kNone;       // component of the subsurface response this path belongs to
-};
-
-RTSSS_HD inline void accumulate(PixelSample& out, Spectrum L, int comp) {
-    if (!is_finite(L)) return;
-    out.color += L;
-    if (comp != kNone) out.component[comp] += L;
-}
-
-// Step 1: emitters the ray found, or the environment past the scene. True
-// when the path ends here (emitters are black: nothing continues from them).
-template <class Tracer, class Policy>
-RTSSS_HD bool add_emitters(const Integrator<Tracer, Policy>& it, const PathState& ps, const Hit& h, int depth,
-                           PixelSample& out) {
-    const SceneView& s = it.s;
-    float t_light = h.valid() ? h.t : 1e30f;
-    const int sphere = nearest_sphere_light(s, ps.o, ps.d, t_light);
-    if (sphere >= 0) {
-        const Light& L = s.lights[sphere];
-        const float w = emitter_mis_weight(s, ps.prev_delta, ps.prev_pdf, [&] { return sphere_light_pdf(L, ps.prev_p); });
-        accumulate(out, ps.beta * L.color * w, ps.comp);
-        if (depth == 0) out.emission += L.color;
-        return true;
-    }
-    if (!h.valid()) {  // every environment light adds its radiance, each MIS-weighted on its own
-        for (int i = 0; i < s.light_count; ++i) {
-            const Light& L = s.lights[i];
-            if (L.type != LightType::constant && L.type != LightType::envmap) continue;
-            const Spectrum Le = eval_environment(L, ps.d);
-            const float w = emitter_mis_weight(s, ps.prev_delta, ps.prev_pdf, [&] { return environment_pdf(L, ps.d); });
-            accumulate(out, ps.beta * Le * w, ps.comp);
-            if (depth == 0) out.emission += Le;
-        }
-        return true;
-    }
-    const int light_id = s.tri_light[h.tri];
-    if (light_id < 0) return false;
-    const SurfaceHit sh = make_surface(s, h);
-    if (dot(sh.ng, ps.d) < 0.f || s.lights[light_id].two_sided) {
-        const Spectrum Le(s.tri_emission[3 * sh.tri], s.tri_emission[3 * sh.tri + 1], s.tri_emission[3 * sh.tri + 2]);
-        const float w = emitter_mis_weight(s, ps.prev_delta, ps.prev_pdf, [&] {
-            return mesh_light_pdf(s.lights[light_id], ps.prev_p, sh.p, sh.ng);
-        });
-        accumulate(out, ps.beta * Le * w, ps.comp);
-        if (depth == 0) out.emission += Le;
-    }
-    return true;
-}
-
-// Step 2: the surface model at a vertex. A subsurface material whose volume
-// an estimator handles here keeps its specular layer only (and none with
-// randomwalk's smooth dielectric, which reflects by itself); elsewhere it is
-// Lambertian with albedo transmission_color.
-template <class Tracer, class Policy>
-RTSSS_HD bool runs_subsurface(const Integrator<Tracer, Policy>& it, const Material& m, bool front, int depth) {
-    const IntegratorOptions& opt = it.opt;
-    return m.type == MaterialType::subsurface && opt.type != IntegratorType::path && front &&
-           (depth == 0 || opt.sss_indirect) &&
-           (opt.type == IntegratorType::randomwalk || opt.diffusion || opt.transmission || opt.single_scattering);
-}
-
-template <class Tracer, class Policy>
-RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const Material& m, Spectrum color, Vec3 ns,
-                                   Vec3 ng, Vec3 wo, bool sss_here) {
-    const bool subsurface = m.type == MaterialType::subsurface;
-    const bool smooth_interface = it.opt.type == IntegratorType::randomwalk &&
-                                  it.opt.interface == InterfaceModel::smooth_dielectric && sss_here;
-    const bool has_spec = (subsurface && it.opt.specular && !smooth_interface) || m.type == MaterialType::plastic ||
-                          m.type == MaterialType::conductor;
-    const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
-                             (subsurface && !sss_here);
-    return make_surface_bsdf(m, color, ns, ng, wo, has_spec, has_diffuse);
-}
-
-// Step 3: the subsurface estimator at a front-facing subsurface vertex. Every
-// exit vertex is lit as it comes and offered to the reservoir.
-template <class Tracer, class Policy>
-RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
-                               Spectrum color, Vec3 ng, Vec3 wo, const PathState& ps, int depth, bool last,
-                               Sampler& rng, PixelSample& out, ExitReservoir& res) {
-    const IntegratorOptions& opt = it.opt;
-    const SubsurfaceBoundary sb = it.boundary(m);
-    SubsurfaceCoefficients k = m.coeffs;
-    DiffusionProfile prof = opt.single_scattering ? m.profile : m.profile_full;
-    if (m.texture.valid() && sh.has_uv) {  // per-point coefficients from the texture
-        SubsurfaceMaterial sm = m.sss;
-        sm.transmission_color = vmin(vmax(color, Spectrum(0.f)), Spectrum(1.f));
-        k = compute_coefficients(sm);
-        const float rmax = m.profile.r_max;
-        prof = make_diffusion_profile(k, ProfileFit(m.profile_fit), opt.single_scattering, 0.999f, rmax, m.ss_scale);
-        prof.ss_table = m.profile.ss_table;  // g is not textured: the material's table holds
-    }
-    CenterLight cl;
-    if (it.rtxcr_center_light()) cl = center_light(it, sh.p, sh.ng, rng);
-    auto emit = [&](const ExitVertex& e) {
-        if (is_black(e.weight) || !is_finite(e.weight)) return;
-        accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl), depth == 0 ? e.component : ps.comp);
-        res.add(e, rng.next());
-    };
-    if (opt.type == IntegratorType::randomwalk) {
-        randomwalk_exit(it, sh, m, k, wo, rng, emit);
-    } else {
-        const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
-        rtsss_exits(it, sh, m, k, prof, wo, w_out, rng, emit);
-    }
-}
 
 // Step 4: the next ray, from the surface lobes (probability p_surface) or
 // from the exit vertex the reservoir kept.
@@ -202,7 +90,11 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
     ps.prev_p = o;
     for (int depth = 0;; ++depth) {
         const Hit h = it.tr.intersect(ps.o, ps.d, 0.f, 1e30f);
-        if (add_emitters(it, ps, h, depth, out)) break;
+        auto found = [&](Spectrum Le, float w) {
+            accumulate(out, ps.beta * Le * w, ps.comp);
+            if (depth == 0) out.emission += Le;
+        };
+        if (add_emitters(s, ps.o, ps.d, h, ps.prev_delta, ps.prev_pdf, ps.prev_p, found)) break;
         const SurfaceHit sh = make_surface(s, h);
         const Material& m = s.materials[sh.material];
         const Vec3 wo = -ps.d;

@@ -5,6 +5,8 @@
 
 #include <rtsss/rtsss.h>
 
+#include "tracer.h"
+
 namespace rtsss::render {
 
 RTSSS_HD inline int imin(int a, int b) { return a < b ? a : b; }
@@ -100,5 +102,54 @@ struct SceneView {
     float tan_half_fov = 0.f, aspect = 1.f;
     int width = 0, height = 0;
 };
+
+// ---------------------------------------------------------------- triangles and hits
+RTSSS_HD inline Vec3 vertex(const SceneView& s, int v) { return {s.positions[3 * v], s.positions[3 * v + 1], s.positions[3 * v + 2]}; }
+RTSSS_HD inline float triangle_area(const SceneView& s, int tri) {
+    const Vec3 a = vertex(s, s.indices[3 * tri]), b = vertex(s, s.indices[3 * tri + 1]), c = vertex(s, s.indices[3 * tri + 2]);
+    return 0.5f * length(cross(b - a, c - a));
+}
+RTSSS_HD inline Vec3 triangle_normal(const SceneView& s, int tri) {
+    const Vec3 a = vertex(s, s.indices[3 * tri]), b = vertex(s, s.indices[3 * tri + 1]), c = vertex(s, s.indices[3 * tri + 2]);
+    return normalize(cross(b - a, c - a));
+}
+
+
+struct SurfaceHit {
+    Vec3 p, ng, ns;   // position, geometric normal (outward by winding), shading normal (ng's side)
+    float u = 0.f, v = 0.f;
+    int tri = -1, material = 0, object = 0;
+    bool has_uv = false;
+};
+
+RTSSS_HD inline SurfaceHit make_surface(const SceneView& s, const Hit& h) {
+    SurfaceHit sh;
+    sh.tri = h.tri;
+    const int i0 = s.indices[3 * h.tri], i1 = s.indices[3 * h.tri + 1], i2 = s.indices[3 * h.tri + 2];
+    const float b0 = 1.f - h.u - h.v;
+    sh.p = b0 * vertex(s, i0) + h.u * vertex(s, i1) + h.v * vertex(s, i2);
+    sh.ng = triangle_normal(s, h.tri);
+    sh.ns = sh.ng;
+    if (s.tri_has_normals[h.tri]) {
+        auto N = [&](int i) { return Vec3(s.normals[3 * i], s.normals[3 * i + 1], s.normals[3 * i + 2]); };
+        const Vec3 n = b0 * N(i0) + h.u * N(i1) + h.v * N(i2);
+        if (length_squared(n) > 0.f) {
+            sh.ns = normalize(n);
+            if (dot(sh.ns, sh.ng) < 0.f) sh.ns = -sh.ns;
+        }
+    }
+    if (s.tri_has_uvs[h.tri]) {
+        sh.has_uv = true;
+        sh.u = b0 * s.uvs[2 * i0] + h.u * s.uvs[2 * i1] + h.v * s.uvs[2 * i2];
+        sh.v = b0 * s.uvs[2 * i0 + 1] + h.u * s.uvs[2 * i1 + 1] + h.v * s.uvs[2 * i2 + 1];
+    }
+    sh.material = s.tri_material[h.tri];
+    sh.object = s.tri_object[h.tri];
+    return sh;
+}
+
+RTSSS_HD inline Spectrum base_color(const Material& m, const SurfaceHit& sh) {
+    return (m.texture.valid() && sh.has_uv) ? m.texture.eval(sh.u, sh.v) : m.color;
+}
 
 }  // namespace rtsss::render

@@ -104,4 +104,29 @@ RTSSS_HD inline SurfaceBsdf make_surface_bsdf(const Material& m, Spectrum color,
     return b;
 }
 
+// The surface model at a vertex (step 2 of a path). A subsurface material whose volume
+// an estimator handles here keeps its specular layer only (and none with
+// randomwalk's smooth dielectric, which reflects by itself); elsewhere it is
+// Lambertian with albedo transmission_color.
+template <class Tracer, class Policy>
+RTSSS_HD bool runs_subsurface(const Integrator<Tracer, Policy>& it, const Material& m, bool front, int depth) {
+    const IntegratorOptions& opt = it.opt;
+    return m.type == MaterialType::subsurface && opt.type != IntegratorType::path && front &&
+           (depth == 0 || opt.sss_indirect) &&
+           (opt.type == IntegratorType::randomwalk || opt.diffusion || opt.transmission || opt.single_scattering);
+}
+
+template <class Tracer, class Policy>
+RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const Material& m, Spectrum color, Vec3 ns,
+                                   Vec3 ng, Vec3 wo, bool sss_here) {
+    const bool subsurface = m.type == MaterialType::subsurface;
+    const bool smooth_interface = it.opt.type == IntegratorType::randomwalk &&
+                                  it.opt.interface == InterfaceModel::smooth_dielectric && sss_here;
+    const bool has_spec = (subsurface && it.opt.specular && !smooth_interface) || m.type == MaterialType::plastic ||
+                          m.type == MaterialType::conductor;
+    const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
+                             (subsurface && !sss_here);
+    return make_surface_bsdf(m, color, ns, ng, wo, has_spec, has_diffuse);
+}
+
 }  // namespace rtsss::render

@@ -1,0 +1,45 @@
+// Which subsurface estimator runs at a path vertex, with which coefficients
+// (a texture may set them per point): rtsss's (subsurface_probe.h) or the
+// random walk (subsurface_random_walk.h). Every exit vertex it finds is lit
+// as it comes and offered to the reservoir that picks the continuation.
+#pragma once
+
+#include "subsurface_probe.h"
+#include "subsurface_random_walk.h"
+
+namespace rtsss::render {
+
+// Step 3 of a path: the subsurface estimator at a front-facing subsurface vertex. Every
+// exit vertex is lit as it comes and offered to the reservoir.
+template <class Tracer, class Policy>
+RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
+                               Spectrum color, Vec3 ng, Vec3 wo, const PathState& ps, int depth, bool last,
+                               Sampler& rng, PixelSample& out, ExitReservoir& res) {
+    const IntegratorOptions& opt = it.opt;
+    const SubsurfaceBoundary sb = it.boundary(m);
+    SubsurfaceCoefficients k = m.coeffs;
+    DiffusionProfile prof = opt.single_scattering ? m.profile : m.profile_full;
+    if (m.texture.valid() && sh.has_uv) {  // per-point coefficients from the texture
+        SubsurfaceMaterial sm = m.sss;
+        sm.transmission_color = vmin(vmax(color, Spectrum(0.f)), Spectrum(1.f));
+        k = compute_coefficients(sm);
+        const float rmax = m.profile.r_max;
+        prof = make_diffusion_profile(k, ProfileFit(m.profile_fit), opt.single_scattering, 0.999f, rmax, m.ss_scale);
+        prof.ss_table = m.profile.ss_table;  // g is not textured: the material's table holds
+    }
+    CenterLight cl;
+    if (it.rtxcr_center_light()) cl = center_light(it, sh.p, sh.ng, rng);
+    auto emit = [&](const ExitVertex& e) {
+        if (is_black(e.weight) || !is_finite(e.weight)) return;
+        accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl), depth == 0 ? e.component : ps.comp);
+        res.add(e, rng.next());
+    };
+    if (opt.type == IntegratorType::randomwalk) {
+        randomwalk_exit(it, sh, m, k, wo, rng, emit);
+    } else {
+        const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
+        rtsss_exits(it, sh, m, k, prof, wo, w_out, rng, emit);
+    }
+}
+
+}  // namespace rtsss::render
