@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
                                             rs.backend.tracer);
         write_pfm(argv[1], out);
         double sum = 0.0;
-        for (float v : out.color) sum += v;
+        for (float v : out.color) sum += double(v);
         std::printf("%d x %d, %d spp, mean %.6f\n", out.width, out.height, out.spp, sum / double(out.color.size()));
     } catch (const std::exception& e) {
         std::fprintf(stderr, "render_sphere: %s\n", e.what());

@@ -36,10 +36,10 @@ def test_header_sdk_configures_without_embree(tmp_path):
 
 @pytest.fixture(scope="module")
 def render_sphere():
-    """The example, built once into build/cpp-example (kept between runs: incremental)."""
+    """The example, built once into build/cpp-example (kept between runs: incremental), -Werror."""
     build = ROOT / "build" / "cpp-example"
     cmake("-S", str(ROOT), "-B", str(build), *GEN, "-DRTSSS_PYTHON=OFF", "-DRTSSS_EXAMPLES=ON", "-DRTSSS_CUDA=OFF",
-          "-DCMAKE_BUILD_TYPE=Release")
+          "-DCMAKE_BUILD_TYPE=Release", "-DCMAKE_CXX_FLAGS=-Werror")  # the core and the example build warning-free
     cmake("--build", str(build), "--target", "render_sphere", "-j", "2")
     return build / "render_sphere"
 
