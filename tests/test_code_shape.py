@@ -111,3 +111,18 @@ def test_no_call_draws_twice_from_the_sampler():
             if name != "next" and args.count("rng.next()") > 1:
                 bad.append(f"{p.relative_to(ROOT)}: {name}({' '.join(args.split())[:60]})")
     assert not bad, f"several rng.next() in one call: {bad}"
+
+
+def test_architecture_doc_names_every_core_file():
+    """docs/architecture.md (under 150 lines) says where every file of the core and the
+    backends belongs, so a new file comes with its line there."""
+    doc = (ROOT / "docs" / "architecture.md").read_text()
+    assert len(doc.splitlines()) < 150
+    missing = []
+    for d in ("src/render", "src/cuda"):
+        for p in sorted((ROOT / d).iterdir()):
+            stem = p.name.split(".")[0]
+            if not re.search(rf"`{re.escape(p.name)}`|`{re.escape(stem)}[.*]|{re.escape(stem)}\.\*|{re.escape(stem)}_\*",
+                             doc):
+                missing.append(str(p.relative_to(ROOT)))
+    assert not missing, f"docs/architecture.md does not place: {missing}"
