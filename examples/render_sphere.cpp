@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "render/materials.h"
+#include "render/scene_input.h"
 #include "render/option_table.h"
 #include "render/render.h"
 

@@ -65,6 +65,12 @@ def test_core_rejects_unknown_names():
     core["materials"][0]["type"] = "velvet"
     with pytest.raises(ValueError, match=r"materials\[0\]\.type = 'velvet' is not one of"):
         _core.render(core, opts)
+    for kind, message in (("laser", r"lights\[0\]\.type = 'laser' is not one of 'directional'"),
+                          ("mesh", r"lights\[0\]\.type: mesh lights come from a mesh's emission")):
+        core = tiny_scene()
+        core["lights"][0]["type"] = kind
+        with pytest.raises(ValueError, match=message):
+            _core.render(core, opts)
 
 
 def test_core_checks_combinations():

@@ -27,11 +27,13 @@ from ._vectorize import (Arg, _fmt, anisotropy, boolean, cosine, enum, finite, m
 
 __all__ = []  # filled in by _def
 
-FITS = {"perpendicular_mfp": 0, "diffuse_transmission_mfp": 1, "searchlight_dmfp": 2}
-PROFILE_ALBEDO = {"transmission_color": 0, "rtxcr_fit": 1}
-PROBE_KERNELS = {"normal": 0, "camera_facing": 1, "three_axis": 2}
-_FIELD_NAMES = {1: "transmission_color", 2: "scattering_color", 3: "scale", 4: "anisotropy"}
-_FIELD_EXPECTED = {1: "finite, in [0, 1]", 2: "finite, > 0", 3: "finite, > 0", 4: "finite, in (-1, 1)"}
+# Enum names (name -> value) and the material check's wording: from the C++ (one place each).
+_NAMES = _core.enum_names()
+FITS = {n: i for i, n in enumerate(_NAMES["profile_fit"])}
+PROFILE_ALBEDO = {n: i for i, n in enumerate(_NAMES["profile_albedo"])}
+PROBE_KERNELS = {n: i for i, n in enumerate(_NAMES["probe_kernel"])}
+_FIELD_NAMES = dict(enumerate(_NAMES["material_field"]))
+_FIELD_EXPECTED = dict(enumerate(_NAMES["material_field_expected"]))
 
 
 def _def(name, args, outputs, doc, **kw):

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import _core, lib
 
-BOUNDARIES = {"index_matched": 0, "dielectric": 1, "diffuse": 2}
+BOUNDARIES = {n: i for i, n in enumerate(_core.enum_names()["searchlight_boundary"])}
 
 
 @dataclass

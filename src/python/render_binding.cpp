@@ -14,9 +14,10 @@
 #include "../cuda/render_cuda.h"
 #include "../bench/bench_trace.h"
 #include "../render/embree_tracer.h"
-#include "../render/materials.h"
+#include "../render/scene_input.h"
 #include "../render/option_table.h"
 #include "../render/render.h"
+#include "../validation/searchlight.h"
 
 namespace nb = nanobind;
 
@@ -71,7 +72,7 @@ Texture image(nb::handle h, std::vector<std::vector<float>>& images, const std::
 }
 
 // A material dict (docs/core-scene.md) -> MaterialDesc; prepare_material
-// (src/render/materials.h) validates it and computes the rest.
+// (src/render/scene_input.h) validates it and computes the rest.
 Material material(nb::handle d, const std::string& path, std::vector<std::vector<float>>& images,
                   const MaterialOptions& opts) {
     const std::string type = str(d, "type", path);
@@ -94,41 +95,39 @@ Material material(nb::handle d, const std::string& path, std::vector<std::vector
     return prepare_material(m, opts, path);
 }
 
+// A light dict (docs/core-scene.md) -> LightDesc; prepare_light
+// (src/render/scene_input.h) validates it and converts its units.
 Light light(nb::handle d, const std::string& path, std::vector<std::vector<float>>& images) {
-    Light L;
-    const std::string type = str(d, "type", path);
-    if (type == "directional") {
-        L.type = LightType::directional;
-        L.direction = normalize(vec3(d, "direction", path));
-        L.color = vec3(d, "irradiance", path);
-    } else if (type == "point" || type == "spot") {
-        L.type = type == "point" ? LightType::point : LightType::spot;
-        L.position = vec3(d, "position", path);
-        L.color = vec3(d, "intensity", path);
-        if (L.type == LightType::spot) {
-            L.direction = normalize(vec3(d, "direction", path));
-            const float cone = number(d, "cone_angle", path), falloff = number(d, "falloff_angle", path);
-            L.cos_cone = std::cos(cone * kPi / 180.f);
-            L.cos_falloff_start = std::cos(fmaxf(cone - falloff, 0.f) * kPi / 180.f);
-        }
-    } else if (type == "sphere") {
-        L.type = LightType::sphere;
-        L.position = vec3(d, "center", path);
-        L.radius = number(d, "radius", path);
-        if (!(L.radius > 0.f)) fail(path + ".radius", "must be > 0");
-        L.color = vec3(d, "radiance", path);
-    } else if (type == "constant") {
-        L.type = LightType::constant;
-        L.color = vec3(d, "radiance", path);
-    } else if (type == "envmap") {
-        L.type = LightType::envmap;
-        L.image = image(item(d, "image", path), images, path + ".image");
-        L.strength = number(d, "strength", path);
-        L.rotation = number(d, "rotation", path) * kPi / 180.f;
-    } else {
-        fail(path + ".type", "unknown light type '" + type + "'");
+    LightDesc L;
+    L.type = LightType(parse_choice(path + ".type", str(d, "type", path), enum_names(kLightTypeNames)));
+    switch (L.type) {
+        case LightType::directional:
+            L.direction = vec3(d, "direction", path);
+            L.color = vec3(d, "irradiance", path);
+            break;
+        case LightType::spot:
+            L.direction = vec3(d, "direction", path);
+            L.cone_angle = number(d, "cone_angle", path);
+            L.falloff_angle = number(d, "falloff_angle", path);
+            [[fallthrough]];
+        case LightType::point:
+            L.position = vec3(d, "position", path);
+            L.color = vec3(d, "intensity", path);
+            break;
+        case LightType::sphere:
+            L.position = vec3(d, "center", path);
+            L.radius = number(d, "radius", path);
+            L.color = vec3(d, "radiance", path);
+            break;
+        case LightType::constant: L.color = vec3(d, "radiance", path); break;
+        case LightType::envmap:
+            L.image = image(item(d, "image", path), images, path + ".image");
+            L.strength = number(d, "strength", path);
+            L.rotation = number(d, "rotation", path);
+            break;
+        case LightType::mesh: break;  // refused by prepare_light
     }
-    return L;
+    return prepare_light(L, path);
 }
 
 // The options dict -> RenderSettings, each value by its Python type (a bool
@@ -169,15 +168,6 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, const RenderSettings& rs) 
     camera.fov = number(cam, "fov", "camera");
     camera.width = nb::cast<int>(item(cam, "width", "camera"));
     camera.height = nb::cast<int>(item(cam, "height", "camera"));
-    const std::string res_range = " is out of range [1, " + std::to_string(kMaxResolution) + "]";
-    if (camera.width < 1 || camera.width > kMaxResolution) fail("camera.width", std::to_string(camera.width) + res_range);
-    if (camera.height < 1 || camera.height > kMaxResolution) fail("camera.height", std::to_string(camera.height) + res_range);
-    if (int64_t(camera.width) * int64_t(camera.height) > kMaxPixels)
-        fail("camera", std::to_string(camera.width) + " x " + std::to_string(camera.height) + " is more than " +
-                           std::to_string(kMaxPixels) + " pixels");
-    if (!(camera.fov > 0.f && camera.fov < 180.f)) fail("camera.fov", "must be in (0, 180)");
-    const Vec3 fwd = camera.look_at - camera.position;
-    if (!(length(fwd) > 0.f) || !(length(cross(fwd, camera.up)) > 0.f)) fail("camera", "degenerate view (look_at = position, or up parallel to the view)");
 
     std::vector<std::vector<float>> images;
     std::vector<Material> materials;
@@ -432,6 +422,19 @@ nb::dict enum_names_py() {
     nb::dict d;
     d["integrator"] = list(enum_names(kIntegratorNames));
     d["material"] = list(enum_names(kMaterialTypeNames));
+    d["light"] = list(enum_names(kLightTypeNames));
+    d["profile_albedo"] = list(enum_names(kProfileAlbedoNames));
+    d["searchlight_boundary"] = list(enum_names(validation::kSearchlightBoundaryNames));
+    // MaterialCheck's fields (index = MaterialField value) and their valid ranges
+    nb::list fields, expected;
+    for (int f = 0; f <= int(MaterialField::anisotropy); ++f) {
+        MaterialCheck c;
+        c.field = MaterialField(f);
+        fields.append(c.field_name());
+        expected.append(c.expected());
+    }
+    d["material_field"] = fields;
+    d["material_field_expected"] = expected;
     for (const OptionSpec& o : option_table())
         if (o.kind == OptionKind::choice) d[o.name] = list(o.choices);
     return d;

@@ -46,7 +46,9 @@ inline constexpr const char* kProfileFitNames[] = {"perpendicular_mfp", "diffuse
 inline constexpr const char* kTracerNames[] = {"embree", "bvh"};
 inline constexpr const char* kDeviceNames[] = {"cpu", "cuda"};
 inline constexpr const char* kBvhBuilderNames[] = {"sah", "embree"};
-static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_dmfp) == 2,
+inline constexpr const char* kProfileAlbedoNames[] = {"transmission_color", "rtxcr_fit"};  // rtsss::ProfileAlbedo
+static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_dmfp) == 2 &&
+                  int(ProfileAlbedo::rtxcr_fit) == 1,
               "the name tables above follow the enums' values");
 
 // ---------------------------------------------------------------- the table

@@ -4,11 +4,30 @@
 #include <stdexcept>
 #include <string>
 
+#include "options.h"
+
 namespace rtsss::render {
 
 namespace {
 
 std::string at(const char* what, size_t i) { return std::string(what) + "[" + std::to_string(i) + "]"; }
+
+[[noreturn]] void fail_at(const std::string& path, const std::string& what) {
+    throw std::invalid_argument(path + ": " + what);
+}
+
+// The limits every front end shares (options.h), and a view that exists.
+void check_camera(const CameraInput& cam) {
+    const std::string res_range = " is out of range [1, " + std::to_string(kMaxResolution) + "]";
+    if (cam.width < 1 || cam.width > kMaxResolution) fail_at("camera.width", std::to_string(cam.width) + res_range);
+    if (cam.height < 1 || cam.height > kMaxResolution) fail_at("camera.height", std::to_string(cam.height) + res_range);
+    if (int64_t(cam.width) * int64_t(cam.height) > kMaxPixels)
+        fail_at("camera", std::to_string(cam.width) + " x " + std::to_string(cam.height) + " is more than " +
+                           std::to_string(kMaxPixels) + " pixels");
+    if (!(cam.fov > 0.f && cam.fov < 180.f)) fail_at("camera.fov", "must be in (0, 180)");
+    const Vec3 fwd = cam.look_at - cam.position;
+    if (!(length(fwd) > 0.f) || !(length(cross(fwd, cam.up)) > 0.f)) fail_at("camera", "degenerate view (look_at = position, or up parallel to the view)");
+}
 
 // Marginal (rows) and conditional (columns) CDFs of luminance * sin(theta).
 void build_env_tables(Light& L, std::vector<float>& marginal, std::vector<float>& conditional) {
@@ -49,6 +68,7 @@ void build_env_tables(Light& L, std::vector<float>& marginal, std::vector<float>
 SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const std::vector<MeshInput>& meshes,
                      std::vector<Light> ls, std::vector<std::vector<float>> imgs)
     : materials(std::move(mats)), lights(std::move(ls)), images(std::move(imgs)), camera(cam) {
+    check_camera(cam);
     if (materials.empty()) throw std::invalid_argument("materials: at least one material is required");
     for (size_t i = 0; i < materials.size(); ++i) bind_image(materials[i].texture, at("materials", i) + ".texture");
     // The single-scattering tables of the subsurface profiles (one per material).

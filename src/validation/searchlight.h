@@ -21,6 +21,9 @@ enum class SearchlightBoundary : int {
                         // every photon reaching z = 0 leaves
 };
 
+// Their names, in order (rtsss.validation reads them through rtsss._core.enum_names()).
+inline constexpr const char* kSearchlightBoundaryNames[] = {"index_matched", "dielectric", "diffuse"};
+
 struct SearchlightConfig {
     float albedo = 0.9f;  // single-scattering albedo
     float g = 0.f;        // HG anisotropy

@@ -352,7 +352,7 @@ _TRANSFORM = {
     "scale": _Field(_rgb(NONZERO), None),
 }
 # Subsurface colours, scale and anisotropy are range-checked by lib.validate_material.
-# The defaults are the core's (src/render/materials.h, kMaterialDefaults): one set for every front end.
+# The defaults are the core's (src/render/scene_input.h, kMaterialDefaults): one set for every front end.
 _MD = _core.material_defaults()
 _MATERIALS = {
     "subsurface": _typed({

@@ -1,4 +1,4 @@
-#include "materials.h"
+#include "scene_input.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -84,6 +84,39 @@ Material prepare_material(const MaterialDesc& d, const MaterialOptions& opts, co
         prepare_subsurface(m, opts, path);
     }
     return m;
+}
+
+Light prepare_light(const LightDesc& d, const std::string& path) {
+    Light L;
+    L.type = d.type;
+    L.color = d.color;
+    for (int i = 0; i < 3; ++i) check_finite(d.color[i], path + ".color");
+    auto unit = [&](Vec3 v, const char* field) {
+        if (!is_finite(v) || !(length(v) > 0.f)) fail(path + "." + field, "expected a finite, non-zero direction");
+        return normalize(v);
+    };
+    switch (d.type) {
+        case LightType::directional: L.direction = unit(d.direction, "direction"); break;
+        case LightType::spot:
+            L.direction = unit(d.direction, "direction");
+            L.cos_cone = std::cos(d.cone_angle * kPi / 180.f);
+            L.cos_falloff_start = std::cos(fmaxf(d.cone_angle - d.falloff_angle, 0.f) * kPi / 180.f);
+            [[fallthrough]];
+        case LightType::point: L.position = d.position; break;
+        case LightType::sphere:
+            L.position = d.position;
+            L.radius = d.radius;
+            if (!(L.radius > 0.f) || !std::isfinite(L.radius)) fail(path + ".radius", "must be > 0");
+            break;
+        case LightType::constant: break;
+        case LightType::envmap:
+            L.image = d.image;
+            L.strength = d.strength;
+            L.rotation = d.rotation * kPi / 180.f;
+            break;
+        case LightType::mesh: fail(path + ".type", "mesh lights come from a mesh's emission, not from a light");
+    }
+    return L;
 }
 
 }  // namespace rtsss::render

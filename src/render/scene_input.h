@@ -1,8 +1,10 @@
-// Materials as a scene describes them, their one set of defaults, and their
-// preparation for rendering: validation, then the volume coefficients and
-// the diffusion profiles a subsurface material needs (profile.h). Front ends
-// (the Python binding, a C++ program) fill a MaterialDesc and call
-// prepare_material(); nothing else computes material data.
+// Materials and lights as a scene describes them (the units of a scene file:
+// degrees, unnormalised directions), the one set of material defaults, and
+// their preparation for rendering: validation, then what the integrators
+// read (for a subsurface material its volume coefficients and diffusion
+// profiles, profile.h). Front ends (the Python binding, a C++ program) fill
+// a MaterialDesc or LightDesc and call prepare_*(); nothing else computes
+// material or light data.
 #pragma once
 
 #include <string>
@@ -12,8 +14,10 @@
 
 namespace rtsss::render {
 
-// The names of MaterialType's values (scene.h), in order.
+// The names of MaterialType's and LightType's values (scene.h), in order.
 inline constexpr const char* kMaterialTypeNames[] = {"subsurface", "diffuse", "conductor", "plastic"};
+inline constexpr const char* kLightTypeNames[] = {"directional", "point", "spot", "sphere", "constant", "envmap",
+                                                  "mesh"};
 
 // The defaults of every material field, for every front end (the JSON
 // schema reads them through rtsss._core.material_defaults()). The
@@ -48,5 +52,23 @@ MaterialDesc default_material(MaterialType type);
 // std::invalid_argument naming `path` and the field, e.g.
 // "materials[2].scattering_color[1]: -1 is out of range: expected finite, > 0".
 Material prepare_material(const MaterialDesc& d, const MaterialOptions& opts, const std::string& path);
+
+// What a scene says of one light (mesh lights come from a mesh's emission,
+// not from here). `color` is the irradiance (directional), intensity (point,
+// spot) or radiance (sphere, constant) by type.
+struct LightDesc {
+    LightType type = LightType::point;
+    Vec3 position, direction;  // direction: the way light travels, any length > 0
+    Spectrum color;
+    float radius = 0.f;                             // sphere
+    float cone_angle = 30.f, falloff_angle = 5.f;   // spot, degrees
+    Texture image;                                  // envmap (image indexes the scene's images)
+    float strength = 1.f, rotation = 0.f;           // envmap: radiance multiplier; degrees about +Y
+};
+
+// Validates d and converts it to what the integrators read (unit
+// directions, cosines of the spot's cone, radians). Throws
+// std::invalid_argument naming `path` and the field.
+Light prepare_light(const LightDesc& d, const std::string& path);
 
 }  // namespace rtsss::render
