@@ -1,0 +1,80 @@
+"""``rtsss.exact``: exact solutions of 1-D transport, the judges of the random walk.
+
+* :func:`half_space_reflectance`: the index-matched semi-infinite medium
+  with isotropic scattering, from Chandrasekhar's H-function (no dependency):
+  the light returned for collimated incidence at direction cosine ``mu0`` is
+  ``1 - H(mu0) sqrt(1 - albedo)`` (Chandrasekhar 1960, *Radiative Transfer*,
+  ch. V; docs/theory.md §10).
+* :func:`slab`: any slab, any g, any index of refraction, by adding-doubling
+  (Prahl's ``iadpython``, a test dependency): ``UR1``/``UT1`` (collimated
+  normal incidence, total reflected and transmitted) and ``URU``/``UTU``
+  (diffuse incidence), the interface's own reflection included.
+
+By reciprocity, a camera looking along a slab's normal under a uniform white
+sky of radiance 1 sees ``UR1`` in reflection and ``UT1`` from behind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _gauss_legendre_01(n: int):
+    x, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
+def chandrasekhar_h(mu, albedo: float, nodes: int = 96, tol: float = 1e-13, max_iter: int = 100_000):
+    """Chandrasekhar's H-function for isotropic scattering of single-scattering
+    albedo ``albedo`` in [0, 1]: the solution of
+    ``1/H(mu) = sqrt(1 - albedo) + (albedo/2) int_0^1 mu' H(mu') / (mu + mu') dmu'``,
+    the form whose fixed-point iteration converges fast even at albedo 1
+    (Chandrasekhar 1960, eq. V.33). ``mu`` may be an array."""
+    if not (0.0 <= albedo <= 1.0):
+        raise ValueError(f"albedo = {albedo!r} is out of range: expected a number in [0, 1]")
+    x, w = _gauss_legendre_01(nodes)
+    root = np.sqrt(1.0 - albedo)
+    h = np.ones_like(x)
+    for _ in range(max_iter):
+        new = 1.0 / (root + 0.5 * albedo * (w * x * h / (x[:, None] + x)).sum(axis=1))
+        if np.max(np.abs(new - h)) < tol:
+            h = new
+            break
+        h = new
+    mu = np.asarray(mu, dtype=float)
+    return 1.0 / (root + 0.5 * albedo * (w * x * h / (mu[..., None] + x)).sum(axis=-1))
+
+
+def half_space_reflectance(albedo, mu0: float = 1.0) -> np.ndarray:
+    """Total reflectance of an index-matched, isotropically scattering
+    half-space for collimated light at direction cosine ``mu0`` (all
+    orders of scattering): ``1 - H(mu0) sqrt(1 - albedo)``; per channel if
+    ``albedo`` is an array."""
+    a = np.atleast_1d(np.asarray(albedo, dtype=float))
+    out = np.array([1.0 - chandrasekhar_h(mu0, float(ai)) * np.sqrt(1.0 - ai) for ai in a])
+    return out.reshape(np.shape(albedo))
+
+
+@dataclass(frozen=True)
+class SlabResult:
+    UR1: float  # collimated normal incidence: total reflectance (specular reflection included)
+    UT1: float  # collimated normal incidence: total transmittance (unscattered included)
+    URU: float  # diffuse incidence: total reflectance
+    UTU: float  # diffuse incidence: total transmittance
+
+
+def slab(albedo: float, g: float, optical_thickness: float, ior: float = 1.0, quad_pts: int = 16) -> SlabResult:
+    """A slab of optical thickness ``optical_thickness`` (np.inf: semi-infinite)
+    between two media of index 1, its own index ``ior``, single-scattering
+    albedo ``albedo`` and Henyey-Greenstein ``g``, by adding-doubling
+    (iadpython). The interfaces are smooth (Fresnel) unless ``ior`` is 1."""
+    try:
+        import iadpython
+    except ImportError as e:  # pragma: no cover - the test extra installs it
+        raise ImportError("rtsss.exact.slab needs iadpython (pip install 'rtsss[test]')") from e
+    s = iadpython.Sample(a=float(albedo), b=float(optical_thickness), g=float(g), n=float(ior), n_above=1.0,
+                         n_below=1.0, quad_pts=quad_pts)
+    ur1, ut1, uru, utu = s.rt()
+    return SlabResult(float(ur1), float(ut1), float(uru), float(utu))
