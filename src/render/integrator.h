@@ -114,9 +114,20 @@ struct Integrator {
         return tr.occluded(o, d, 0.f, tmax);
     }
 
-    // First hit on object `object` along the ray, skipping other objects.
-    RTSSS_HD Hit trace_same_object(Vec3 o, Vec3 d, float tmax, int object) const {
-        float t0 = 0.f;
+    // The distance along d within which a ray leaving the surface at p (normal
+    // n) could re-hit that surface by round-off. Rays into a medium start AT
+    // the interface and skip this much, so every distance in the medium is
+    // measured from the true surface: an origin moved inside by ray_epsilon
+    // instead cut each first flight by ray_epsilon / |cos|, 1% of a mean free
+    // path for skin at millimetre scale, and made the walk 0.6% dark
+    // (docs/theory.md §8).
+    RTSSS_HD float surface_tmin(Vec3 p, Vec3 n, Vec3 d) const {
+        return ray_epsilon(p) / fmaxf(fabsf(dot(n, d)), 1e-3f);
+    }
+
+    // First hit on object `object` along the ray beyond tmin, skipping other objects.
+    RTSSS_HD Hit trace_same_object(Vec3 o, Vec3 d, float tmax, int object, float tmin = 0.f) const {
+        float t0 = tmin;
         for (int i = 0; i < kMaxProbeHits; ++i) {
             Hit h = tr.intersect(o, d, t0, tmax);
             if (!h.valid() || s.tri_object[h.tri] == object) return h;

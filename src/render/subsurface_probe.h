@@ -103,8 +103,8 @@ RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const Sur
         const float u0 = rng.next(), u1 = rng.next();
         const RefractionSample rs = sample_refraction_diffuse(sh.ng, wo, u0, u1, b);
         if (!rs.valid) continue;
-        const Vec3 o = it.offset(sh.p, -sh.ng);
-        const Hit far = it.trace_same_object(o, rs.dir, 1e30f, sh.object);
+        const Vec3 o = sh.p;  // from the interface itself (integrator.h, surface_tmin)
+        const Hit far = it.trace_same_object(o, rs.dir, 1e30f, sh.object, it.surface_tmin(sh.p, sh.ng, rs.dir));
         if (!far.valid()) continue;
         const ExitVertex eb = exit_at(it.s, far);
         if (dot(eb.ng, rs.dir) <= 0.f) continue;  // not a way out: inconsistent winding

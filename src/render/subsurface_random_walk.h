@@ -48,9 +48,11 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
     RefractionSample rs;
     if (!random_walk_entry(it, sh, m, b, wo, rng, emit, rs)) return;
     Spectrum T = rs.weight;
-    Vec3 x = it.offset(sh.p, -sh.ng), d = rs.dir;
+    Vec3 x = sh.p, d = rs.dir;
+    float tmin = it.surface_tmin(sh.p, sh.ng, d);  // the walk starts on the interface
     for (int scatter = 0; scatter <= it.opt.max_scatter; ++scatter) {
-        const Hit h = it.trace_same_object(x, d, 1e30f, sh.object);
+        const Hit h = it.trace_same_object(x, d, 1e30f, sh.object, tmin);
+        tmin = 0.f;
         if (!h.valid()) return;  // leaked out of a non-closed mesh
         const float L = h.t;
         // Channel by throughput; untruncated free flight; one-sample MIS.
@@ -74,7 +76,8 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
             if (cos_in <= 0.f) return;
             if ((b.fresnel || smooth) && rng.next() < fresnel_dielectric(-cos_in, m.ior)) {
                 d = normalize(d - 2.f * cos_in * e.ng);  // internal reflection (total beyond the critical angle)
-                x = it.offset(e.q, -e.ng);
+                x = e.q;
+                tmin = it.surface_tmin(e.q, e.ng, d);
                 continue;
             }
             ExitVertex xv = make_exit(e.q, e.ng, e.ns, T, kDiffusion);

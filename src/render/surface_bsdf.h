@@ -106,7 +106,7 @@ RTSSS_HD inline SurfaceBsdf make_surface_bsdf(const Material& m, Spectrum color,
 
 // The surface model at a vertex (step 2 of a path). A subsurface material whose volume
 // an estimator handles here keeps its specular layer only (and none with
-// randomwalk's smooth dielectric, which reflects by itself); elsewhere it is
+// randomwalk's smooth dielectric or index-matched interface); elsewhere it is
 // Lambertian with albedo transmission_color.
 template <class Tracer, class Policy>
 RTSSS_HD bool runs_subsurface(const Integrator<Tracer, Policy>& it, const Material& m, bool front, int depth) {
@@ -120,9 +120,12 @@ template <class Tracer, class Policy>
 RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const Material& m, Spectrum color, Vec3 ns,
                                    Vec3 ng, Vec3 wo, bool sss_here) {
     const bool subsurface = m.type == MaterialType::subsurface;
-    const bool smooth_interface = it.opt.type == IntegratorType::randomwalk &&
-                                  it.opt.interface == InterfaceModel::smooth_dielectric && sss_here;
-    const bool has_spec = (subsurface && it.opt.specular && !smooth_interface) || m.type == MaterialType::plastic ||
+    // randomwalk's delta interfaces are the whole surface: a smooth dielectric
+    // reflects by itself, and an index-matched one has no surface to reflect.
+    const bool delta_interface = it.opt.type == IntegratorType::randomwalk && sss_here &&
+                                 (it.opt.interface == InterfaceModel::smooth_dielectric ||
+                                  it.opt.interface == InterfaceModel::index_matched);
+    const bool has_spec = (subsurface && it.opt.specular && !delta_interface) || m.type == MaterialType::plastic ||
                           m.type == MaterialType::conductor;
     const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
                              (subsurface && !sss_here);

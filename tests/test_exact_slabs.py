@@ -1,0 +1,135 @@
+"""The random walk against exact solutions of 1-D transport (rtsss.exact):
+Chandrasekhar's H-function for the index-matched half-space, and
+adding-doubling (iadpython) for slabs of every interface, g and thickness,
+seen in reflection and in transmission. A ground truth is one only once
+these hold (docs/validation.md).
+
+Set-up: a slab as a box far wider (2000 mfp) than light spreads in it, at
+millimetre scale (mfp 1 mm, the scale of skin), under an upper-hemisphere
+sky of radiance 1. By reciprocity a camera looking along the normal sees
+UR1 from above and UT1 from below (collimated normal incidence, all orders,
+the interface's own reflection included). Every pixel of the 8 x 8 image is
+an independent estimate: their spread gives the standard error.
+
+Thresholds: per channel |walk - exact| <= max(Z_MAX * se, 0.5% of exact),
+Z_MAX = 4.5 so that the ~40 comparisons together fail by chance with
+probability ~3e-4; and the sum of z^2 over all of them must not be
+improbably large (chi-square p > 1e-4).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from rtsss import exact, lib
+from render_util import camera, run, subsurface
+
+TC = (0.8, 0.5, 0.35)   # transmission_color of the slab (scattering_color 1: one mfp per channel)
+MFP = 1e-3              # scene units per mean free path
+HALF = 2000.0           # half width of the box, mfp (side leakage below 1e-4 even at albedo 0.998, g 0.8)
+DEEP = 2000.0           # the semi-infinite case's thickness, mfp
+Z_MAX, REL_MIN = 4.5, 0.005
+Z2 = []                 # every z^2 of the session, for the chi-square test at the end
+
+
+def box(lo, hi):
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    v = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])], np.float32)
+    f = np.array([(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1), (2, 3, 7), (2, 7, 6),
+                  (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)], np.int32)
+    c = v.mean(axis=0)
+    for i, (a, b, d) in enumerate(f):  # wind every face outward
+        if np.dot(np.cross(v[b] - v[a], v[d] - v[a]), (v[a] + v[b] + v[d]) / 3 - c) < 0:
+            f[i] = (a, d, b)
+    return {"positions": v, "indices": f, "normals": None, "uvs": None, "material": 0, "object": 0,
+            "emission": [0.0, 0.0, 0.0]}
+
+
+def upper_sky():
+    img = np.zeros((8, 16, 3), np.float32)
+    img[:4] = 1.0  # rows of the upper hemisphere (lat-long, +Y up)
+    return {"type": "envmap", "image": img, "strength": 1.0, "rotation": 0.0}
+
+
+def slab_scene(thickness, g, ior, side):
+    t = (DEEP if math.isinf(thickness) else thickness) * MFP
+    y = 50 * MFP if side == "R" else -t - 50 * MFP
+    cam = camera((0, y, 0), (0, -t / 2, 0), 8, 8, fov=0.5, up=(0, 0, 1))
+    return {"camera": cam, "materials": [subsurface(tc=TC, sc=(1, 1, 1), scale=MFP, g=g, ior=ior)],
+            "meshes": [box((-HALF * MFP, -t, -HALF * MFP), (HALF * MFP, 0, HALF * MFP))], "lights": [upper_sky()]}
+
+
+def albedo(g):
+    k = lib.compute_coefficients(transmission_color=TC, scattering_color=(1, 1, 1), scale=MFP, anisotropy=g)
+    return np.asarray(k.albedo).ravel()
+
+
+def walk(core, spp, interface, seed):
+    r = run(core, "randomwalk", spp, seed=seed, threads=0, interface=interface, specular=False, max_depth=64)
+    px = r.color.reshape(-1, 3).astype(np.float64)
+    return px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px))
+
+
+def check(mean, se, want, what):
+    z = (mean - want) / se
+    Z2.extend(z ** 2)
+    ok = np.abs(mean - want) <= np.maximum(Z_MAX * se, REL_MIN * want)
+    assert np.all(ok), (f"{what}: walk {np.round(mean, 5)} +- {np.round(se, 5)}, exact {np.round(want, 5)} "
+                        f"({np.round(100 * (mean - want) / want, 2)} %, z {np.round(z, 1)})")
+
+
+def test_h_function_is_adding_doubling():
+    """The two judges agree (no render): 1 - H(1) sqrt(1 - a) against iadpython's UR1."""
+    pytest.importorskip("iadpython")
+    for a in (0.3, 0.8, 0.95, 0.99, 0.999):
+        assert abs(exact.half_space_reflectance(a) - exact.slab(a, 0.0, np.inf).UR1) < 1e-6
+
+
+def test_half_space_index_matched_against_h_function(rng):
+    """No dependency at all: the index-matched half-space, g = 0."""
+    want = exact.half_space_reflectance(albedo(0.0))
+    mean, se = walk(slab_scene(np.inf, 0.0, 1.0, "R"), 4096, "index_matched", int(rng.integers(2**62)))
+    check(mean, se, want, "index-matched half-space")
+
+
+# (optical thickness, g, ior, side, spp per pixel): every thickness, g and interface at least once.
+CASES = [
+    (0.5, 0.0, 1.0, "T", 1024), (0.5, 0.8, 1.5, "R", 2048),
+    (1.0, -0.3, 1.33, "R", 2048), (1.0, 0.8, 1.4, "T", 1024),
+    (2.0, 0.0, 1.5, "R", 2048), (2.0, -0.3, 1.0, "T", 1024),
+    (5.0, 0.8, 1.5, "R", 1024), (5.0, 0.0, 1.33, "T", 1024),
+    (20.0, 0.0, 1.4, "R", 1024), (20.0, 0.8, 1.0, "T", 512),
+    (math.inf, 0.0, 1.4, "R", 2048), (math.inf, -0.3, 1.33, "R", 2048),
+]
+
+
+@pytest.mark.parametrize("thickness, g, ior, side, spp", CASES,
+                         ids=[f"b{c[0]}-g{c[1]}-n{c[2]}-{c[3]}" for c in CASES])
+def test_slab_against_adding_doubling(thickness, g, ior, side, spp, rng):
+    pytest.importorskip("iadpython")
+    res = [exact.slab(a, g, thickness, ior, quad_pts=16) for a in albedo(g)]
+    want = np.array([r.UR1 if side == "R" else r.UT1 for r in res])
+    interface = "index_matched" if ior == 1.0 else "smooth_dielectric"
+    mean, se = walk(slab_scene(thickness, g, ior, side), spp, interface, int(rng.integers(2**62)))
+    check(mean, se, want, f"slab b={thickness} g={g} n={ior} {side}")
+
+
+def test_all_comparisons_together():
+    """The z-scores of this session's comparisons, taken together, are Gaussian noise."""
+    if len(Z2) < 9:
+        pytest.skip("run with the comparisons above")
+    p = stats.chi2.sf(sum(Z2), len(Z2))
+    assert p > 1e-4, f"sum of {len(Z2)} z^2 = {sum(Z2):.1f}: p = {p:.2g}"
+
+
+def test_index_matched_has_no_specular_layer():
+    """An index-matched interface has no surface: the GGX layer must not be there either."""
+    core = slab_scene(np.inf, 0.0, 1.0, "R")
+    core["camera"]["width"] = core["camera"]["height"] = 2
+    a = run(core, "randomwalk", 16, seed=3, interface="index_matched", specular=True)
+    b = run(core, "randomwalk", 16, seed=3, interface="index_matched", specular=False)
+    assert np.array_equal(a.color, b.color)
