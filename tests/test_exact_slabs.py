@@ -4,12 +4,11 @@ adding-doubling (iadpython) for slabs of every interface, g and thickness,
 seen in reflection and in transmission. A ground truth is one only once
 these hold (docs/validation.md).
 
-Set-up: a slab as a box far wider (2000 mfp) than light spreads in it, at
-millimetre scale (mfp 1 mm, the scale of skin), under an upper-hemisphere
-sky of radiance 1. By reciprocity a camera looking along the normal sees
-UR1 from above and UT1 from below (collimated normal incidence, all orders,
-the interface's own reflection included). Every pixel of the 8 x 8 image is
-an independent estimate: their spread gives the standard error.
+Set-up (bench/slab_scenes.py): a slab as a box far wider than light spreads
+in it, at millimetre scale, under an upper-hemisphere sky; by reciprocity a
+camera along the normal sees UR1 from above and UT1 from below. Every pixel
+of the 8 x 8 image is an independent estimate: their spread gives the
+standard error.
 
 Thresholds: per channel |walk - exact| <= max(Z_MAX * se, 0.5% of exact),
 Z_MAX = 4.5 so that the ~40 comparisons together fail by chance with
@@ -20,52 +19,21 @@ improbably large (chi-square p > 1e-4).
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import stats
 
-from rtsss import exact, lib
-from render_util import camera, run, subsurface
+from rtsss import exact
+from render_util import run
 
-TC = (0.8, 0.5, 0.35)   # transmission_color of the slab (scattering_color 1: one mfp per channel)
-MFP = 1e-3              # scene units per mean free path
-HALF = 2000.0           # half width of the box, mfp (side leakage below 1e-4 even at albedo 0.998, g 0.8)
-DEEP = 2000.0           # the semi-infinite case's thickness, mfp
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from slab_scenes import albedo, slab_scene  # noqa: E402  (the set-up, shared with bench/exact_slabs.py)
+
 Z_MAX, REL_MIN = 4.5, 0.005
 Z2 = []                 # every z^2 of the session, for the chi-square test at the end
-
-
-def box(lo, hi):
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    v = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])], np.float32)
-    f = np.array([(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1), (2, 3, 7), (2, 7, 6),
-                  (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)], np.int32)
-    c = v.mean(axis=0)
-    for i, (a, b, d) in enumerate(f):  # wind every face outward
-        if np.dot(np.cross(v[b] - v[a], v[d] - v[a]), (v[a] + v[b] + v[d]) / 3 - c) < 0:
-            f[i] = (a, d, b)
-    return {"positions": v, "indices": f, "normals": None, "uvs": None, "material": 0, "object": 0,
-            "emission": [0.0, 0.0, 0.0]}
-
-
-def upper_sky():
-    img = np.zeros((8, 16, 3), np.float32)
-    img[:4] = 1.0  # rows of the upper hemisphere (lat-long, +Y up)
-    return {"type": "envmap", "image": img, "strength": 1.0, "rotation": 0.0}
-
-
-def slab_scene(thickness, g, ior, side):
-    t = (DEEP if math.isinf(thickness) else thickness) * MFP
-    y = 50 * MFP if side == "R" else -t - 50 * MFP
-    cam = camera((0, y, 0), (0, -t / 2, 0), 8, 8, fov=0.5, up=(0, 0, 1))
-    return {"camera": cam, "materials": [subsurface(tc=TC, sc=(1, 1, 1), scale=MFP, g=g, ior=ior)],
-            "meshes": [box((-HALF * MFP, -t, -HALF * MFP), (HALF * MFP, 0, HALF * MFP))], "lights": [upper_sky()]}
-
-
-def albedo(g):
-    k = lib.compute_coefficients(transmission_color=TC, scattering_color=(1, 1, 1), scale=MFP, anisotropy=g)
-    return np.asarray(k.albedo).ravel()
 
 
 def walk(core, spp, interface, seed):

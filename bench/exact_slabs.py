@@ -1,0 +1,108 @@
+"""The random walk (and the rtsss method) against exact slabs: every
+interface, g and optical thickness, in reflection (UR1) and transmission
+(UT1), against adding-doubling (rtsss.exact.slab), with the set-up of
+bench/slab_scenes.py. Prints a Markdown table (and JSON with --json).
+
+    .venv/bin/python bench/exact_slabs.py [--device cuda] [--paths 4e6] [--json out.json] [--quick]
+
+tests/test_exact_slabs.py runs a subset of these cases in CI; this is the
+whole matrix, at more samples (docs/validation.md quotes it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import sys
+import time
+
+import numpy as np
+
+from slab_scenes import albedo, slab_scene
+from rtsss import exact
+from rtsss.rendering import render
+
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1] / "tests"))
+from render_util import CoreScene  # noqa: E402
+
+THICKNESS = (0.5, 1.0, 2.0, 5.0, 20.0, math.inf)
+GS = (-0.3, 0.0, 0.8)
+IORS = (1.0, 1.33, 1.4, 1.5)
+
+
+def measure(core, integrator, spp, seed, device, **opts):
+    r = render(CoreScene(core), spp=spp, integrator=integrator, seed=seed, device=device, **opts)
+    px = r.color.reshape(-1, 3).astype(np.float64)
+    return px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px)), r.seconds
+
+
+def walk_row(b, g, n, side, paths, device, seed):
+    want = np.array([(lambda r: r.UR1 if side == "R" else r.UT1)(exact.slab(a, g, b, n, quad_pts=16))
+                     for a in albedo(g)])
+    interface = "index_matched" if n == 1.0 else "smooth_dielectric"
+    spp = max(16, int(paths / 64))
+    m, se, sec = measure(slab_scene(b, g, n, side), "randomwalk", spp, seed, device, interface=interface,
+                         specular=False, max_depth=64)
+    return {"integrator": "randomwalk", "interface": interface, "b": b, "g": g, "ior": n, "side": side,
+            "exact": want.tolist(), "mean": m.tolist(), "se": se.tolist(), "seconds": sec,
+            "rel": ((m - want) / want).tolist(), "z": ((m - want) / se).tolist()}
+
+
+def method_row(g, n, paths, device, seed):
+    """rtsss on the thick slab, the interface matching the exact one as closely as it can:
+    diffuse (no Fresnel) against index matched, dielectric (GGX layer and Fresnel) against smooth."""
+    want = np.array([exact.slab(a, g, math.inf, n, quad_pts=16).UR1 for a in albedo(g)])
+    interface, spec = ("diffuse", False) if n == 1.0 else ("dielectric", True)
+    m, se, sec = measure(slab_scene(math.inf, g, n, "R"), "rtsss", max(16, int(paths / 64)), seed, device,
+                         interface=interface, specular=spec, max_depth=64)
+    return {"integrator": "rtsss", "interface": interface, "b": math.inf, "g": g, "ior": n, "side": "R",
+            "exact": want.tolist(), "mean": m.tolist(), "se": se.tolist(), "seconds": sec,
+            "rel": ((m - want) / want).tolist(), "z": ((m - want) / se).tolist()}
+
+
+def table(rows):
+    out = ["| integrator | interface | n | g | b (mfp) | side | exact R G B | walk - exact, % (z) R / G / B |",
+           "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        d = " / ".join(f"{100 * e:+.2f} ({z:+.1f})" for e, z in zip(r["rel"], r["z"]))
+        ex = " ".join(f"{v:.4f}" for v in r["exact"])
+        b = "inf" if math.isinf(r["b"]) else f"{r['b']:g}"
+        out.append(f"| {r['integrator']} | {r['interface']} | {r['ior']:g} | {r['g']:g} | {b} | {r['side']} | {ex} | {d} |")
+    return "\n".join(out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--device", default="cpu")
+    ap.add_argument("--paths", type=float, default=1e6, help="paths per case (64 pixels)")
+    ap.add_argument("--json", help="write the rows as JSON")
+    ap.add_argument("--quick", action="store_true", help="one g and two interfaces only")
+    ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
+    a = ap.parse_args()
+    gs, iors = ((0.0,), (1.0, 1.4)) if a.quick else (GS, IORS)
+    rows, t0 = [], time.time()
+    for i, (n, g, b, side) in enumerate(itertools.product(iors, gs, THICKNESS, ("R", "T"))):
+        if math.isinf(b) and side == "T":
+            continue
+        rows.append(walk_row(b, g, n, side, a.paths, a.device, a.seed + i))
+    for j, (n, g) in enumerate(itertools.product(iors, gs)):
+        rows.append(method_row(g, n, a.paths, a.device, a.seed + 1000 + j))
+    walk = [r for r in rows if r["integrator"] == "randomwalk"]
+    z = np.array([r["z"] for r in walk]).ravel()
+    big = np.array([r["exact"] for r in walk]).ravel() > 0.01  # relative errors of values near 0 mean nothing
+    rel = np.array([r["rel"] for r in walk]).ravel()[big]
+    ok = sum(all(abs(e) <= max(3 * s / w, 0.005) for e, s, w in zip(r["rel"], r["se"], r["exact"])) for r in walk)
+    print(table(rows))
+    print(f"\nrandomwalk: {len(walk)} cases, {ok} within 3 standard errors or 0.5% in every channel; "
+          f"|z| max {np.abs(z).max():.2f}, mean z {z.mean():+.2f}, max |error| {100 * np.abs(rel).max():.2f}% "
+          f"(values > 0.01); "
+          f"{a.paths:.0f} paths a case on {a.device}, {time.time() - t0:.0f} s")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(rows, f, indent=1, default=float)
+
+
+if __name__ == "__main__":
+    main()
