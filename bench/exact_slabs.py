@@ -80,13 +80,18 @@ def main():
     ap.add_argument("--json", help="write the rows as JSON")
     ap.add_argument("--quick", action="store_true", help="one g and two interfaces only")
     ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
+    ap.add_argument("--max-seconds", type=float, default=math.inf, help="stop starting new cases after this")
     a = ap.parse_args()
     gs, iors = ((0.0,), (1.0, 1.4)) if a.quick else (GS, IORS)
     rows, t0 = [], time.time()
     for i, (n, g, b, side) in enumerate(itertools.product(iors, gs, THICKNESS, ("R", "T"))):
         if math.isinf(b) and side == "T":
             continue
+        if time.time() - t0 > a.max_seconds:
+            print(f"(stopped after {a.max_seconds:g} s: {len(rows)} cases)", flush=True)
+            break
         rows.append(walk_row(b, g, n, side, a.paths, a.device, a.seed + i))
+        print(table(rows[-1:]).splitlines()[-1], flush=True)  # each row as it comes (a long run may be cut)
     for j, (n, g) in enumerate(itertools.product(iors, gs)):
         rows.append(method_row(g, n, a.paths, a.device, a.seed + 1000 + j))
     walk = [r for r in rows if r["integrator"] == "randomwalk"]
@@ -94,7 +99,7 @@ def main():
     big = np.array([r["exact"] for r in walk]).ravel() > 0.01  # relative errors of values near 0 mean nothing
     rel = np.array([r["rel"] for r in walk]).ravel()[big]
     ok = sum(all(abs(e) <= max(3 * s / w, 0.005) for e, s, w in zip(r["rel"], r["se"], r["exact"])) for r in walk)
-    print(table(rows))
+    print("\n" + table(rows))
     print(f"\nrandomwalk: {len(walk)} cases, {ok} within 3 standard errors or 0.5% in every channel; "
           f"|z| max {np.abs(z).max():.2f}, mean z {z.mean():+.2f}, max |error| {100 * np.abs(rel).max():.2f}% "
           f"(values > 0.01); "
