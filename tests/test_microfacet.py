@@ -93,3 +93,71 @@ def test_reflection_is_reciprocal_and_bounded(rng, alpha):
         albedo = integrate_over_bins(lambda x: lib.eval_ggx_reflection(alpha, alpha, 1.4, w, x) * x[:, 2], ce, pe,
                                      sub=16).sum()
         assert 0 < albedo < 1
+
+
+# ---------------------------------------------------------------- the rough dielectric interface
+ETA = 1.4
+
+
+def sphere_edges():
+    return np.linspace(-1, 1, 49), np.linspace(-np.pi, np.pi, 25)
+
+
+@pytest.mark.parametrize("alpha", [0.3, 0.6])
+@pytest.mark.parametrize("theta", [0.3, 1.2, np.pi - 0.3, np.pi - 0.9])  # outside; inside, the last beyond TIR
+def test_dielectric_sampler_matches_pdf(rng, alpha, theta):
+    wo = unit(theta, 0.4)
+    u = rng.random((N, 3))
+    s = lib.sample_ggx_dielectric(alpha, alpha, ETA, wo, u[:, 0], u[:, 1], u[:, 2])
+    v = s.valid
+    assert v.mean() > 0.7
+    assert np.allclose(s.pdf[v], lib.pdf_ggx_dielectric(alpha, alpha, ETA, wo, s.wi[v]), rtol=2e-3)
+    assert np.all((s.wi[v, 2] * wo[2] > 0) == s.reflected[v])  # reflection stays, refraction crosses
+    ce, pe = sphere_edges()
+    expected = integrate_over_bins(lambda w: lib.pdf_ggx_dielectric(alpha, alpha, ETA, wo, w), ce, pe, sub=24)
+    assert expected.sum() <= 1 + 2e-3
+    assert_chi2(direction_histogram(s.wi[v], ce, pe), expected, N, f"rough dielectric alpha={alpha} theta={theta}")
+
+
+@pytest.mark.parametrize("theta", [0.3, 1.2, np.pi - 0.3, np.pi - 0.9])
+def test_dielectric_weight_is_eval_over_pdf(rng, theta):
+    wo = unit(theta, 1.0)
+    u = rng.random((20_000, 3))
+    s = lib.sample_ggx_dielectric(0.4, 0.4, ETA, wo, u[:, 0], u[:, 1], u[:, 2])
+    v = s.valid
+    f = lib.eval_ggx_dielectric(0.4, 0.4, ETA, wo, s.wi[v])
+    assert np.allclose(s.weight[v], f * np.abs(s.wi[v, 2]) / s.pdf[v], rtol=1e-3)
+    # with visible-normal sampling the weight is G(wo, wi) / G1(wo), for both lobes
+    assert np.allclose(s.weight[v], lib.ggx_G(0.4, 0.4, wo, s.wi[v]) / lib.ggx_G1(0.4, 0.4, wo), rtol=2e-3)
+
+
+def test_dielectric_reciprocity(rng):
+    """Reflection is symmetric; transmission obeys f(wi, wo) = f(wo, wi) / eta'^2 (eta' seen from wo)."""
+    w = rng.normal(size=(20_000, 2, 3))
+    w /= np.linalg.norm(w, axis=2, keepdims=True)
+    wo, wi = w[:, 0], w[:, 1]
+    f = lib.eval_ggx_dielectric(0.35, 0.35, ETA, wo, wi)
+    b = lib.eval_ggx_dielectric(0.35, 0.35, ETA, wi, wo)
+    etap = np.where(wo[:, 2] * wi[:, 2] > 0, 1.0, np.where(wo[:, 2] > 0, ETA, 1 / ETA))
+    # Exact in real arithmetic. In float32 the pairs whose microfacet sees wo at grazing incidence
+    # (wi inside near the critical angle, 1 - F below 0.1) lose up to tens of percent: left out.
+    wm = wi * etap[:, None] + wo
+    wm *= np.sign(wm[:, 2:3]) / np.linalg.norm(wm, axis=1, keepdims=True)
+    T = 1 - lib.fresnel_dielectric(np.sum(wo * wm, axis=1), ETA)
+    ok = (f > 1e-6) & (T > 0.1)
+    assert ok.mean() > 0.3
+    assert np.allclose(b[ok], f[ok] / etap[ok] ** 2, rtol=2e-3)
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.8, 1.4, np.pi - 0.2, np.pi - 0.7, np.pi - 0.9])
+def test_dielectric_smooth_limit(rng, theta):
+    """As alpha -> 0 the interface is the smooth one: nothing lost, reflected with the Fresnel probability."""
+    wo = unit(theta, 0.2)
+    n = 200_000
+    u = rng.random((n, 3))
+    s = lib.sample_ggx_dielectric(1e-3, 1e-3, ETA, wo, u[:, 0], u[:, 1], u[:, 2])
+    energy = np.where(s.valid, s.weight, 0.0)
+    assert abs(energy.mean() - 1) < 2e-3
+    F = float(lib.fresnel_dielectric(wo[2], ETA))
+    refl = (s.valid & s.reflected).mean()
+    assert abs(refl - F) <= 5 * np.sqrt(F * (1 - F) / n) + 1e-4, (refl, F)

@@ -98,4 +98,82 @@ RTSSS_FN bool sample_ggx_reflection(const GGX& m, Vec3 wo, float u1, float u2, V
     return true;
 }
 
+// ---------------------------------------------------------------- rough dielectric interface
+// The whole GGX dielectric interface, reflection and transmission (Walter et
+// al. 2007), for the random walk's `rough_dielectric` boundary (docs/theory.md
+// §8). Local frame: z is the macro normal on the side of relative index 1
+// (the outside); `eta` = n_inside / n_outside. wo and wi point away from the
+// surface, each on either side.
+//
+// Transmission is written in its symmetric-in-importance form, without the
+// radiance factor 1/eta'^2 (eta' the relative index seen from wo): a path
+// through a medium crosses its interface once in and once out, and the two
+// factors cancel. It obeys f(wi, wo) = f(wo, wi) / eta'^2.
+
+// The generalised half vector of (wo, wi), facing +z, and eta' (1 for a
+// reflection). False where it is degenerate or a microfacet faces away from
+// either direction (those pairs carry no light).
+RTSSS_FN bool ggx_dielectric_half_vector(float eta, Vec3 wo, Vec3 wi, Vec3& wm, float& etap) {
+    const bool reflect_pair = wo.z * wi.z > 0.f;
+    etap = reflect_pair ? 1.f : (wo.z > 0.f ? eta : 1.f / eta);
+    wm = wi * etap + wo;
+    if (wo.z == 0.f || wi.z == 0.f || length_squared(wm) == 0.f) return false;
+    wm = normalize(wm);
+    if (wm.z < 0.f) wm = -wm;
+    return !(dot(wm, wi) * wi.z < 0.f || dot(wm, wo) * wo.z < 0.f);
+}
+
+RTSSS_FN float eval_ggx_dielectric(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
+    Vec3 wm;
+    float etap;
+    if (!ggx_dielectric_half_vector(eta, wo, wi, wm, etap)) return 0.f;
+    const float F = fresnel_dielectric(dot(wo, wm), eta);
+    if (wo.z * wi.z > 0.f) return m.D(wm) * m.G(wo, wi) * F / fabsf(4.f * wo.z * wi.z);
+    const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap) * wo.z * wi.z;
+    return m.D(wm) * (1.f - F) * m.G(wo, wi) * fabsf(dot(wi, wm) * dot(wo, wm) / denom);
+}
+
+// Solid-angle pdf of sample_ggx_dielectric: a visible normal from wo, then
+// reflection with probability F, else refraction.
+RTSSS_FN float pdf_ggx_dielectric(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
+    Vec3 wm;
+    float etap;
+    if (!ggx_dielectric_half_vector(eta, wo, wi, wm, etap)) return 0.f;
+    const Vec3 wv = wo.z < 0.f ? -wo : wo;  // visible normals are sampled from wo's mirror above
+    const float F = fresnel_dielectric(dot(wo, wm), eta);
+    const float dv = m.D_visible(wv, wm);
+    if (wo.z * wi.z > 0.f) return dv / (4.f * absdot(wo, wm)) * F;
+    return dv * absdot(wi, wm) / sqr(dot(wi, wm) + dot(wo, wm) / etap) * (1.f - F);
+}
+
+struct DielectricSample {
+    Vec3 wi;
+    float pdf = 0.f;     // pdf_ggx_dielectric(wo, wi)
+    float weight = 0.f;  // eval |cos wi| / pdf = G(wo, wi) / G1(wo)
+    bool reflected = false;
+    bool valid = false;  // false where the sampled direction leaves its hemisphere
+};
+
+RTSSS_FN DielectricSample sample_ggx_dielectric(const GGX& m, float eta, Vec3 wo, float u1, float u2, float u_lobe) {
+    DielectricSample s;
+    s.wi = Vec3(0.f, 0.f, 1.f);
+    if (wo.z == 0.f) return s;
+    const Vec3 wv = wo.z < 0.f ? -wo : wo;
+    const Vec3 wm = m.sample_visible_normal(wv, u1, u2);
+    const float F = fresnel_dielectric(dot(wo, wm), eta);
+    if (u_lobe < F) {
+        s.wi = reflect(wo, wm);
+        s.reflected = true;
+        if (s.wi.z * wo.z <= 0.f) return s;
+    } else {
+        if (!refract(wo, wm, eta, s.wi) || s.wi.z * wo.z >= 0.f) return s;
+        s.wi = normalize(s.wi);
+    }
+    s.pdf = pdf_ggx_dielectric(m, eta, wo, s.wi);
+    if (!(s.pdf > 0.f)) return s;
+    s.weight = eval_ggx_dielectric(m, eta, wo, s.wi) * fabsf(s.wi.z) / s.pdf;
+    s.valid = true;
+    return s;
+}
+
 }  // namespace rtsss

@@ -126,7 +126,7 @@ def unpack(y: np.ndarray, batch: tuple, outputs: Sequence[tuple[str, int]], ints
         part = part.reshape(batch + ((w,) if w > 1 else ()))
         if name in ints:
             part = part.astype(np.int64)
-        elif name == "valid":
+        elif name in ("valid", "reflected"):
             part = part != 0
         res.append(part)
     return res

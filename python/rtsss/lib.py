@@ -152,6 +152,15 @@ _def("eval_ggx_reflection", _ax + [_s("eta", positive), _v("wo"), _v("wi")], [("
 _def("pdf_ggx_reflection", _ax + [_v("wo"), _v("wi")], [("pdf", 1)], "pdf of sample_ggx_reflection per steradian.")
 _def("sample_ggx_reflection", _ax + [_v("wo"), _u("u1"), _u("u2")], [("wi", 3), ("pdf", 1), ("valid", 1)],
      "Reflects wo about a sampled visible normal; valid is False below the horizon.")
+_eta = _s("eta", positive)
+_def("eval_ggx_dielectric", _ax + [_eta, _v("wo"), _v("wi")], [("f", 1)],
+     "The rough dielectric interface, reflection and transmission (Walter 2007); z on the outside, "
+     "eta = n_in / n_out; transmission without the radiance factor 1/eta'^2.")
+_def("pdf_ggx_dielectric", _ax + [_eta, _v("wo"), _v("wi")], [("pdf", 1)],
+     "pdf of sample_ggx_dielectric per steradian (either hemisphere).")
+_def("sample_ggx_dielectric", _ax + [_eta, _v("wo"), _u("u1"), _u("u2"), _u("u_lobe")],
+     [("wi", 3), ("pdf", 1), ("weight", 1), ("reflected", 1), ("valid", 1)],
+     "A visible normal from wo, then reflection with probability F, else refraction; weight = f |cos| / pdf.")
 
 # ------------------------------------------------------------------ phase
 _g = Arg("g", 1, anisotropy)

@@ -54,6 +54,13 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     Vec3 wi;
     float pdf;
     acc += sample_ggx_reflection(ggx, lo, u0, u1, wi, pdf) ? pdf : 0.f;
+    const Vec3 below(lo.x, lo.y, -lo.z);  // a transmission pair of the rough dielectric interface
+    const DielectricSample dsd = sample_ggx_dielectric(ggx, 1.4f, lo, u0, u1, 0.5f);
+    Vec3 wm_d;
+    float etap_d;
+    acc += eval_ggx_dielectric(ggx, 1.4f, lo, below) + pdf_ggx_dielectric(ggx, 1.4f, lo, below) +
+           (dsd.valid ? dsd.weight + dsd.pdf : 0.f) +
+           (ggx_dielectric_half_vector(1.4f, lo, below, wm_d, etap_d) ? wm_d.z + etap_d : 0.f);
 
     float hg_pdf_value = 0.f;
     acc += eval_hg(0.3f, 0.5f) + sample_hg_cos_theta(u0, 0.5f) + sample_hg(n, 0.5f, u0, u1, &hg_pdf_value).x +
