@@ -19,6 +19,24 @@ struct Acc {
     }
 };
 
+// The GGX lobes and the rough dielectric interface (microfacet.h), in local coordinates.
+RTSSS_HD void exercise_microfacet(Acc& acc, Vec3 lo, float u0, float u1) {
+    const GGX ggx(roughness_to_alpha(0.4f), roughness_to_alpha(0.5f));
+    acc += ggx.D(Vec3(0, 0, 1)) + ggx.G1(lo) + ggx.G(lo, lo) + ggx.lambda(lo) + ggx.D_visible(lo, Vec3(0, 0, 1));
+    acc += ggx.sample_visible_normal(lo, u0, u1).z + eval_ggx_reflection(ggx, 1.4f, lo, lo) +
+           pdf_ggx_reflection(ggx, lo, lo);
+    Vec3 wi;
+    float pdf;
+    acc += sample_ggx_reflection(ggx, lo, u0, u1, wi, pdf) ? pdf : 0.f;
+    const Vec3 below(lo.x, lo.y, -lo.z);  // a transmission pair of the rough dielectric interface
+    const DielectricSample dsd = sample_ggx_dielectric(ggx, 1.4f, lo, u0, u1, 0.5f);
+    Vec3 wm_d;
+    float etap_d;
+    acc += eval_ggx_dielectric(ggx, 1.4f, lo, below) + pdf_ggx_dielectric(ggx, 1.4f, lo, below) +
+           (dsd.valid ? dsd.weight + dsd.pdf : 0.f) +
+           (ggx_dielectric_half_vector(1.4f, lo, below, wm_d, etap_d) ? wm_d.z + etap_d : 0.f);
+}
+
 RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = nullptr) {
     Acc acc;
     acc.terms = terms;
@@ -46,21 +64,7 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
            pdf_lambert_transmission(Vec3(0, 0, 1), Vec3(0, 0, -1)) +
            sample_lambert_transmission(Vec3(0, 0, 1), u0, u1).z;
 
-    const GGX ggx(roughness_to_alpha(0.4f), roughness_to_alpha(0.5f));
-    const Vec3 lo = f.to_local(wo);
-    acc += ggx.D(Vec3(0, 0, 1)) + ggx.G1(lo) + ggx.G(lo, lo) + ggx.lambda(lo) + ggx.D_visible(lo, Vec3(0, 0, 1));
-    acc += ggx.sample_visible_normal(lo, u0, u1).z + eval_ggx_reflection(ggx, 1.4f, lo, lo) +
-           pdf_ggx_reflection(ggx, lo, lo);
-    Vec3 wi;
-    float pdf;
-    acc += sample_ggx_reflection(ggx, lo, u0, u1, wi, pdf) ? pdf : 0.f;
-    const Vec3 below(lo.x, lo.y, -lo.z);  // a transmission pair of the rough dielectric interface
-    const DielectricSample dsd = sample_ggx_dielectric(ggx, 1.4f, lo, u0, u1, 0.5f);
-    Vec3 wm_d;
-    float etap_d;
-    acc += eval_ggx_dielectric(ggx, 1.4f, lo, below) + pdf_ggx_dielectric(ggx, 1.4f, lo, below) +
-           (dsd.valid ? dsd.weight + dsd.pdf : 0.f) +
-           (ggx_dielectric_half_vector(1.4f, lo, below, wm_d, etap_d) ? wm_d.z + etap_d : 0.f);
+    exercise_microfacet(acc, f.to_local(wo), u0, u1);
 
     float hg_pdf_value = 0.f;
     acc += eval_hg(0.3f, 0.5f) + sample_hg_cos_theta(u0, 0.5f) + sample_hg(n, 0.5f, u0, u1, &hg_pdf_value).x +
