@@ -318,8 +318,9 @@ class StopOnCtrlC:
 # Scenes and outputs
 
 
-def load_scene(path):
-    """The scene in file ``path`` (None: the bundled default scene)."""
+def open_scene(path):
+    """The scene a command names: file ``path``, or the bundled default scene for None
+    (a CLI helper, not ``rtsss.load_scene``, which takes a file only)."""
     if path is None:
         from .default_scene import default_scene
 
@@ -379,7 +380,7 @@ def cmd_render(args) -> int:
     exr_path, png_path = output_paths(args.output, scene_stem(args.scene))
     render = _renderer()
     imageio.check_writers()
-    scene = load_scene(args.scene)
+    scene = open_scene(args.scene)
     override_film(scene, args.width, args.height)
     exr_path.parent.mkdir(parents=True, exist_ok=True)
     spp = args.spp if args.spp is not None else int(scene.spp)
@@ -421,7 +422,7 @@ def _print_summary(result, exr_path, png_path, requested_spp):
 
 
 def cmd_info(args) -> int:
-    scene = load_scene(args.scene)
+    scene = open_scene(args.scene)
     print(scene.info())
     return 0
 
