@@ -46,11 +46,11 @@ def upper_sky():
     return {"type": "envmap", "image": img, "strength": 1.0, "rotation": 0.0}
 
 
-def slab_scene(thickness, g, ior, side):
+def slab_scene(thickness, g, ior, side, roughness=0.4):
     t = (DEEP if math.isinf(thickness) else thickness) * MFP
     y = 50 * MFP if side == "R" else -t - 50 * MFP
     cam = camera((0, y, 0), (0, -t / 2, 0), 8, 8, fov=0.5, up=(0, 0, 1))
-    return {"camera": cam, "materials": [subsurface(tc=TC, sc=(1, 1, 1), scale=MFP, g=g, ior=ior)],
+    return {"camera": cam, "materials": [subsurface(tc=TC, sc=(1, 1, 1), scale=MFP, g=g, ior=ior, roughness=roughness)],
             "meshes": [box((-HALF * MFP, -t, -HALF * MFP), (HALF * MFP, 0, HALF * MFP))], "lights": [upper_sky()]}
 
 

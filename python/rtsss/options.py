@@ -107,7 +107,7 @@ def check_options(integrator: str, spp: int, seed: int, threads: int, options: d
             opts[k] = True
     if any(opts[k] for k in RTXCR_SWITCHES) and integrator != "rtsss":
         raise ValueError("the rtxcr_* options apply to integrator 'rtsss' only")
-    if opts["interface"] in ("index_matched", "smooth_dielectric") and integrator != "randomwalk":
+    if opts["interface"] in ("index_matched", "smooth_dielectric", "rough_dielectric") and integrator != "randomwalk":
         raise ValueError(f"interface = {opts['interface']!r} is only available with integrator 'randomwalk' "
                          "(the rtsss estimators assume a diffuse or dielectric interface)")
     opts.update(integrator=integrator, spp=int(spp), seed=int(seed), threads=int(threads))

@@ -95,7 +95,8 @@ struct Integrator {
 
     // The light-crossing model of a subsurface material's surface.
     RTSSS_HD SubsurfaceBoundary boundary(const Material& m) const {
-        return (opt.interface == InterfaceModel::dielectric && !rtxcr_no_fresnel())
+        return ((opt.interface == InterfaceModel::dielectric || opt.interface == InterfaceModel::rough_dielectric) &&
+                !rtxcr_no_fresnel())
                    ? SubsurfaceBoundary::dielectric(m.ior)
                    : SubsurfaceBoundary::diffuse();
     }

@@ -134,7 +134,8 @@ void check_settings(const RenderSettings& s) {
     const IntegratorOptions& o = s.integrator;
     if (o.any_rtxcr() && o.type != IntegratorType::rtsss)
         throw std::invalid_argument("the rtxcr_* options apply to integrator 'rtsss' only");
-    if ((o.interface == InterfaceModel::index_matched || o.interface == InterfaceModel::smooth_dielectric) &&
+    if ((o.interface == InterfaceModel::index_matched || o.interface == InterfaceModel::smooth_dielectric ||
+         o.interface == InterfaceModel::rough_dielectric) &&
         o.type != IntegratorType::randomwalk)
         throw std::invalid_argument(std::string("interface = '") + kInterfaceNames[int(o.interface)] +
                                     "' is only available with integrator 'randomwalk' (the rtsss estimators "

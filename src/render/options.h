@@ -21,10 +21,12 @@ namespace rtsss::render {
 // error naming the field and the choices.
 enum class IntegratorType : int { rtsss = 0, randomwalk = 1, path = 2 };
 // The interface of a subsurface object, between the outside and the medium
-// (docs/theory.md §5). index_matched and smooth_dielectric: randomwalk only
-// (their lobes are deltas, which the rtsss estimators cannot light by
-// next-event estimation).
-enum class InterfaceModel : int { diffuse = 0, dielectric = 1, index_matched = 2, smooth_dielectric = 3 };
+// (docs/theory.md §5). index_matched, smooth_dielectric and rough_dielectric:
+// randomwalk only (the physical interfaces, which the rtsss estimators do not
+// model).
+enum class InterfaceModel : int {
+    diffuse = 0, dielectric = 1, index_matched = 2, smooth_dielectric = 3, rough_dielectric = 4
+};
 // Probe hits on the far side of the object. automatic: skipped while
 // transmission or single scattering is on (their paths carry that light),
 // kept otherwise, as pbrt does.
@@ -38,7 +40,8 @@ struct EnumNames {
     int count;
 };
 inline constexpr const char* kIntegratorNames[] = {"rtsss", "randomwalk", "path"};
-inline constexpr const char* kInterfaceNames[] = {"diffuse", "dielectric", "index_matched", "smooth_dielectric"};
+inline constexpr const char* kInterfaceNames[] = {"diffuse", "dielectric", "index_matched", "smooth_dielectric",
+                                                  "rough_dielectric"};
 inline constexpr const char* kFarSideNames[] = {"auto", "keep", "skip"};
 inline constexpr const char* kProbeKernelNames[] = {"normal", "camera_facing", "three_axis"};
 inline constexpr const char* kProfileFitNames[] = {"perpendicular_mfp", "diffuse_transmission_mfp",
@@ -75,7 +78,8 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
       "`keep`, `skip`")                                                                                            \
     E(interface, InterfaceModel, diffuse, kInterfaceNames, "rtsss, randomwalk",                                    \
       "the surface of a subsurface object: `diffuse` or `dielectric`; with randomwalk only, `index_matched` (no "  \
-      "interface at all) or `smooth_dielectric` (Fresnel reflection and refraction, delta lobes)")                 \
+      "interface at all), `smooth_dielectric` (Fresnel reflection and refraction, delta lobes) or "                \
+      "`rough_dielectric` (GGX of the material's roughness, reflection and refraction)")                           \
     I(max_scatter, 100000, 1, 100000000, "randomwalk", "scattering events before a path is dropped")               \
     B(rtxcr_ss_uniform, false, "rtsss", "single scattering by N uniform steps weighted L/(N+1), then / N")         \
     B(rtxcr_probe_axis, false, "rtsss", "one probe axis (normal or camera-facing, probability 1/2 each), no MIS")  \

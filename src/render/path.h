@@ -41,9 +41,10 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
     if (res.empty()) return Next::stop;
     const ExitVertex& e = res.chosen;
     const float p_pick = (1.f - p_surface) * max_component(e.weight) / res.weight_sum;
-    if (e.straight) {  // delta exit: continue along the walk's direction
+    if (e.straight) {  // continue along the walk's direction: a delta exit, or a rough one of density dir_pdf
         ps.beta = ps.beta * e.weight / p_pick;
-        ps.prev_delta = true;
+        ps.prev_delta = !(e.dir_pdf > 0.f);
+        ps.prev_pdf = e.dir_pdf;
         ps.prev_p = e.q;
         if (depth == 0) ps.comp = e.component;
         ps.o = it.offset(e.q, e.ng);

@@ -16,6 +16,13 @@ struct ExitVertex {
     bool straight = false;  // delta exit (index-matched, smooth dielectric): light leaves along `dir`
     Vec3 dir;
     bool fixed_light = false;  // rtxcr_center_light: lit by the centre point's light sample
+    // randomwalk's rough dielectric: a vertex lit through the GGX transmission
+    // lobe seen from `dir` (pointing into the medium), or, with `straight`, a
+    // continuation along `dir` of density dir_pdf (not a delta).
+    bool light_only = false;  // lit, never continued from
+    bool rough = false;
+    float alpha = 0.f;
+    float dir_pdf = 0.f;
 };
 
 RTSSS_HD inline ExitVertex make_exit(Vec3 q, Vec3 ng, Vec3 ns, Spectrum w, int comp) {
@@ -37,7 +44,21 @@ RTSSS_HD inline ExitVertex exit_at(const SceneView& s, const Hit& h) {
 template <class Tracer, class Policy>
 RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const ExitVertex& e,
                                     const SubsurfaceBoundary& b, Sampler& rng, bool use_mis, const CenterLight& cl) {
-    if (e.straight) return Spectrum(0.f);  // a delta lobe: found by the continuation
+    if (e.straight) return Spectrum(0.f);  // a delta lobe (or a rough exit already lit): found by the continuation
+    if (e.rough) {  // light from outside through the rough interface, seen from inside along -dir
+        const Frame fe = Frame::from_normal(e.ns);
+        const Vec3 wo_l = fe.to_local(e.dir);
+        const GGX ggx(e.alpha);
+        auto eval = [&](Vec3 wi) {
+            BsdfEval be;
+            const Vec3 wl = fe.to_local(wi);
+            if (wl.z <= 0.f || dot(e.ng, wi) <= 0.f) { be.f_cos = Spectrum(0.f); be.pdf = 0.f; return be; }
+            be.f_cos = Spectrum(eval_ggx_dielectric(ggx, b.eta, wo_l, wl) * wl.z);
+            be.pdf = pdf_ggx_dielectric(ggx, b.eta, wo_l, wl);
+            return be;
+        };
+        return e.weight * next_event(it, e.q, e.ng, eval, rng, use_mis);
+    }
     if (Policy::study && e.fixed_light) {
         const float c = dot(e.ns, cl.wi);
         if (!cl.valid || c <= 0.f) return Spectrum(0.f);

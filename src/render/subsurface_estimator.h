@@ -32,7 +32,7 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
     auto emit = [&](const ExitVertex& e) {
         if (is_black(e.weight) || !is_finite(e.weight)) return;
         accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl), depth == 0 ? e.component : ps.comp);
-        res.add(e, rng.next());
+        if (!e.light_only) res.add(e, rng.next());
     };
     if (opt.type == IntegratorType::randomwalk) {
         randomwalk_exit(it, sh, m, k, wo, rng, emit);

@@ -8,6 +8,36 @@
 
 namespace rtsss::render {
 
+// The shading frame of the interface at sh, as the surface lobes take it
+// (path.h): the shading normal, or the geometric one where that faces away.
+RTSSS_HD inline Frame interface_frame(Vec3 ns, Vec3 ng, Vec3 w) {
+    return Frame::from_normal(dot(ns, w) > 0.f ? ns : ng);
+}
+
+// Rough dielectric entry: refraction through a visible microfacet, always
+// (its reflection is the GGX layer of the surface lobes), weighted by
+// (1 - F) G / G1: the transmitted part of sample_ggx_dielectric.
+RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Material& m, Vec3 wo, Sampler& rng) {
+    RefractionSample rs;
+    rs.valid = false;
+    rs.delta = false;
+    rs.pdf = 0.f;
+    const Frame fr = interface_frame(sh.ns, sh.ng, wo);
+    const GGX ggx(roughness_to_alpha(m.roughness));
+    const Vec3 wo_l = fr.to_local(wo);
+    const float u1 = rng.next();
+    const float u2 = rng.next();
+    const DielectricSample s = sample_ggx_dielectric(ggx, m.ior, wo_l, u1, u2, 1.f);  // u_lobe 1: refract
+    Vec3 wm;
+    float etap;
+    if (!s.valid || s.reflected || !ggx_dielectric_half_vector(m.ior, wo_l, s.wi, wm, etap)) return rs;
+    rs.dir = fr.to_world(s.wi);
+    rs.weight = Spectrum(s.weight * (1.f - fresnel_dielectric(dot(wo_l, wm), m.ior)));
+    rs.pdf = s.pdf;
+    rs.valid = dot(rs.dir, sh.ng) < 0.f;
+    return rs;
+}
+
 // Entry through the interface at sh: the refracted direction and weight; a
 // smooth dielectric may reflect instead (emitted as a delta exit vertex).
 template <class Tracer, class Policy, class Emit>
@@ -36,7 +66,46 @@ RTSSS_HD bool random_walk_entry(const Integrator<Tracer, Policy>& it, const Surf
         rs.valid = refract(wo, sh.ng, m.ior, rs.dir);
         rs.weight = Spectrum(1.f);
     }
+    if (it.opt.interface == InterfaceModel::rough_dielectric) rs = rough_entry(sh, m, wo, rng);
     return rs.valid;
+}
+
+// The walk meets the rough interface at e travelling along d with throughput
+// T: next-event estimation through its transmission lobe (a light-only exit
+// vertex), then one sample of the whole interface. Reflected: true, with d
+// and T updated (the walk goes on). Refracted: the exit vertex the path
+// continues from, of density pdf, is emitted; false (the walk ends).
+template <class Emit>
+RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T, Vec3& d, Sampler& rng,
+                             const Emit& emit) {
+    const Frame fe = interface_frame(e.ns, e.ng, d);  // d leaves: it faces the outward normal
+    const Vec3 wo_l = fe.to_local(-d);
+    const float alpha = roughness_to_alpha(m.roughness);
+    ExitVertex lit = make_exit(e.q, e.ng, fe.n, T, kDiffusion);
+    lit.rough = true;
+    lit.light_only = true;
+    lit.alpha = alpha;
+    lit.dir = -d;
+    emit(lit);
+    const float u1 = rng.next();
+    const float u2 = rng.next();
+    const float ul = rng.next();
+    const DielectricSample s = sample_ggx_dielectric(GGX(alpha), m.ior, wo_l, u1, u2, ul);
+    if (!s.valid) return false;
+    const Vec3 wi = normalize(fe.to_world(s.wi));
+    T = T * s.weight;
+    if (s.reflected) {
+        if (dot(wi, e.ng) >= 0.f) return false;  // reflected out of the medium by the shading frame
+        d = wi;
+        return true;
+    }
+    if (dot(wi, e.ng) <= 0.f) return false;
+    ExitVertex out = make_exit(e.q, e.ng, fe.n, T, kDiffusion);
+    out.straight = true;
+    out.dir = wi;
+    out.dir_pdf = s.pdf;
+    emit(out);
+    return false;
 }
 
 template <class Tracer, class Policy, class Emit>
@@ -45,6 +114,7 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
     const SubsurfaceBoundary b = it.boundary(m);
     const bool matched = it.opt.interface == InterfaceModel::index_matched;
     const bool smooth = it.opt.interface == InterfaceModel::smooth_dielectric;
+    const bool rough = it.opt.interface == InterfaceModel::rough_dielectric;
     RefractionSample rs;
     if (!random_walk_entry(it, sh, m, b, wo, rng, emit, rs)) return;
     Spectrum T = rs.weight;
@@ -74,6 +144,12 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
             const ExitVertex e = exit_at(it.s, h);
             const float cos_in = dot(e.ng, d);
             if (cos_in <= 0.f) return;
+            if (rough) {  // the rough interface: lit through it, then reflected back in or left through it
+                if (!rough_boundary(m, e, T, d, rng, emit)) return;
+                x = e.q;
+                tmin = it.surface_tmin(e.q, e.ng, d);
+                continue;
+            }
             if ((b.fresnel || smooth) && rng.next() < fresnel_dielectric(-cos_in, m.ior)) {
                 d = normalize(d - 2.f * cos_in * e.ng);  // internal reflection (total beyond the critical angle)
                 x = e.q;

@@ -125,8 +125,11 @@ RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const M
     const bool delta_interface = it.opt.type == IntegratorType::randomwalk && sss_here &&
                                  (it.opt.interface == InterfaceModel::smooth_dielectric ||
                                   it.opt.interface == InterfaceModel::index_matched);
-    const bool has_spec = (subsurface && it.opt.specular && !delta_interface) || m.type == MaterialType::plastic ||
-                          m.type == MaterialType::conductor;
+    // randomwalk's rough dielectric: the GGX layer is its reflection, always there.
+    const bool rough_interface = it.opt.type == IntegratorType::randomwalk && sss_here &&
+                                 it.opt.interface == InterfaceModel::rough_dielectric;
+    const bool has_spec = (subsurface && (it.opt.specular || rough_interface) && !delta_interface) ||
+                          m.type == MaterialType::plastic || m.type == MaterialType::conductor;
     const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
                              (subsurface && !sss_here);
     return make_surface_bsdf(m, color, ns, ng, wo, has_spec, has_diffuse);
