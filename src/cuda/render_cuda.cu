@@ -75,8 +75,8 @@ struct CountingTracer {
     }
 };
 
-// One sample per pixel. Policy: Production, or RtxcrStudy (a kernel of its
-// own, so the production kernel carries none of the study's code).
+// One sample per pixel. Policy: Production, RandomWalk or RtxcrStudy (a kernel
+// each, so the production kernel carries none of the others' code).
 template <class Policy>
 __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass, Accum acc) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
@@ -268,7 +268,7 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
     return out;
 }
 
-// The whole render with one policy's kernels (integrator.h: Production or RtxcrStudy).
+// The whole render with one policy's kernels (integrator.h).
 template <class Policy>
 RenderOutput render_with(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
                          int spp, uint64_t seed, const std::function<bool(int, int)>& progress, CudaStats& st,
@@ -317,9 +317,11 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     check(cudaDeviceSynchronize(), "upload");
     st.upload_ms = now_ms() - t0;
     // The RTXCR study's kernels when any rtxcr_* switch is on, else the production ones.
-    RenderOutput out = options.any_rtxcr()
-                           ? render_with<RtxcrStudy>(arena, v, bv, options, spp, seed, progress, st, count_queries)
-                           : render_with<Production>(arena, v, bv, options, spp, seed, progress, st, count_queries);
+    RenderOutput out =
+        options.any_rtxcr() ? render_with<RtxcrStudy>(arena, v, bv, options, spp, seed, progress, st, count_queries)
+        : options.type == IntegratorType::randomwalk
+            ? render_with<RandomWalk>(arena, v, bv, options, spp, seed, progress, st, count_queries)
+            : render_with<Production>(arena, v, bv, options, spp, seed, progress, st, count_queries);
     if (stats) *stats = st;
     return out;
 }

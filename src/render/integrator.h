@@ -59,17 +59,26 @@ RTSSS_HD inline void accumulate(PixelSample& out, Spectrum L, int comp) {
 }
 
 // ---------------------------------------------------------------- the integrator
-// Which estimator the integrator compiles. Production: the method as rtsss
-// defines it; the rtxcr_* study switches are constant false, so none of
-// their code (nor their registers) is in the production kernels. RtxcrStudy:
-// the same source with the switches read from the options, for the study of
-// NVIDIA RTXCR's estimator choices (docs/theory.md §9); a render with any
-// rtxcr_* option on runs this instantiation.
+// Which estimator the integrator compiles, one kernel each (render.cpp and
+// render_cuda.cu pick it from the options):
+//   Production  the method (rtsss) and the plain path tracer (path);
+//   RandomWalk  the volumetric ground truth (randomwalk) and its interfaces;
+//   RtxcrStudy  rtsss with the rtxcr_* switches read from the options (the study
+//               of NVIDIA RTXCR's estimator choices, docs/theory.md §9).
+// What a policy leaves out is constant false, so none of its code (nor its
+// registers) is in the other kernels: the walk's rough interface does not
+// slow the method's frames, nor the study's switches.
 struct Production {
     static constexpr bool study = false;
+    static constexpr bool walk = false;
+};
+struct RandomWalk {
+    static constexpr bool study = false;
+    static constexpr bool walk = true;
 };
 struct RtxcrStudy {
     static constexpr bool study = true;
+    static constexpr bool walk = false;
 };
 
 // What every step of a path reads: the scene, the tracer, the options. The

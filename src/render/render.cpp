@@ -73,12 +73,15 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
     return out;
 }
 
-// The production estimator, or the RTXCR study's when any rtxcr_* switch is on.
+// The kernel of the options (integrator.h): the study's when any rtxcr_* switch
+// is on, the random walk's for randomwalk, else the production one.
 template <class Tracer>
 RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options, int spp,
                            uint64_t seed, int threads, const std::function<bool(int, int)>& progress) {
     if (options.any_rtxcr())
         return render_with<Tracer, RtxcrStudy>(scene, tracer, options, spp, seed, threads, progress);
+    if (options.type == IntegratorType::randomwalk)
+        return render_with<Tracer, RandomWalk>(scene, tracer, options, spp, seed, threads, progress);
     return render_with<Tracer, Production>(scene, tracer, options, spp, seed, threads, progress);
 }
 

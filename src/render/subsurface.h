@@ -44,8 +44,8 @@ RTSSS_HD inline ExitVertex exit_at(const SceneView& s, const Hit& h) {
 template <class Tracer, class Policy>
 RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const ExitVertex& e,
                                     const SubsurfaceBoundary& b, Sampler& rng, bool use_mis, const CenterLight& cl) {
-    if (e.straight) return Spectrum(0.f);  // a delta lobe (or a rough exit already lit): found by the continuation
-    if (e.rough) {  // light from outside through the rough interface, seen from inside along -dir
+    if (Policy::walk && e.straight) return Spectrum(0.f);  // a delta lobe (or a rough exit already lit)
+    if (Policy::walk && e.rough) {  // light from outside through the rough interface, seen from inside along -dir
         const Frame fe = Frame::from_normal(e.ns);
         const Vec3 wo_l = fe.to_local(e.dir);
         const GGX ggx(e.alpha);

@@ -32,9 +32,9 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
     auto emit = [&](const ExitVertex& e) {
         if (is_black(e.weight) || !is_finite(e.weight)) return;
         accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl), depth == 0 ? e.component : ps.comp);
-        if (!e.light_only) res.add(e, rng.next());
+        if (!(Policy::walk && e.light_only)) res.add(e, rng.next());
     };
-    if (opt.type == IntegratorType::randomwalk) {
+    if (Policy::walk) {  // (the RandomWalk kernel is the one that runs integrator randomwalk)
         randomwalk_exit(it, sh, m, k, wo, rng, emit);
     } else {
         const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
