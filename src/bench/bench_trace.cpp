@@ -61,16 +61,22 @@ void benchmark_rays(const SceneView& v, const EmbreeTracer& tracer, uint64_t pri
     }
 }
 
+// An Embree ray from o along d over (0, 1e30).
+RTCRay bare_ray(Vec3 o, Vec3 d) {
+    RTCRay ray;
+    ray.org_x = o.x; ray.org_y = o.y; ray.org_z = o.z;
+    ray.dir_x = d.x; ray.dir_y = d.y; ray.dir_z = d.z;
+    ray.tnear = 0.f; ray.tfar = 1e30f; ray.time = 0.f; ray.mask = 0xffffffffu; ray.id = 0; ray.flags = 0;
+    return ray;
+}
+
 uint64_t bare_intersect(RTCScene es, const std::vector<Vec3>& org, const std::vector<Vec3>& dir) {
     uint64_t hits = 0;
     for (size_t i = 0; i < org.size(); ++i) {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         RTCRayHit rh;
-        rh.ray.org_x = org[i].x; rh.ray.org_y = org[i].y; rh.ray.org_z = org[i].z;
-        rh.ray.dir_x = dir[i].x; rh.ray.dir_y = dir[i].y; rh.ray.dir_z = dir[i].z;
-        rh.ray.tnear = 0.f; rh.ray.tfar = 1e30f; rh.ray.time = 0.f; rh.ray.mask = 0xffffffffu;
-        rh.ray.id = 0; rh.ray.flags = 0;
+        rh.ray = bare_ray(org[i], dir[i]);
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(es, &ctx, &rh);
@@ -84,10 +90,7 @@ uint64_t bare_occluded(RTCScene es, const std::vector<Vec3>& org, const std::vec
     for (size_t i = 0; i < org.size(); ++i) {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        RTCRay ray;
-        ray.org_x = org[i].x; ray.org_y = org[i].y; ray.org_z = org[i].z;
-        ray.dir_x = dir[i].x; ray.dir_y = dir[i].y; ray.dir_z = dir[i].z;
-        ray.tnear = 0.f; ray.tfar = 1e30f; ray.time = 0.f; ray.mask = 0xffffffffu; ray.id = 0; ray.flags = 0;
+        RTCRay ray = bare_ray(org[i], dir[i]);
         rtcOccluded1(es, &ctx, &ray);
         hits += ray.tfar < 0.f ? 1 : 0;
     }

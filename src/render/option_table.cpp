@@ -1,6 +1,7 @@
 #include "option_table.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
