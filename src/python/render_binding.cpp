@@ -486,7 +486,7 @@ void bind_render(nb::module_& m) {
     m.def("bench_trace", &bench_trace, nb::arg("core"), nb::arg("options"), nb::arg("primary"), nb::arg("rounds"),
           nb::arg("seed"), "Tracing throughput of the renderer's tracer against a bare Embree loop (one thread).");
     m.def("render", &render, nb::arg("core"), nb::arg("options"), nb::arg("progress").none() = nb::none(),
-          "Renders a core scene (docs/core-scene.md) with options (rtsss.render.check_options).");
+          "Renders a core scene (docs/core-scene.md) with options (rtsss.options.check_options).");
 }
 
 }  // namespace rtsss::py

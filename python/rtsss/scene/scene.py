@@ -240,7 +240,7 @@ class Scene:
                        "fov": cam["fov"]}
 
     def _read_integrator(self, value, path: str):
-        """Validates and sets the integrator type and options (rtsss.rendering.check_options)."""
+        """Validates and sets the integrator type and options (rtsss.options.check_options)."""
         value = _expect_object(value, path)
         _check_keys(value, path, ("type", *KNOWN_KEYS))
         kind = _choice(INTEGRATORS)("rtsss" if value.get("type") is None else value["type"], _join(path, "type"))
