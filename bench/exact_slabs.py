@@ -95,14 +95,17 @@ def main():
     for j, (n, g) in enumerate(itertools.product(iors, gs)):
         rows.append(method_row(g, n, a.paths, a.device, a.seed + 1000 + j))
     walk = [r for r in rows if r["integrator"] == "randomwalk"]
-    z = np.array([r["z"] for r in walk]).ravel()
-    big = np.array([r["exact"] for r in walk]).ravel() > 0.01  # relative errors of values near 0 mean nothing
-    rel = np.array([r["rel"] for r in walk]).ravel()[big]
-    ok = sum(all(abs(e) <= max(3 * s / w, 0.005) for e, s, w in zip(r["rel"], r["se"], r["exact"])) for r in walk)
+    # Values below 1e-4 (transmission through 20 mfp of the bluest channel: 1e-9) are rare events
+    # that a few 10^5 paths cannot resolve: they are held to an absolute 1e-4 and left out of the z
+    # statistics; relative errors are quoted for values above 0.01 only.
+    ok = sum(all(abs(m - w) <= max(3 * s, 0.005 * w, 1e-4) for m, s, w in zip(r["mean"], r["se"], r["exact"]))
+             for r in walk)
+    z = np.array([z for r in walk for z, w in zip(r["z"], r["exact"]) if w > 1e-3])
+    rel = np.array([e for r in walk for e, w in zip(r["rel"], r["exact"]) if w > 0.01])
     print("\n" + table(rows))
-    print(f"\nrandomwalk: {len(walk)} cases, {ok} within 3 standard errors or 0.5% in every channel; "
-          f"|z| max {np.abs(z).max():.2f}, mean z {z.mean():+.2f}, max |error| {100 * np.abs(rel).max():.2f}% "
-          f"(values > 0.01); "
+    print(f"\nrandomwalk: {len(walk)} cases, {ok} within 3 standard errors, 0.5% or 1e-4 in every channel; "
+          f"over the {len(z)} channels with exact > 1e-3: |z| max {np.abs(z).max():.2f}, mean z {z.mean():+.2f}; "
+          f"max |error| {100 * np.abs(rel).max():.2f}% (values > 0.01); "
           f"{a.paths:.0f} paths a case on {a.device}, {time.time() - t0:.0f} s")
     if a.json:
         with open(a.json, "w") as f:
