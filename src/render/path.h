@@ -122,7 +122,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         SubsurfaceBoundary sb = SubsurfaceBoundary::diffuse();
         if (sss_here) {
             sb = it.boundary(m);
-            subsurface_exits(it, sh, m, color, ng, wo, ps, depth, last, rng, out, res);
+            subsurface_exits(it, sh, m, sb, color, ng, wo, ps, depth, last, rng, out, res);
         }
         if (last) break;
         const Next next = continue_path(it, sh, bsdf, res, sb, subsurface, depth, rng, ps);

@@ -9,14 +9,14 @@
 
 namespace rtsss::render {
 
-// Step 3 of a path: the subsurface estimator at a front-facing subsurface vertex. Every
+// Step 3 of a path: the subsurface estimator at a front-facing subsurface vertex, through
+// the material's interface sb (it.boundary(m), computed once per vertex by the caller). Every
 // exit vertex is lit as it comes and offered to the reservoir.
 template <class Tracer, class Policy>
 RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
-                               Spectrum color, Vec3 ng, Vec3 wo, const PathState& ps, int depth, bool last,
+                               const SubsurfaceBoundary& sb, Spectrum color, Vec3 ng, Vec3 wo, const PathState& ps, int depth, bool last,
                                Sampler& rng, PixelSample& out, ExitReservoir& res) {
     const IntegratorOptions& opt = it.opt;
-    const SubsurfaceBoundary sb = it.boundary(m);
     SubsurfaceCoefficients k = m.coeffs;
     DiffusionProfile prof = opt.single_scattering ? m.profile : m.profile_full;
     if (m.texture.valid() && sh.has_uv) {  // per-point coefficients from the texture
@@ -35,10 +35,10 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
         if (!(Policy::walk && e.light_only)) res.add(e, rng.next());
     };
     if (Policy::walk) {  // (the RandomWalk kernel is the one that runs integrator randomwalk)
-        randomwalk_exit(it, sh, m, k, wo, rng, emit);
+        randomwalk_exit(it, sh, m, sb, k, wo, rng, emit);
     } else {
         const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
-        rtsss_exits(it, sh, m, k, prof, wo, w_out, rng, emit);
+        rtsss_exits(it, sh, sb, k, prof, wo, w_out, rng, emit);
     }
 }
 

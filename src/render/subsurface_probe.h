@@ -118,13 +118,13 @@ RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const Sur
 
 // rtsss at one shading point: the three estimators in turn.
 template <class Tracer, class Policy, class Emit>
-RTSSS_HD void rtsss_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
+RTSSS_HD void rtsss_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const SubsurfaceBoundary& b,
                           const SubsurfaceCoefficients& k, const DiffusionProfile& prof, Vec3 wo, Spectrum w_out,
                           Sampler& rng, const Emit& emit) {
     const IntegratorOptions& opt = it.opt;
     if (opt.diffusion && opt.probe_samples > 0) probe_exits(it, sh, prof, wo, w_out, rng, emit);
     if ((opt.transmission || opt.single_scattering) && opt.transmission_samples > 0)
-        transmission_exits(it, sh, k, it.boundary(m), wo, rng, emit);
+        transmission_exits(it, sh, k, b, wo, rng, emit);
 }
 
 }  // namespace rtsss::render

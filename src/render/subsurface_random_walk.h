@@ -110,8 +110,7 @@ RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T
 
 template <class Tracer, class Policy, class Emit>
 RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
-                              const SubsurfaceCoefficients& k, Vec3 wo, Sampler& rng, const Emit& emit) {
-    const SubsurfaceBoundary b = it.boundary(m);
+                              const SubsurfaceBoundary& b, const SubsurfaceCoefficients& k, Vec3 wo, Sampler& rng, const Emit& emit) {
     const bool matched = it.opt.interface == InterfaceModel::index_matched;
     const bool smooth = it.opt.interface == InterfaceModel::smooth_dielectric;
     const bool rough = it.opt.interface == InterfaceModel::rough_dielectric;
