@@ -12,7 +12,10 @@ Tolerances and why:
   tally's own mean relative noise.
 * rtsss's default chain (transmission_color -> Kulla-Conty -> diffuse-
   transmission fit, diffuse entry): 10% mean relative error over 0.1-10 mfp
-  for isotropic media, the accuracy we require of the default profile. For
+  for isotropic media, the accuracy we require of the default profile, plus
+  three times the tally's own mean relative noise (the mean of |error| is
+  biased upward by noise; at c = 0.95 the converged error is 9.5%, so a
+  bare 10% bound failed about one run in ten). For
   g = 0.8 the profile is a poor model near the beam (the table in
   docs/validation-library.md shows ~20-30%); the test bounds it at 50% to
   lock in the transport-mean-free-path length (1/sigma_t instead gives
@@ -56,7 +59,7 @@ def test_profile_shape_matches_published_accuracy(c):
 def test_default_chain_matches_walk(c):
     alpha, sl = walk(c, 0.0, "diffuse", photons=PHOTONS if c < 0.9 else PHOTONS // 2)
     e = V.burley_error(sl, c, 0.0, alpha, "diffuse_transmission_mfp")
-    assert e.mean_relative < 0.10, f"seed {sl.seed}: {e}"
+    assert e.mean_relative < 0.10 + 3 * e.noise_relative, f"seed {sl.seed}: {e}"
 
 
 @pytest.mark.parametrize("g", [-0.3, 0.8])
