@@ -40,7 +40,7 @@ def measure(core, integrator, spp, seed, device, **opts):
 
 def walk_row(b, g, n, side, paths, device, seed):
     want = np.array([(lambda r: r.UR1 if side == "R" else r.UT1)(exact.slab(a, g, b, n, quad_pts=16))
-                     for a in albedo(g)])
+                     for a in albedo(g, n)])
     interface = "index_matched" if n == 1.0 else "smooth_dielectric"
     spp = max(16, int(paths / 64))
     m, se, sec = measure(slab_scene(b, g, n, side), "randomwalk", spp, seed, device, interface=interface,
@@ -53,7 +53,7 @@ def walk_row(b, g, n, side, paths, device, seed):
 def method_row(g, n, paths, device, seed):
     """rtsss on the thick slab, the interface matching the exact one as closely as it can:
     diffuse (no Fresnel) against index matched, dielectric (GGX layer and Fresnel) against smooth."""
-    want = np.array([exact.slab(a, g, math.inf, n, quad_pts=16).UR1 for a in albedo(g)])
+    want = np.array([exact.slab(a, g, math.inf, n, quad_pts=16).UR1 for a in albedo(g, n)])
     interface, spec = ("diffuse", False) if n == 1.0 else ("dielectric", True)
     m, se, sec = measure(slab_scene(math.inf, g, n, "R"), "rtsss", max(16, int(paths / 64)), seed, device,
                          interface=interface, specular=spec, max_depth=64)
@@ -79,12 +79,15 @@ def main():
     ap.add_argument("--paths", type=float, default=1e6, help="paths per case (64 pixels)")
     ap.add_argument("--json", help="write the rows as JSON")
     ap.add_argument("--quick", action="store_true", help="one g and two interfaces only")
+    ap.add_argument("--method-only", action="store_true", help="only the rtsss rows (thick slabs)")
     ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
     ap.add_argument("--max-seconds", type=float, default=math.inf, help="stop starting new cases after this")
     a = ap.parse_args()
     gs, iors = ((0.0,), (1.0, 1.4)) if a.quick else (GS, IORS)
     rows, t0 = [], time.time()
     for i, (n, g, b, side) in enumerate(itertools.product(iors, gs, THICKNESS, ("R", "T"))):
+        if a.method_only:
+            break
         if math.isinf(b) and side == "T":
             continue
         if time.time() - t0 > a.max_seconds:
@@ -94,7 +97,11 @@ def main():
         print(table(rows[-1:]).splitlines()[-1], flush=True)  # each row as it comes (a long run may be cut)
     for j, (n, g) in enumerate(itertools.product(iors, gs)):
         rows.append(method_row(g, n, a.paths, a.device, a.seed + 1000 + j))
+        print(table(rows[-1:]).splitlines()[-1], flush=True)
     walk = [r for r in rows if r["integrator"] == "randomwalk"]
+    if not walk:
+        print("\n" + table(rows))
+        return
     # Values below 1e-4 (transmission through 20 mfp of the bluest channel: 1e-9) are rare events
     # that a few 10^5 paths cannot resolve: they are held to an absolute 1e-4 and left out of the z
     # statistics; relative errors are quoted for values above 0.01 only.

@@ -54,8 +54,11 @@ def slab_scene(thickness, g, ior, side, roughness=0.4):
             "meshes": [box((-HALF * MFP, -t, -HALF * MFP), (HALF * MFP, 0, HALF * MFP))], "lights": [upper_sky()]}
 
 
-def albedo(g):
-    k = lib.compute_coefficients(transmission_color=TC, scattering_color=(1, 1, 1), scale=MFP, anisotropy=g)
+def albedo(g, ior=1.0):
+    """The single-scattering albedo per channel that the renderer derives from TC
+    when the slab's interface has index ior (1: none, or a diffuse one):
+    the map of docs/theory.md §2 depends on it."""
+    k = lib.compute_coefficients(transmission_color=TC, scattering_color=(1, 1, 1), scale=MFP, anisotropy=g, ior=ior)
     return np.asarray(k.albedo).ravel()
 
 

@@ -96,8 +96,8 @@ int main(int argc, char** argv) {
         MaterialDesc skin = default_material(MaterialType::subsurface);  // the SDK's skin
         skin.sss.scale = 0.05f;
         MaterialDesc floor = default_material(MaterialType::diffuse);
-        std::vector<Material> materials = {prepare_material(skin, rs.material, "materials[0]"),
-                                           prepare_material(floor, rs.material, "materials[1]")};
+        std::vector<Material> materials = {prepare_material(skin, rs, "materials[0]"),
+                                           prepare_material(floor, rs, "materials[1]")};
         std::vector<MeshInput> meshes = {sphere(Vec3(0.f, 0.f, 0.f), 0.5f, 48, 0, 0), ground(-0.5f, 3.f, 1, 1)};
         Light point;
         point.type = LightType::point;

@@ -79,7 +79,7 @@ CASES = [
                          ids=[f"b{c[0]}-g{c[1]}-n{c[2]}-{c[3]}" for c in CASES])
 def test_slab_against_adding_doubling(thickness, g, ior, side, spp, rng):
     pytest.importorskip("iadpython")
-    res = [exact.slab(a, g, thickness, ior, quad_pts=16) for a in albedo(g)]
+    res = [exact.slab(a, g, thickness, ior, quad_pts=16) for a in albedo(g, ior)]
     want = np.array([r.UR1 if side == "R" else r.UT1 for r in res])
     interface = "index_matched" if ior == 1.0 else "smooth_dielectric"
     mean, se = walk(slab_scene(thickness, g, ior, side), spp, interface, int(rng.integers(2**62)))

@@ -53,7 +53,7 @@ def test_coefficients_over_parameter_box(rng):
     assert np.allclose(k.sigma_t * k.mfp, 1, rtol=1e-6)
     assert np.all((k.albedo >= 0) & (k.albedo <= 1))
     assert np.allclose(k.surface_albedo, tc, atol=1e-7)
-    assert np.allclose(k.albedo, lib.single_scattering_albedo(tc, g[:, None]), atol=1e-6)
+    assert np.allclose(k.albedo, lib.albedo_map_single_scattering_albedo(tc, g[:, None], 1.0), atol=1e-6)
     # The RTXCR fit of the surface albedo, from coefficients, stays in [0, 0.88].
     k2 = lib.compute_coefficients(tc, sc, scale, g, profile_albedo="rtxcr_fit")
     assert np.all((k2.surface_albedo >= 0) & (k2.surface_albedo <= 0.88 + 1e-6))

@@ -34,7 +34,7 @@ def test_smooth_limit_is_adding_doubling(b, side, rng):
     """At roughness 0.03 (alpha 9e-4) the rough interface is the smooth one: exact UR1 / UT1 of ior 1.4."""
     pytest.importorskip("iadpython")
     want = np.array([(lambda s: s.UR1 if side == "R" else s.UT1)(exact.slab(a, 0.0, b, 1.4, quad_pts=16))
-                     for a in albedo(0.0)])
+                     for a in albedo(0.0, 1.4)])
     r = run(slab_scene(b, 0.0, 1.4, side, roughness=0.03), "randomwalk", 2048, seed=int(rng.integers(2**62)),
             interface="rough_dielectric", max_depth=64)
     mean, se = pixels(r)

@@ -68,6 +68,10 @@ def anisotropy(name, a):
     _first_bad(name, a, ~(np.isfinite(a) & (a > -1) & (a < 1)), "finite, in (-1, 1)")
 
 
+def ior_range(name, a):
+    _first_bad(name, a, ~(np.isfinite(a) & (a >= 1) & (a <= 3)), "finite, in [1, 3]")
+
+
 def cosine(name, a):
     _first_bad(name, a, ~(np.isfinite(a) & (a >= -1) & (a <= 1)), "finite, in [-1, 1]")
 

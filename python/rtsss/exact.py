@@ -65,16 +65,21 @@ class SlabResult:
     UTU: float  # diffuse incidence: total transmittance
 
 
-def slab(albedo: float, g: float, optical_thickness: float, ior: float = 1.0, quad_pts: int = 16) -> SlabResult:
+def slab(albedo: float, g: float, optical_thickness: float, ior: float = 1.0, quad_pts: int = 16,
+         mu0: float = 1.0) -> SlabResult:
     """A slab of optical thickness ``optical_thickness`` (np.inf: semi-infinite)
     between two media of index 1, its own index ``ior``, single-scattering
     albedo ``albedo`` and Henyey-Greenstein ``g``, by adding-doubling
-    (iadpython). The interfaces are smooth (Fresnel) unless ``ior`` is 1."""
+    (iadpython). The interfaces are smooth (Fresnel) unless ``ior`` is 1.
+    ``UR1``/``UT1`` are for collimated light at direction cosine ``mu0``
+    (outside); by reciprocity, what a camera at that angle sees under a
+    uniform sky."""
     try:
         import iadpython
     except ImportError as e:  # pragma: no cover - the test extra installs it
         raise ImportError("rtsss.exact.slab needs iadpython (pip install 'rtsss[test]')") from e
     s = iadpython.Sample(a=float(albedo), b=float(optical_thickness), g=float(g), n=float(ior), n_above=1.0,
                          n_below=1.0, quad_pts=quad_pts)
+    s.nu_0 = float(mu0)
     ur1, ut1, uru, utu = s.rt()
     return SlabResult(float(ur1), float(ut1), float(uru), float(utu))

@@ -22,8 +22,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
-from ._vectorize import (Arg, _fmt, anisotropy, boolean, cosine, enum, finite, make, nonnegative, open_unit_interval,
-                         positive, positive_or_inf, unit_interval)
+from ._vectorize import (Arg, _fmt, anisotropy, boolean, cosine, enum, finite, ior_range, make, nonnegative,
+                         open_unit_interval, positive, positive_or_inf, unit_interval)
 
 __all__ = []  # filled in by _def
 
@@ -88,6 +88,7 @@ PROFILE = MATERIAL + [
     Arg("subtract_single_scattering", 1, None, boolean, default=False),
     Arg("quantile", 1, open_unit_interval, default=0.999),
     Arg("r_max", 1, nonnegative, default=0.0),
+    Arg("ior", 1, ior_range, default=1.0),  # the interface the colour is defined under (compute_coefficients)
 ]
 PROBE = PROFILE + [
     Arg("kernel", 1, None, enum("kernel", PROBE_KERNELS), default="normal"),
@@ -172,17 +173,25 @@ _def("sample_hg", [_v("dir_in"), _g, _u("u1"), _u("u2")], [("dir_out", 3), ("pdf
 _def("pdf_hg", [_v("dir_in"), _v("dir_out"), _g], [("pdf", 1)], "eval_hg(dot(dir_in, dir_out), g).")
 
 # ------------------------------------------------------------------ material
+_ior = Arg("ior", 1, ior_range, default=1.0)
 _def("compute_coefficients", MATERIAL + [Arg("profile_albedo", 1, None, enum("profile_albedo", PROFILE_ALBEDO),
-                                             default="transmission_color")],
+                                             default="transmission_color"), _ior],
      [("sigma_s", 3), ("sigma_a", 3), ("sigma_t", 3), ("albedo", 3), ("mfp", 3), ("surface_albedo", 3)],
-     "Material parameters -> volume coefficients (Kulla-Conty 2017 albedo inversion; mfp = scale * "
-     "scattering_color; sigma_t = 1/mfp). albedo is the single-scattering albedo, surface_albedo the "
+     "Material parameters -> volume coefficients, the albedo from the boundary-aware map of the material's "
+     "interface of index ior (1: none, or the diffuse interface; docs/theory.md §2); mfp = scale * "
+     "scattering_color; sigma_t = 1/mfp. albedo is the single-scattering albedo, surface_albedo the "
      "profile's multiple-scattering albedo.", **_MAT)
 _def("kulla_conty_s", [_s("c", unit_interval)], [("s", 1)], "s(c) of the Kulla-Conty albedo inversion.")
+_def("kulla_conty_color", [_s("s", unit_interval)], [("c", 1)], "Inverse of kulla_conty_s.")
 _def("single_scattering_albedo", [_s("c", unit_interval), _g], [("alpha", 1)],
-     "(1 - s^2) / (1 - g s^2) with s = kulla_conty_s(c).")
+     "Kulla-Conty's fit for an index-matched boundary: (1 - s^2) / (1 - g s^2) with s = kulla_conty_s(c).")
 _def("transmission_color_from_albedo", [_s("alpha", unit_interval), _g], [("c", 1)],
      "Inverse of single_scattering_albedo.")
+_def("albedo_map_single_scattering_albedo", [_s("c", unit_interval), _g, _ior], [("alpha", 1)],
+     "The boundary-aware map (AlbedoMap, make_albedo_map(ior, g)): the single-scattering albedo whose thick "
+     "slab under a smooth interface of index ior shows colour c = (URU - R_s) / (1 - R_s).")
+_def("albedo_map_color", [_s("alpha", unit_interval), _g, _ior], [("c", 1)],
+     "Inverse of albedo_map_single_scattering_albedo.")
 _def("surface_albedo_from_coefficients", [_s("sigma_a", nonnegative), _s("sigma_t", positive)], [("A", 1)],
      "RTXCR's fit 0.88 (1 - q) / (1 + 1.5535 q), q = sqrt(sigma_a / sigma_t).")
 

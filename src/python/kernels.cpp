@@ -28,10 +28,21 @@ inline const SingleScatteringTable& table_for(float g) {
     if (t.g != g) build_single_scattering_table(t, g);
     return t;
 }
-// Profile block: material(8) fit subtract_single_scattering quantile r_max_override.
-constexpr int kProfileCols = 12;
+// The boundary-aware albedo map of the last (ior, g) asked for (one per thread).
+inline const AlbedoMap& albedo_map_for(float ior, float g) {
+    thread_local AlbedoMap m = make_albedo_map(1.f, 0.f);
+    thread_local float key_ior = 1.f, key_g = 0.f;
+    if (key_ior != ior || key_g != g) {
+        m = make_albedo_map(ior, g);
+        key_ior = ior;
+        key_g = g;
+    }
+    return m;
+}
+// Profile block: material(8) fit subtract_single_scattering quantile r_max_override ior.
+constexpr int kProfileCols = 13;
 inline DiffusionProfile profile_at(const float* a) {
-    const SubsurfaceCoefficients k = compute_coefficients(material_at(a));
+    const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[12], a[7]));
     return make_diffusion_profile(k, ProfileFit(int(a[8])), a[9] != 0.f, a[10], a[11]);
 }
 // Probe block: profile(12) kernel p(3) ng(3) to_camera(3).
@@ -101,13 +112,17 @@ const std::map<std::string, Kernel> kTable = {
     // -------------------------------------------------------------- material
     K(validate_material, 8, 3, const MaterialCheck c = validate(material_at(a)); o[0] = float(int(c.field));
       o[1] = float(c.channel); o[2] = c.value),
-    K(compute_coefficients, 9, 18,
-      const SubsurfaceCoefficients k = compute_coefficients(material_at(a), ProfileAlbedo(int(a[8])));
+    K(compute_coefficients, 10, 18,
+      const SubsurfaceCoefficients k =
+          compute_coefficients(material_at(a), albedo_map_for(a[9], a[7]), ProfileAlbedo(int(a[8])));
       W(o, k.sigma_s); W(o + 3, k.sigma_a); W(o + 6, k.sigma_t); W(o + 9, k.albedo); W(o + 12, k.mfp);
       W(o + 15, k.surface_albedo)),
     K(kulla_conty_s, 1, 1, o[0] = kulla_conty_s(a[0])),
     K(single_scattering_albedo, 2, 1, o[0] = single_scattering_albedo(a[0], a[1])),
     K(transmission_color_from_albedo, 2, 1, o[0] = transmission_color_from_albedo(a[0], a[1])),
+    K(kulla_conty_color, 1, 1, o[0] = kulla_conty_color(a[0])),
+    K(albedo_map_single_scattering_albedo, 3, 1, o[0] = albedo_map_for(a[2], a[1]).single_scattering_albedo(a[0])),
+    K(albedo_map_color, 3, 1, o[0] = albedo_map_for(a[2], a[1]).color(a[0])),
     K(surface_albedo_from_coefficients, 2, 1, o[0] = surface_albedo_from_coefficients(a[0], a[1])),
     // -------------------------------------------------------------- profile
     K(burley_scaling_factor, 2, 1, o[0] = burley_scaling_factor(a[0], ProfileFit(int(a[1])))),

@@ -74,7 +74,7 @@ Texture image(nb::handle h, std::vector<std::vector<float>>& images, const std::
 // A material dict (docs/core-scene.md) -> MaterialDesc; prepare_material
 // (src/render/scene_input.h) validates it and computes the rest.
 Material material(nb::handle d, const std::string& path, std::vector<std::vector<float>>& images,
-                  const MaterialOptions& opts) {
+                  const RenderSettings& rs) {
     const std::string type = str(d, "type", path);
     const MaterialType t = MaterialType(parse_choice(path + ".type", type, enum_names(kMaterialTypeNames)));
     MaterialDesc m = default_material(t);
@@ -92,7 +92,7 @@ Material material(nb::handle d, const std::string& path, std::vector<std::vector
         if (t != MaterialType::diffuse) m.roughness = number(d, "roughness", path);
         if (t == MaterialType::plastic) m.ior = number(d, "ior", path);
     }
-    return prepare_material(m, opts, path);
+    return prepare_material(m, rs, path);
 }
 
 // A light dict (docs/core-scene.md) -> LightDesc; prepare_light
@@ -172,7 +172,7 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, const RenderSettings& rs) 
     std::vector<std::vector<float>> images;
     std::vector<Material> materials;
     nb::list mats = nb::cast<nb::list>(item(core, "materials", "materials"));
-    for (size_t i = 0; i < nb::len(mats); ++i) materials.push_back(material(mats[i], "materials[" + std::to_string(i) + "]", images, rs.material));
+    for (size_t i = 0; i < nb::len(mats); ++i) materials.push_back(material(mats[i], "materials[" + std::to_string(i) + "]", images, rs));
     std::vector<MeshInput> meshes;
     nb::list ms = nb::cast<nb::list>(item(core, "meshes", "meshes"));
     for (size_t i = 0; i < nb::len(ms); ++i) {

@@ -27,6 +27,15 @@ enum class IntegratorType : int { rtsss = 0, randomwalk = 1, path = 2 };
 enum class InterfaceModel : int {
     diffuse = 0, dielectric = 1, index_matched = 2, smooth_dielectric = 3, rough_dielectric = 4
 };
+// The index of refraction a subsurface material's colour is defined under
+// (docs/theory.md §2): its own ior behind a dielectric interface (rtsss's
+// `dielectric`, the walk's smooth and rough ones), 1 without one.
+RTSSS_HD inline float mapping_ior(InterfaceModel iface, float ior) {
+    return iface == InterfaceModel::dielectric || iface == InterfaceModel::smooth_dielectric ||
+                   iface == InterfaceModel::rough_dielectric
+               ? ior
+               : 1.f;
+}
 // Probe hits on the far side of the object. automatic: skipped while
 // transmission or single scattering is on (their paths carry that light),
 // kept otherwise, as pbrt does.

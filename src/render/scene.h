@@ -48,6 +48,7 @@ struct Material {
     float ior = 1.4f;
     // Subsurface only: coefficients and profile from the material library.
     SubsurfaceMaterial sss;
+    AlbedoMap albedo_map;              // colour -> albedo under the material's interface
     SubsurfaceCoefficients coeffs;
     DiffusionProfile profile;          // with single scattering subtracted
     DiffusionProfile profile_full;     // without

@@ -15,10 +15,11 @@ void check_finite(float v, const std::string& path) {
     if (!std::isfinite(v)) fail(path, "not a finite number");
 }
 
-// The subsurface part: coefficients (material.h), both profiles (with and
-// without the single-scattered part subtracted, profile.h), and a probe
-// radius wide enough for every colour a texture may give.
-void prepare_subsurface(Material& m, const MaterialOptions& opts, const std::string& path) {
+// The subsurface part: the albedo map of its interface and the coefficients
+// (material.h), both profiles (with and without the single-scattered part
+// subtracted, profile.h), and a probe radius wide enough for every colour a
+// texture may give.
+void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel iface, const std::string& path) {
     const MaterialCheck c = validate(m.sss);
     if (!c.ok())
         fail(path + "." + c.field_name() + (c.channel >= 0 ? "[" + std::to_string(c.channel) + "]" : ""),
@@ -27,7 +28,8 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, const std::str
     const ProfileFit fit = opts.profile_fit;
     m.profile_fit = int(fit);
     const float r_max = opts.max_radius;
-    m.coeffs = compute_coefficients(m.sss);
+    m.albedo_map = make_albedo_map(mapping_ior(iface, m.ior), m.sss.anisotropy);
+    m.coeffs = compute_coefficients(m.sss, m.albedo_map);
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
     m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale);
     m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max);
@@ -35,7 +37,7 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, const std::str
     if (m.texture.image >= 0 && r_max <= 0.f) {
         SubsurfaceMaterial wide = m.sss;
         wide.transmission_color = Spectrum(1.f);
-        const float r = make_diffusion_profile(compute_coefficients(wide), fit, false).r_max;
+        const float r = make_diffusion_profile(compute_coefficients(wide, m.albedo_map), fit, false).r_max;
         m.profile.r_max = m.profile_full.r_max = fmaxf(m.profile.r_max, r);
     }
 }
@@ -67,7 +69,7 @@ MaterialDesc default_material(MaterialType type) {
     return d;
 }
 
-Material prepare_material(const MaterialDesc& d, const MaterialOptions& opts, const std::string& path) {
+Material prepare_material(const MaterialDesc& d, const RenderSettings& rs, const std::string& path) {
     Material m;
     m.type = d.type;
     m.color = d.color;
@@ -81,7 +83,7 @@ Material prepare_material(const MaterialDesc& d, const MaterialOptions& opts, co
     for (int i = 0; i < 3; ++i) check_finite(d.color[i], path + ".color");
     if (d.type == MaterialType::subsurface) {
         m.sss = d.sss;
-        prepare_subsurface(m, opts, path);
+        prepare_subsurface(m, rs.material, rs.integrator.interface, path);
     }
     return m;
 }

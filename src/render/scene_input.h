@@ -48,10 +48,12 @@ struct MaterialDesc {
 // The defaults of a material of this type.
 MaterialDesc default_material(MaterialType type);
 
-// Validates d and computes what the integrators read. Throws
+// Validates d and computes what the integrators read (a subsurface
+// material's albedo map follows the interface of rs.integrator: see
+// mapping_ior in options.h). Throws
 // std::invalid_argument naming `path` and the field, e.g.
 // "materials[2].scattering_color[1]: -1 is out of range: expected finite, > 0".
-Material prepare_material(const MaterialDesc& d, const MaterialOptions& opts, const std::string& path);
+Material prepare_material(const MaterialDesc& d, const RenderSettings& rs, const std::string& path);
 
 // What a scene says of one light (mesh lights come from a mesh's emission,
 // not from here). `color` is the irradiance (directional), intensity (point,

@@ -22,7 +22,7 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
     if (m.texture.valid() && sh.has_uv) {  // per-point coefficients from the texture
         SubsurfaceMaterial sm = m.sss;
         sm.transmission_color = vmin(vmax(color, Spectrum(0.f)), Spectrum(1.f));
-        k = compute_coefficients(sm);
+        k = compute_coefficients(sm, m.albedo_map);
         const float rmax = m.profile.r_max;
         prof = make_diffusion_profile(k, ProfileFit(m.profile_fit), opt.single_scattering, 0.999f, rmax, m.ss_scale);
         prof.ss_table = m.profile.ss_table;  // g is not textured: the material's table holds

@@ -75,7 +75,13 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     acc += check.ok() ? 1.f : float(check.channel) + check.value + float(check.field_name()[0] + check.expected()[0]);
     const SubsurfaceCoefficients k = compute_coefficients(m, ProfileAlbedo::rtxcr_fit);
     acc += kulla_conty_s(0.5f) + single_scattering_albedo(0.5f, 0.2f) + transmission_color_from_albedo(0.9f, 0.2f) +
-           surface_albedo_from_coefficients(0.1f, 1.f) + k.sigma_t.x;
+           surface_albedo_from_coefficients(0.1f, 1.f) + k.sigma_t.x + kulla_conty_color(0.3f);
+    AlbedoMap amap;  // make_albedo_map is host only: main() calls it
+    amap.g = 0.3f;
+    for (int j = 0; j < kAlbedoMapNodes; ++j) amap.y[j] = float(j) / float(kAlbedoMapNodes - 1);
+    const SubsurfaceCoefficients km = compute_coefficients(m, amap);
+    acc += amap.single_scattering_albedo(u0) + amap.color(u1) + km.albedo.y + albedo_variable(0.5f, 0.3f) +
+           albedo_from_variable(0.5f, 0.3f);
 
     acc += burley_scaling_factor(0.5f, ProfileFit::searchlight_dmfp) + burley_d(1.f, 0.5f, ProfileFit::perpendicular_mfp);
     acc += burley_profile(0.3f, 0.5f, 1.f) + pdf_burley(0.3f, 1.f) + burley_cdf(0.3f, 1.f) + sample_burley(u0, 1.f) +
@@ -121,7 +127,8 @@ __global__ void exercise_kernel(float* out, float* terms) {
 #ifndef RTSSS_NO_MAIN
 #include <cstdio>
 int main() {
-    const float v = exercise(0.1f, 0.3f, 0.6f, 0.9f);
+    const AlbedoMap amap = make_albedo_map(1.4f, 0.3f);
+    const float v = exercise(0.1f, 0.3f, 0.6f, 0.9f) + amap.single_scattering_albedo(0.5f) + amap.color(0.9f);
     std::printf("%g\n", double(v));
     return is_finite(v) ? 0 : 1;
 }

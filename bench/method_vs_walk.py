@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""The method against the certified ground truth, with one material meaning
+one thing: rtsss (interface `dielectric`, and its rtxcr mode) against the
+random walk through the physical interface it stands for
+(`rough_dielectric`: GGX of the material's roughness, refraction, internal
+reflection), the specular layer on in both, on
+
+* a thick slab under a uniform sky (also against adding-doubling: exact),
+* a thick sphere, front-lit,
+* the Lee Perry-Smith head, front-lit and backlit (../shared/assets; skipped
+  when absent),
+* the default scene's ear-like shell, backlit.
+
+For each: per-channel error of the object's mean radiance (pixels where the
+camera hits the object), the chromaticity error (distance between the
+rg-chromaticities of those means), and the per-pixel relative RMSE after
+4 x 4 downsampling (blocks entirely on the object), with the walk's own
+noise in the same metric for scale.
+
+    .venv/bin/python bench/method_vs_walk.py [--quick] [--walk-spp N] [--spp N] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+import asset_scenes  # noqa: E402
+from slab_scenes import albedo, slab_scene  # noqa: E402
+from study_scenes import shell_scene, sphere_scene  # noqa: E402
+
+from rtsss import exact  # noqa: E402
+from rtsss.scene import Scene  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from render_util import CoreScene  # noqa: E402
+
+from rtsss.rendering import render  # noqa: E402
+
+SKIN_MFP = {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45], "scattering_color": [1.0, 0.35, 0.2],
+            "scale": 1e-3, "anisotropy": 0.0, "roughness": 0.4, "ior": 1.4}
+METHODS = {"rtsss": dict(interface="dielectric"), "rtxcr": dict(interface="dielectric", rtxcr=True)}
+WALK = dict(interface="rough_dielectric")
+
+
+def scenes(quick: bool):
+    px = 32 if quick else 64
+    out = {}
+    sph = sphere_scene(20.0, pixels=px)
+    sph["materials"] = [dict(SKIN_MFP)]
+    out["sphere, front-lit"] = sph
+    sh = shell_scene(1e-3, pixels=px)
+    sh["materials"] = [dict(SKIN_MFP)]
+    out["shell, backlit"] = sh
+    for name, back in (("head, front-lit", False), ("head, backlit", True)):
+        d = asset_scenes.head_scene(px, px, env=False)
+        if d is None:
+            continue
+        if not back:  # the sphere light moved to the camera's side
+            d["lights"][0]["center"] = [0.35, 0.2, 0.45]
+        out[name] = Scene.from_dict(d).to_core()
+    return out
+
+
+def mask_of(res):
+    return np.isfinite(res.aovs["depth"][..., 0]) & (res.aovs["depth"][..., 0] < 1e20)
+
+
+def metrics(img, ref, ref2, mask):
+    m, r = img[mask].mean(axis=0), ref[mask].mean(axis=0)
+    chrom = lambda c: c[:2] / c.sum()  # noqa: E731
+    H, W = mask.shape
+    b = 4
+    blocks = lambda a: a[:H // b * b, :W // b * b].reshape(H // b, b, W // b, b, -1).mean(axis=(1, 3))  # noqa: E731
+    full = blocks(mask[..., None].astype(float))[..., 0] == 1.0
+    di, dr, dr2 = blocks(img)[full], blocks(ref)[full], blocks(ref2)[full]
+    scale = dr.mean(axis=0)
+    rrmse = np.sqrt(((di - dr) ** 2).mean(axis=0)) / scale
+    noise = np.sqrt(((dr2 - dr) ** 2).mean(axis=0) / 2) / scale  # one walk's noise, from two walks
+    return {"rel": (m / r - 1).tolist(), "chroma": float(np.linalg.norm(chrom(m) - chrom(r))),
+            "rrmse": rrmse.tolist(), "walk_noise": noise.tolist(), "blocks": int(full.sum())}
+
+
+def slab_rows(spp, seed):
+    """The thick slab: the method against exact (adding-doubling) and the walk."""
+    rows = []
+    for g in (0.0, 0.8):
+        core = slab_scene(math.inf, g, 1.4, "R")
+        want = np.array([exact.slab(a, g, math.inf, 1.4, quad_pts=16).UR1 for a in albedo(g, 1.4)])
+        for name, opts in [("randomwalk (smooth)", dict(interface="smooth_dielectric", specular=False)),
+                           ("randomwalk (rough)", dict(WALK)), ("rtsss", METHODS["rtsss"]),
+                           ("rtxcr", METHODS["rtxcr"])]:
+            integ = "randomwalk" if name.startswith("randomwalk") else "rtsss"
+            r = render(CoreScene(core), spp=spp, integrator=integ, seed=seed, max_depth=64, **opts)
+            px = r.color.reshape(-1, 3).astype(np.float64)
+            m, se = px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px))
+            rows.append({"scene": f"thick slab, sky, g={g}", "method": name, "exact": want.tolist(),
+                         "rel": (m / want - 1).tolist(), "z": ((m - want) / se).tolist()})
+            print(f"| thick slab g={g} | {name} | " + " / ".join(f"{100 * e:+.1f}" for e in rows[-1]["rel"])
+                  + " |", flush=True)
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--walk-spp", type=int, default=256)
+    ap.add_argument("--spp", type=int, default=64)
+    ap.add_argument("--slab-spp", type=int, default=1024)
+    ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
+    ap.add_argument("--json")
+    a = ap.parse_args(argv)
+    t0 = time.time()
+    print("| scene | method | error of the mean, % R / G / B |\n|---|---|---|")
+    rows = slab_rows(a.slab_spp, a.seed)
+    table = ["| scene | method | mean error, % R / G / B | chromaticity error | rRMSE 4x4, % R / G / B | "
+             "walk noise in it, % |", "|---|---|---|---|---|---|"]
+    for name, core in scenes(a.quick).items():
+        ref = render(CoreScene(core), spp=a.walk_spp, integrator="randomwalk", seed=a.seed, max_depth=4, **WALK)
+        ref2 = render(CoreScene(core), spp=a.walk_spp, integrator="randomwalk", seed=a.seed + 1, max_depth=4, **WALK)
+        mask = mask_of(ref)
+        walk = 0.5 * (ref.color + ref2.color)
+        for mname, opts in METHODS.items():
+            r = render(CoreScene(core), spp=a.spp, integrator="rtsss", seed=a.seed + 2, max_depth=4, **opts)
+            mt = metrics(r.color, walk, ref2.color, mask)
+            rows.append(dict(scene=name, method=mname, walk_seconds=ref.seconds, seconds=r.seconds, **mt))
+            table.append(f"| {name} | {mname} | " + " / ".join(f"{100 * e:+.1f}" for e in mt["rel"])
+                         + f" | {mt['chroma']:.4f} | " + " / ".join(f"{100 * e:.1f}" for e in mt["rrmse"])
+                         + " | " + " / ".join(f"{100 * e:.1f}" for e in mt["walk_noise"]) + " |")
+            print(table[-1], flush=True)
+    print("\n" + "\n".join(table))
+    print(f"\n{time.time() - t0:.0f} s; walk {a.walk_spp} spp x 2, method {a.spp} spp, seed {a.seed}")
+    if a.json:
+        Path(a.json).write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

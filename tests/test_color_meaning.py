@@ -1,0 +1,88 @@
+"""One material, one meaning: a thick, flat slab of a subsurface material
+shows its transmission_color under uniform white light, in the certified
+random walk, through the material's own interface (docs/theory.md §2.3):
+
+    (URU - R_s) / (1 - R_s) = transmission_color   within 2% per channel.
+
+URU (the total reflectance for uniform incidence) is measured by
+reciprocity: a camera at direction cosine mu under an upper-hemisphere sky
+of radiance 1 sees UR1(mu), the total reflectance for collimated light from
+there, and URU = 2 int_0^1 UR1(mu) mu dmu, here by Gauss-Legendre over K
+camera angles. R_s, the interface's own reflection, goes through the same
+quadrature (the exact Fresnel reflectance at the same angles), so the
+specular part's quadrature error cancels; what is left is checked against
+the H-function for the index-matched case (test_quadrature_is_accurate).
+
+Threshold: 2% of the colour (the promise) plus 3 standard errors of the
+estimate, from the spread of the independent pixels of each render.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rtsss import exact, lib
+from render_util import camera, run
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from slab_scenes import MFP, TC, slab_scene  # noqa: E402
+
+K = 4  # camera angles
+
+
+def nodes():
+    x, w = np.polynomial.legendre.leggauss(K)
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
+def fresnel(mu, n):
+    return np.asarray(lib.fresnel_dielectric(mu, n)).ravel()
+
+
+def tilted(core, mu):
+    """The slab scene's camera moved to direction cosine mu, 50 mfp from the spot it looks at."""
+    s = np.sqrt(max(0.0, 1.0 - mu * mu))
+    core = dict(core)
+    core["camera"] = camera((50 * MFP * s, 50 * MFP * mu, 0), (0, 0, 0), 8, 8, fov=0.5, up=(0, 0, 1))
+    return core
+
+
+def test_quadrature_is_accurate():
+    """K-point quadrature of UR1(mu) mu against the exact URU, index matched (H-function)."""
+    mu, w = nodes()
+    x, wx = np.polynomial.legendre.leggauss(64)
+    m64, w64 = 0.5 * (x + 1), 0.5 * wx
+    for a in (0.9, 0.99, 0.999):
+        q = 2 * sum(wi * mi * exact.half_space_reflectance(a, mi) for mi, wi in zip(mu, w))
+        uru = 2 * sum(wi * mi * exact.half_space_reflectance(a, mi) for mi, wi in zip(m64, w64))
+        assert abs(q - uru) < 0.002 * uru, (a, q, uru)
+
+
+@pytest.mark.parametrize("ior, g, interface, spp", [
+    (1.0, 0.0, "index_matched", 512),
+    (1.4, 0.0, "smooth_dielectric", 512),
+    (1.33, 0.8, "smooth_dielectric", 512),
+])
+def test_thick_slab_shows_its_transmission_color(ior, g, interface, spp, rng):
+    mu, w = nodes()
+    core = slab_scene(np.inf, g, ior, "R")
+    means, ses = [], []
+    for m in mu:
+        r = run(tilted(core, m), "randomwalk", spp, seed=int(rng.integers(2**62)), interface=interface,
+                specular=False, max_depth=64)
+        px = r.color.reshape(-1, 3).astype(np.float64)
+        means.append(px.mean(axis=0))
+        ses.append(px.std(axis=0, ddof=1) / np.sqrt(len(px)))
+    means, ses = np.array(means), np.array(ses)
+    q = 2 * np.sum((w * mu)[:, None] * means, axis=0)
+    q_se = 2 * np.sqrt(np.sum(((w * mu)[:, None] * ses) ** 2, axis=0))
+    rs = 2 * np.sum(w * mu * fresnel(mu, ior)) if ior != 1.0 else 0.0
+    shown = (q - rs) / (1 - rs)
+    se = q_se / (1 - rs)
+    tc = np.array(TC)
+    assert np.all(np.abs(shown - tc) <= 0.02 * tc + 3 * se), \
+        f"n={ior} g={g}: shows {np.round(shown, 4)} +- {np.round(se, 4)} for transmission_color {tc}"
