@@ -48,13 +48,14 @@ def furnace(roughness, seed):
     return pixels(run(core, "randomwalk", 64, seed=seed, interface="rough_dielectric", max_depth=200))
 
 
-def test_furnace(rng):
-    """A lossless medium behind the interface returns all light at low roughness; rougher, it may only
-    lose (the single-scattering GGX model drops its multiply scattered energy, once per internal bounce)."""
-    mean, se = furnace(0.1, int(rng.integers(2**62)))
-    assert np.all(np.abs(mean - 1) <= 5 * se + 5e-3), (mean, se)
-    mean, se = furnace(0.6, int(rng.integers(2**62)))
-    assert np.all(mean <= 1 + 5 * se) and np.all(mean > 0.5), (mean, se)
+@pytest.mark.parametrize("roughness", [0.1, 0.4, 0.8])
+def test_furnace(roughness, rng):
+    """A lossless medium behind the interface returns all light at every roughness: the lobes are
+    divided by the interface's directional albedo (energy compensation; without it 0.70 came back at
+    roughness 0.6). Bound: 5 standard errors plus 1.5%, the accuracy of the albedo table's quadrature
+    (64 x 64 visible normals; against 96 x 96 it differs by up to 1%)."""
+    mean, se = furnace(roughness, int(rng.integers(2**62)))
+    assert np.all(np.abs(mean - 1) <= 5 * se + 0.015), (mean, se)
 
 
 def test_delta_lights_are_seen_through_it():

@@ -54,6 +54,18 @@ struct Material {
     DiffusionProfile profile_full;     // without
     int profile_fit = 1;               // rtsss::ProfileFit
     float ss_scale = 1.f;              // single_scattering_diffuse_scale(anisotropy)
+    // randomwalk's rough dielectric: 1 / ggx_dielectric_albedo (microfacet.h)
+    // from outside [0] and from inside [1], at kRoughNodes cosines uniform in
+    // [0, 1]: the lobes are divided by it so that the interface conserves
+    // energy (albedo scaling). 1 for every other interface.
+    static constexpr int kRoughNodes = 17;
+    float rough_compensation[2][kRoughNodes] = {};
+    RTSSS_HD float rough_scale(int inside, float cos_o) const {
+        const float x = clampf(fabsf(cos_o), 0.f, 1.f) * float(kRoughNodes - 1);
+        const int i = x >= float(kRoughNodes - 2) ? kRoughNodes - 2 : int(x);
+        const float t = x - float(i);
+        return (1.f - t) * rough_compensation[inside][i] + t * rough_compensation[inside][i + 1];
+    }
 };
 
 enum class LightType : int { directional = 0, point = 1, spot = 2, sphere = 3, constant = 4, envmap = 5, mesh = 6 };

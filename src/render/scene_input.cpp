@@ -29,6 +29,15 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel
     m.profile_fit = int(fit);
     const float r_max = opts.max_radius;
     m.albedo_map = make_albedo_map(mapping_ior(iface, m.ior), m.sss.anisotropy);
+    const GGX ggx(roughness_to_alpha(m.roughness));
+    for (int side = 0; side < 2; ++side)
+        for (int i = 0; i < Material::kRoughNodes; ++i) {
+            const float mu = fmaxf(float(i) / float(Material::kRoughNodes - 1), 0.02f);
+            const float e = iface == InterfaceModel::rough_dielectric
+                                ? ggx_dielectric_albedo(ggx, side == 0 ? m.ior : 1.f / m.ior, mu, 64)
+                                : 1.f;
+            m.rough_compensation[side][i] = 1.f / fmaxf(e, 0.05f);
+        }
     m.coeffs = compute_coefficients(m.sss, m.albedo_map);
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
     m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale);

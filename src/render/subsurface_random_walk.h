@@ -16,7 +16,8 @@ RTSSS_HD inline Frame interface_frame(Vec3 ns, Vec3 ng, Vec3 w) {
 
 // Rough dielectric entry: refraction through a visible microfacet, always
 // (its reflection is the GGX layer of the surface lobes), weighted by
-// (1 - F) G / G1: the transmitted part of sample_ggx_dielectric.
+// (1 - F) G / G1: the transmitted part of sample_ggx_dielectric, divided by
+// the interface's albedo from wo (Material::rough_scale, energy compensation).
 RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Material& m, Vec3 wo, Sampler& rng) {
     RefractionSample rs;
     rs.valid = false;
@@ -32,7 +33,7 @@ RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Materia
     float etap;
     if (!s.valid || s.reflected || !ggx_dielectric_half_vector(m.ior, wo_l, s.wi, wm, etap)) return rs;
     rs.dir = fr.to_world(s.wi);
-    rs.weight = Spectrum(s.weight * (1.f - fresnel_dielectric(dot(wo_l, wm), m.ior)));
+    rs.weight = Spectrum(s.weight * (1.f - fresnel_dielectric(dot(wo_l, wm), m.ior)) * m.rough_scale(0, wo_l.z));
     rs.pdf = s.pdf;
     rs.valid = dot(rs.dir, sh.ng) < 0.f;
     return rs;
@@ -71,8 +72,10 @@ RTSSS_HD bool random_walk_entry(const Integrator<Tracer, Policy>& it, const Surf
 }
 
 // The walk meets the rough interface at e travelling along d with throughput
-// T: next-event estimation through its transmission lobe (a light-only exit
-// vertex), then one sample of the whole interface. Reflected: true, with d
+// T, which is first divided by the interface's albedo from inside along -d
+// (energy compensation, Material::rough_scale): next-event estimation through
+// its transmission lobe (a light-only exit vertex), then one sample of the
+// whole interface. Reflected: true, with d
 // and T updated (the walk goes on). Refracted: the exit vertex the path
 // continues from, of density pdf, is emitted; false (the walk ends).
 template <class Emit>
@@ -81,6 +84,7 @@ RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T
     const Frame fe = interface_frame(e.ns, e.ng, d);  // d leaves: it faces the outward normal
     const Vec3 wo_l = fe.to_local(-d);
     const float alpha = roughness_to_alpha(m.roughness);
+    T = T * m.rough_scale(1, wo_l.z);
     ExitVertex lit = make_exit(e.q, e.ng, fe.n, T, kDiffusion);
     lit.rough = true;
     lit.light_only = true;

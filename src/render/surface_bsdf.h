@@ -43,6 +43,7 @@ struct SurfaceBsdf {
     float F_o;            // dielectric Fresnel reflectance at wo
     float diffuse_scale;  // plastic: (1 - F_o); else 1
     float p_spec;         // probability of sampling the specular lobe
+    float spec_scale;     // randomwalk's rough dielectric: its energy compensation at wo; else 1
 
     RTSSS_HD bool any() const { return has_spec || has_diffuse; }
 
@@ -55,7 +56,7 @@ struct SurfaceBsdf {
         if (has_spec) {
             const Spectrum fs = type == MaterialType::conductor ? eval_ggx_conductor(ggx, color, wol, wil)
                                                                 : Spectrum(eval_ggx_reflection(ggx, ior, wol, wil));
-            be.f_cos += fs * wil.z;
+            be.f_cos += fs * (wil.z * spec_scale);
             be.pdf += p_spec * pdf_ggx_reflection(ggx, wol, wil);
         }
         if (has_diffuse) {
@@ -101,6 +102,7 @@ RTSSS_HD inline SurfaceBsdf make_surface_bsdf(const Material& m, Spectrum color,
     // Diffuse part of plastic is Fresnel-weighted; of the "no SSS" subsurface fallback, not.
     b.diffuse_scale = m.type == MaterialType::plastic ? (1.f - b.F_o) : 1.f;
     b.p_spec = has_spec ? (has_diffuse ? clampf(b.F_o * 2.f + 0.1f, 0.1f, 0.9f) : 1.f) : 0.f;
+    b.spec_scale = 1.f;
     return b;
 }
 
@@ -132,7 +134,9 @@ RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const M
                           m.type == MaterialType::plastic || m.type == MaterialType::conductor;
     const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
                              (subsurface && !sss_here);
-    return make_surface_bsdf(m, color, ns, ng, wo, has_spec, has_diffuse);
+    SurfaceBsdf b = make_surface_bsdf(m, color, ns, ng, wo, has_spec, has_diffuse);
+    if (rough_interface) b.spec_scale = m.rough_scale(0, b.wol.z);
+    return b;
 }
 
 }  // namespace rtsss::render
