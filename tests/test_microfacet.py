@@ -161,3 +161,25 @@ def test_dielectric_smooth_limit(rng, theta):
     F = float(lib.fresnel_dielectric(wo[2], ETA))
     refl = (s.valid & s.reflected).mean()
     assert abs(refl - F) <= 5 * np.sqrt(F * (1 - F) / n) + 1e-4, (refl, F)
+
+
+def test_ggx_dielectric_albedo_is_the_mean_sample_weight(rng):
+    """ggx_dielectric_albedo (midpoint quadrature) against a Monte Carlo mean of sample_ggx_dielectric's
+    weight (invalid samples count 0), from both sides; the bound is 4 standard errors plus the
+    quadrature's own error at n = 64 (below 0.5% against n = 96 over these cases)."""
+    n = 200_000
+    for alpha, eta, mu in [(0.09, 1.4, 0.8), (0.36, 1.4, 0.3), (0.36, 1 / 1.4, 0.9), (0.16, 1 / 1.5, 0.5)]:
+        wo = np.array([np.sqrt(1 - mu * mu), 0.0, mu])
+        s = lib.sample_ggx_dielectric(alpha, alpha, eta, np.broadcast_to(wo, (n, 3)), rng.random(n), rng.random(n),
+                                      rng.random(n))
+        w = np.where(np.asarray(s.valid).ravel() > 0, np.asarray(s.weight).ravel(), 0.0)
+        E = float(np.asarray(lib.ggx_dielectric_albedo(alpha, alpha, eta, mu, 64)).ravel()[0])
+        assert abs(w.mean() - E) <= 4 * w.std() / np.sqrt(n) + 0.005, (alpha, eta, mu, w.mean(), E)
+        assert E < 1.0
+
+
+def test_ggx_dielectric_albedo_smooth_limit():
+    for eta in (1.4, 1 / 1.4):
+        for mu in (0.1, 0.5, 1.0):
+            assert float(np.asarray(lib.ggx_dielectric_albedo(1e-4, 1e-4, eta, mu, 16)).ravel()[0]) == \
+                pytest.approx(1.0, abs=2e-3)
