@@ -1,0 +1,101 @@
+"""Every Python block of the README and docs/*.md runs as written, and the C++
+walkthrough of docs/library.md §5 compiles and runs (the other C++ blocks
+of library.md are reference listings of declarations, not programs).
+
+Each block runs in a fresh process in a temporary directory that holds one
+small scene file, `scene.json` (a subsurface sphere on a plane, two lights),
+the file the snippets read where they say "any scene file". A block that
+raises, or prints a traceback, fails; so does a doc that loses its blocks.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+SCENE = {
+    "camera": {"position": [0.0, 0.3, 1.2], "look_at": [0.0, 0.1, 0.0], "fov": 30},
+    "film": {"width": 24, "height": 24, "spp": 4},
+    "materials": {"skin": {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45],
+                           "scattering_color": [1.0, 0.35, 0.2], "scale": 0.02},
+                  "floor": {"type": "diffuse", "color": [0.5, 0.5, 0.5]}},
+    "shapes": [{"type": "sphere", "center": [0, 0.1, 0], "radius": 0.1, "material": "skin"},
+               {"type": "plane", "center": [0, 0, 0], "size": [2, 2], "material": "floor"}],
+    "lights": [{"type": "directional", "direction": [-0.3, -1.0, -0.5], "irradiance": [2, 2, 2]},
+               {"type": "constant", "radiance": [0.3, 0.3, 0.3]}],
+}
+
+
+def blocks():
+    out = []
+    for doc in DOCS:
+        for i, m in enumerate(re.finditer(r"^```python\n(.*?)^```", doc.read_text(), re.S | re.M)):
+            out.append(pytest.param(m.group(1), id=f"{doc.relative_to(ROOT)}#{i}"))
+    return out
+
+
+BLOCKS = blocks()
+
+
+def test_the_docs_have_python_blocks():
+    assert len(BLOCKS) >= 3  # README's taste of the API and scene.md's two
+
+
+@pytest.mark.parametrize("code", BLOCKS)
+def test_block_runs(code, tmp_path):
+    (tmp_path / "scene.json").write_text(json.dumps(SCENE))
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stdout[-2000:] + r.stderr[-4000:]
+
+
+# The library walkthrough (docs/library.md §5): its C++ blocks, in order, are
+# one shading routine. They are compiled together inside a function, with the
+# engine their comments mark (ENGINE) stubbed the way the section's
+# placeholder block declares it.
+ENGINE = """
+#include <cmath>
+using namespace rtsss;
+struct Ray { Vec3 o, d; float t_min, t_max; };
+struct Hit { Vec3 p; Vec3 ng; Vec3 ns; float t; };
+struct LightSample { Vec3 wi; Spectrum Li; float pdf; bool valid; };
+struct Engine {
+    int trace_all(Ray, int, Hit*, int) { return 0; }
+    bool trace_same_object(Ray, int, Hit&) { return false; }
+    LightSample sample_light(Vec3, Vec3, Pcg32&) { return {Vec3(0.f, 0.f, 1.f), Spectrum(1.f), 1.f, true}; }
+};
+constexpr int kMaxProbeHits = 8;
+inline Vec3 offset_below(Vec3 p, Vec3 ng) { return p - ng * 1e-4f; }
+"""
+
+
+def test_library_walkthrough_compiles(tmp_path):
+    import shutil
+    cxx = shutil.which("g++")
+    if cxx is None:
+        pytest.skip("g++ not found")
+    text = (ROOT / "docs" / "library.md").read_text()
+    part = text[text.index("\n## 5."):]
+    part = part[:part.find("\n## ", 5)] if part.find("\n## ", 5) > 0 else part
+    code = [m.group(1) for m in re.finditer(r"^```cpp\n(.*?)^```", part, re.S | re.M)
+            if not m.group(1).startswith("// ---- ENGINE (placeholders")]  # declares the stub below
+    assert len(code) >= 5, "the walkthrough lost its blocks"
+    body = "\n".join(code)
+    head = "\n".join(ln for ln in body.splitlines() if ln.startswith("#include") or ln.startswith("using namespace"))
+    rest = "\n".join(ln for ln in body.splitlines() if not (ln.startswith("#include") or ln.startswith("using namespace")))
+    src = (head + ENGINE + "Spectrum shade(Engine& engine, Vec3 p, Vec3 ng, Vec3 ns, Vec3 wo, int material_id, "
+           "int object_id, Pcg32& rng) {\n" + rest + "\nreturn L_sss;\n}\n"
+           "int main() { Engine e; Pcg32 rng; Spectrum L = shade(e, Vec3(0.f), Vec3(0.f, 0.f, 1.f), "
+           "Vec3(0.f, 0.f, 1.f), Vec3(0.f, 0.f, 1.f), 0, 0, rng); return is_finite(L) ? 0 : 1; }\n")
+    f = tmp_path / "walkthrough.cpp"
+    f.write_text(src)
+    r = subprocess.run([cxx, "-std=c++17", "-Wall", "-Wno-unused-variable", "-Wno-unused-but-set-variable",
+                        f"-I{ROOT / 'include'}", str(f), "-o", str(tmp_path / "w")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-4000:]
+    assert subprocess.run([str(tmp_path / "w")]).returncode == 0
