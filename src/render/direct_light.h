@@ -22,7 +22,7 @@ RTSSS_HD void shadow_ray(const Integrator<Tracer, Policy>& it, Vec3 p, Vec3 ng, 
 // (the last vertex of a path, whose continuation is never traced) the light
 // sample carries the full weight.
 template <class Tracer, class Policy, class Eval>
-RTSSS_HD Spectrum next_event(const Integrator<Tracer, Policy>& it, Vec3 p, Vec3 ng, const Eval& eval, Sampler& rng,
+RTSSS_STEP Spectrum next_event(const Integrator<Tracer, Policy>& it, Vec3 p, Vec3 ng, const Eval& eval, Sampler& rng,
                              bool use_mis = true) {
     const SceneView& s = it.s;
     if (s.light_count == 0) return Spectrum(0.f);

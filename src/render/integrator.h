@@ -52,7 +52,7 @@ struct PathState {
     int comp = kNone;       // component of the subsurface response this path belongs to
 };
 
-RTSSS_HD inline void accumulate(PixelSample& out, Spectrum L, int comp) {
+RTSSS_STEP void accumulate(PixelSample& out, Spectrum L, int comp) {
     if (!is_finite(L)) return;
     out.color += L;
     if (comp != kNone) out.component[comp] += L;

@@ -272,7 +272,7 @@ RTSSS_HD inline int nearest_sphere_light(const SceneView& s, Vec3 o, Vec3 d, flo
 // the scene (every environment light, each weighted on its own), or an
 // emissive triangle (emitters are black: nothing continues from them).
 template <class Found>
-RTSSS_HD bool add_emitters(const SceneView& s, Vec3 o, Vec3 d, const Hit& h, bool prev_delta, float prev_pdf,
+RTSSS_STEP bool add_emitters(const SceneView& s, Vec3 o, Vec3 d, const Hit& h, bool prev_delta, float prev_pdf,
                            Vec3 prev_p, const Found& found) {
     float t_light = h.valid() ? h.t : 1e30f;
     const int sphere = nearest_sphere_light(s, o, d, t_light);

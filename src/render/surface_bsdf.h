@@ -47,7 +47,7 @@ struct SurfaceBsdf {
 
     RTSSS_HD bool any() const { return has_spec || has_diffuse; }
 
-    RTSSS_HD BsdfEval eval(Vec3 wi) const {
+    RTSSS_STEP BsdfEval eval(Vec3 wi) const {
         BsdfEval be;
         be.f_cos = Spectrum(0.f);
         be.pdf = 0.f;
@@ -70,7 +70,7 @@ struct SurfaceBsdf {
     // A continuation direction: the specular lobe with probability p_spec
     // (u_lobe), else the cosine lobe, from (u1, u2). False where the GGX
     // sample leaves the hemisphere.
-    RTSSS_HD bool sample(float u1, float u2, float u_lobe, Vec3& wi) const {
+    RTSSS_STEP bool sample(float u1, float u2, float u_lobe, Vec3& wi) const {
         Vec3 wil;
         if (u_lobe < p_spec) {
             float pdf;

@@ -11,6 +11,16 @@
 
 #include <rtsss/rtsss.h>
 
+// The path loop's step functions, inlined into it on the host: g++ left them
+// out of line once the loop was split into steps (bench/RESULTS.md, the CPU
+// profile), which cost the CPU 5-10%. nvcc inlines device code by itself, so
+// the GPU build is unchanged.
+#if defined(__GNUC__) && !defined(__CUDACC__)
+#define RTSSS_STEP RTSSS_HD inline __attribute__((always_inline))
+#else
+#define RTSSS_STEP RTSSS_HD inline
+#endif
+
 namespace rtsss::render {
 
 struct Hit {
