@@ -68,3 +68,14 @@ def test_delta_lights_are_seen_through_it():
     smooth = run(core, "randomwalk", 64, seed=2, interface="smooth_dielectric", max_depth=16).color
     assert np.all(np.isfinite(rough)) and rough.mean() > 0.05
     assert smooth.mean() == 0.0
+
+
+def test_ior_one_is_no_interface(rng):
+    """ior 1 behind the rough interface is (almost) no interface: the index-matched half-space's
+    exact UR1 within 3% (the rough microfacets still bend light a little) plus 4 standard errors.
+    Taken literally, ior 1 has no refraction half vector: the image came out 15x too bright."""
+    want = exact.half_space_reflectance(albedo(0.0, 1.0))
+    r = run(slab_scene(math.inf, 0.0, 1.0, "R", roughness=0.4), "randomwalk", 512, seed=int(rng.integers(2**62)),
+            interface="rough_dielectric", max_depth=64)
+    mean, se = pixels(r)
+    assert np.all(np.abs(mean - want) <= 0.03 * want + 4 * se), (mean, se, want)
