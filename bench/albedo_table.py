@@ -42,7 +42,8 @@ import time
 import numpy as np
 
 IORS = [1.0, 1.05, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 2.0, 2.25, 2.5, 2.75, 3.0]
-GS = [-0.95, -0.9, -0.85] + [round(-0.8 + 0.1 * i, 2) for i in range(17)] + [0.85, 0.9, 0.95]
+GS = [-0.99, -0.97, -0.95, -0.9, -0.85] + [round(-0.8 + 0.1 * i, 2) for i in range(17)] + [0.85, 0.9, 0.95, 0.97, 0.99]
+G_LINEAR = 0.95  # |g| beyond this: linear in g between its (dense) nodes
 NODES = 65
 HEADER = os.path.join(os.path.dirname(__file__), "..", "include", "rtsss", "albedo_map_data.h")
 CACHE = os.path.join(os.path.dirname(__file__), "..", "out", "albedo_forward.npz")
@@ -132,15 +133,27 @@ def row(args):
     return invert(*forward(args))
 
 
-def lagrange4(nodes, v):
+def lagrange4(nodes, v, linear_beyond=None):
     """First index and weights of the 4-point Lagrange interpolation at v
-    (rtsss::make_albedo_map does the same)."""
+    (rtsss::make_albedo_map does the same). With linear_beyond = L, the
+    intervals beyond +-L are linear and no cubic stencil reaches past +-L:
+    the rows change fast as |g| -> 1, and a cubic through them rang by 2-4%."""
     k = len(nodes)
     v = min(max(v, nodes[0]), nodes[-1])
     i = 0
     while i < k - 2 and v > nodes[i + 1]:
         i += 1
-    i0 = min(max(i - 1, 0), k - 4)
+    lo, hi = 0, k - 4
+    if linear_beyond is not None:
+        inner = [j for j, x in enumerate(nodes) if abs(x) <= linear_beyond + 1e-6]
+        if nodes[i] < -linear_beyond - 1e-6 or nodes[i + 1] > linear_beyond + 1e-6:
+            t = (v - nodes[i]) / (nodes[i + 1] - nodes[i])
+            first = min(max(i - 1, 0), k - 4)
+            w = [0.0, 0.0, 0.0, 0.0]
+            w[i - first], w[i + 1 - first] = 1.0 - t, t
+            return first, w
+        lo, hi = inner[0], inner[-1] - 3
+    i0 = min(max(i - 1, lo), hi)
     xs = nodes[i0:i0 + 4]
     w = [np.prod([(v - xs[m]) / (xs[j] - xs[m]) for m in range(4) if m != j]) for j in range(4)]
     return i0, w
@@ -148,7 +161,7 @@ def lagrange4(nodes, v):
 
 def map_row(table, n, g):
     ni, wn = lagrange4(IORS, n)
-    gi, wg = lagrange4(GS, g)
+    gi, wg = lagrange4(GS, g, linear_beyond=G_LINEAR)
     r = sum(wn[a] * wg[b] * table[ni + a, gi + b] for a in range(4) for b in range(4))
     r = np.clip(np.maximum.accumulate(r), 0.0, 1.0)
     r[0], r[-1] = 0.0, 1.0
@@ -171,7 +184,7 @@ def measure(table, seed: int, count: int, workers: int):
     rng = np.random.default_rng(seed)
     cs = np.concatenate([rng.uniform(0.02, 1.0, count - count // 4), 10 ** rng.uniform(-3, np.log10(0.02), count // 4)])
     ns = rng.uniform(1.0, 3.0, count)
-    gs = rng.uniform(-0.95, 0.95, count)
+    gs = rng.uniform(GS[0], GS[-1], count)
     alphas = [lookup(table, c, n, g) for c, n, g in zip(cs, ns, gs)]
     with mp.Pool(workers) as pool:
         back = np.array(pool.starmap(color, zip(alphas, gs, ns)))
@@ -187,7 +200,8 @@ def write_header(table, seconds, err):
         "// y = sqrt((1 - alpha) / (1 - g alpha)) at kAlbedoMapNodes nodes x = 1 - (1 - t)^2,",
         "// t uniform in [0, 1], of x = kulla_conty_s(colour) / kulla_conty_s(0), from adding-doubling (iadpython)",
         "// of a semi-infinite slab under a smooth interface. rtsss/material.h (AlbedoMap,",
-        "// make_albedo_map) reads it: cubic (4-point Lagrange) in ior and g, linear in t.",
+        "// make_albedo_map) reads it: cubic (4-point Lagrange) in ior and g (linear in g beyond",
+        "// +-0.95, nodes to +-0.99), linear in t.",
         f"// Forward data: {len(IORS) * len(GS)} rows of 257 albedos. Measured round-trip error of the map at",
         f"// {err['count']} random (colour, ior, g) off the nodes (seed {err['seed']}): colour in",
         f"// [0.02, 1]: max {100 * err['max']:.2f}% (mean {100 * err['mean']:.3f}%); colour in [0.001, 0.02]:",

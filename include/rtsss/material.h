@@ -202,12 +202,30 @@ struct AlbedoMap {
 };
 
 // 4-point Lagrange interpolation weights at v over nodes[first..first+3],
-// the four nodes around v (v clamped to the nodes' range).
-inline int lagrange4(const float* nodes, int count, float v, float w[4]) {
+// the four nodes around v (v clamped to the nodes' range). With
+// linear_beyond = L > 0, intervals beyond +-L are linear and no cubic
+// stencil reaches past +-L (the rows change fast as |g| -> 1).
+inline int lagrange4(const float* nodes, int count, float v, float w[4], float linear_beyond = -1.f) {
     v = clampf(v, nodes[0], nodes[count - 1]);
     int i = 0;
     while (i < count - 2 && v > nodes[i + 1]) ++i;
-    const int first = i < 1 ? 0 : (i > count - 4 ? count - 4 : i - 1);
+    int lo = 0, hi = count - 4;
+    if (linear_beyond >= 0.f) {
+        const float L = linear_beyond + 1e-6f;
+        if (nodes[i] < -L || nodes[i + 1] > L) {
+            const float t = (v - nodes[i]) / (nodes[i + 1] - nodes[i]);
+            const int first = i - 1 < 0 ? 0 : (i - 1 > count - 4 ? count - 4 : i - 1);
+            w[0] = w[1] = w[2] = w[3] = 0.f;
+            w[i - first] = 1.f - t;
+            w[i + 1 - first] = t;
+            return first;
+        }
+        while (lo < count - 1 && nodes[lo] < -L) ++lo;
+        int last = count - 1;
+        while (last > 0 && nodes[last] > L) --last;
+        hi = last - 3;
+    }
+    const int first = i - 1 < lo ? lo : (i - 1 > hi ? hi : i - 1);
     for (int j = 0; j < 4; ++j) {
         float p = 1.f;
         for (int m = 0; m < 4; ++m)
@@ -220,14 +238,14 @@ inline int lagrange4(const float* nodes, int count, float v, float w[4]) {
 // The map for a boundary of relative index `ior` (1: no interface, or a
 // diffuse one) and HG anisotropy g: the table's rows, cubic in ior and g.
 // Host only (it reads the table); ior is clamped to [1, 3] and g to
-// [-0.95, 0.95], the table's range.
+// [-0.99, 0.99], the table's range.
 inline AlbedoMap make_albedo_map(float ior, float g) {
     AlbedoMap m;
     m.ior = clampf(ior, kAlbedoMapIors[0], kAlbedoMapIors[kAlbedoMapIorCount - 1]);
     m.g = g;
     float wn[4], wg[4];
     const int ni = lagrange4(kAlbedoMapIors, kAlbedoMapIorCount, m.ior, wn);
-    const int gi = lagrange4(kAlbedoMapGs, kAlbedoMapGCount, g, wg);
+    const int gi = lagrange4(kAlbedoMapGs, kAlbedoMapGCount, g, wg, 0.95f);  // linear beyond |g| = 0.95
     float run = 0.f;
     for (int k = 0; k < kAlbedoMapNodes; ++k) {
         float v = 0.f;
