@@ -2,16 +2,16 @@
 adding-doubling's UR1 at the albedos of the boundary-aware colour map, ior
 1.4, specular layer on (docs/validation.md §2).
 
-Issue 10's target is 5% per channel. It is met at g = 0.8 (+0.7 / +2.6 /
-+4.1%) and at g = 0 where the colour is 0.5 or more (+1.7 / +4.0%); the
-bluest channel (0.35) at g = 0 is +6.2%, because the method's exit weight
-1 - F(mu_o) is flatter than the true exit distribution (dimmer at normal
-view by 3-4% for this colour), so it is left out here until that is fixed
-(docs/validation.md §2). Bound: 5% plus 3 standard errors (64 independent
-pixels). rtsss's image does not depend on the map here (the profile's
-albedo is the colour itself); physics does: judged at the albedos of the old
-ior-1 mapping, the same image was +27 / +75 / +99% off. Mutation check:
-without the entry lobe's normalisation by T_d, both cases fail.
+Issue 10's target is 5% per channel: measured +0.8 / +2.3 / +3.2% at g = 0
+and +0.8 / +2.6 / +3.9% at g = 0.8 (what is left is mostly the exit weight
+1 - F(mu_o), flatter than the true exit distribution). Before the
+single-scattering subtraction was renormalised (subtracted_profile_scale,
+profile.h) the bluest channel at g = 0 was +6.2%. Bound: 5% plus 3
+standard errors (64 independent pixels). rtsss's image does not depend on
+the colour map here (the profile's albedo is the colour itself); physics
+does: judged at the albedos of the old ior-1 mapping, the same image was
++27 / +75 / +99% off. Mutation checks: without the entry lobe's
+normalisation by T_d both cases fail; without the renormalisation, g = 0.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from rtsss import exact
 from render_util import run
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-from slab_scenes import TC, albedo, slab_scene  # noqa: E402
+from slab_scenes import albedo, slab_scene  # noqa: E402
 
 
 def method_error(g, seed):
@@ -42,6 +42,5 @@ def method_error(g, seed):
 @pytest.mark.parametrize("g", [0.0, 0.8])
 def test_thick_slab_within_five_percent(g, rng):
     mean, se, want = method_error(g, int(rng.integers(2**62)))
-    held = np.ones(3, bool) if g > 0 else np.array(TC) >= 0.5
     ok = np.abs(mean - want) <= 0.05 * want + 3 * se
-    assert np.all(ok[held]), f"g={g}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)}"
+    assert np.all(ok), f"g={g}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)}"

@@ -224,6 +224,9 @@ struct DiffusionProfile {
     // explicitly): R - R1 is evaluated instead of R, clamped at zero.
     bool subtract_single_scattering;
     float single_scattering_scale;  // multiplies R1 (1: normal incidence; see single_scattering_diffuse_scale)
+    // Multiplies the subtracted profile so that it integrates to A minus the
+    // single scattering it stands in for (subtracted_profile_scale); 1 until set.
+    Spectrum subtracted_scale = Spectrum(1.f);
     Spectrum sigma_t, albedo;
     float g;
     // Optional: a table of the single-scattering integral for g (built by
@@ -259,6 +262,7 @@ RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k
     p.albedo = k.albedo;
     p.g = k.g;
     p.ss_table = nullptr;
+    p.subtracted_scale = Spectrum(1.f);
     return p;
 }
 
@@ -270,7 +274,7 @@ RTSSS_FN Spectrum eval_profile(const DiffusionProfile& p, float r) {
         if (p.subtract_single_scattering) {
             const float r1 = p.ss_table ? single_scattering_profile(r, p.sigma_t[i], p.albedo[i], *p.ss_table)
                                         : single_scattering_profile(r, p.sigma_t[i], p.albedo[i], p.g);
-            v = fmaxf(v - p.single_scattering_scale * r1, 0.f);
+            v = fmaxf(v - p.single_scattering_scale * r1, 0.f) * p.subtracted_scale[i];
         }
         R[i] = v;
     }
@@ -316,6 +320,36 @@ RTSSS_FN ProfileSample sample_profile(const DiffusionProfile& p, float u_channel
     s.pdf_area = pdf_profile_area(p, s.r);
     s.weight = s.pdf_area > 0.f ? eval_profile(p, s.r) / s.pdf_area : Spectrum(0.f);
     return s;
+}
+
+// The subtracted profile max(R - s R1, 0) loses part of what it subtracts
+// where s R1 > R near the entry point, so with the single-scattering
+// estimator added back (which returns s alpha T(1) in all) the total
+// exceeds A. This returns, per channel, the factor that makes the clamped
+// profile integrate to max(A - s alpha T(1), 0) over its disk of radius
+// r_max (docs/theory.md §7): 96-point midpoint quadrature in r = r_max x^3,
+// dense near the entry point. Costs 96 profile evaluations per channel:
+// once per material (a texture reuses its material's factor). 1 where the
+// profile is not subtracted.
+RTSSS_FN Spectrum subtracted_profile_scale(const DiffusionProfile& p) {
+    Spectrum out(1.f);
+    if (!p.subtract_single_scattering) return out;
+    DiffusionProfile q = p;
+    q.subtracted_scale = Spectrum(1.f);
+    const float t1 = single_scattering_at_incidence(1.f, p.g);
+    Spectrum integral(0.f);
+    const int n = 96;
+    for (int k = 0; k < n; ++k) {
+        const float x = (float(k) + 0.5f) / float(n);
+        const float r = p.r_max * x * x * x;
+        const float dr = p.r_max * 3.f * x * x / float(n);
+        integral += eval_profile(q, r) * (kTwoPi * r * dr);
+    }
+    for (int i = 0; i < 3; ++i) {
+        const float want = fmaxf(p.A[i] - p.single_scattering_scale * p.albedo[i] * t1, 0.f);
+        out[i] = integral[i] > 1e-12f ? want / integral[i] : 1.f;
+    }
+    return out;
 }
 
 }  // namespace rtsss

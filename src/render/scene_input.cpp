@@ -41,6 +41,7 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel
     m.coeffs = compute_coefficients(m.sss, m.albedo_map);
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
     m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale);
+    m.profile.subtracted_scale = subtracted_profile_scale(m.profile);
     m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max);
     // Textured materials: a radius that covers the widest colour of the texture too.
     if (m.texture.image >= 0 && r_max <= 0.f) {

@@ -26,6 +26,7 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
         const float rmax = m.profile.r_max;
         prof = make_diffusion_profile(k, ProfileFit(m.profile_fit), opt.single_scattering, 0.999f, rmax, m.ss_scale);
         prof.ss_table = m.profile.ss_table;  // g is not textured: the material's table holds
+        prof.subtracted_scale = m.profile.subtracted_scale;  // (the material's colour's, per channel)
     }
     CenterLight cl;
     if (it.rtxcr_center_light()) cl = center_light(it, sh.p, sh.ng, rng);

@@ -89,6 +89,7 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     acc += single_scattering_profile(0.3f, 1.f, 0.9f, 0.3f) + transport_mfp(k, 0);
     const DiffusionProfile prof = make_diffusion_profile(k, ProfileFit::diffuse_transmission_mfp, true);
     acc += eval_profile(prof, 0.3f).y + pdf_profile_radius(prof, 0.3f) + pdf_profile_area(prof, 0.3f);
+    acc += subtracted_profile_scale(prof).z;
     acc += float(sample_profile_radius(prof, u0, u1)) + sample_profile(prof, u0, u1, u2).weight.z;
 
     const ProbeFrame pf = make_probe_frame(ProbeKernel::three_axis, Vec3(0.f), n, wo, prof);
