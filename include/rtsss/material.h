@@ -128,11 +128,19 @@ RTSSS_FN float kulla_conty_s(float c) {
     return clampf(s, 0.f, 1.f);
 }
 
-// Single-scattering albedo for multiple-scattering albedo c and anisotropy g.
-RTSSS_FN float single_scattering_albedo(float c, float g) {
-    const float s2 = sqr(kulla_conty_s(c));
+// The albedo variable of the fit: s with alpha = (1 - s^2) / (1 - g s^2).
+RTSSS_FN float albedo_variable(float alpha, float g) {
+    alpha = clampf(alpha, 0.f, 1.f);
+    return safe_sqrt((1.f - alpha) / (1.f - g * alpha));
+}
+RTSSS_FN float albedo_from_variable(float s, float g) {
+    const float s2 = sqr(clampf(s, 0.f, 1.f));
     return clampf((1.f - s2) / (1.f - g * s2), 0.f, 1.f);
 }
+
+// Single-scattering albedo for multiple-scattering albedo c and anisotropy g
+// (the fit, for an index-matched boundary).
+RTSSS_FN float single_scattering_albedo(float c, float g) { return albedo_from_variable(kulla_conty_s(c), g); }
 
 // Inverse of kulla_conty_s: the colour c whose fit gives s. The relation,
 // squared, is the quadratic k2 c^2 + k1 c + k0 = 0 with a = 4.09712 - s:
@@ -146,16 +154,6 @@ RTSSS_FN float kulla_conty_color(float s) {
     const float k0 = 9.59217f - a * a;
     const float c = -2.f * k0 / (k1 + safe_sqrt(k1 * k1 - 4.f * k2 * k0));
     return clampf(c, 0.f, 1.f);
-}
-
-// The albedo variable of the fit: s with alpha = (1 - s^2) / (1 - g s^2).
-RTSSS_FN float albedo_variable(float alpha, float g) {
-    alpha = clampf(alpha, 0.f, 1.f);
-    return safe_sqrt((1.f - alpha) / (1.f - g * alpha));
-}
-RTSSS_FN float albedo_from_variable(float s, float g) {
-    const float s2 = sqr(clampf(s, 0.f, 1.f));
-    return clampf((1.f - s2) / (1.f - g * s2), 0.f, 1.f);
 }
 
 // Inverse of single_scattering_albedo: the multiple-scattering albedo c whose
@@ -175,7 +173,6 @@ RTSSS_FN float transmission_color_from_albedo(float alpha, float g) {
 // ior 1, y(x) is nearly the identity (Kulla-Conty's fit).
 struct AlbedoMap {
     float g = 0.f;
-    float ior = 1.f;
     float y[kAlbedoMapNodes] = {};
 
     // Single-scattering albedo of colour c (in [0, 1]).
@@ -241,10 +238,9 @@ inline int lagrange4(const float* nodes, int count, float v, float w[4], float l
 // [-0.99, 0.99], the table's range.
 inline AlbedoMap make_albedo_map(float ior, float g) {
     AlbedoMap m;
-    m.ior = clampf(ior, kAlbedoMapIors[0], kAlbedoMapIors[kAlbedoMapIorCount - 1]);
     m.g = g;
     float wn[4], wg[4];
-    const int ni = lagrange4(kAlbedoMapIors, kAlbedoMapIorCount, m.ior, wn);
+    const int ni = lagrange4(kAlbedoMapIors, kAlbedoMapIorCount, ior, wn);  // (clamps ior to the table)
     const int gi = lagrange4(kAlbedoMapGs, kAlbedoMapGCount, g, wg, 0.95f);  // linear beyond |g| = 0.95
     float run = 0.f;
     for (int k = 0; k < kAlbedoMapNodes; ++k) {
@@ -301,9 +297,9 @@ RTSSS_FN SubsurfaceCoefficients compute_coefficients(const SubsurfaceMaterial& m
 }
 
 // The same with Kulla and Conty's fit for an index-matched boundary in
-// place of the table (no map needed): within 0.2% absolute of the exact
-// ior-1 map, and up to 3% relative for dark colours at g = 0.8
-// (docs/theory.md §2).
+// place of the table (no map needed): the colour a slab of its albedo shows
+// is within 0.002 of c for g >= 0, but 0.005 off at g = -0.3 and 0.027 at
+// g = -0.9 (docs/theory.md §2.3).
 RTSSS_FN SubsurfaceCoefficients compute_coefficients(const SubsurfaceMaterial& m,
                                                      ProfileAlbedo which = ProfileAlbedo::transmission_color) {
     SubsurfaceCoefficients k;

@@ -262,7 +262,6 @@ RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k
     p.albedo = k.albedo;
     p.g = k.g;
     p.ss_table = nullptr;
-    p.subtracted_scale = Spectrum(1.f);
     return p;
 }
 
