@@ -251,7 +251,7 @@ def lights_parity():
                    {"type": "sphere", "center": [0, 0.5, -1.5], "radius": 0.2, "radiance": [20, 18, 15]},
                    {"type": "constant", "radiance": [0.05, 0.06, 0.08]},
                    {"type": "envmap", "image": np.random.default_rng(6).random((16, 32, 3)).astype(np.float32) * 0.2,
-                    "scale": 1.0, "rotation": 45.0}]})
+                    "strength": 1.0, "rotation": 45.0}]})
     cpu_gpu_parity("lights", s, ("path", "rtsss", "randomwalk"), seed=9)
 
 
