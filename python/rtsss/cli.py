@@ -3,6 +3,7 @@
     rtsss render [SCENE] [-o OUT.exr] [--spp N] [--integrator NAME] [--threads T] [--seed S]
                  [--width W] [--height H] [--exposure E] [--tonemap aces|clamp] [--opt KEY=VALUE ...]
     rtsss info [SCENE]
+    rtsss export --mitsuba [SCENE] -o OUT.xml [--force] [--interface NAME] [--spp N]
     rtsss selfcheck
 
 Without SCENE, ``render`` and ``info`` use the bundled default scene
@@ -153,6 +154,22 @@ def build_parser() -> argparse.ArgumentParser:
     opts.add_argument("--markdown", action="store_true", help="print the table of docs/renderer.md")
     opts.add_argument("--update", metavar="FILE", help="regenerate the option table between the markers of FILE")
     opts.set_defaults(run=cmd_options)
+
+    export = sub.add_parser("export", help="export a scene to another renderer (Mitsuba 3 XML)",
+                            description="Write SCENE (default: the bundled scene) as a Mitsuba 3 XML scene OUT, its "
+                                        "meshes as PLY (and environment images as PFM) in OUT's <stem>_meshes folder "
+                                        "(docs/mitsuba.md). Existing files are kept unless --force.")
+    export.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
+    export.add_argument("--mitsuba", action="store_true", required=True, help="export for Mitsuba 3 (the only target)")
+    export.add_argument("-o", "--output", required=True, metavar="OUT", help="output .xml")
+    export.add_argument("--force", action="store_true", help="overwrite existing output files")
+    export.add_argument("--interface", metavar="NAME",
+                        help="subsurface boundary: index_matched, diffuse, smooth_dielectric, rough_dielectric or "
+                             "dielectric (default: the scene's integrator option)")
+    export.add_argument("--integrator", default="volpathmis", metavar="NAME",
+                        help="Mitsuba integrator: volpathmis (default), volpath or path")
+    export.add_argument("--spp", type=_positive_int, metavar="N", help="samples per pixel (default: the scene's)")
+    export.set_defaults(run=cmd_export)
 
     check = sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
     check.set_defaults(run=cmd_selfcheck)
@@ -427,6 +444,16 @@ def cmd_info(args) -> int:
     return 0
 
 
+def cmd_export(args) -> int:
+    from .export import write_mitsuba_xml
+
+    scene = open_scene(args.scene)
+    paths, _ = write_mitsuba_xml(scene, args.output, force=args.force, interface=args.interface,
+                                 integrator=args.integrator, spp=args.spp)
+    print(f"wrote {paths[0]}" + (f" and {len(paths) - 1} files in {paths[1].parent}" if len(paths) > 1 else ""))
+    return 0
+
+
 def cmd_compare(args) -> int:
     from .compare import compare_images, error_heatmap, side_by_side
     from .imageio import read_exr, write_png_srgb8
@@ -490,7 +517,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        parser.error("choose a command: render, info, compare, options or selfcheck")
+        parser.error("choose a command: render, info, export, compare, options or selfcheck")
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = _show_warning

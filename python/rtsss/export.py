@@ -231,7 +231,10 @@ class _Exporter:
                                      scale=float(m["scale"]), anisotropy=float(m["anisotropy"]), ior=ior)
         sigma_t = np.asarray(k.sigma_t, float).ravel()
         albedo = np.asarray(k.albedo, float).ravel()
-        return {"type": "homogeneous", "sigma_t": _rgb(sigma_t), "albedo": _rgb(albedo), "scale": 1.0,
+        # Mitsuba reads an rgb sigma_t as a reflectance (each channel in [0, 1]): the colour is sigma_t / max,
+        # and the medium's scale is the max.
+        top = float(sigma_t.max())
+        return {"type": "homogeneous", "sigma_t": _rgb(sigma_t / top), "albedo": _rgb(albedo), "scale": top,
                 "phase": {"type": "hg", "g": float(m["anisotropy"])}}
 
     # -- shapes
@@ -351,7 +354,7 @@ class MitsubaScene(dict):
     directory: str
 
 
-def to_mitsuba(scene, *, interface=None, integrator="volpath", max_depth=None, spp=None, directory=None) -> dict:
+def to_mitsuba(scene, *, interface=None, integrator="volpathmis", max_depth=None, spp=None, directory=None) -> dict:
     """``scene`` (an ``rtsss.Scene``, or anything with ``to_core()``, or a core dict)
     as a Mitsuba 3 scene dict for ``mitsuba.load_dict``.
 
@@ -397,7 +400,7 @@ def to_mitsuba(scene, *, interface=None, integrator="volpath", max_depth=None, s
     return result
 
 
-def write_mitsuba_xml(scene, path, *, force=False, interface=None, integrator="volpath", max_depth=None,
+def write_mitsuba_xml(scene, path, *, force=False, interface=None, integrator="volpathmis", max_depth=None,
                       spp=None) -> list:
     """Writes ``scene`` as a Mitsuba 3 XML file ``path``, its meshes as
     ``<stem>_meshes/mesh_<i>.ply`` and images as ``.pfm`` beside it (the same
