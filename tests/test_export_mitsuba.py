@@ -171,9 +171,9 @@ def test_light_on_a_diffuse_sphere(name):
 
 def test_emissive_mesh_on_a_diffuse_sphere():
     s = diffuse_sphere_scene(dict(type="constant", radiance=0.0))
-    s.add_shape("plane", size=(1.5, 1.5), material="d", emission=(4.0, 3.0, 2.0),
-                transform={"rotate": [180, 0, 0], "translate": [0.5, 1.8, 0.5]})
-    rel = assert_agree(ours(s, 16), theirs(s, 16), "emissive mesh")
+    s.add_shape("plane", size=(3.0, 3.0), material="d", emission=(4.0, 3.0, 2.0),
+                transform={"rotate": [180, 0, 0], "translate": [0.5, 1.5, 0.5]})
+    rel = assert_agree(ours(s, 64), theirs(s, 64), "emissive mesh")
     print(f"emissive mesh: ours / Mitsuba - 1 = {100 * rel:+.2f}%")
 
 
