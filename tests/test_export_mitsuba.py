@@ -266,3 +266,12 @@ def test_cli_export(tmp_path):
     assert r.returncode == 2 and "interface = 'glass'" in r.stderr
     img = np.array(mi.render(mi.load_file(str(out)), spp=4))
     assert img.shape == (512, 512, 3) and 0.2 < img.mean() < 1.0
+
+
+def test_length_scale_keeps_the_image():
+    """length_scale multiplies every length (and point/spot intensities by its square): same image."""
+    s = diffuse_sphere_scene(LIGHTS["point"])
+    s.add_light(**LIGHTS["spot"])
+    s.add_light(**LIGHTS["sphere"])
+    rel = assert_agree(ours(s, 16), theirs(s, 16, length_scale=100.0), "length_scale 100")
+    print(f"length_scale 100: ours / Mitsuba - 1 = {100 * rel:+.2f}%")

@@ -3,7 +3,7 @@
     rtsss render [SCENE] [-o OUT.exr] [--spp N] [--integrator NAME] [--threads T] [--seed S]
                  [--width W] [--height H] [--exposure E] [--tonemap aces|clamp] [--opt KEY=VALUE ...]
     rtsss info [SCENE]
-    rtsss export --mitsuba [SCENE] -o OUT.xml [--force] [--interface NAME] [--spp N]
+    rtsss export --mitsuba [SCENE] -o OUT.xml [--force] [--interface NAME] [--spp N] [--length-scale K]
     rtsss selfcheck
 
 Without SCENE, ``render`` and ``info`` use the bundled default scene
@@ -169,6 +169,8 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--integrator", default="volpathmis", metavar="NAME",
                         help="Mitsuba integrator: volpathmis (default), volpath or path")
     export.add_argument("--spp", type=_positive_int, metavar="N", help="samples per pixel (default: the scene's)")
+    export.add_argument("--length-scale", type=_finite_float, default=1.0, metavar="K",
+                        help="Mitsuba units per scene unit (default 1); media want a mean free path of ~1 unit")
     export.set_defaults(run=cmd_export)
 
     check = sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
@@ -449,7 +451,7 @@ def cmd_export(args) -> int:
 
     scene = open_scene(args.scene)
     paths, _ = write_mitsuba_xml(scene, args.output, force=args.force, interface=args.interface,
-                                 integrator=args.integrator, spp=args.spp)
+                                 integrator=args.integrator, spp=args.spp, length_scale=args.length_scale)
     print(f"wrote {paths[0]}" + (f" and {len(paths) - 1} files in {paths[1].parent}" if len(paths) > 1 else ""))
     return 0
 

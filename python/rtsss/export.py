@@ -55,6 +55,9 @@ MITSUBA_INTEGRATORS = ("volpath", "volpathmis", "path")
 # (Mitsuba interpolates bilinearly; we look up the nearest texel).
 ENVMAP_MIN_ROWS = 512
 ENVMAP_MAX_TEXELS = 1 << 23
+# Mitsuba 3 offsets a ray leaving a surface at p by about this times (1 + max|p|) along the normal
+# (measured in docs/mitsuba.md through its effect on media, not read from its source).
+RAY_EPSILON = 1500 * 2.0 ** -24
 
 
 class ExportError(ValueError):
@@ -121,8 +124,8 @@ def _any_perpendicular(d):
 
 # ------------------------------------------------------------------------------------------------ the description
 class _Exporter:
-    def __init__(self, core, options, interface, integrator, max_depth, spp, seed_note=None):
-        self.core, self.options = core, options
+    def __init__(self, core, options, interface, integrator, max_depth, spp, length_scale=1.0):
+        self.core, self.options, self.k = core, options, float(length_scale)
         self.interface = interface
         self.warnings: list[str] = []
         self.integrator, self.max_depth, self.spp = integrator, max_depth, spp
@@ -156,17 +159,21 @@ class _Exporter:
         return out
 
     def sensor(self, cam):
-        dist = float(np.linalg.norm(np.subtract(cam["look_at"], cam["position"])))
+        dist = self.k * float(np.linalg.norm(np.subtract(cam["look_at"], cam["position"])))
         return {
             "type": "perspective",
             "fov": float(cam["fov"]),
             "fov_axis": "y",  # ours is the vertical field of view (docs/scene.md, camera); Mitsuba's default is x
             "near_clip": 1e-4 * dist, "far_clip": 1e7 * dist,
-            "to_world": _Matrix(_look_at(cam["position"], cam["look_at"], cam["up"])),
+            "to_world": _Matrix(_look_at(self.p(cam["position"]), self.p(cam["look_at"]), cam["up"])),
             "film": {"type": "hdrfilm", "width": int(cam["width"]), "height": int(cam["height"]),
                      "pixel_format": "rgb", "rfilter": {"type": "box"}},  # ours: box pixels (Mitsuba: gaussian)
             "sampler": {"type": "independent", "sample_count": int(self.spp)},
         }
+
+    def p(self, x):
+        """A position (or an array of them) in Mitsuba's units."""
+        return np.asarray(x, np.float64) * self.k
 
     # -- materials
     def bsdf(self, mid, m, where):
@@ -229,7 +236,13 @@ class _Exporter:
                       f"exported with the texture's mean {[round(float(x), 4) for x in tc]}")
         k = lib.compute_coefficients(transmission_color=tc, scattering_color=m["scattering_color"],
                                      scale=float(m["scale"]), anisotropy=float(m["anisotropy"]), ior=ior)
-        sigma_t = np.asarray(k.sigma_t, float).ravel()
+        sigma_t = np.asarray(k.sigma_t, float).ravel() / self.k
+        mfp = 1.0 / float(sigma_t.max())
+        if RAY_EPSILON / mfp > 1e-3:
+            self.warn(f"{where}.scale: the shortest mean free path is {mfp:.3g} Mitsuba units; Mitsuba moves every "
+                      f"ray origin off a surface by about {RAY_EPSILON:.1e} x (1 + |position|) units, "
+                      f"{RAY_EPSILON / mfp:.2g} mfp or more here, which darkens media (docs/mitsuba.md: 3-8% on "
+                      "a millimetre slab); pass length_scale so that a mean free path is ~1 unit")
         albedo = np.asarray(k.albedo, float).ravel()
         # Mitsuba reads an rgb sigma_t as a reflectance (each channel in [0, 1]): the colour is sigma_t / max,
         # and the medium's scale is the max.
@@ -244,7 +257,7 @@ class _Exporter:
         mid = int(mesh["material"])
         m = mats[mid]
         normals, uvs = mesh.get("normals"), mesh.get("uvs")
-        s = {"type": "ply", "_mesh": _MeshFile(f"mesh_{i}", mesh["positions"], mesh["indices"], normals, uvs)}
+        s = {"type": "ply", "_mesh": _MeshFile(f"mesh_{i}", self.p(mesh["positions"]), mesh["indices"], normals, uvs)}
         if normals is None:
             s["face_normals"] = True  # ours: a mesh without normals is flat shaded; Mitsuba would smooth it
         emission = np.asarray(mesh.get("emission", (0, 0, 0)), float)
@@ -269,20 +282,23 @@ class _Exporter:
             return {"type": "directional", "direction": _vec(light["direction"]),
                     "irradiance": _rgb(light["irradiance"])}
         if t == "point":
-            return {"type": "point", "position": _vec(light["position"]), "intensity": _rgb(light["intensity"])}
+            # intensity / distance^2 is the irradiance: lengths times k, intensity times k^2
+            return {"type": "point", "position": _vec(self.p(light["position"])),
+                    "intensity": _rgb(np.asarray(light["intensity"], float) * self.k ** 2)}
         if t == "spot":
             cone, fall = float(light["cone_angle"]), float(light["falloff_angle"])
             if fall > 0:
                 self.warn(f"{where}.falloff_angle = {fall:g}: our spot fades by a smoothstep in cos(angle) over the "
                           "edge, Mitsuba's linearly in the angle; the same inside cone_angle - falloff_angle and "
                           "outside cone_angle")
-            p = np.asarray(light["position"], float)
+            p = self.p(light["position"])
             d = np.asarray(light["direction"], float)
-            return {"type": "spot", "intensity": _rgb(light["intensity"]), "cutoff_angle": cone,
+            return {"type": "spot", "intensity": _rgb(np.asarray(light["intensity"], float) * self.k ** 2),
+                    "cutoff_angle": cone,
                     "beam_width": cone - fall,
                     "to_world": _Matrix(_look_at(p, p + d, _any_perpendicular(d)))}
         if t == "sphere":
-            return {"type": "sphere", "center": _vec(light["center"]), "radius": float(light["radius"]),
+            return {"type": "sphere", "center": _vec(self.p(light["center"])), "radius": self.k * float(light["radius"]),
                     "emitter": {"type": "area", "radiance": _rgb(light["radiance"])},
                     "bsdf": {"type": "diffuse", "reflectance": _rgb(0.0)}}
         if t == "constant":
@@ -332,7 +348,7 @@ def _core_of(scene):
     return core, opts
 
 
-def _describe(scene, interface, integrator, max_depth, spp):
+def _describe(scene, interface, integrator, max_depth, spp, length_scale=1.0):
     core, opts = _core_of(scene)
     if interface is None:
         interface = opts.get("interface", opts.get("boundary", "diffuse"))
@@ -342,7 +358,9 @@ def _describe(scene, interface, integrator, max_depth, spp):
         spp = int(getattr(scene, "spp", 16))
     if int(spp) < 1:
         raise ExportError(f"spp = {spp!r} is out of range: expected an integer >= 1")
-    ex = _Exporter(core, opts, interface, integrator, max_depth, int(spp))
+    if not (np.isfinite(length_scale) and length_scale > 0):
+        raise ExportError(f"length_scale = {length_scale!r} is out of range: expected finite, > 0")
+    ex = _Exporter(core, opts, interface, integrator, max_depth, int(spp), length_scale)
     return ex.build(), ex.warnings
 
 
@@ -354,7 +372,8 @@ class MitsubaScene(dict):
     directory: str
 
 
-def to_mitsuba(scene, *, interface=None, integrator="volpathmis", max_depth=None, spp=None, directory=None) -> dict:
+def to_mitsuba(scene, *, interface=None, integrator="volpathmis", max_depth=None, spp=None, directory=None,
+               length_scale=1.0) -> dict:
     """``scene`` (an ``rtsss.Scene``, or anything with ``to_core()``, or a core dict)
     as a Mitsuba 3 scene dict for ``mitsuba.load_dict``.
 
@@ -363,7 +382,11 @@ def to_mitsuba(scene, *, interface=None, integrator="volpathmis", max_depth=None
     ``volpathmis`` or ``path``. ``max_depth``: Mitsuba's (default: -1, no
     limit, when there are media, whose scattering events Mitsuba counts as
     bounces; else ours + 2). ``spp``: the sampler's sample count (default
-    the scene's). The meshes are written as PLY files into ``directory``
+    the scene's). ``length_scale``: Mitsuba units per scene unit (every
+    length times it, media's coefficients divided by it, point and spot
+    intensities times its square, so the image is the same); Mitsuba's ray
+    offsets are not scale-invariant, so media want a mean free path of about
+    one unit (docs/mitsuba.md). The meshes are written as PLY files into ``directory``
     (default: a temporary folder removed when the returned dict is garbage
     collected); ``mitsuba.load_dict`` reads them.
     """
@@ -371,7 +394,7 @@ def to_mitsuba(scene, *, interface=None, integrator="volpathmis", max_depth=None
 
     if mi.variant() is None:
         mi.set_variant("scalar_rgb")
-    desc, warned = _describe(scene, interface, integrator, max_depth, spp)
+    desc, warned = _describe(scene, interface, integrator, max_depth, spp, length_scale)
     temp = directory is None
     folder = Path(tempfile.mkdtemp(prefix="rtsss-mitsuba-") if temp else directory)
     folder.mkdir(parents=True, exist_ok=True)
@@ -401,7 +424,7 @@ def to_mitsuba(scene, *, interface=None, integrator="volpathmis", max_depth=None
 
 
 def write_mitsuba_xml(scene, path, *, force=False, interface=None, integrator="volpathmis", max_depth=None,
-                      spp=None) -> list:
+                      spp=None, length_scale=1.0) -> list:
     """Writes ``scene`` as a Mitsuba 3 XML file ``path``, its meshes as
     ``<stem>_meshes/mesh_<i>.ply`` and images as ``.pfm`` beside it (the same
     description as :func:`to_mitsuba`; Mitsuba itself is not needed).
@@ -410,7 +433,7 @@ def write_mitsuba_xml(scene, path, *, force=False, interface=None, integrator="v
     path = Path(path)
     if path.suffix.lower() != ".xml":
         raise ExportError(f"{path}: the output is a Mitsuba XML file and must end in .xml")
-    desc, warned = _describe(scene, interface, integrator, max_depth, spp)
+    desc, warned = _describe(scene, interface, integrator, max_depth, spp, length_scale)
     folder = path.parent / f"{path.stem}_meshes"
     files = []
 
