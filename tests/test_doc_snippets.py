@@ -50,6 +50,12 @@ def test_the_docs_have_python_blocks():
 
 @pytest.mark.parametrize("code", BLOCKS)
 def test_block_runs(code, tmp_path):
+    first = code.splitlines()[0] if code else ""
+    if first.startswith("# needs: "):  # a block that needs an optional module: skipped without it
+        import importlib.util
+        for module in first[len("# needs: "):].split(","):
+            if importlib.util.find_spec(module.strip()) is None:
+                pytest.skip(f"needs {module.strip()}, not installed")
     (tmp_path / "scene.json").write_text(json.dumps(SCENE))
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0 and "Traceback" not in r.stderr, r.stdout[-2000:] + r.stderr[-4000:]
