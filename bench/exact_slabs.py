@@ -50,14 +50,19 @@ def walk_row(b, g, n, side, paths, device, seed):
             "rel": ((m - want) / want).tolist(), "z": ((m - want) / se).tolist()}
 
 
-def method_row(g, n, paths, device, seed):
-    """rtsss on the thick slab, the interface matching the exact one as closely as it can:
+METHOD_THICKNESS = (0.5, 1.0, 2.0, 5.0, math.inf)
+
+
+def method_row(g, n, paths, device, seed, b=math.inf, side="R", **opts):
+    """rtsss on a slab, the interface matching the exact one as closely as it can:
     diffuse (no Fresnel) against index matched, dielectric (GGX layer and Fresnel) against smooth."""
-    want = np.array([exact.slab(a, g, math.inf, n, quad_pts=16).UR1 for a in albedo(g, n)])
+    want = np.array([(lambda r: r.UR1 if side == "R" else r.UT1)(exact.slab(a, g, b, n, quad_pts=16 if n == 1 else 32))
+                     for a in albedo(g, n)])
     interface, spec = ("diffuse", False) if n == 1.0 else ("dielectric", True)
-    m, se, sec = measure(slab_scene(math.inf, g, n, "R"), "rtsss", max(16, int(paths / 64)), seed, device,
-                         interface=interface, specular=spec, max_depth=64)
-    return {"integrator": "rtsss", "interface": interface, "b": math.inf, "g": g, "ior": n, "side": "R",
+    m, se, sec = measure(slab_scene(b, g, n, side), "rtsss", max(16, int(paths / 64)), seed, device,
+                         interface=interface, specular=spec, max_depth=64, **opts)
+    return {"integrator": "rtsss" + ("".join(f" {k}={v}" for k, v in opts.items())), "interface": interface,
+            "b": b, "g": g, "ior": n, "side": side,
             "exact": want.tolist(), "mean": m.tolist(), "se": se.tolist(), "seconds": sec,
             "rel": ((m - want) / want).tolist(), "z": ((m - want) / se).tolist()}
 
@@ -79,7 +84,8 @@ def main():
     ap.add_argument("--paths", type=float, default=1e6, help="paths per case (64 pixels)")
     ap.add_argument("--json", help="write the rows as JSON")
     ap.add_argument("--quick", action="store_true", help="one g and two interfaces only")
-    ap.add_argument("--method-only", action="store_true", help="only the rtsss rows (thick slabs)")
+    ap.add_argument("--method-only", action="store_true", help="only the rtsss rows (slabs of 0.5-5 mfp and thick)")
+    ap.add_argument("--without-thin-slab", action="store_true", help="rtsss rows also with thin_slab=False")
     ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
     ap.add_argument("--max-seconds", type=float, default=math.inf, help="stop starting new cases after this")
     a = ap.parse_args()
@@ -95,9 +101,14 @@ def main():
             break
         rows.append(walk_row(b, g, n, side, a.paths, a.device, a.seed + i))
         print(table(rows[-1:]).splitlines()[-1], flush=True)  # each row as it comes (a long run may be cut)
-    for j, (n, g) in enumerate(itertools.product(iors, gs)):
-        rows.append(method_row(g, n, a.paths, a.device, a.seed + 1000 + j))
+    method_cases = [(n, g, b, s) for n, g in itertools.product(iors, gs) for b in METHOD_THICKNESS
+                    for s in ("R", "T") if not (math.isinf(b) and s == "T")]
+    for j, (n, g, b, s) in enumerate(method_cases):
+        rows.append(method_row(g, n, a.paths, a.device, a.seed + 1000 + j, b, s))
         print(table(rows[-1:]).splitlines()[-1], flush=True)
+        if a.without_thin_slab:
+            rows.append(method_row(g, n, a.paths, a.device, a.seed + 2000 + j, b, s, thin_slab=False))
+            print(table(rows[-1:]).splitlines()[-1], flush=True)
     walk = [r for r in rows if r["integrator"] == "randomwalk"]
     if not walk:
         print("\n" + table(rows))

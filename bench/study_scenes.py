@@ -15,13 +15,16 @@ MEDIUM = {"type": "subsurface", "transmission_color": [0.8, 0.8, 0.8], "transmis
           "scattering_color": [1.0, 1.0, 1.0], "scale": MFP, "anisotropy": 0.0, "roughness": 0.4, "ior": 1.4}
 
 # The integrator configurations compared (all with the specular layer off, so
-# that only subsurface transport differs).
-COMMON = dict(specular=False, max_depth=2)
+# that only subsurface transport differs). The study measures the seed's
+# estimators, with the half-space profile everywhere (thin_slab off); the
+# thin-slab correction (docs/theory.md §7.2) is its own variant.
+COMMON = dict(specular=False, max_depth=2, thin_slab=False)
 VARIANTS = {
     # The diffusion estimator of rtsss alone (near-side probe hits, as inside rtsss).
     "diffusion": dict(transmission=False, single_scattering=False, far_side_hits="skip"),
     "diffusion+transmission": dict(single_scattering=False),
     "rtsss": dict(),
+    "rtsss+thin_slab": dict(thin_slab=True),
     # pbrt-style: the profile with every probe hit, far side included, and nothing else.
     "diffusion (all hits)": dict(transmission=False, single_scattering=False, far_side_hits="keep"),
     "rtsss (all hits)": dict(far_side_hits="keep"),
@@ -115,9 +118,11 @@ class _Scene:
 def render_variant(core, variant: str, spp: int, seed: int = 1, threads: int = 0, **extra):
     from rtsss import render
     if variant == "randomwalk":
-        return render(_Scene(core), spp=spp, integrator="randomwalk", seed=seed, threads=threads, **COMMON, **extra)
-    return render(_Scene(core), spp=spp, integrator="rtsss", seed=seed, threads=threads, **COMMON,
-                  **dict(VARIANTS[variant], **extra))
+        walk = {k: v for k, v in COMMON.items() if k != "thin_slab"}  # (an rtsss option)
+        return render(_Scene(core), spp=spp, integrator="randomwalk", seed=seed, threads=threads,
+                      **dict(walk, **extra))
+    return render(_Scene(core), spp=spp, integrator="rtsss", seed=seed, threads=threads,
+                  **dict(COMMON, **VARIANTS[variant], **extra))
 
 
 def patch_mean(img):

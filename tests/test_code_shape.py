@@ -13,7 +13,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DIRS = ("include", "src", "python", "tests", "bench", "examples")
 MAX_FILE, MAX_FUNCTION = 600, 80
-EXEMPT: set = set()  # generated tables, by path relative to the root
+EXEMPT: set = {"include/rtsss/thin_slab_data.h"}  # generated tables, by path relative to the root
 
 
 def sources(suffixes):

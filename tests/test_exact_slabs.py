@@ -64,6 +64,40 @@ def test_half_space_index_matched_against_h_function(rng):
     check(mean, se, want, "index-matched half-space")
 
 
+@pytest.mark.parametrize("mu0", [1.0, 0.6])
+def test_half_space_under_the_sun_against_h_function(mu0, rng):
+    """A delta light: the index-matched half-space (g = 0) under a directional
+    light of irradiance E (normal to the beam) at incidence cosine mu0, seen
+    along the normal, has the exact radiance (Chandrasekhar 1960, single
+    collimated beam) E alpha mu0 H(1) H(mu0) / (4 pi (1 + mu0)). The walk's
+    exits are delta lobes behind this interface, so it must sample the light
+    from inside (medium_delta_light): before it did, this was exactly 0."""
+    core = slab_scene(np.inf, 0.0, 1.0, "R")
+    core["lights"] = [{"type": "directional", "direction": [math.sqrt(1 - mu0 * mu0), -mu0, 0.0],
+                       "irradiance": [1.0, 1.0, 1.0]}]
+    a = albedo(0.0)
+    want = np.array([x * mu0 * exact.chandrasekhar_h(1.0, float(x)) * exact.chandrasekhar_h(mu0, float(x))
+                     / (4 * math.pi * (1 + mu0)) for x in a])
+    mean, se = walk(core, 2048, "index_matched", int(rng.integers(2**62)))
+    check(mean, se, want, f"index-matched half-space under a directional light, mu0 = {mu0}")
+
+
+def test_smooth_interface_warns_it_cannot_see_delta_lights():
+    """Through a smooth dielectric, a delta light cannot reach the walk's
+    vertices inside (both ends of the connection are delta): the render says
+    so instead of returning a silently dark image; rough_dielectric can."""
+    import warnings
+    core = slab_scene(np.inf, 0.0, 1.4, "R")
+    core["camera"]["width"] = core["camera"]["height"] = 2
+    core["lights"] = [{"type": "directional", "direction": [0.0, -1.0, 0.0], "irradiance": [1.0, 1.0, 1.0]}]
+    with pytest.warns(RuntimeWarning, match="smooth_dielectric.*directional"):
+        run(core, "randomwalk", 1, seed=1, interface="smooth_dielectric")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        run(core, "randomwalk", 1, seed=1, interface="rough_dielectric")
+        run(core, "randomwalk", 1, seed=1, interface="index_matched")
+
+
 # (optical thickness, g, ior, side, spp per pixel): every thickness, g and interface at least once.
 CASES = [
     (0.5, 0.0, 1.0, "T", 1024), (0.5, 0.8, 1.5, "R", 2048),

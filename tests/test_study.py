@@ -31,6 +31,17 @@ def test_transmission_and_single_scattering_repair_thin_backlit_parts():
     assert abs(e["rtsss"]) < abs(e["diffusion"]) / 4, e
 
 
+def test_thin_slab_correction_carries_the_light_through_thin_backlit_parts():
+    # The seed's estimators (above) leave -16% at 0.5 mfp and -70% at 2 mfp on the
+    # backlit slab: the profile's multiply scattered light through the part is
+    # missing. With the thin-slab correction (docs/theory.md §7.2) measured -0.5%
+    # and -0.7% against the walk with the same (diffuse) interface; bound 5%
+    # (the patch means' noise is about 1%). Mutation check: thin_slab off fails.
+    for T in (0.5, 2.0):
+        e = slab_errors(T, True, ["rtsss+thin_slab"])
+        assert abs(e["rtsss+thin_slab"]) < 0.05, (T, e)
+
+
 def test_diffusion_alone_is_accurate_on_thick_front_lit_parts():
     # Measured: +0.5% on a front-lit 20 mfp slab (+1.7% at 10 mfp); bound 3%.
     e = slab_errors(20.0, False, ["diffusion", "rtsss"])

@@ -115,4 +115,18 @@ RTSSS_FN Spectrum probe_hit_weight(const ProbeFrame& f, const DiffusionProfile& 
     return eval_profile(prof, length(q - f.center)) / pdf;
 }
 
+// The weight of a probe hit on the object's far side (n_q . n < 0) for the
+// thin-slab correction (thin_slab.h, docs/theory.md §7.2): R(r_n) / pdf_A(q),
+// with r_n the distance of q from the line through the shading point along its
+// normal n. Summed over a flat slab's far face it gives the profile's whole
+// mass (within the probe ball), which kappa_T then scales; the transmitted
+// light spreads as the reflected one does.
+RTSSS_FN Spectrum probe_far_hit_weight(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q, Vec3 n) {
+    const float pdf = pdf_probe_hit(f, prof, q, n_q);
+    if (!(pdf > 0.f)) return Spectrum(0.f);
+    const Vec3 d = q - f.center;
+    const float z = dot(d, n);
+    return eval_profile(prof, safe_sqrt(length_squared(d) - z * z)) / pdf;
+}
+
 }  // namespace rtsss

@@ -18,6 +18,7 @@
 // heuristic), so no channel has unbounded variance.
 #pragma once
 
+#include "fresnel.h"
 #include "material.h"
 #include "phase.h"
 #include "quadrature.h"
@@ -179,15 +180,23 @@ RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, co
 //   T(mu_i) = integral over the upper hemisphere of p(cos theta) mu_o / (mu_i + mu_o) dw_o,
 // where theta is the angle between the inward and the outgoing propagation
 // directions. T(1) is the integral of single_scattering_profile / alpha;
-// for g = 0, T(1) = (1 - ln 2) / 2.
-RTSSS_FN float single_scattering_at_incidence(float mu_i, float g) {
+// for g = 0, T(1) = (1 - ln 2) / 2. With eta > 1 (the medium's index relative
+// to the outside) the integrand also carries the smooth interface's
+// transmittance 1 - F(mu_o) from inside: what leaves after one scattering
+// (total internal reflection keeps the rest in; docs/theory.md §7.1).
+RTSSS_FN float single_scattering_at_incidence(float mu_i, float g, float eta = 1.f) {
     const float si = safe_sqrt(1.f - mu_i * mu_i);
     auto over_mu_o = [&](float mu_o) {
         const float so = safe_sqrt(1.f - mu_o * mu_o);
         auto over_phi = [&](float phi) { return eval_hg(-mu_i * mu_o + si * so * cosf(phi), g); };
+        const float out = eta != 1.f ? 1.f - fresnel_dielectric(-mu_o, eta) : 1.f;
         // The integrand is even in phi: integrate [0, pi] and double.
-        return 2.f * integrate_gauss_legendre16(over_phi, 0.f, kPi) * mu_o / (mu_i + mu_o);
+        return 2.f * integrate_gauss_legendre16(over_phi, 0.f, kPi) * mu_o / (mu_i + mu_o) * out;
     };
+    if (eta > 1.f) {  // nothing leaves below the critical cosine: integrate above it only
+        const float mu_c = safe_sqrt(1.f - 1.f / (eta * eta));
+        return integrate_gauss_legendre16(over_mu_o, mu_c, 1.f);
+    }
     return integrate_gauss_legendre16(over_mu_o, 0.f, 1.f);
 }
 

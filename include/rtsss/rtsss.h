@@ -12,6 +12,7 @@
 //   material.h           artist parameters -> volume coefficients
 //   profile.h            Christensen-Burley diffusion profile and sampling
 //   probe.h              probe rays, axis MIS, hit densities
+//   thin_slab.h          the profile on finite thickness (kappa_R, kappa_T)
 //   bssrdf.h             boundary model, BSSRDF evaluation
 //   transmission.h       refraction sampling, boundary term
 //   single_scattering.h  distance sampling, single-scattering contribution
@@ -34,6 +35,7 @@
 #include "material.h"
 #include "profile.h"
 #include "probe.h"
+#include "thin_slab.h"
 #include "bssrdf.h"
 #include "transmission.h"
 #include "single_scattering.h"

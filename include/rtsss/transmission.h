@@ -18,6 +18,7 @@
 #pragma once
 
 #include "bssrdf.h"
+#include "microfacet.h"
 #include "sampling.h"
 
 namespace rtsss {
@@ -57,6 +58,34 @@ RTSSS_FN RefractionSample sample_refraction_specular(Vec3 n, Vec3 wo, float eta)
     s.pdf = 1.f;
     s.weight = Spectrum(s.valid ? 1.f - fresnel_dielectric(dot(n, wo), eta) : 0.f);
     s.delta = true;
+    return s;
+}
+
+// Drop-in alternative: refraction through a rough (GGX) dielectric interface
+// of relative ior eta (volume / outside), as the `dielectric` boundary of a
+// renderer has it: a visible normal m from wo (microfacet.h), then refraction
+// through m (Walter et al. 2007). The weight is the expectation of what
+// crosses, (1 - F(wo . m)) G(wo, wi) / G1(wo); the radiance factor 1/eta^2 at
+// entry cancels at the exit and is left out, as above. It tends to
+// sample_refraction_specular as the roughness goes to 0 (docs/theory.md §6).
+RTSSS_FN RefractionSample sample_refraction_rough(Vec3 n, Vec3 wo, const GGX& ggx, float eta, float u1, float u2) {
+    RefractionSample s;
+    s.delta = false;
+    s.valid = false;
+    s.pdf = 0.f;
+    s.weight = Spectrum(0.f);
+    s.dir = -n;
+    const Frame f = Frame::from_normal(n);
+    const Vec3 wl = f.to_local(wo);
+    if (wl.z <= 0.f) return s;
+    const Vec3 wm = ggx.sample_visible_normal(wl, u1, u2);
+    const float F = fresnel_dielectric(dot(wl, wm), eta);
+    const DielectricSample d = sample_ggx_dielectric(ggx, eta, wl, u1, u2, kOneMinusEpsilon);
+    if (!d.valid || d.reflected || !(F < 1.f)) return s;
+    s.dir = f.to_world(d.wi);
+    s.pdf = d.pdf / (1.f - F);  // the density of the refracted direction alone
+    s.weight = Spectrum((1.f - F) * d.weight);
+    s.valid = true;
     return s;
 }
 

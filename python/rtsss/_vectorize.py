@@ -56,6 +56,10 @@ def positive_or_inf(name, a):
     _first_bad(name, a, ~(a > 0) | np.isnan(a), "> 0 (inf allowed)")
 
 
+def nonnegative_or_inf(name, a):
+    _first_bad(name, a, ~(a >= 0) | np.isnan(a), ">= 0 (inf allowed)")
+
+
 def unit_interval(name, a):
     _first_bad(name, a, ~(np.isfinite(a) & (a >= 0) & (a <= 1)), "finite, in [0, 1]")
 

@@ -111,6 +111,27 @@ def _finite_float(text):
     return value
 
 
+def _add_export_parser(sub):
+    """The `export` subcommand (rtsss.export; docs/mitsuba.md)."""
+    export = sub.add_parser("export", help="export a scene to another renderer (Mitsuba 3 XML)",
+                            description="Write SCENE (default: the bundled scene) as a Mitsuba 3 XML scene OUT, its "
+                                        "meshes as PLY (and environment images as PFM) in OUT's <stem>_meshes folder "
+                                        "(docs/mitsuba.md). Existing files are kept unless --force.")
+    export.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
+    export.add_argument("--mitsuba", action="store_true", required=True, help="export for Mitsuba 3 (the only target)")
+    export.add_argument("-o", "--output", required=True, metavar="OUT", help="output .xml")
+    export.add_argument("--force", action="store_true", help="overwrite existing output files")
+    export.add_argument("--interface", metavar="NAME",
+                        help="subsurface boundary: index_matched, diffuse, smooth_dielectric, rough_dielectric or "
+                             "dielectric (default: the scene's integrator option)")
+    export.add_argument("--integrator", default="volpathmis", metavar="NAME",
+                        help="Mitsuba integrator: volpathmis (default), volpath or path")
+    export.add_argument("--spp", type=_positive_int, metavar="N", help="samples per pixel (default: the scene's)")
+    export.add_argument("--length-scale", type=_finite_float, default=1.0, metavar="K",
+                        help="Mitsuba units per scene unit (default 1); media want a mean free path of ~1 unit")
+    export.set_defaults(run=cmd_export)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     from .imageio import TONEMAPS
@@ -155,23 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
     opts.add_argument("--update", metavar="FILE", help="regenerate the option table between the markers of FILE")
     opts.set_defaults(run=cmd_options)
 
-    export = sub.add_parser("export", help="export a scene to another renderer (Mitsuba 3 XML)",
-                            description="Write SCENE (default: the bundled scene) as a Mitsuba 3 XML scene OUT, its "
-                                        "meshes as PLY (and environment images as PFM) in OUT's <stem>_meshes folder "
-                                        "(docs/mitsuba.md). Existing files are kept unless --force.")
-    export.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
-    export.add_argument("--mitsuba", action="store_true", required=True, help="export for Mitsuba 3 (the only target)")
-    export.add_argument("-o", "--output", required=True, metavar="OUT", help="output .xml")
-    export.add_argument("--force", action="store_true", help="overwrite existing output files")
-    export.add_argument("--interface", metavar="NAME",
-                        help="subsurface boundary: index_matched, diffuse, smooth_dielectric, rough_dielectric or "
-                             "dielectric (default: the scene's integrator option)")
-    export.add_argument("--integrator", default="volpathmis", metavar="NAME",
-                        help="Mitsuba integrator: volpathmis (default), volpath or path")
-    export.add_argument("--spp", type=_positive_int, metavar="N", help="samples per pixel (default: the scene's)")
-    export.add_argument("--length-scale", type=_finite_float, default=1.0, metavar="K",
-                        help="Mitsuba units per scene unit (default 1); media want a mean free path of ~1 unit")
-    export.set_defaults(run=cmd_export)
+    _add_export_parser(sub)
 
     check = sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
     check.set_defaults(run=cmd_selfcheck)

@@ -23,7 +23,7 @@ import numpy as np
 
 from . import _core
 from ._vectorize import (Arg, _fmt, anisotropy, boolean, cosine, enum, finite, ior_range, make, nonnegative,
-                         open_unit_interval, positive, positive_or_inf, unit_interval)
+                         nonnegative_or_inf, open_unit_interval, positive, positive_or_inf, unit_interval)
 
 __all__ = []  # filled in by _def
 
@@ -195,6 +195,12 @@ _def("albedo_map_single_scattering_albedo", [_s("c", unit_interval), _g, _ior], 
      "slab under a smooth interface of index ior shows colour c = (URU - R_s) / (1 - R_s).")
 _def("albedo_map_color", [_s("alpha", unit_interval), _g, _ior], [("c", 1)],
      "Inverse of albedo_map_single_scattering_albedo.")
+_def("thin_slab_kappa", [_s("alpha", unit_interval), _g, _s("tau", nonnegative_or_inf), _ior,
+                         Arg("mu", 1, unit_interval, default=0.0)], [("kappa_R", 1), ("kappa_T", 1)],
+     "The thin-slab correction (thin_slab.h): of the multiply scattered light a half-space reflects, the fraction "
+     "a slab of optical thickness tau (inf: the half-space) reflects, and the fraction it transmits, under a smooth "
+     "interface of index ior; mu = 0 diffuse light, else a beam inside at cosine mu (the refracted view; clamped "
+     "to [mu_c + 0.1 (1 - mu_c), 1], mu_c the critical cosine).")
 _def("surface_albedo_from_coefficients", [_s("sigma_a", nonnegative), _s("sigma_t", positive)], [("A", 1)],
      "RTXCR's fit 0.88 (1 - q) / (1 + 1.5535 q), q = sqrt(sigma_a / sigma_t).")
 
@@ -219,8 +225,10 @@ _def("single_scattering_integral", [_s("rho", nonnegative), _g], [("J", 1)],
 _def("single_scattering_profile_tabulated",
      [_s("r", nonnegative), _s("sigma_t", positive), _s("alpha", unit_interval), _g], [("R1", 1)],
      "single_scattering_profile from the renderer's SingleScatteringTable (built once per g).")
-_def("single_scattering_at_incidence", [_s("mu_i", unit_interval), _g], [("T", 1)],
-     "Total single scattering of a half-space per unit albedo for entry direction cosine mu_i (HG phase).")
+_def("single_scattering_at_incidence", [_s("mu_i", unit_interval), _g, Arg("eta", 1, ior_range, default=1.0)],
+     [("T", 1)],
+     "Total single scattering of a half-space per unit albedo for entry direction cosine mu_i (HG phase); with "
+     "eta > 1, only what leaves through a smooth interface of that index (1 - F from inside).")
 _def("single_scattering_diffuse_scale", [_g], [("scale", 1)],
      "Single scattering under diffuse entry relative to normal incidence (4/3 for g = 0).")
 _def("diffusion_profile", PROFILE, [("A", 3), ("d", 3), ("channel_prob", 3), ("r_max", 1)],

@@ -9,6 +9,7 @@ core's option table) and wraps the result.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,6 +34,24 @@ class RenderResult:
     stats: dict = field(default_factory=dict)  # CUDA: device name, frame times (ms), device memory
 
 
+_DELTA_LIGHTS = ("directional", "point", "spot")
+
+
+def _warn_blind_delta_lights(core, opts):
+    """randomwalk through a smooth dielectric interface: light enters and leaves
+    the medium only along delta (Snell) directions, so a delta light (a point
+    in direction or position) can never be connected to a vertex inside;
+    that light is missing from the subsurface objects (docs/theory.md §8).
+    Mitsuba's volpath has the same blind spot."""
+    if opts.get("integrator") != "randomwalk" or opts.get("interface") != "smooth_dielectric":
+        return
+    kinds = sorted({str(l.get("type")) for l in core.get("lights", []) if l.get("type") in _DELTA_LIGHTS})
+    if kinds and any(m.get("type") == "subsurface" for m in core.get("materials", [])):
+        warnings.warn(f"interface = 'smooth_dielectric': the random walk cannot see the {', '.join(kinds)} "
+                      "light(s) through a smooth interface, so their light into subsurface objects is missing; "
+                      "use 'rough_dielectric' (or 'index_matched') for delta lights", RuntimeWarning, stacklevel=3)
+
+
 def render(scene, *, spp: int | None = None, integrator: str | None = None, seed: int = 0, threads: int = 0,
            progress=None, **options) -> RenderResult:
     """Renders `scene` (an ``rtsss.Scene``) and returns a RenderResult.
@@ -53,6 +72,7 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     n = spp if spp is not None else getattr(scene, "spp", 16)
     opts = check_options(integ, n, seed, threads, dict(scene_opts, **options))
     core = scene.to_core()
+    _warn_blind_delta_lights(core, opts)
     t0 = time.perf_counter()
     out = _core.render(core, opts, progress)
     seconds = time.perf_counter() - t0

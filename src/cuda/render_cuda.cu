@@ -316,11 +316,13 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     st.scene_bytes = arena.bytes;
     check(cudaDeviceSynchronize(), "upload");
     st.upload_ms = now_ms() - t0;
-    // The RTXCR study's kernels when any rtxcr_* switch is on, else the production ones.
+    // The kernel of the options, as render.cpp picks it (integrator.h).
     RenderOutput out =
         options.any_rtxcr() ? render_with<RtxcrStudy>(arena, v, bv, options, spp, seed, progress, st, count_queries)
         : options.type == IntegratorType::randomwalk
             ? render_with<RandomWalk>(arena, v, bv, options, spp, seed, progress, st, count_queries)
+        : uses_rough_kernel(options)
+            ? render_with<ProductionRough>(arena, v, bv, options, spp, seed, progress, st, count_queries)
             : render_with<Production>(arena, v, bv, options, spp, seed, progress, st, count_queries);
     if (stats) *stats = st;
     return out;

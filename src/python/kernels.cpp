@@ -45,6 +45,16 @@ inline DiffusionProfile profile_at(const float* a) {
     const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[12], a[7]));
     return make_diffusion_profile(k, ProfileFit(int(a[8])), a[9] != 0.f, a[10], a[11]);
 }
+inline const ThinSlabTable& thin_slab_table_for(float ior, float g) {
+    thread_local ThinSlabTable t = make_thin_slab_table(1.f, 0.f);
+    thread_local float key_ior = 1.f, key_g = 0.f;
+    if (key_ior != ior || key_g != g) {
+        t = make_thin_slab_table(ior, g);
+        key_ior = ior;
+        key_g = g;
+    }
+    return t;
+}
 // Probe block: profile(12) kernel p(3) ng(3) to_camera(3).
 constexpr int kProbeCols = kProfileCols + 10;
 inline ProbeFrame probe_frame_at(const float* a, const DiffusionProfile& prof) {
@@ -124,6 +134,9 @@ const std::map<std::string, Kernel> kTable = {
     K(kulla_conty_color, 1, 1, o[0] = kulla_conty_color(a[0])),
     K(albedo_map_single_scattering_albedo, 3, 1, o[0] = albedo_map_for(a[2], a[1]).single_scattering_albedo(a[0])),
     K(albedo_map_color, 3, 1, o[0] = albedo_map_for(a[2], a[1]).color(a[0])),
+    K(thin_slab_kappa, 5, 2,
+      const ThinSlabKappa k = thin_slab_kappa(thin_slab_table_for(a[3], a[1]), a[0], a[1], a[2], a[4]);
+      o[0] = k.R; o[1] = k.T),
     K(surface_albedo_from_coefficients, 2, 1, o[0] = surface_albedo_from_coefficients(a[0], a[1])),
     // -------------------------------------------------------------- profile
     K(burley_scaling_factor, 2, 1, o[0] = burley_scaling_factor(a[0], ProfileFit(int(a[1])))),
@@ -138,7 +151,7 @@ const std::map<std::string, Kernel> kTable = {
     K(single_scattering_profile, 4, 1, o[0] = single_scattering_profile(a[0], a[1], a[2], a[3])),
     K(single_scattering_integral, 2, 1, o[0] = single_scattering_integral(a[0], a[1])),
     K(single_scattering_profile_tabulated, 4, 1, o[0] = single_scattering_profile(a[0], a[1], a[2], table_for(a[3]))),
-    K(single_scattering_at_incidence, 2, 1, o[0] = single_scattering_at_incidence(a[0], a[1])),
+    K(single_scattering_at_incidence, 3, 1, o[0] = single_scattering_at_incidence(a[0], a[1], a[2])),
     K(single_scattering_diffuse_scale, 1, 1, o[0] = single_scattering_diffuse_scale(a[0])),
     K(diffusion_profile, kProfileCols, 10, const DiffusionProfile p = profile_at(a); W(o, p.A); W(o + 3, p.d);
       W(o + 6, p.channel_prob); o[9] = p.r_max),

@@ -61,25 +61,45 @@ RTSSS_STEP void accumulate(PixelSample& out, Spectrum L, int comp) {
 // ---------------------------------------------------------------- the integrator
 // Which estimator the integrator compiles, one kernel each (render.cpp and
 // render_cuda.cu pick it from the options):
-//   Production  the method (rtsss) and the plain path tracer (path);
-//   RandomWalk  the volumetric ground truth (randomwalk) and its interfaces;
-//   RtxcrStudy  rtsss with the rtxcr_* switches read from the options (the study
-//               of NVIDIA RTXCR's estimator choices, docs/theory.md §9).
+//   Production       the method (rtsss) with the diffuse interface, and the
+//                    plain path tracer (path);
+//   ProductionRough  the method with the dielectric interface, whose
+//                    transmission and single-scattering rays refract through
+//                    its GGX microfacets and leave through them (rough exits);
+//   RandomWalk       the volumetric ground truth (randomwalk) and its interfaces;
+//   RtxcrStudy       rtsss with the rtxcr_* switches read from the options (the
+//                    study of NVIDIA RTXCR's estimator choices, docs/theory.md §9).
 // What a policy leaves out is constant false, so none of its code (nor its
-// registers) is in the other kernels: the walk's rough interface does not
-// slow the method's frames, nor the study's switches.
+// registers) is in the other kernels: the rough interface's exits do not slow
+// the diffuse interface's frames, nor the study's switches the method's.
+// (bench/RESULTS.md run 11: with the rough exits in the one production kernel
+// its spill went from 1136 to 2096 bytes per thread.)
 struct Production {
     static constexpr bool study = false;
     static constexpr bool walk = false;
+    static constexpr bool rough = false;
+};
+struct ProductionRough {
+    static constexpr bool study = false;
+    static constexpr bool walk = false;
+    static constexpr bool rough = true;
 };
 struct RandomWalk {
     static constexpr bool study = false;
     static constexpr bool walk = true;
+    static constexpr bool rough = true;
 };
 struct RtxcrStudy {
     static constexpr bool study = true;
     static constexpr bool walk = false;
+    static constexpr bool rough = false;
 };
+
+// rtsss with the dielectric interface runs ProductionRough (the caller has
+// already sent the rtxcr study and the random walk to their own kernels).
+RTSSS_HD inline bool uses_rough_kernel(const IntegratorOptions& o) {
+    return o.type == IntegratorType::rtsss && o.interface == InterfaceModel::dielectric;
+}
 
 // What every step of a path reads: the scene, the tracer, the options. The
 // steps themselves are free functions, one file per strategy:

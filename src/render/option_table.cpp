@@ -125,6 +125,7 @@ void set_option(RenderSettings& s, const std::string& name, const OptionValue& v
             IntegratorOptions& o = s.integrator;
             o.rtxcr_ss_uniform = o.rtxcr_probe_axis = o.rtxcr_first_hit = o.rtxcr_center_light =
                 o.rtxcr_no_fresnel = true;
+            o.thin_slab = false;  // RTXCR's profile is the half-space's everywhere
         }
     } else if (!set_in(s.integrator, name, v) && !set_in(s.material, name, v) && !set_in(s.backend, name, v)) {
         fail(name, ": unknown option");

@@ -84,7 +84,10 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
       "probe axes: `normal`, `camera_facing`, or `three_axis` (1/2, 1/4, 1/4 with MIS over axes)")                 \
     E(far_side_hits, FarSide, automatic, kFarSideNames, "rtsss",                                                   \
       "probe hits on the object's far side: `auto` (skipped while transmission or single scattering is on), "      \
-      "`keep`, `skip`")                                                                                            \
+      "`keep`, `skip` (read only with `thin_slab` off)")                                                           \
+    B(thin_slab, true, "rtsss",                                                                                    \
+      "the profile corrected for the local thickness: near-side probe hits scaled by kappa_R, far-side hits "      \
+      "weighted by kappa_T (docs/theory.md §7.2)")                                                                 \
     E(interface, InterfaceModel, diffuse, kInterfaceNames, "rtsss, randomwalk",                                    \
       "the surface of a subsurface object: `diffuse` or `dielectric`; with randomwalk only, `index_matched` (no "  \
       "interface at all), `smooth_dielectric` (Fresnel reflection and refraction, delta lobes) or "                \

@@ -41,7 +41,7 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
     if (res.empty()) return Next::stop;
     const ExitVertex& e = res.chosen;
     const float p_pick = (1.f - p_surface) * max_component(e.weight) / res.weight_sum;
-    if (Policy::walk && e.straight) {  // continue along the walk's direction: a delta exit, or a rough one of density dir_pdf
+    if (Policy::rough && e.straight) {  // continue along the exit's direction: a delta exit, or a rough one of density dir_pdf
         ps.beta = ps.beta * e.weight / p_pick;
         ps.prev_delta = !(e.dir_pdf > 0.f);
         ps.prev_pdf = e.dir_pdf;

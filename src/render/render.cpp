@@ -74,7 +74,8 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
 }
 
 // The kernel of the options (integrator.h): the study's when any rtxcr_* switch
-// is on, the random walk's for randomwalk, else the production one.
+// is on, the random walk's for randomwalk, the rough production one for rtsss
+// with the dielectric interface, else the production one.
 template <class Tracer>
 RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options, int spp,
                            uint64_t seed, int threads, const std::function<bool(int, int)>& progress) {
@@ -82,6 +83,8 @@ RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const I
         return render_with<Tracer, RtxcrStudy>(scene, tracer, options, spp, seed, threads, progress);
     if (options.type == IntegratorType::randomwalk)
         return render_with<Tracer, RandomWalk>(scene, tracer, options, spp, seed, threads, progress);
+    if (uses_rough_kernel(options))
+        return render_with<Tracer, ProductionRough>(scene, tracer, options, spp, seed, threads, progress);
     return render_with<Tracer, Production>(scene, tracer, options, spp, seed, threads, progress);
 }
 

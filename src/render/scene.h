@@ -49,6 +49,7 @@ struct Material {
     // Subsurface only: coefficients and profile from the material library.
     SubsurfaceMaterial sss;
     AlbedoMap albedo_map;              // colour -> albedo under the material's interface
+    ThinSlabTable thin_slab;           // kappa_R, kappa_T under the same interface (thin_slab.h)
     SubsurfaceCoefficients coeffs;
     DiffusionProfile profile;          // with single scattering subtracted
     DiffusionProfile profile_full;     // without
@@ -65,6 +66,19 @@ struct Material {
         const int i = x >= float(kRoughNodes - 2) ? kRoughNodes - 2 : int(x);
         const float t = x - float(i);
         return (1.f - t) * rough_compensation[inside][i] + t * rough_compensation[inside][i + 1];
+    }
+    // Single scattering per unit albedo at entry cosine mu that leaves through
+    // the interface, T_F(mu) (single_scattering_at_incidence with the
+    // interface's ior, profile.h), at kRoughNodes cosines uniform in [0, 1]:
+    // rtsss's dielectric interface, whose transmission ray refracts the view
+    // (subsurface_probe.h, view_profile_scale).
+    float ss_incidence[kRoughNodes] = {};
+    float ss_normal = 0.f;  // T(1) without the interface: what the subtracted profile left out (times s alpha)
+    RTSSS_HD float ss_at_incidence(float mu) const {
+        const float x = clampf(mu, 0.f, 1.f) * float(kRoughNodes - 1);
+        const int i = x >= float(kRoughNodes - 2) ? kRoughNodes - 2 : int(x);
+        const float t = x - float(i);
+        return (1.f - t) * ss_incidence[i] + t * ss_incidence[i + 1];
     }
 };
 

@@ -29,6 +29,11 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel
     m.profile_fit = int(fit);
     const float r_max = opts.max_radius;
     m.albedo_map = make_albedo_map(mapping_ior(iface, m.ior), m.sss.anisotropy);
+    m.thin_slab = make_thin_slab_table(mapping_ior(iface, m.ior), m.sss.anisotropy);
+    for (int i = 0; i < Material::kRoughNodes; ++i)
+        m.ss_incidence[i] = single_scattering_at_incidence(float(i) / float(Material::kRoughNodes - 1),
+                                                           m.sss.anisotropy, mapping_ior(iface, m.ior));
+    m.ss_normal = single_scattering_at_incidence(1.f, m.sss.anisotropy);
     const GGX ggx(roughness_to_alpha(m.roughness));
     for (int side = 0; side < 2; ++side)
         for (int i = 0; i < Material::kRoughNodes; ++i) {

@@ -23,6 +23,9 @@ struct ExitVertex {
     bool rough = false;
     float alpha = 0.f;
     float dir_pdf = 0.f;
+    // randomwalk, index_matched: a scattering vertex's delta-light sample, already
+    // shadowed and weighted (`weight` is the contribution); lit, never continued from.
+    bool medium_lit = false;
 };
 
 RTSSS_HD inline ExitVertex make_exit(Vec3 q, Vec3 ng, Vec3 ns, Spectrum w, int comp) {
@@ -39,13 +42,77 @@ RTSSS_HD inline ExitVertex exit_at(const SceneView& s, const Hit& h) {
     return e;
 }
 
+// The shading frame of the interface at sh, as the surface lobes take it
+// (path.h): the shading normal, or the geometric one where that faces away.
+RTSSS_HD inline Frame interface_frame(Vec3 ns, Vec3 ng, Vec3 w) {
+    return Frame::from_normal(dot(ns, w) > 0.f ? ns : ng);
+}
+
+// Rough dielectric entry: refraction through a visible microfacet, always
+// (its reflection is the GGX layer of the surface lobes), weighted by
+// (1 - F) G / G1 (sample_refraction_rough, transmission.h), divided by the
+// interface's albedo from wo (Material::rough_scale, energy compensation;
+// 1 unless the interface is randomwalk's rough_dielectric).
+RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Material& m, Vec3 wo, Sampler& rng) {
+    const Frame fr = interface_frame(sh.ns, sh.ng, wo);
+    const GGX ggx(roughness_to_alpha(m.roughness));
+    const float u1 = rng.next();
+    const float u2 = rng.next();
+    RefractionSample rs = sample_refraction_rough(fr.n, wo, ggx, m.ior, u1, u2);
+    rs.weight = rs.weight * m.rough_scale(0, dot(fr.n, wo));
+    rs.valid = rs.valid && dot(rs.dir, sh.ng) < 0.f;
+    return rs;
+}
+
+// The walk meets the rough interface at e travelling along d with throughput
+// T, which is first divided by the interface's albedo from inside along -d
+// (energy compensation, Material::rough_scale): next-event estimation through
+// its transmission lobe (a light-only exit vertex), then one sample of the
+// whole interface. Reflected: true, with d
+// and T updated (the walk goes on). Refracted: the exit vertex the path
+// continues from, of density pdf, is emitted; false (the walk ends).
+template <class Emit>
+RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T, Vec3& d, Sampler& rng,
+                             const Emit& emit, int component = kDiffusion) {
+    const Frame fe = interface_frame(e.ns, e.ng, d);  // d leaves: it faces the outward normal
+    const Vec3 wo_l = fe.to_local(-d);
+    const float alpha = roughness_to_alpha(m.roughness);
+    T = T * m.rough_scale(1, wo_l.z);
+    ExitVertex lit = make_exit(e.q, e.ng, fe.n, T, component);
+    lit.rough = true;
+    lit.light_only = true;
+    lit.alpha = alpha;
+    lit.dir = -d;
+    emit(lit);
+    const float u1 = rng.next();
+    const float u2 = rng.next();
+    const float ul = rng.next();
+    const DielectricSample s = sample_ggx_dielectric(GGX(alpha), m.ior, wo_l, u1, u2, ul);
+    if (!s.valid) return false;
+    const Vec3 wi = normalize(fe.to_world(s.wi));
+    T = T * s.weight;
+    if (s.reflected) {
+        if (dot(wi, e.ng) >= 0.f) return false;  // reflected out of the medium by the shading frame
+        d = wi;
+        return true;
+    }
+    if (dot(wi, e.ng) <= 0.f) return false;
+    ExitVertex out = make_exit(e.q, e.ng, fe.n, T, component);
+    out.straight = true;
+    out.dir = wi;
+    out.dir_pdf = s.pdf;
+    emit(out);
+    return false;
+}
+
 // Light arriving from outside at exit vertex e, through the cosine-weighted
 // entry lobe of boundary b.
 template <class Tracer, class Policy>
 RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const ExitVertex& e,
                                     const SubsurfaceBoundary& b, Sampler& rng, bool use_mis, const CenterLight& cl) {
-    if (Policy::walk && e.straight) return Spectrum(0.f);  // a delta lobe (or a rough exit already lit)
-    if (Policy::walk && e.rough) {  // light from outside through the rough interface, seen from inside along -dir
+    if (Policy::walk && e.medium_lit) return e.weight;
+    if (Policy::rough && e.straight) return Spectrum(0.f);  // a delta lobe (or a rough exit already lit)
+    if (Policy::rough && e.rough) {  // light from outside through the rough interface, seen from inside along -dir
         const Frame fe = Frame::from_normal(e.ns);
         const Vec3 wo_l = fe.to_local(e.dir);
         const GGX ggx(e.alpha);

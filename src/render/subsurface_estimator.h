@@ -33,13 +33,13 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
     auto emit = [&](const ExitVertex& e) {
         if (is_black(e.weight) || !is_finite(e.weight)) return;
         accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl), depth == 0 ? e.component : ps.comp);
-        if (!(Policy::walk && e.light_only)) res.add(e, rng.next());
+        if (!(Policy::rough && e.light_only)) res.add(e, rng.next());
     };
     if (Policy::walk) {  // (the RandomWalk kernel is the one that runs integrator randomwalk)
         randomwalk_exit(it, sh, m, sb, k, wo, rng, emit);
     } else {
         const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
-        rtsss_exits(it, sh, sb, k, prof, wo, w_out, rng, emit);
+        rtsss_exits(it, sh, sb, k, prof, m, wo, w_out, rng, emit);
     }
 }
 

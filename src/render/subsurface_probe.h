@@ -9,17 +9,52 @@
 
 namespace rtsss::render {
 
+// The thin-slab correction at a shading point (thin_slab.h, docs/theory.md
+// §7.2): the object's thickness along the inward normal, to the far side of
+// the same object, gives kappa_R and kappa_T per channel, for the entry the
+// estimators take (entry_mu: 0 the cosine lobe, else the refracted view's
+// cosine); no far side (an open mesh) leaves the half-space's 1 and 0.
+template <class Tracer, class Policy>
+RTSSS_HD void thin_slab_weights(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
+                                const SubsurfaceCoefficients& k, const ThinSlabTable& table, float entry_mu,
+                                Spectrum& kR, Spectrum& kT) {
+    kR = Spectrum(1.f);
+    kT = Spectrum(0.f);
+    const Vec3 d = -sh.ng;
+    const Hit far = it.trace_same_object(sh.p, d, 1e30f, sh.object, it.surface_tmin(sh.p, sh.ng, d));
+    if (!far.valid()) return;
+    const ExitVertex eb = exit_at(it.s, far);
+    if (dot(eb.ng, d) <= 0.f) return;  // not a way out: inconsistent winding
+    for (int c = 0; c < 3; ++c) {
+        const ThinSlabKappa kc = thin_slab_kappa(table, k.albedo[c], k.g, far.t * k.sigma_t[c], entry_mu);
+        kR[c] = kc.R;
+        kT[c] = kc.T;
+    }
+    // Where the far side gets less than 1e-3 of what the half-space returns
+    // (every part thicker than a few diffusion lengths), its hits are dropped:
+    // they would each cost a light sample for nothing visible.
+    if (max_component(kT) < 1e-3f) kT = Spectrum(0.f);
+}
+
 // Diffusion profile: probe rays through a disk sample (probe.h), every hit on
 // the same material an exit vertex weighted by the BSSRDF and the probe MIS.
+// With the thin-slab correction, near-side hits are scaled by kR and far-side
+// hits weighted by kT (probe_far_hit_weight); without it, far_side_hits says
+// whether far-side hits count at all.
 template <class Tracer, class Policy, class Emit>
 RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const DiffusionProfile& prof,
-                          Vec3 wo, Spectrum w_out, Sampler& rng, const Emit& emit) {
+                          const ThinSlabTable& thin, const SubsurfaceCoefficients& k, float entry_mu, Vec3 wo,
+                          Spectrum w_out, Sampler& rng, const Emit& emit) {
     const SceneView& s = it.s;
     const IntegratorOptions& opt = it.opt;
     const float inv = 1.f / float(opt.probe_samples);
     const ProbeFrame pf = make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
-    const bool skip_far_side = opt.far_side_hits == FarSide::skip ||
-                               (opt.far_side_hits == FarSide::automatic && (opt.transmission || opt.single_scattering));
+    const bool thin_slab = opt.thin_slab && !it.rtxcr_first_hit();
+    const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip ||
+                                              (opt.far_side_hits == FarSide::automatic &&
+                                               (opt.transmission || opt.single_scattering)));
+    Spectrum kR(1.f), kT(0.f);
+    if (thin_slab) thin_slab_weights(it, sh, k, thin, entry_mu, kR, kT);
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -50,8 +85,14 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             }
             if (s.tri_material[h.tri] != sh.material) continue;  // any surface of the same material
             const ExitVertex e = exit_at(s, h);
-            if (skip_far_side && dot(e.ng, sh.ng) < 0.f) continue;
-            ExitVertex x = make_exit(e.q, e.ng, e.ns, probe_hit_weight(f, prof, e.q, e.ng) * w_out * inv, kDiffusion);
+            const bool far_side = dot(e.ng, sh.ng) < 0.f;
+            if (skip_far_side && far_side) continue;
+            Spectrum pw;
+            if (!thin_slab) pw = probe_hit_weight(f, prof, e.q, e.ng);
+            else if (far_side) pw = kT * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
+            else pw = kR * probe_hit_weight(f, prof, e.q, e.ng);
+            if (is_black(pw)) continue;
+            ExitVertex x = make_exit(e.q, e.ng, e.ns, pw * w_out * inv, kDiffusion);
             x.fixed_light = it.rtxcr_center_light();
             emit(x);
         }
@@ -64,7 +105,8 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
 template <class Tracer, class Policy, class Emit>
 RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
                                       const SubsurfaceCoefficients& k, Vec3 o, const RefractionSample& rs, float L,
-                                      const ExitVertex& eb, float inv_t, Sampler& rng, const Emit& emit) {
+                                      const ExitVertex& eb, float inv_t, const Material* rough, Sampler& rng,
+                                      const Emit& emit) {
     const int N = it.opt.scattering_samples;
     const float inv_s = inv_t / float(N);
     for (int j = 0; j < N; ++j) {
@@ -86,45 +128,126 @@ RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, cons
         // RTXCR lights the scattering sample from the back-face exit point.
         const Vec3 q = it.rtxcr_ss_uniform() ? eb.q : ee.q;
         const Vec3 qn = it.rtxcr_ss_uniform() ? eb.ng : ee.ng;
-        emit(make_exit(q, qn, ee.ns, rs.weight * pw * inv_s, kSingleScattering));
+        Spectrum T = rs.weight * pw * inv_s;
+        if (rough) {  // the dielectric: out through its rough interface, seen from inside along dir_s
+            Vec3 d = dir_s;
+            rough_boundary(*rough, ee, T, d, rng, emit, kSingleScattering);
+        } else {
+            emit(make_exit(q, qn, ee.ns, T, kSingleScattering));
+        }
     }
 }
 
-// Transmission: refraction rays into the object (diffuse transmission lobe),
-// traced to the far side on the same object; the exit there weighted by
-// Beer-Lambert, and single scattering along the way.
+// Whether rtsss's transmission ray refracts the view through the interface's
+// microfacets (the dielectric interface, kernel ProductionRough) rather than
+// entering by the seed's cosine lobe (the diffuse one, and RTXCR's study).
+RTSSS_HD inline bool refracts_view(const SubsurfaceBoundary& b, bool rough_kernel) { return b.fresnel && rough_kernel; }
+
+// The cosine to the inward normal of the view refracted by the smooth
+// interface (Snell): the entry of the dielectric interface's estimators.
+RTSSS_HD inline float refracted_view_cosine(const SubsurfaceBoundary& b, Vec3 ng, Vec3 wo) {
+    const float mu_o = clampf(dot(ng, wo), 0.f, 1.f);
+    return safe_sqrt(1.f - (1.f - mu_o * mu_o) / (b.eta * b.eta));
+}
+
+// With the view refracted, single scattering enters at the refracted view's
+// cosine mu_t and leaves through the rough interface (total internal
+// reflection keeps part of it in), so it returns alpha T_F(mu_t)
+// (Material::ss_incidence) instead of the diffuse entry's s alpha T(1), which
+// the subtracted profile was normalised to leave out (subtracted_profile_scale).
+// This rescales the profile per channel to A - alpha T_F(mu_t), so that the two
+// still sum to A (docs/theory.md §7.1); 1 without the subtraction.
+RTSSS_HD inline Spectrum view_profile_scale(const Material& m, const DiffusionProfile& prof, float mu_t) {
+    if (!prof.subtract_single_scattering) return Spectrum(1.f);
+    const float t_view = m.ss_at_incidence(mu_t);
+    const float t_diffuse = prof.single_scattering_scale * m.ss_normal;
+    Spectrum f(1.f);
+    for (int c = 0; c < 3; ++c) {
+        const float have = prof.A[c] - t_diffuse * prof.albedo[c];
+        if (have > 1e-6f) f[c] = fmaxf(prof.A[c] - t_view * prof.albedo[c], 0.f) / have;
+    }
+    return f;
+}
+
+// The unscattered light behind the dielectric interface, from the first
+// boundary point e it meets travelling along d with throughput T: lit through
+// the rough interface there and, where the interface reflects it back in,
+// followed (Beer-Lambert) to the next boundary point, up to three internal
+// reflections; on a 0.5 mfp slab the first of them is a tenth of what the slab
+// reflects (docs/theory.md §6).
 template <class Tracer, class Policy, class Emit>
-RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
+RTSSS_HD void unscattered_rough_exit(const Integrator<Tracer, Policy>& it, int object, const Material& m,
+                                     const SubsurfaceCoefficients& k, ExitVertex e, Vec3 d, Spectrum T, Sampler& rng,
+                                     const Emit& emit) {
+    for (int bounce = 0; bounce < 4; ++bounce) {
+        if (!rough_boundary(m, e, T, d, rng, emit, kTransmission) || bounce == 3) return;
+        const Hit h = it.trace_same_object(e.q, d, 1e30f, object, it.surface_tmin(e.q, e.ng, d));
+        if (!h.valid()) return;
+        e = exit_at(it.s, h);
+        if (dot(e.ng, d) <= 0.f) return;
+        T = T * beer_lambert(k.sigma_t, h.t);
+    }
+}
+
+// Transmission: refraction rays into the object, traced to the far side on
+// the same object; the exit there weighted by Beer-Lambert, and single
+// scattering along the way (docs/theory.md §6-§7). The diffuse interface
+// refracts into the seed's cosine lobe and lights the exit through it. The
+// dielectric one refracts through its GGX microfacets (rough_entry), as the
+// physical interface does, and lights the unscattered light's exit through
+// the same rough interface seen from inside (rough_boundary; the share it
+// reflects back in is dropped); the profile's single-scattering subtraction
+// follows the view's entry cosine (view_profile_scale). RTXCR's study keeps the
+// cosine lobe (it has no ior).
+template <class Tracer, class Policy, class Emit>
+RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
                                  const SubsurfaceCoefficients& k, const SubsurfaceBoundary& b, Vec3 wo, Sampler& rng,
                                  const Emit& emit) {
     const IntegratorOptions& opt = it.opt;
     const float inv_t = 1.f / float(opt.transmission_samples);
+    const bool rough = refracts_view(b, Policy::rough && !Policy::walk);
     for (int i = 0; i < opt.transmission_samples; ++i) {
-        const float u0 = rng.next(), u1 = rng.next();
-        const RefractionSample rs = sample_refraction_diffuse(sh.ng, wo, u0, u1, b);
+        RefractionSample rs;
+        if (rough) {
+            rs = rough_entry(sh, m, wo, rng);
+        } else {
+            const float u0 = rng.next(), u1 = rng.next();
+            rs = sample_refraction_diffuse(sh.ng, wo, u0, u1, b);
+        }
         if (!rs.valid) continue;
         const Vec3 o = sh.p;  // from the interface itself (integrator.h, surface_tmin)
         const Hit far = it.trace_same_object(o, rs.dir, 1e30f, sh.object, it.surface_tmin(sh.p, sh.ng, rs.dir));
         if (!far.valid()) continue;
-        const ExitVertex eb = exit_at(it.s, far);
+        ExitVertex eb = exit_at(it.s, far);
         if (dot(eb.ng, rs.dir) <= 0.f) continue;  // not a way out: inconsistent winding
         const float L = far.t;
-        if (opt.transmission)
-            emit(make_exit(eb.q, eb.ng, eb.ns, rs.weight * beer_lambert(k.sigma_t, L) * inv_t, kTransmission));
+        if (opt.transmission) {
+            Spectrum T = rs.weight * beer_lambert(k.sigma_t, L) * inv_t;
+            if (rough) {
+                unscattered_rough_exit(it, sh.object, m, k, eb, rs.dir, T, rng, emit);
+            } else {
+                emit(make_exit(eb.q, eb.ng, eb.ns, T, kTransmission));
+            }
+        }
         if (opt.single_scattering && opt.scattering_samples > 0)
-            single_scattering_exits(it, sh, k, o, rs, L, eb, inv_t, rng, emit);
+            single_scattering_exits(it, sh, k, o, rs, L, eb, inv_t, rough ? &m : nullptr, rng, emit);
     }
 }
 
 // rtsss at one shading point: the three estimators in turn.
 template <class Tracer, class Policy, class Emit>
 RTSSS_HD void rtsss_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const SubsurfaceBoundary& b,
-                          const SubsurfaceCoefficients& k, const DiffusionProfile& prof, Vec3 wo, Spectrum w_out,
-                          Sampler& rng, const Emit& emit) {
+                          const SubsurfaceCoefficients& k, const DiffusionProfile& prof, const Material& m,
+                          Vec3 wo, Spectrum w_out, Sampler& rng, const Emit& emit) {
     const IntegratorOptions& opt = it.opt;
-    if (opt.diffusion && opt.probe_samples > 0) probe_exits(it, sh, prof, wo, w_out, rng, emit);
+    if (opt.diffusion && opt.probe_samples > 0) {
+        const bool view = refracts_view(b, Policy::rough && !Policy::walk);
+        const float mu_t = view ? refracted_view_cosine(b, sh.ng, wo) : 0.f;
+        const Spectrum wv = view ? w_out * view_profile_scale(m, prof, mu_t) : w_out;
+        probe_exits(it, sh, prof, m.thin_slab, k, mu_t, wo, wv, rng, emit);
+    }
     if ((opt.transmission || opt.single_scattering) && opt.transmission_samples > 0)
-        transmission_exits(it, sh, k, b, wo, rng, emit);
+        transmission_exits(it, sh, m, k, b, wo, rng, emit);
 }
 
 }  // namespace rtsss::render

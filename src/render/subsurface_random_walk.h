@@ -8,37 +8,6 @@
 
 namespace rtsss::render {
 
-// The shading frame of the interface at sh, as the surface lobes take it
-// (path.h): the shading normal, or the geometric one where that faces away.
-RTSSS_HD inline Frame interface_frame(Vec3 ns, Vec3 ng, Vec3 w) {
-    return Frame::from_normal(dot(ns, w) > 0.f ? ns : ng);
-}
-
-// Rough dielectric entry: refraction through a visible microfacet, always
-// (its reflection is the GGX layer of the surface lobes), weighted by
-// (1 - F) G / G1: the transmitted part of sample_ggx_dielectric, divided by
-// the interface's albedo from wo (Material::rough_scale, energy compensation).
-RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Material& m, Vec3 wo, Sampler& rng) {
-    RefractionSample rs;
-    rs.valid = false;
-    rs.delta = false;
-    rs.pdf = 0.f;
-    const Frame fr = interface_frame(sh.ns, sh.ng, wo);
-    const GGX ggx(roughness_to_alpha(m.roughness));
-    const Vec3 wo_l = fr.to_local(wo);
-    const float u1 = rng.next();
-    const float u2 = rng.next();
-    const DielectricSample s = sample_ggx_dielectric(ggx, m.ior, wo_l, u1, u2, 1.f);  // u_lobe 1: refract
-    Vec3 wm;
-    float etap;
-    if (!s.valid || s.reflected || !ggx_dielectric_half_vector(m.ior, wo_l, s.wi, wm, etap)) return rs;
-    rs.dir = fr.to_world(s.wi);
-    rs.weight = Spectrum(s.weight * (1.f - fresnel_dielectric(dot(wo_l, wm), m.ior)) * m.rough_scale(0, wo_l.z));
-    rs.pdf = s.pdf;
-    rs.valid = dot(rs.dir, sh.ng) < 0.f;
-    return rs;
-}
-
 // Entry through the interface at sh: the refracted direction and weight; a
 // smooth dielectric may reflect instead (emitted as a delta exit vertex).
 template <class Tracer, class Policy, class Emit>
@@ -71,45 +40,35 @@ RTSSS_HD bool random_walk_entry(const Integrator<Tracer, Policy>& it, const Surf
     return rs.valid;
 }
 
-// The walk meets the rough interface at e travelling along d with throughput
-// T, which is first divided by the interface's albedo from inside along -d
-// (energy compensation, Material::rough_scale): next-event estimation through
-// its transmission lobe (a light-only exit vertex), then one sample of the
-// whole interface. Reflected: true, with d
-// and T updated (the walk goes on). Refracted: the exit vertex the path
-// continues from, of density pdf, is emitted; false (the walk ends).
-template <class Emit>
-RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T, Vec3& d, Sampler& rng,
-                             const Emit& emit) {
-    const Frame fe = interface_frame(e.ns, e.ng, d);  // d leaves: it faces the outward normal
-    const Vec3 wo_l = fe.to_local(-d);
-    const float alpha = roughness_to_alpha(m.roughness);
-    T = T * m.rough_scale(1, wo_l.z);
-    ExitVertex lit = make_exit(e.q, e.ng, fe.n, T, kDiffusion);
-    lit.rough = true;
-    lit.light_only = true;
-    lit.alpha = alpha;
-    lit.dir = -d;
-    emit(lit);
-    const float u1 = rng.next();
-    const float u2 = rng.next();
+// Index-matched boundary: next-event estimation of the delta lights
+// (directional, point, spot) from a scattering vertex x of the walk (direction
+// d), through the boundary, which does not bend the light: the transmittance
+// to the boundary, then a shadow ray outside, weighted by the phase function.
+// The walk's exits are straight (delta) here, so no light sample at an exit
+// can reach the medium, and no continuation can hit a delta light: without
+// this the walk missed their light altogether (a half-space under the sun came
+// out black; docs/theory.md §8). Area lights and environments stay with the
+// continuation, which finds them, so nothing is counted twice and no MIS weight
+// is needed. A light inside the object is not handled.
+template <class Tracer, class Policy>
+RTSSS_HD Spectrum medium_delta_light(const Integrator<Tracer, Policy>& it, Vec3 x, Vec3 d,
+                                     const SubsurfaceCoefficients& k, int object, Sampler& rng) {
+    const SceneView& s = it.s;
+    if (s.light_count == 0) return Spectrum(0.f);
     const float ul = rng.next();
-    const DielectricSample s = sample_ggx_dielectric(GGX(alpha), m.ior, wo_l, u1, u2, ul);
-    if (!s.valid) return false;
-    const Vec3 wi = normalize(fe.to_world(s.wi));
-    T = T * s.weight;
-    if (s.reflected) {
-        if (dot(wi, e.ng) >= 0.f) return false;  // reflected out of the medium by the shading frame
-        d = wi;
-        return true;
-    }
-    if (dot(wi, e.ng) <= 0.f) return false;
-    ExitVertex out = make_exit(e.q, e.ng, fe.n, T, kDiffusion);
-    out.straight = true;
-    out.dir = wi;
-    out.dir_pdf = s.pdf;
-    emit(out);
-    return false;
+    const int li = imin(int(ul * float(s.light_count)), s.light_count - 1);
+    const Light& L = s.lights[li];
+    if (L.type != LightType::directional && L.type != LightType::point && L.type != LightType::spot)
+        return Spectrum(0.f);
+    const LightSample ls = sample_light(s, L, x, 0.f, 0.f, 0.f);
+    if (!ls.valid || is_black(ls.Li)) return Spectrum(0.f);
+    const Hit hb = it.trace_same_object(x, ls.wi, ls.dist, object);
+    if (!hb.valid()) return Spectrum(0.f);
+    const ExitVertex eb = exit_at(s, hb);
+    const Vec3 o = it.offset(eb.q, dot(ls.wi, eb.ng) >= 0.f ? eb.ng : -eb.ng);
+    const float tmax = ls.dist >= 1e29f ? 1e30f : (ls.dist - hb.t) * (1.f - 1e-4f) - ray_epsilon(eb.q);
+    if (it.shadowed(o, ls.wi, tmax, li)) return Spectrum(0.f);
+    return beer_lambert(k.sigma_t, hb.t) * ls.Li * (eval_hg(dot(d, ls.wi), k.g) / light_select_pdf(s));
 }
 
 template <class Tracer, class Policy, class Emit>
@@ -138,6 +97,15 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
             const float pdf = dot(P, k.sigma_t * tr_t);
             T = T * k.sigma_s * tr_t / pdf;
             x = x + t * d;
+            if (matched) {  // delta lights through the index-matched boundary
+                const Spectrum Ld = medium_delta_light(it, x, d, k, sh.object, rng);
+                if (!is_black(Ld)) {
+                    ExitVertex lv = make_exit(x, sh.ng, sh.ns, T * Ld, kDiffusion);
+                    lv.light_only = true;
+                    lv.medium_lit = true;
+                    emit(lv);
+                }
+            }
             const float u2 = rng.next();  // (one statement each: see continue_path in path.h)
             const float u1 = rng.next();
             d = normalize(sample_hg(d, k.g, u1, u2));

@@ -19,6 +19,26 @@ struct Acc {
     }
 };
 
+// The thin-slab correction (thin_slab.h), on a table filled by hand
+// (make_thin_slab_table is host only: main() calls it), and the rough
+// refraction sampler of the dielectric boundary's transmission ray.
+RTSSS_HD void exercise_thin_slab(Acc& acc, Vec3 n, Vec3 wo, float u0, float u1) {
+    const RefractionSample rs = sample_refraction_rough(n, wo, GGX(0.16f), 1.4f, u0, u1);
+    acc += rs.weight.x + rs.pdf;
+    ThinSlabTable thin;
+    for (int j = 0; j < kThinYs; ++j) {
+        thin.y[j] = 0.01f + 0.08f * float(j);
+        for (int u = 0; u < kThinMus; ++u)
+            for (int v = 0; v < kThinVs; ++v) {
+                thin.kappa[j][u][v][0] = float(v) / float(kThinVs - 1);
+                thin.kappa[j][u][v][1] = 0.5f * float(v) / float(kThinVs - 1);
+            }
+    }
+    const ThinSlabKappa kap = thin_slab_kappa(thin, 0.9f, 0.3f, 2.f);
+    const ThinSlabKappa kab = thin_slab_kappa(thin, 0.9f, 0.3f, 2.f, 0.8f);
+    acc += kap.R + kap.T + kab.R + kab.T;
+}
+
 // The GGX lobes and the rough dielectric interface (microfacet.h), in local coordinates.
 RTSSS_HD void exercise_microfacet(Acc& acc, Vec3 lo, float u0, float u1) {
     const GGX ggx(roughness_to_alpha(0.4f), roughness_to_alpha(0.5f));
@@ -52,12 +72,10 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     float u = u2, prob = 0.f;
     acc += float(sample_discrete3(Vec3(1.f, 2.f, 3.f), u, prob)) + prob + discrete3_probabilities(Vec3(1.f)).x;
     acc += power_heuristic(1.f, 0.5f, 1.f, 0.25f) + balance_heuristic(1.f, 0.5f, 1.f, 0.25f);
-
     acc += fresnel_dielectric(0.5f, 1.4f) + fresnel_f0(1.4f) + fresnel_schlick(0.04f, 0.5f) +
            fresnel_diffuse_transmittance(1.4f);
     Vec3 wt;
     acc += refract(wo, n, 1.4f, wt) ? wt.z : 0.f;
-
     acc += eval_lambert_reflection(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, 1)).x +
            pdf_lambert_reflection(Vec3(0, 0, 1), Vec3(0, 0, 1)) + sample_lambert_reflection(Vec3(0, 0, 1), u0, u1).z;
     acc += eval_lambert_transmission(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, -1)).x +
@@ -94,7 +112,9 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
 
     const ProbeFrame pf = make_probe_frame(ProbeKernel::three_axis, Vec3(0.f), n, wo, prof);
     const ProbeRay ray = sample_probe(pf, prof, u0, u1, u2, u3);
-    acc += ray.t_max + pdf_probe_hit(pf, prof, ray.disk_point, n) + probe_hit_weight(pf, prof, ray.disk_point, n).x;
+    acc += ray.t_max + pdf_probe_hit(pf, prof, ray.disk_point, n) + probe_hit_weight(pf, prof, ray.disk_point, n).x +
+           probe_far_hit_weight(pf, prof, ray.disk_point, -n, n).y;
+    exercise_thin_slab(acc, n, wo, u0, u1);
 
     const SubsurfaceBoundary b = SubsurfaceBoundary::dielectric(1.4f);
     const SubsurfaceBoundary bd = SubsurfaceBoundary::diffuse();
@@ -129,7 +149,9 @@ __global__ void exercise_kernel(float* out, float* terms) {
 #include <cstdio>
 int main() {
     const AlbedoMap amap = make_albedo_map(1.4f, 0.3f);
-    const float v = exercise(0.1f, 0.3f, 0.6f, 0.9f) + amap.single_scattering_albedo(0.5f) + amap.color(0.9f);
+    const ThinSlabKappa kap = thin_slab_kappa(make_thin_slab_table(1.4f, 0.3f), 0.9f, 0.3f, 2.f);
+    const float v = exercise(0.1f, 0.3f, 0.6f, 0.9f) + amap.single_scattering_albedo(0.5f) + amap.color(0.9f) +
+                    kap.R + kap.T;
     std::printf("%g\n", double(v));
     return is_finite(v) ? 0 : 1;
 }

@@ -1,0 +1,120 @@
+"""The thin-slab correction (rtsss/thin_slab.h, docs/theory.md §7.2) and the
+method on slabs of finite thickness against adding-doubling.
+
+1. The table's limits, and its values against a fresh run of the Monte
+   Carlo that made it (bench/thin_slab_mc.cpp, fresh seeds, off the nodes).
+2. rtsss with its `dielectric` interface on 0.5-5 mfp slabs, camera above
+   (UR1) and below (UT1) under a sky: within issue 10's 10% of exact, plus 3
+   standard errors. Before the correction (and the rough refraction of the
+   transmission ray) the same slabs were +13..+234% (R) and -22..-99% (T).
+
+Mutation checks: `thin_slab` off fails both sides; far-side hits weighted 0
+fails T; the cosine-lobe transmission ray fails T at 0.5-1 mfp; the table's
+kappa_T doubled fails the fresh Monte Carlo comparison.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rtsss import exact, lib
+from render_util import run
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "bench"))
+from slab_scenes import albedo, slab_scene  # noqa: E402
+
+
+def test_kappa_limits():
+    for n, g, a in [(1.0, 0.0, 0.9), (1.4, 0.8, 0.99), (2.0, -0.3, 0.5)]:
+        r0, t0 = lib.thin_slab_kappa(a, g, 0.0, n)
+        assert abs(float(r0)) < 1e-6 and abs(float(t0)) < 1e-6
+        ri, ti = lib.thin_slab_kappa(a, g, math.inf, n)
+        assert float(ri) == 1.0 and float(ti) == 0.0
+        # a slab 10^4 mfp thick is the half-space
+        rb, tb = lib.thin_slab_kappa(a, g, 1e4, n)
+        assert abs(float(rb) - 1.0) < 0.02 and float(tb) < 0.01
+
+
+def test_kappa_rejects_bad_input():
+    with pytest.raises(ValueError, match="tau"):
+        lib.thin_slab_kappa(0.9, 0.0, -1.0, 1.4)
+    with pytest.raises(ValueError, match="alpha"):
+        lib.thin_slab_kappa(1.5, 0.0, 1.0, 1.4)
+
+
+@pytest.fixture(scope="module")
+def slab_mc(tmp_path_factory):
+    gxx = shutil.which("g++")
+    if gxx is None:
+        pytest.skip("no C++ compiler for bench/thin_slab_mc.cpp")
+    exe = tmp_path_factory.mktemp("mc") / "thin_slab_mc"
+    subprocess.run([gxx, "-O2", "-std=c++17", "-pthread", f"-I{REPO / 'include'}", str(REPO / "bench" / "thin_slab_mc.cpp"),
+                    "-o", str(exe)], check=True)
+    return exe
+
+
+def run_mc(exe, cases, paths, seed):
+    lines = [f"{n!r} {g!r} {a!r} {t!r} {paths} {seed + i} {mu!r}" for i, (n, g, a, t, mu) in enumerate(cases)]
+    out = subprocess.run([str(exe)], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True)
+    return np.array([line.split() for line in out.stdout.splitlines()], float)
+
+
+# The table's error against the Monte Carlo it interpolates, off the nodes
+# (docs/theory.md §7.2), relative to max(kappa, 0.1): interpolation between
+# nodes plus the table's own noise (12000 paths a node). Measured by
+# bench/thin_slab_table.py --check-interp over 120 random cases: mean 0.02
+# (kappa_R) and 0.05 (kappa_T), 95th percentile 0.08 and 0.15, max 0.27.
+# The bound is that maximum, plus 4 standard errors of the fresh run.
+KAPPA_TOLERANCE = 0.27
+
+
+def test_table_against_fresh_monte_carlo(slab_mc, rng):
+    paths = 60000
+    cases, want = [], []
+    for _ in range(6):
+        n = float(rng.choice([1.0, 1.33, 1.4, 1.5]))
+        g = float(rng.choice([0.0, 0.4, 0.8]))
+        a = float(1.0 - 10 ** rng.uniform(-2.5, -0.5))
+        tau = float(10 ** rng.uniform(-0.3, 1.0))
+        mu_c = math.sqrt(1 - 1 / n**2)  # a refracted view's cosine: between mu_c and 1
+        mu = float(rng.choice([0.0, mu_c + (1 - mu_c) * rng.uniform(0.1, 1.0)]))
+        cases += [(n, g, a, -1.0, mu), (n, g, a, tau, mu)]
+        want.append((n, g, a, tau, mu))
+    r = run_mc(slab_mc, cases, paths, int(rng.integers(1, 2**31)))
+    for k, (n, g, a, tau, mu) in enumerate(want):
+        inf, slab = r[2 * k], r[2 * k + 1]
+        kr, kt = slab[2] / inf[2], slab[5] / inf[2]
+        # standard errors of the ratios (the two runs are independent)
+        se_r = kr * math.hypot(slab[6] / max(slab[2], 1e-12), inf[6] / inf[2])
+        se_t = math.hypot(slab[7] / inf[2], kt * inf[6] / inf[2])
+        tr, tt = (float(x) for x in lib.thin_slab_kappa(a, g, tau, n, mu))
+        what = f"n={n} g={g} alpha={a:.4f} tau={tau:.3f} mu={mu:.2f}"
+        assert abs(tr - kr) <= KAPPA_TOLERANCE * max(kr, 0.1) + 4 * se_r, f"kappa_R {what}: table {tr:.4f}, MC {kr:.4f}"
+        assert abs(tt - kt) <= KAPPA_TOLERANCE * max(kt, 0.1) + 4 * se_t, f"kappa_T {what}: table {tt:.4f}, MC {kt:.4f}"
+
+
+def slab_error(b, g, side, seed, spp=1024, **opts):
+    want = np.array([(lambda r: r.UR1 if side == "R" else r.UT1)(exact.slab(a, g, b, 1.4, quad_pts=32))
+                     for a in albedo(g, 1.4)])
+    r = run(slab_scene(b, g, 1.4, side), "rtsss", spp, seed=seed, interface="dielectric", max_depth=64, **opts)
+    px = r.color.reshape(-1, 3).astype(np.float64)
+    return px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px)), want
+
+
+@pytest.mark.parametrize("b", [0.5, 1.0, 2.0, 5.0])
+@pytest.mark.parametrize("side", ["R", "T"])
+def test_method_on_thin_slabs(b, side, rng):
+    pytest.importorskip("iadpython")
+    mean, se, want = slab_error(b, 0.0, side, int(rng.integers(2**62)))
+    ok = np.abs(mean - want) <= 0.10 * want + 3 * se
+    assert np.all(ok), (f"b={b} {side}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)} "
+                        f"({np.round(100 * (mean - want) / want, 1)}%)")
