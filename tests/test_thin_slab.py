@@ -110,11 +110,13 @@ def slab_error(b, g, side, seed, spp=1024, **opts):
     return px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px)), want
 
 
+@pytest.mark.parametrize("g", [0.0, 0.8])
 @pytest.mark.parametrize("b", [0.5, 1.0, 2.0, 5.0])
 @pytest.mark.parametrize("side", ["R", "T"])
-def test_method_on_thin_slabs(b, side, rng):
+def test_method_on_thin_slabs(b, side, g, rng):
+    """Measured (docs/validation.md §2, ior 1.4): within 8.4% at g = 0, 6.5% at g = 0.8."""
     pytest.importorskip("iadpython")
-    mean, se, want = slab_error(b, 0.0, side, int(rng.integers(2**62)))
+    mean, se, want = slab_error(b, g, side, int(rng.integers(2**62)))
     ok = np.abs(mean - want) <= 0.10 * want + 3 * se
-    assert np.all(ok), (f"b={b} {side}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)} "
+    assert np.all(ok), (f"b={b} g={g} {side}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)} "
                         f"({np.round(100 * (mean - want) / want, 1)}%)")
