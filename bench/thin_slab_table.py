@@ -196,7 +196,10 @@ def check_interpolation(exe, cases=120, paths=40000, seed=None):
         g = float(rng.uniform(-0.3, 0.85))
         a = float(1.0 - 10 ** rng.uniform(-3.0, -0.3))
         tau = float(10 ** rng.uniform(-0.5, 1.5))
-        mu = float(rng.choice([0.0, entry_cosine(rng.uniform(0.1, 1.0), n)]))  # what a refracted view reaches
+        mu = 0.0  # diffuse entry at any ior; a refracted view (collimated) behind ior 1.2-1.6
+        if rng.random() < 0.5:
+            n = float(rng.uniform(1.2, 1.6))
+            mu = entry_cosine(float(rng.uniform(0.1, 1.0)), n)
         want.append((n, g, a, tau, mu))
     flat = [c for n, g, a, t, mu in want for c in ((n, g, a, -1.0, mu), (n, g, a, t, mu))]
     r = run(exe, flat, paths)
@@ -207,8 +210,8 @@ def check_interpolation(exe, cases=120, paths=40000, seed=None):
         tr, tt = (float(x) for x in lib.thin_slab_kappa(a, g, t, n, mu))
         err.append(((tr - kr, kr), (tt - kt, kt)))
     err = np.array(err)
-    print(f"  {cases} random cases (ior 1-1.6, g -0.3..0.85, 1 - alpha 1e-3..0.5, tau 0.3-30, diffuse or "
-          f"collimated at a refracted view's cosine), {paths} paths:")
+    print(f"  {cases} random cases (g -0.3..0.85, 1 - alpha 1e-3..0.5, tau 0.3-30; diffuse entry at ior 1-1.6 "
+          f"or a refracted view's collimated entry at ior 1.2-1.6), {paths} paths:")
     for j, name in enumerate(("kappa_R", "kappa_T")):
         e = np.abs(err[:, j, 0]) / np.maximum(err[:, j, 1], 0.1)
         print(f"  {name}: |table - MC| / max(MC, 0.1): max {e.max():.4f}, 95th percentile "

@@ -71,9 +71,12 @@ def run_mc(exe, cases, paths, seed):
 # The table's error against the Monte Carlo it interpolates, off the nodes
 # (docs/theory.md §7.2), relative to max(kappa, 0.1): interpolation between
 # nodes plus the table's own noise (12000 paths a node). Measured by
-# bench/thin_slab_table.py --check-interp over 120 random cases: mean 0.02
-# (kappa_R) and 0.05 (kappa_T), 95th percentile 0.08 and 0.15, max 0.27.
-# The bound is that maximum, plus 4 standard errors of the fresh run.
+# bench/thin_slab_table.py --check-interp over 120 fresh random cases (the
+# draws below): mean 0.013 (kappa_R) and 0.021 (kappa_T), 95th percentile 0.035
+# and 0.060, max 0.059 and 0.12; the largest over three such runs (360 cases,
+# two of them with collimated entries at ior 1.0-1.2 too) is 0.18. The bound is
+# 1.5 times that, so that 6 fresh cases rarely reach it by chance, plus 4
+# standard errors of the fresh run.
 KAPPA_TOLERANCE = 0.27
 
 
@@ -81,12 +84,19 @@ def test_table_against_fresh_monte_carlo(slab_mc, rng):
     paths = 60000
     cases, want = [], []
     for _ in range(6):
+        # Diffuse entry at any ior (the diffuse interface maps with ior 1); a
+        # collimated one, the refracted view of the dielectric interface, behind
+        # the iors where that interface refracts (below 1.2 its entry spans
+        # cosines down to 0.1 between three nodes: docs/theory.md §7.2).
+        mu = 0.0
         n = float(rng.choice([1.0, 1.33, 1.4, 1.5]))
+        if rng.random() < 0.5:
+            n = float(rng.choice([1.33, 1.4, 1.5]))
+            mu_c = math.sqrt(1 - 1 / n**2)  # a refracted view's cosine: between mu_c and 1
+            mu = mu_c + (1 - mu_c) * float(rng.uniform(0.1, 1.0))
         g = float(rng.choice([0.0, 0.4, 0.8]))
         a = float(1.0 - 10 ** rng.uniform(-2.5, -0.5))
         tau = float(10 ** rng.uniform(-0.3, 1.0))
-        mu_c = math.sqrt(1 - 1 / n**2)  # a refracted view's cosine: between mu_c and 1
-        mu = float(rng.choice([0.0, mu_c + (1 - mu_c) * rng.uniform(0.1, 1.0)]))
         cases += [(n, g, a, -1.0, mu), (n, g, a, tau, mu)]
         want.append((n, g, a, tau, mu))
     r = run_mc(slab_mc, cases, paths, int(rng.integers(1, 2**31)))
@@ -114,7 +124,7 @@ def slab_error(b, g, side, seed, spp=1024, **opts):
 @pytest.mark.parametrize("b", [0.5, 1.0, 2.0, 5.0])
 @pytest.mark.parametrize("side", ["R", "T"])
 def test_method_on_thin_slabs(b, side, g, rng):
-    """Measured (docs/validation.md §2, ior 1.4): within 8.4% at g = 0, 6.5% at g = 0.8."""
+    """Measured (docs/validation.md §2, ior 1.4): within 4.6% at g = 0, 7.1% at g = 0.8."""
     pytest.importorskip("iadpython")
     mean, se, want = slab_error(b, g, side, int(rng.integers(2**62)))
     ok = np.abs(mean - want) <= 0.10 * want + 3 * se

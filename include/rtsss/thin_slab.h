@@ -122,8 +122,23 @@ RTSSS_FN ThinSlabKappa thin_slab_kappa(const ThinSlabTable& t, float alpha, floa
             const int iv = v >= float(kThinVs - 1) ? kThinVs - 2 : int(v);
             const float tv = fminf(v - float(iv), 1.f);
             const float wu = iu == 0 ? 1.f : (s == 0 ? 1.f - tu : tu);
-            for (int c = 0; c < 2; ++c)
-                out[c] += wn * wu * ((1.f - tv) * t.kappa[iy + n][u][iv][c] + tv * t.kappa[iy + n][u][iv + 1][c]);
+            out[0] += wn * wu * ((1.f - tv) * t.kappa[iy + n][u][iv][0] + tv * t.kappa[iy + n][u][iv + 1][0]);
+            // kappa_T falls off exponentially with thickness past its peak: where it
+            // falls between two positive nodes it is interpolated geometrically
+            // (linear in its log), which a line between them overestimates (by up
+            // to 0.04 of the half-space's return at 5-20 mfp of a low-albedo
+            // medium); where it rises, linearly.
+            const float ka = t.kappa[iy + n][u][iv][1], kb = t.kappa[iy + n][u][iv + 1][1];
+            float kt = ka > kb && kb > 1e-6f ? ka * expf(tv * logf(kb / ka)) : (1.f - tv) * ka + tv * kb;
+            if (iv == kThinVs - 2) {
+                // Beyond the last thickness node (the next is the half-space's 0)
+                // the decay is the diffusion attenuation, sqrt(3) y per reduced
+                // mean free path.
+                const float w_last = float(kThinVs - 2) / float(kThinVs - 1);
+                const float tp_last = ell * w_last * w_last / (1.f - w_last * w_last);
+                kt = t.kappa[iy + n][u][iv][1] * expf(-1.7320508f * t.y[iy + n] * fmaxf(tp - tp_last, 0.f));
+            }
+            out[1] += wn * wu * kt;
         }
     }
     k.R = fmaxf(out[0], 0.f);
