@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# bench/device_ab.sh - on the device machine, from the repository root: the working tree and the
+# landed commit (unpacked in .baseline) built with CUDA side by side, the GPU tests, both timed
+# alternately (bench_gpu.py --frames-only), then bench/speed_vs_mitsuba.py. Carry: .dev (devdeb.tar.xz:
+# the Debian Embree/TBB packages unpacked and xz-packed; mitsuba-wheels/: cp312 mitsuba + drjit
+# stripped by bench/strip_mitsuba_wheel.py), .whl, .devassets, .baseline (bench/RESULTS.md run 11).
+set -eo pipefail; R=$PWD; S=/tmp/rtsss-site; L=/tmp/rtlib; B=/tmp/rtsss-base; mkdir -p $S $L $B
+python3 -c "import tarfile; tarfile.open('.dev/devdeb.tar.xz').extractall('.', filter='tar')"
+D=$R/.devdeb/root; export RTSSS_ASSETS=$R/.devassets
+python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target $S .whl/*.whl .dev/mitsuba-wheels/*.whl
+ln -sf $D/usr/lib/x86_64-linux-gnu/lib*.so.* $L/
+nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader; nvcc --version | tail -1
+(cd .baseline && CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=8 python3 -m pip install -q --no-build-isolation --no-deps --no-compile --target $B -Cbuild-dir=/tmp/build-base -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 . > $OUT/base_build.log 2>&1 || echo "baseline build failed") &
+t0=$(date +%s); CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=$(nproc) python3 -m pip install -q --no-build-isolation --no-deps --no-compile --target $S --upgrade -Cbuild-dir=build/gpu -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 . > $OUT/build.log 2>&1 || { tail -40 $OUT/build.log; exit 1; }; echo "build: $(( $(date +%s) - t0 )) s"
+wait
+export LD_LIBRARY_PATH=$L PYTHONPATH=$S
+(cd /tmp && python3 -c "import rtsss, rtsss._core as c; print('rtsss', rtsss.__version__, 'cuda', c.cuda_available())")
+timeout 150 python3 -m pytest -q -p no:cacheprovider tests/test_cuda.py tests/test_bvh.py tests/test_compile.py > $OUT/tests.log 2>&1 || true; tail -4 $OUT/tests.log
+for i in 1 2; do
+  PYTHONPATH=$B:$S timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_base$i.log 2>&1 || true
+  timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new$i.log 2>&1 || true
+done
+grep -H "frame_ms |\|local_bytes" $OUT/frames_*.log | grep -v min_ms
+PYTHONUNBUFFERED=1 timeout 170 python3 bench/speed_vs_mitsuba.py --out $OUT --scenes grey,chromatic --spp 16 --reps 3 > $OUT/speed.log 2>&1 || true
+tail -20 $OUT/speed.log
