@@ -69,24 +69,27 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 HEADER = os.path.join(HERE, "..", "include", "rtsss", "thin_slab_data.h")
 
 
-def build():
-    exe = os.path.join(tempfile.gettempdir(), "rtsss_thin_slab_mc")
+def build(exe=None):
+    """Compiles thin_slab_mc.cpp (to `exe`, default a file in the temp folder)."""
+    exe = str(exe or os.path.join(tempfile.gettempdir(), "rtsss_thin_slab_mc"))
     src = os.path.join(HERE, "thin_slab_mc.cpp")
     subprocess.run(["g++", "-O2", "-std=c++17", "-pthread", "-I" + os.path.join(HERE, "..", "include"), src,
                     "-o", exe], check=True)
     return exe
 
 
-def run(exe, cases, paths):
-    """Cases (n, g, alpha, tau[, mu]) at `paths` each; the rows of thin_slab_mc."""
-    lines = [f"{c[0]!r} {c[1]!r} {c[2]!r} {c[3]!r} {paths} {1000003 * i + 3} {c[4] if len(c) > 4 else 0.0!r}"
+def run(exe, cases, paths, seed=3):
+    """Cases (n, g, alpha, tau[, mu]) at `paths` each, case i with seed
+    1000003 i + seed; the rows of thin_slab_mc."""
+    lines = [f"{c[0]!r} {c[1]!r} {c[2]!r} {c[3]!r} {paths} {1000003 * i + seed} {c[4] if len(c) > 4 else 0.0!r}"
              for i, c in enumerate(cases)]
     out = subprocess.run([exe], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True).stdout
     return np.array([line.split() for line in out.splitlines()], float)
 
 
 def alpha_of(y, g):
-    """Inverse of y = sqrt((1 - alpha) / (1 - g alpha))."""
+    """Inverse of y = sqrt((1 - alpha) / (1 - g alpha)), in floats (albedo_table.alpha_of
+    is numpy's y ** 2, which differs in the last bit: these are the table's inputs)."""
     return (1.0 - y * y) / (1.0 - g * y * y)
 
 

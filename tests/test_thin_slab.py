@@ -16,9 +16,7 @@ kappa_T doubled fails the fresh Monte Carlo comparison.
 from __future__ import annotations
 
 import math
-import os
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -30,6 +28,7 @@ from render_util import run
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "bench"))
+import thin_slab_table  # noqa: E402  (the table's own Monte Carlo, built and run)
 from slab_scenes import albedo, slab_scene  # noqa: E402
 
 
@@ -56,16 +55,7 @@ def slab_mc(tmp_path_factory):
     gxx = shutil.which("g++")
     if gxx is None:
         pytest.skip("no C++ compiler for bench/thin_slab_mc.cpp")
-    exe = tmp_path_factory.mktemp("mc") / "thin_slab_mc"
-    subprocess.run([gxx, "-O2", "-std=c++17", "-pthread", f"-I{REPO / 'include'}", str(REPO / "bench" / "thin_slab_mc.cpp"),
-                    "-o", str(exe)], check=True)
-    return exe
-
-
-def run_mc(exe, cases, paths, seed):
-    lines = [f"{n!r} {g!r} {a!r} {t!r} {paths} {seed + i} {mu!r}" for i, (n, g, a, t, mu) in enumerate(cases)]
-    out = subprocess.run([str(exe)], input="\n".join(lines) + "\n", capture_output=True, text=True, check=True)
-    return np.array([line.split() for line in out.stdout.splitlines()], float)
+    return thin_slab_table.build(tmp_path_factory.mktemp("mc") / "thin_slab_mc")
 
 
 # The table's error against the Monte Carlo it interpolates, off the nodes
@@ -99,7 +89,7 @@ def test_table_against_fresh_monte_carlo(slab_mc, rng):
         tau = float(10 ** rng.uniform(-0.3, 1.0))
         cases += [(n, g, a, -1.0, mu), (n, g, a, tau, mu)]
         want.append((n, g, a, tau, mu))
-    r = run_mc(slab_mc, cases, paths, int(rng.integers(1, 2**31)))
+    r = thin_slab_table.run(slab_mc, cases, paths, seed=int(rng.integers(1, 2**31)))
     for k, (n, g, a, tau, mu) in enumerate(want):
         inf, slab = r[2 * k], r[2 * k + 1]
         kr, kt = slab[2] / inf[2], slab[5] / inf[2]

@@ -150,6 +150,7 @@ struct DielectricSample {
     Vec3 wi;
     float pdf = 0.f;     // pdf_ggx_dielectric(wo, wi)
     float weight = 0.f;  // eval |cos wi| / pdf = G(wo, wi) / G1(wo)
+    float F = 0.f;       // Fresnel reflectance at the sampled microfacet normal (the lobe choice's probability)
     bool reflected = false;
     bool valid = false;  // false where the sampled direction leaves its hemisphere
 };
@@ -161,6 +162,7 @@ RTSSS_FN DielectricSample sample_ggx_dielectric(const GGX& m, float eta, Vec3 wo
     const Vec3 wv = wo.z < 0.f ? -wo : wo;
     const Vec3 wm = m.sample_visible_normal(wv, u1, u2);
     const float F = fresnel_dielectric(dot(wo, wm), eta);
+    s.F = F;
     if (u_lobe < F) {
         s.wi = reflect(wo, wm);
         s.reflected = true;
@@ -192,10 +194,9 @@ RTSSS_FN float ggx_dielectric_albedo(const GGX& m, float eta, float cos_o, int n
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
             const float u1 = (float(i) + 0.5f) / float(n), u2 = (float(j) + 0.5f) / float(n);
-            const Vec3 wm = m.sample_visible_normal(wo, u1, u2);
-            const float F = fresnel_dielectric(dot(wo, wm), eta);
             const DielectricSample r = sample_ggx_dielectric(m, eta, wo, u1, u2, 0.f);
             const DielectricSample t = sample_ggx_dielectric(m, eta, wo, u1, u2, kOneMinusEpsilon);
+            const float F = r.F;  // the same visible normal for both
             if (F > 0.f && r.valid && r.reflected) sum += F * r.weight;
             if (F < 1.f && t.valid && !t.reflected) sum += (1.f - F) * t.weight;
         }

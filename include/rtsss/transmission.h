@@ -78,9 +78,8 @@ RTSSS_FN RefractionSample sample_refraction_rough(Vec3 n, Vec3 wo, const GGX& gg
     const Frame f = Frame::from_normal(n);
     const Vec3 wl = f.to_local(wo);
     if (wl.z <= 0.f) return s;
-    const Vec3 wm = ggx.sample_visible_normal(wl, u1, u2);
-    const float F = fresnel_dielectric(dot(wl, wm), eta);
     const DielectricSample d = sample_ggx_dielectric(ggx, eta, wl, u1, u2, kOneMinusEpsilon);
+    const float F = d.F;
     if (!d.valid || d.reflected || !(F < 1.f)) return s;
     s.dir = f.to_world(d.wi);
     s.pdf = d.pdf / (1.f - F);  // the density of the refracted direction alone

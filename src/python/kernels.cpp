@@ -28,32 +28,28 @@ inline const SingleScatteringTable& table_for(float g) {
     if (t.g != g) build_single_scattering_table(t, g);
     return t;
 }
-// The boundary-aware albedo map of the last (ior, g) asked for (one per thread).
-inline const AlbedoMap& albedo_map_for(float ior, float g) {
-    thread_local AlbedoMap m = make_albedo_map(1.f, 0.f);
+// What make(ior, g) builds, for the last (ior, g) asked for (one per thread and table).
+template <class T, T (*make)(float, float)>
+inline const T& cached_by_ior_g(float ior, float g) {
+    thread_local T t = make(1.f, 0.f);
     thread_local float key_ior = 1.f, key_g = 0.f;
     if (key_ior != ior || key_g != g) {
-        m = make_albedo_map(ior, g);
+        t = make(ior, g);
         key_ior = ior;
         key_g = g;
     }
-    return m;
+    return t;
+}
+// The boundary-aware albedo map and the thin-slab table (material.h, thin_slab.h).
+inline const AlbedoMap& albedo_map_for(float ior, float g) { return cached_by_ior_g<AlbedoMap, make_albedo_map>(ior, g); }
+inline const ThinSlabTable& thin_slab_table_for(float ior, float g) {
+    return cached_by_ior_g<ThinSlabTable, make_thin_slab_table>(ior, g);
 }
 // Profile block: material(8) fit subtract_single_scattering quantile r_max_override ior.
 constexpr int kProfileCols = 13;
 inline DiffusionProfile profile_at(const float* a) {
     const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[12], a[7]));
     return make_diffusion_profile(k, ProfileFit(int(a[8])), a[9] != 0.f, a[10], a[11]);
-}
-inline const ThinSlabTable& thin_slab_table_for(float ior, float g) {
-    thread_local ThinSlabTable t = make_thin_slab_table(1.f, 0.f);
-    thread_local float key_ior = 1.f, key_g = 0.f;
-    if (key_ior != ior || key_g != g) {
-        t = make_thin_slab_table(ior, g);
-        key_ior = ior;
-        key_g = g;
-    }
-    return t;
 }
 // Probe block: profile(12) kernel p(3) ng(3) to_camera(3).
 constexpr int kProbeCols = kProfileCols + 10;

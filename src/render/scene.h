@@ -61,12 +61,7 @@ struct Material {
     // energy (albedo scaling). 1 for every other interface.
     static constexpr int kRoughNodes = 17;
     float rough_compensation[2][kRoughNodes] = {};
-    RTSSS_HD float rough_scale(int inside, float cos_o) const {
-        const float x = clampf(fabsf(cos_o), 0.f, 1.f) * float(kRoughNodes - 1);
-        const int i = x >= float(kRoughNodes - 2) ? kRoughNodes - 2 : int(x);
-        const float t = x - float(i);
-        return (1.f - t) * rough_compensation[inside][i] + t * rough_compensation[inside][i + 1];
-    }
+    RTSSS_HD float rough_scale(int inside, float cos_o) const { return at_cosine(rough_compensation[inside], cos_o); }
     // Single scattering per unit albedo at entry cosine mu that leaves through
     // the interface, T_F(mu) (single_scattering_at_incidence with the
     // interface's ior, profile.h), at kRoughNodes cosines uniform in [0, 1]:
@@ -74,11 +69,13 @@ struct Material {
     // (subsurface_probe.h, view_profile_scale).
     float ss_incidence[kRoughNodes] = {};
     float ss_normal = 0.f;  // T(1) without the interface: what the subtracted profile left out (times s alpha)
-    RTSSS_HD float ss_at_incidence(float mu) const {
-        const float x = clampf(mu, 0.f, 1.f) * float(kRoughNodes - 1);
+    RTSSS_HD float ss_at_incidence(float mu) const { return at_cosine(ss_incidence, mu); }
+    // Linear interpolation of a table at kRoughNodes cosines uniform in [0, 1], at |c|.
+    RTSSS_HD static float at_cosine(const float* table, float c) {
+        const float x = clampf(fabsf(c), 0.f, 1.f) * float(kRoughNodes - 1);
         const int i = x >= float(kRoughNodes - 2) ? kRoughNodes - 2 : int(x);
         const float t = x - float(i);
-        return (1.f - t) * ss_incidence[i] + t * ss_incidence[i + 1];
+        return (1.f - t) * table[i] + t * table[i + 1];
     }
 };
 
