@@ -23,8 +23,7 @@ RTSSS_HD void thin_slab_weights(const Integrator<Tracer, Policy>& it, const Surf
     const Vec3 d = -sh.ng;
     const Hit far = it.trace_same_object(sh.p, d, 1e30f, sh.object, it.surface_tmin(sh.p, sh.ng, d));
     if (!far.valid()) return;
-    const ExitVertex eb = exit_at(it.s, far);
-    if (dot(eb.ng, d) <= 0.f) return;  // not a way out: inconsistent winding
+    if (dot(triangle_normal(it.s, far.tri), d) <= 0.f) return;  // not a way out: inconsistent winding
     for (int c = 0; c < 3; ++c) {
         const ThinSlabKappa kc = thin_slab_kappa(table, k.albedo[c], k.g, far.t * k.sigma_t[c], entry_mu);
         kR[c] = kc.R;
