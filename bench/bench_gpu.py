@@ -30,6 +30,9 @@ from rtsss.rendering import DEFAULT_OPTIONS, check_options  # noqa: E402
 RESULTS = {}
 # RTSSS_BVH_BUILDER=embree times the frames and rays with Embree's BVH builder instead of ours.
 BUILDER = {"bvh_builder": os.environ["RTSSS_BVH_BUILDER"]} if os.environ.get("RTSSS_BVH_BUILDER") else {}
+# RTSSS_BENCH_OPTIONS='{"thin_slab": false}' (JSON) adds render options to the timed frames (not to the
+# rtxcr frame, which sets its own): the split of a change's cost by its switch (bench/device_ab.sh).
+FRAME_OPTIONS = json.loads(os.environ.get("RTSSS_BENCH_OPTIONS") or "{}")
 
 
 def scene_named(name):
@@ -138,7 +141,7 @@ def frame_times(scene, name):
         # probe_samples was profile_samples before 0.2 (bench/gpu.sh times older builds too)
         probes = "probe_samples" if "probe_samples" in DEFAULT_OPTIONS else "profile_samples"
         r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", **{probes: 4},
-                   transmission_samples=1, scattering_samples=4, **extra, **BUILDER)
+                   transmission_samples=1, scattering_samples=4, **extra, **BUILDER, **FRAME_OPTIONS)
         st = r.stats
         RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]
         RESULTS[f"{name}_{cfg}_frame_min_ms"] = st["min_frame_ms"]
