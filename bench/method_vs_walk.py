@@ -70,7 +70,9 @@ def scenes(quick: bool):
 
 
 def mask_of(res):
-    return np.isfinite(res.aovs["depth"][..., 0]) & (res.aovs["depth"][..., 0] < 1e20)
+    """Pixels where the camera ray hits something (the depth AOV is 0 where it misses)."""
+    dep = res.aovs["depth"][..., 0]
+    return np.isfinite(dep) & (dep > 0)
 
 
 def metrics(img, ref, ref2, mask):
