@@ -31,6 +31,11 @@ MAX_RESOLUTION: int = LIMITS["max_resolution"]
 MAX_PIXELS: int = LIMITS["max_pixels"]
 MAX_SPP: int = LIMITS["max_spp"]
 MAX_THREADS: int = LIMITS["max_threads"]
+# World-space bounds derived from float32 ray tracing (src/render/options.h, docs/scene.md "Limits").
+# (The core's float32 constants, as the decimal numbers they were written as: 1e16, not 1.0000000272564224e16.)
+MAX_COORDINATE: float = float(f"{LIMITS['max_coordinate']:.7g}")
+MAX_MEAN_FREE_PATH: float = float(f"{LIMITS['max_mean_free_path']:.7g}")
+MAX_RADIANCE: float = float(f"{LIMITS['max_radiance']:.7g}")
 RTXCR_SWITCHES: tuple = tuple(n for n in DEFAULT_OPTIONS if n.startswith("rtxcr_"))
 
 # old name -> new name (renamed in 0.2: "boundary" said nothing of which

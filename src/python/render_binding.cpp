@@ -446,6 +446,9 @@ nb::dict limits_py() {
     d["max_pixels"] = kMaxPixels;
     d["max_spp"] = kMaxSpp;
     d["max_threads"] = kMaxThreads;
+    d["max_coordinate"] = double(kMaxCoordinate);
+    d["max_mean_free_path"] = double(kMaxMeanFreePath);
+    d["max_radiance"] = double(kMaxRadiance);
     return d;
 }
 

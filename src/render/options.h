@@ -158,4 +158,23 @@ inline constexpr int64_t kMaxPixels = int64_t(1) << 27;  // width * height
 inline constexpr int kMaxSpp = 1000000;
 inline constexpr int kMaxThreads = 4096;
 
+// World-space bounds, checked by every front end (docs/scene.md, "Limits", derives them). Float32 ray
+// tracing fails long before float32's 3.4e38. The tightest product is a triangle's normal and area,
+// normalize(cross(e1, e2)): its squared length is a fourth power of the edge length, infinite past
+// 1.36e9 m (measured: a plane of 1e9 m edges lost its shading normal, with Embree and with our BVH). With
+// every coordinate within B, an edge or any distance in the scene is at most 2 sqrt(3) B, so B = 1e8 m
+// keeps that fourth power at 1.5e34, four orders inside; the intersection's third powers, Embree's
+// |origin| <= 1.8e18 and the squared distances are then far inside too. (1e8 m is 16 Earth radii: a
+// scene in astronomical units must be rescaled. A small part far from the origin loses precision first:
+// the ray offset is 1e-5 of the coordinate.)
+inline constexpr float kMaxCoordinate = 1e8f;      // |x|, |y|, |z| of every point, every size and radius (m)
+// A subsurface material's probe ball reaches ~200 mean free paths (g = 0.9, colour 1), so with its mean free
+// path (scale x scattering_color) at most a tenth of B a probe starts within ~2e9 m, where the probe's products
+// (squared distances, the intersection's third powers; no fourth powers) stay far inside float32:
+inline constexpr float kMaxMeanFreePath = 1e7f;
+// Emitted radiance, irradiance, intensity and emission, after any strength: a pixel sums up to kMaxSpp
+// samples, each an emitted value over a pdf that can be 1e-6, and an envmap's sampling table sums up to
+// 2^27 texels, all in float32 (3.4e38); 1e20 leaves 1e6 of headroom past that (the Sun's radiance is 2e7).
+inline constexpr float kMaxRadiance = 1e20f;
+
 }  // namespace rtsss::render

@@ -25,6 +25,13 @@ void check_camera(const CameraInput& cam) {
         fail_at("camera", std::to_string(cam.width) + " x " + std::to_string(cam.height) + " is more than " +
                            std::to_string(kMaxPixels) + " pixels");
     if (!(cam.fov > 0.f && cam.fov < 180.f)) fail_at("camera.fov", "must be in (0, 180)");
+    for (int i = 0; i < 3; ++i) {
+        const std::string idx = "[" + std::to_string(i) + "]";
+        if (!(fabsf(cam.position[i]) <= kMaxCoordinate))
+            fail_at("camera.position" + idx, "out of range: expected a coordinate within +-1e8 m (options.h, kMaxCoordinate)");
+        if (!(fabsf(cam.look_at[i]) <= kMaxCoordinate))
+            fail_at("camera.look_at" + idx, "out of range: expected a coordinate within +-1e8 m (options.h, kMaxCoordinate)");
+    }
     const Vec3 fwd = cam.look_at - cam.position;
     if (!(length(fwd) > 0.f) || !(length(cross(fwd, cam.up)) > 0.f)) fail_at("camera", "degenerate view (look_at = position, or up parallel to the view)");
 }
@@ -79,7 +86,16 @@ SceneData::SceneData(const CameraInput& cam, std::vector<Material> mats, const s
         build_single_scattering_table(ss_tables[i], m.coeffs.g);
         m.profile.ss_table = m.profile_full.ss_table = &ss_tables[i];
     }
-    for (size_t i = 0; i < lights.size(); ++i) bind_image(lights[i].image, at("lights", i) + ".image");
+    for (size_t i = 0; i < lights.size(); ++i) {
+        Light& L = lights[i];
+        bind_image(L.image, at("lights", i) + ".image");
+        if (L.type != LightType::envmap || !L.image.data) continue;
+        const size_t n = size_t(L.image.width) * size_t(L.image.height) * 3;
+        for (size_t k = 0; k < n; ++k)
+            if (!(L.image.data[k] >= 0.f && double(L.image.data[k]) * double(L.strength) <= double(kMaxRadiance)))
+                throw std::invalid_argument(at("lights", i) + ".image: a texel times strength is negative, not finite "
+                                            "or above 1e20 (options.h, kMaxRadiance)");
+    }
     if (meshes.empty()) throw std::invalid_argument("meshes: the scene has no geometry");
     for (size_t m = 0; m < meshes.size(); ++m) add_mesh(meshes[m], at("meshes", m));
     // Sampling tables of the environment maps (reserved: the lights point into them).
@@ -111,7 +127,12 @@ void SceneData::add_mesh(const MeshInput& mi, const std::string& path) {
         throw std::invalid_argument(path + ".normals: expected one normal per vertex");
     if (!mi.uvs.empty() && mi.uvs.size() / 2 != nv) throw std::invalid_argument(path + ".uvs: expected one uv per vertex");
     for (float v : mi.positions)
-        if (!std::isfinite(v)) throw std::invalid_argument(path + ".positions: non-finite coordinate");
+        if (!(fabsf(v) <= kMaxCoordinate))
+            throw std::invalid_argument(path + ".positions: a coordinate beyond +-1e8 m or not finite "
+                                               "(options.h, kMaxCoordinate)");
+    for (int i = 0; i < 3; ++i)
+        if (!(mi.emission[i] >= 0.f && mi.emission[i] <= kMaxRadiance))
+            throw std::invalid_argument(path + ".emission: expected in [0, 1e20] (options.h, kMaxRadiance)");
     const int v0 = int(positions.size() / 3);
     const int first_tri = int(indices.size() / 3);
     mesh_first_vertex.push_back(v0);

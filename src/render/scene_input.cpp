@@ -1,6 +1,7 @@
 #include "scene_input.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace rtsss::render {
@@ -15,6 +16,29 @@ void check_finite(float v, const std::string& path) {
     if (!std::isfinite(v)) fail(path, "not a finite number");
 }
 
+std::string show(float v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", double(v));
+    return b;
+}
+
+// The world-space bounds of options.h: a coordinate or a length within +-kMaxCoordinate, an emitted
+// quantity within [0, kMaxRadiance].
+void check_coordinate(float v, const std::string& path) {
+    check_finite(v, path);
+    if (!(fabsf(v) <= kMaxCoordinate))
+        fail(path, show(v) + " is out of range: expected a coordinate within +-" + show(kMaxCoordinate) + " m");
+}
+
+void check_emitted(Spectrum c, const std::string& path) {
+    for (int i = 0; i < 3; ++i) {
+        check_finite(c[i], path);
+        if (!(c[i] <= kMaxRadiance))
+            fail(path + "[" + std::to_string(i) + "]",
+                 show(c[i]) + " is out of range: expected at most " + show(kMaxRadiance));
+    }
+}
+
 // The subsurface part: the albedo map of its interface and the coefficients
 // (material.h), both profiles (with and without the single-scattered part
 // subtracted, profile.h), and a probe radius wide enough for every colour a
@@ -24,6 +48,13 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel
     if (!c.ok())
         fail(path + "." + c.field_name() + (c.channel >= 0 ? "[" + std::to_string(c.channel) + "]" : ""),
              std::to_string(c.value) + " is out of range: expected " + c.expected());
+    for (int i = 0; i < 3; ++i)
+        if (!(m.sss.scale * m.sss.scattering_color[i] <= kMaxMeanFreePath))
+            fail(path + ".scattering_color[" + std::to_string(i) + "]",
+                 "the mean free path scale x scattering_color = " + show(m.sss.scale * m.sss.scattering_color[i]) +
+                     " m is out of range: expected at most " + show(kMaxMeanFreePath) + " m");
+    if (!(opts.max_radius <= kMaxCoordinate))
+        fail("max_radius", show(opts.max_radius) + " is out of range: expected at most " + show(kMaxCoordinate) + " m");
     m.color = m.sss.transmission_color;
     const ProfileFit fit = opts.profile_fit;
     m.profile_fit = int(fit);
@@ -112,7 +143,12 @@ Light prepare_light(const LightDesc& d, const std::string& path) {
     Light L;
     L.type = d.type;
     L.color = d.color;
-    for (int i = 0; i < 3; ++i) check_finite(d.color[i], path + ".color");
+    // The names of docs/core-scene.md (the same as the JSON scene's).
+    const bool sphere = d.type == LightType::sphere;
+    const char* color_key = d.type == LightType::directional                          ? ".irradiance"
+                            : (d.type == LightType::point || d.type == LightType::spot) ? ".intensity"
+                                                                                       : ".radiance";
+    if (d.type != LightType::envmap) check_emitted(d.color, path + color_key);
     auto unit = [&](Vec3 v, const char* field) {
         if (!is_finite(v) || !(length(v) > 0.f)) fail(path + "." + field, "expected a finite, non-zero direction");
         return normalize(v);
@@ -124,14 +160,21 @@ Light prepare_light(const LightDesc& d, const std::string& path) {
             L.cos_cone = std::cos(d.cone_angle * kPi / 180.f);
             L.cos_falloff_start = std::cos(fmaxf(d.cone_angle - d.falloff_angle, 0.f) * kPi / 180.f);
             [[fallthrough]];
-        case LightType::point: L.position = d.position; break;
+        case LightType::point:
         case LightType::sphere:
+            for (int i = 0; i < 3; ++i)
+                check_coordinate(d.position[i], path + (sphere ? ".center[" : ".position[") + std::to_string(i) + "]");
             L.position = d.position;
+            if (!sphere) break;
             L.radius = d.radius;
             if (!(L.radius > 0.f) || !std::isfinite(L.radius)) fail(path + ".radius", "must be > 0");
+            check_coordinate(d.radius, path + ".radius");
             break;
         case LightType::constant: break;
         case LightType::envmap:
+            check_finite(d.strength, path + ".strength");
+            if (!(d.strength >= 0.f && d.strength <= kMaxRadiance))
+                fail(path + ".strength", show(d.strength) + " is out of range: expected in [0, " + show(kMaxRadiance) + "]");
             L.image = d.image;
             L.strength = d.strength;
             L.rotation = d.rotation * kPi / 180.f;

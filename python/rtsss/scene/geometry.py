@@ -13,6 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..options import MAX_COORDINATE
 from ._messages import _error, _invalid
 
 
@@ -172,3 +173,12 @@ def quad(size) -> tuple:
     normals = np.tile([0.0, 1.0, 0.0], (4, 1))
     uvs = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)])
     return positions, np.array([(0, 1, 2), (0, 2, 3)]), normals, uvs
+
+
+def _check_world(label: str, positions: np.ndarray):
+    """Every vertex of a shape, in world space, within the coordinate bound."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        worst = float(np.max(np.abs(positions), initial=0.0))
+    if not worst <= MAX_COORDINATE:
+        _error(label, f"a vertex lies at {worst:g} m from the origin along an axis (after its transform): expected "
+                      f"within +-{MAX_COORDINATE:g} m (float32 ray tracing; docs/scene.md, Limits)")

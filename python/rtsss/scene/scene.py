@@ -21,13 +21,14 @@ from typing import Mapping
 import numpy as np
 
 from .. import lib
-from ..options import DEFAULT_OPTIONS, INTEGRATORS, KNOWN_KEYS, check_options, resolve_aliases
+from ..options import DEFAULT_OPTIONS, INTEGRATORS, KNOWN_KEYS, MAX_COORDINATE, check_options, resolve_aliases
 from ._messages import SceneError, _error, _invalid, _join, _unknown_name
 from .files import _check_image, _import_trimesh, _reason, _resolve, read_json, read_mesh_file, read_texture
-from .geometry import (_Geometry, _check_indices, _check_unit_normals, _compact, _drop_degenerate,
+from .geometry import (_Geometry, _check_indices, _check_world, _check_unit_normals, _compact, _drop_degenerate,
                        _transform_geometry, closure, icosphere, quad, signed_volume)
 from .gltf import gltf_scene_dict
-from .schema import (_renamed_envmap_key, _CAMERA, _FILM, _LIGHTS, _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys,
+from .schema import (_check_envmap_peak, _check_mean_free_path, _renamed_envmap_key, _CAMERA, _FILM, _LIGHTS,
+                     _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys,
                      _check_range, _choice, _expect_list, _expect_object, _Range, _read_object, _read_typed,
                      _TextureRef)
 
@@ -217,7 +218,11 @@ class Scene:
         if self.width < self.height:    # portrait: the horizontal field of view is the narrow one
             half = math.atan(math.tan(half) * self.width / self.height)
         distance = radius / math.sin(half)
-        self.set_camera(centre + (0, 0, distance), centre, (0, 1, 0), fov)
+        position = centre + (0, 0, distance)
+        if not np.all(np.abs(position) <= MAX_COORDINATE):
+            _error("camera", f"the scene gives no camera, and one framing its shapes would stand at z = {position[2]:g} "
+                             f"m, beyond the world bound +-{MAX_COORDINATE:g} m: give a camera (docs/scene.md, Limits)")
+        self.set_camera(position, centre, (0, 1, 0), fov)
         return self.camera
 
     # ------------------------------------------------------------ readers
@@ -270,6 +275,7 @@ class Scene:
             except ValueError as e:
                 field = str(e).split(" ", 1)[0]
                 raise SceneError(f"{path}.{e}", f"{path}.{field}") from None
+            _check_mean_free_path(m, path)
         elif m["type"] == "diffuse":
             m["color"], m["texture"] = self._colour(m["color"], _join(path, "color"), UNIT)
         self.materials[name] = m
@@ -303,6 +309,7 @@ class Scene:
         positions, normals, indices = geometry.positions, geometry.normals, geometry.indices
         if s["transform"] is not None:
             positions, normals, indices = _transform_geometry(s["transform"], positions, normals, indices)
+        _check_world(label, positions)
         kept = _drop_degenerate(positions, indices)
         if len(kept) == 0:
             degenerate = {0: "", 1: " (its one triangle is degenerate)"}.get(
@@ -451,6 +458,7 @@ class Scene:
             light["file"] = str(file)
         else:
             light["image"] = _check_image(_join(path, "image"), light["image"])
+        _check_envmap_peak(light["image"], light["strength"], path)
 
     # ------------------------------------------------------------ output
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:

@@ -17,7 +17,8 @@ from typing import Any, Callable, Mapping, NamedTuple, Sequence
 import numpy as np
 
 from .. import _core
-from ..options import MAX_PIXELS, MAX_RESOLUTION, MAX_SPP  # noqa: F401 (the core's limits)
+from ..options import (MAX_COORDINATE, MAX_MEAN_FREE_PATH, MAX_PIXELS, MAX_RADIANCE,  # noqa: F401 (the core's limits)
+                       MAX_RESOLUTION, MAX_SPP)
 from ._messages import _did_you_mean, _error, _invalid, _join, _show, _unknown_name
 from .geometry import _compose
 
@@ -66,6 +67,10 @@ POSITIVE = _Range(0, lo_open=True)
 NONNEGATIVE = _Range(0)
 UNIT = _Range(0, 1)
 NONZERO = _Range(nonzero=True)
+# The world-space bounds (src/render/options.h): a coordinate, a size or radius, an emitted quantity.
+COORDINATE = _Range(-MAX_COORDINATE, MAX_COORDINATE)
+LENGTH = _Range(0, MAX_COORDINATE, lo_open=True)
+EMITTED = _Range(0, MAX_RADIANCE)
 
 
 def _is_number(v) -> bool:
@@ -240,6 +245,27 @@ def _color_or_texture(rng: _Range | None) -> Callable:
     return read
 
 
+def _check_mean_free_path(m: dict, path: str):
+    """A subsurface material's mean free path, scale x scattering_color, within the bound (options.h)."""
+    mfp = m["scale"] * np.asarray(m["scattering_color"], np.float64)
+    if np.any(mfp > MAX_MEAN_FREE_PATH):
+        c = int(np.argmax(mfp))
+        where = (_join(path, "scale") if m["scale"] >= m["scattering_color"][c]
+                 else f"{_join(path, 'scattering_color')}[{c}]")
+        _error(where, f"the mean free path scale x scattering_color[{c}] = {mfp[c]:g} m is out of range: expected "
+                      f"at most {MAX_MEAN_FREE_PATH:g} m (the probe radius, ~200 mean free paths, must stay inside "
+                      f"the world bound {MAX_COORDINATE:g} m; docs/scene.md, Limits)")
+
+
+def _check_envmap_peak(image: np.ndarray, strength: float, path: str):
+    """An envmap's brightest texel times its strength within the emitted bound (options.h)."""
+    peak = float(image.max(initial=0.0)) * strength
+    if not peak <= MAX_RADIANCE:
+        _error(_join(path, "strength"), f"the brightest texel times strength is {peak:g}: expected at most "
+                                        f"{MAX_RADIANCE:g} (float32 sums of the film and the envmap's sampling "
+                                        f"table would overflow; docs/scene.md, Limits)")
+
+
 # =================================================================== transform readers
 def _as_matrix(v, path) -> np.ndarray:
     """Reader of a 4x4 affine matrix (row-major lists or an array)."""
@@ -335,8 +361,8 @@ def _typed(fields: dict) -> dict:
 
 
 _CAMERA = {
-    "position": _Field(_vector()),
-    "look_at": _Field(_vector()),
+    "position": _Field(_vector(3, COORDINATE)),
+    "look_at": _Field(_vector(3, COORDINATE)),
     "up": _Field(_vector(nonzero=True), (0.0, 1.0, 0.0)),
     "fov": _Field(_number(_Range(0, 180, True, True)), DEFAULT_FOV),
 }
@@ -347,7 +373,7 @@ _FILM = {
 }
 _TRANSFORM = {
     "matrix": _Field(_as_matrix, None),
-    "translate": _Field(_vector(), None),
+    "translate": _Field(_vector(3, COORDINATE), None),
     "rotate": _Field(_vector(), None),
     "scale": _Field(_rgb(NONZERO), None),
 }
@@ -373,7 +399,7 @@ _MATERIALS = {
 _SHAPE_COMMON = {
     "material": _Field(_string),
     "transform": _Field(_read_transform, None),
-    "emission": _Field(_rgb(NONNEGATIVE), 0.0),
+    "emission": _Field(_rgb(EMITTED), 0.0),
     "two_sided": _Field(_boolean, False),
     "object": _Field(_string, None),
 }
@@ -381,23 +407,25 @@ _SHAPES = {
     "mesh": _typed({"file": _Field(_string, None), "positions": _Field(_array(3), None),
                     "indices": _Field(_array(3, integer=True, rows="M"), None),
                     "normals": _Field(_array(3), None), "uvs": _Field(_array(2), None), **_SHAPE_COMMON}),
-    "sphere": _typed({"center": _Field(_vector(), (0.0, 0.0, 0.0)), "radius": _Field(_number(POSITIVE), 1.0),
+    "sphere": _typed({"center": _Field(_vector(3, COORDINATE), (0.0, 0.0, 0.0)),
+                      "radius": _Field(_number(LENGTH), 1.0),
                       "subdivisions": _Field(_integer(0, MAX_SUBDIVISIONS), 4), **_SHAPE_COMMON}),
-    "plane": _typed({"center": _Field(_vector(), (0.0, 0.0, 0.0)), "size": _Field(_vector(2, POSITIVE), (1.0, 1.0)),
+    "plane": _typed({"center": _Field(_vector(3, COORDINATE), (0.0, 0.0, 0.0)),
+                     "size": _Field(_vector(2, LENGTH), (1.0, 1.0)),
                      **_SHAPE_COMMON}),
 }
 _LIGHTS = {
-    "directional": _typed({"direction": _Field(_vector(nonzero=True)), "irradiance": _Field(_rgb())}),
-    "point": _typed({"position": _Field(_vector()), "intensity": _Field(_rgb())}),
-    "spot": _typed({"position": _Field(_vector()), "look_at": _Field(_vector(), None),
-                    "direction": _Field(_vector(nonzero=True), None), "intensity": _Field(_rgb()),
+    "directional": _typed({"direction": _Field(_vector(nonzero=True)), "irradiance": _Field(_rgb(EMITTED))}),
+    "point": _typed({"position": _Field(_vector(3, COORDINATE)), "intensity": _Field(_rgb(EMITTED))}),
+    "spot": _typed({"position": _Field(_vector(3, COORDINATE)), "look_at": _Field(_vector(3, COORDINATE), None),
+                    "direction": _Field(_vector(nonzero=True), None), "intensity": _Field(_rgb(EMITTED)),
                     "cone_angle": _Field(_number(_Range(0, 90, lo_open=True)), 30.0),
                     "falloff_angle": _Field(_number(_Range(0, 90)), 5.0)}),
-    "sphere": _typed({"center": _Field(_vector()), "radius": _Field(_number(POSITIVE)),
-                      "radiance": _Field(_rgb())}),
-    "constant": _typed({"radiance": _Field(_rgb())}),
+    "sphere": _typed({"center": _Field(_vector(3, COORDINATE)), "radius": _Field(_number(LENGTH)),
+                      "radiance": _Field(_rgb(EMITTED))}),
+    "constant": _typed({"radiance": _Field(_rgb(EMITTED))}),
     "envmap": _typed({"file": _Field(_string, None), "image": _Field(_anything, None),
-                      "strength": _Field(_number(NONNEGATIVE), 1.0), "rotation": _Field(_number(), 0.0)}),
+                      "strength": _Field(_number(EMITTED), 1.0), "rotation": _Field(_number(), 0.0)}),
 }
 def _renamed_envmap_key(value, path: str):
     """An envmap's radiance multiplier was `scale` before 0.2 (a third meaning of
