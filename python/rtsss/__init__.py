@@ -10,7 +10,23 @@
   against; ``rtsss.compare``: image comparison metrics.
 """
 
-from ._core import __version__  # noqa: F401
-from . import lib, validation  # noqa: F401
-from .rendering import RenderResult, render  # noqa: F401
-from .scene import Scene, SceneError, load_scene  # noqa: F401
+# The public names are imported on first use (PEP 562), so that ``import rtsss.cli`` stays light: the
+# command line installs its Ctrl-C handling within milliseconds of starting, before numpy and the rest
+# load (a Ctrl-C during those imports gave a traceback: issue 11).
+_LAZY = {"__version__": "_core", "lib": "lib", "validation": "validation", "RenderResult": "rendering",
+         "render": "rendering", "Scene": "scene", "SceneError": "scene", "load_scene": "scene"}
+__all__ = list(_LAZY)
+
+
+def __getattr__(name):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'rtsss' has no attribute {name!r}")
+    import importlib
+    module = importlib.import_module(f".{_LAZY[name]}", __name__)
+    value = module if _LAZY[name] == name else getattr(module, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

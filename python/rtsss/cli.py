@@ -19,15 +19,13 @@ status 2; warnings print as ``rtsss: warning: <message>``.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
-import signal
+import math
+import os
 import sys
 import time
 import warnings
 from pathlib import Path
-
-import numpy as np
 
 EXIT_ERROR = 2
 EXIT_STOPPED = 130  # 128 + SIGINT, as a shell reports a process stopped by Ctrl-C
@@ -45,6 +43,8 @@ class CliError(Exception):
 
 def _selfcheck() -> int:
     """Quick numerical self-check of the material library (seconds)."""
+    import numpy as np
+
     from . import lib, validation
 
     rng = np.random.default_rng()
@@ -106,8 +106,17 @@ def _finite_float(text):
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not np.isfinite(value):
+    if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"{text} is not finite")
+    return value
+
+
+def _exposure(text):
+    """An exposure in stops, within the PNG writer's range (rtsss.imageio.MAX_EXPOSURE, 100), checked before
+    rendering: an exposure of 1100 used to overflow after the EXR was written."""
+    value = _finite_float(text)
+    if abs(value) > 100:
+        raise argparse.ArgumentTypeError(f"{text} is out of range: expected stops in [-100, 100]")
     return value
 
 
@@ -154,7 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="cpu (Embree, default) or cuda (the same integrators on the GPU)")
     render.add_argument("--width", type=_positive_int, metavar="W", help="override the film width")
     render.add_argument("--height", type=_positive_int, metavar="H", help="override the film height")
-    render.add_argument("--exposure", type=_finite_float, default=0.0, metavar="E",
+    render.add_argument("--exposure", type=_exposure, default=0.0, metavar="E",
                         help="PNG exposure in stops (default 0)")
     render.add_argument("--tonemap", choices=TONEMAPS, default="aces", help="PNG tone mapping (default aces)")
     render.add_argument("--preset", choices=tuple(PRESETS),
@@ -193,7 +202,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--heatmap", metavar="PNG", help="write the per-pixel relative error as a PNG")
     cmp.add_argument("--side-by-side", metavar="PNG", help="write test | reference | heatmap as a PNG")
     cmp.add_argument("--vmax", type=_finite_float, default=0.5, help="relative error shown as white (default 0.5)")
-    cmp.add_argument("--exposure", type=_finite_float, default=0.0, help="exposure of the side-by-side, stops")
+    cmp.add_argument("--exposure", type=_exposure, default=0.0, help="exposure of the side-by-side, stops")
     cmp.add_argument("--no-flip", action="store_true", help="skip HDR-FLIP")
     cmp.set_defaults(run=cmd_compare)
     return parser
@@ -230,7 +239,7 @@ def parse_options(pairs) -> dict:
 
 def format_duration(seconds) -> str:
     """``m:ss`` or ``h:mm:ss``; ``--:--`` when unknown (None, inf, NaN)."""
-    if seconds is None or not np.isfinite(seconds):
+    if seconds is None or not math.isfinite(seconds):
         return "--:--"
     s = int(round(max(seconds, 0.0)))
     h, s = divmod(s, 3600)
@@ -281,7 +290,7 @@ class ProgressReporter:
         self.stream, self.pixel_samples, self.stop, self.clock = stream, pixel_samples, stop, clock
         self.tty = bool(getattr(stream, "isatty", lambda: False)())
         self.start = clock()
-        self.last_draw = -np.inf
+        self.last_draw = -math.inf
         self.last_decile = 0
         self.width = 0
 
@@ -311,31 +320,7 @@ class ProgressReporter:
             self.stream.flush()
 
 
-class StopOnCtrlC:
-    """While active, the first Ctrl-C (SIGINT) only sets ``requested``; the
-    handler then reverts to the system default, so a second Ctrl-C kills the
-    process at once. The previous handler is restored on exit. Outside the
-    main thread (where signals can't be handled) it does nothing."""
-
-    def __init__(self, stream=None):
-        self.stream, self.requested, self.previous = stream or sys.stderr, False, None
-
-    def __enter__(self):
-        with contextlib.suppress(ValueError):  # not the main thread
-            self.previous = signal.signal(signal.SIGINT, self._handle)
-        return self
-
-    def _handle(self, signum, frame):
-        self.requested = True
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        newline = "\n" if getattr(self.stream, "isatty", lambda: False)() else ""  # end the progress bar's line
-        self.stream.write(f"{newline}rtsss: stopping after the pass in progress (Ctrl-C again to abort)\n")
-        self.stream.flush()
-
-    def __exit__(self, *exc):
-        if self.previous is not None:
-            signal.signal(signal.SIGINT, self.previous)
-        return False
+from ._signals import Interrupts, StopOnCtrlC  # noqa: E402,F401 (cli.StopOnCtrlC, cli.Interrupts)
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -377,6 +362,32 @@ def output_paths(output, scene_stem):
     return exr, exr.with_suffix(".png")
 
 
+def check_outputs(paths, inputs=()):
+    """Before rendering: each output can be written, and is none of the scene's input files. Raises CliError
+    naming the path: an existing directory, a folder that cannot be created or written (tested by creating
+    and removing a file there, which also catches read-only file systems), an input of the scene."""
+    inputs = {Path(p).resolve() for p in inputs}
+    for path in paths:
+        path = Path(path)
+        if path.is_dir():
+            raise CliError(f"{path}: is a directory; name the output file")
+        if path.resolve() in inputs:
+            raise CliError(f"{path}: the output would overwrite an input of the scene; choose another name")
+        folder = path.parent
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise CliError(f"{path}: cannot create the folder {str(folder)!r} ({e.strerror or e})") from None
+        probe = folder / f".{path.name}.{os.getpid()}.writable.tmp"
+        try:
+            probe.open("xb").close()
+            probe.unlink()
+        except OSError as e:
+            raise CliError(f"{path}: cannot write in {str(folder)!r} ({e.strerror or e})") from None
+        if path.exists() and not os.access(path, os.W_OK):
+            raise CliError(f"{path}: the file exists and is read-only")
+
+
 def _renderer():
     """``rtsss.render``, once the native core has a renderer."""
     from . import _core, rendering
@@ -405,8 +416,9 @@ def cmd_render(args) -> int:
     render = _renderer()
     imageio.check_writers()
     scene = open_scene(args.scene)
+    Interrupts.check()
     override_film(scene, args.width, args.height)
-    exr_path.parent.mkdir(parents=True, exist_ok=True)
+    check_outputs((exr_path, png_path), getattr(scene, "input_files", ()))
     spp = args.spp if args.spp is not None else int(scene.spp)
     width, height = int(scene.width), int(scene.height)
 
@@ -421,11 +433,16 @@ def cmd_render(args) -> int:
     if result.spp < 1:
         print("rtsss: stopped before the first sample per pixel finished; nothing written", file=sys.stderr)
         return EXIT_STOPPED
-    imageio.write_exr(exr_path, result.aovs)
-    imageio.write_png(png_path, result.color, exposure=args.exposure, tonemap=args.tonemap)
+    with Interrupts.writing():
+        png = imageio.to_srgb8(result.color, exposure=args.exposure, tonemap=args.tonemap)   # before any write
+        imageio.write_exr(exr_path, result.aovs)
+        imageio.write_png_srgb8(png_path, png)
     _print_summary(result, exr_path, png_path, spp)
     if result.stopped:
         print(f"rtsss: stopped after {result.spp} of {spp} samples per pixel", file=sys.stderr)
+        return EXIT_STOPPED
+    if Interrupts.requested:
+        print("rtsss: interrupted after the outputs were written", file=sys.stderr)
         return EXIT_STOPPED
     return 0
 
@@ -507,13 +524,17 @@ def cmd_selfcheck(args) -> int:
 
 # Reported as one ``rtsss: error`` line: ours, bad values (SceneError is a ValueError), files and
 # missing optional packages (OpenEXR, Pillow, trimesh).
-_ERRORS = (CliError, ValueError, OSError, ImportError)
+_ERRORS = (CliError, ValueError, OSError, ImportError, MemoryError)
 
 
 def _error_message(e) -> str:
+    """One line, at most 1000 characters (as rtsss.scene's messages)."""
     if isinstance(e, OSError) and e.filename is not None and e.strerror:
-        return f"{e.filename}: {e.strerror}"
-    return str(e) or type(e).__name__
+        text = f"{e.filename}: {e.strerror}"
+    else:
+        text = str(e) or type(e).__name__
+    text = " ".join(text.split("\n"))
+    return text if len(text) <= 1000 else f"{text[:1000]}... ({len(text)} characters)"
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -521,6 +542,22 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 
 
 def main(argv=None) -> int:
+    previous = Interrupts.install()
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:   # before the command's own handling (parsing, imports)
+        print("\nrtsss: interrupted", file=sys.stderr)
+        return EXIT_STOPPED
+    except Exception:
+        if Interrupts.requested:   # a Ctrl-C inside an import can leave a module half-made (numpy: ImportError)
+            print("\nrtsss: interrupted", file=sys.stderr)
+            return EXIT_STOPPED
+        raise
+    finally:
+        Interrupts.restore(previous)
+
+
+def _main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
@@ -531,6 +568,9 @@ def main(argv=None) -> int:
         try:
             return args.run(args)
         except _ERRORS as e:
+            if Interrupts.requested:   # a library turned the Ctrl-C into another error (OpenEXR: ImportError)
+                print("\nrtsss: interrupted", file=sys.stderr)
+                return EXIT_STOPPED
             print(f"rtsss: error: {_error_message(e)}", file=sys.stderr)
             return EXIT_ERROR
         except KeyboardInterrupt:

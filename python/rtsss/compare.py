@@ -33,6 +33,7 @@ class Comparison:
     mean_relative_error_all: float
     flip: float | None = None      # mean HDR-FLIP, if flip-evaluator is installed
     shape: list = field(default_factory=list)
+    flip_note: str = ""            # why flip is None
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), indent=2)
@@ -46,7 +47,7 @@ class Comparison:
                  + f"  all {self.mean_relative_error_all:.4g}",
                  "RMSE               " + "  ".join(f"{c} {v:.4g}" for c, v in zip(ch, self.rmse))]
         lines.append(f"HDR-FLIP           {self.flip:.4g}" if self.flip is not None
-                     else "HDR-FLIP           (install flip-evaluator to compute)")
+                     else f"HDR-FLIP           ({self.flip_note or 'not computed'})")
         return "\n".join(lines)
 
 
@@ -72,18 +73,22 @@ def compare_images(test, reference, with_flip: bool = True) -> Comparison:
     rrmse = np.sqrt(rel2.mean(axis=(0, 1)))
     mre = np.abs(d).mean(axis=(0, 1)) / np.maximum(np.abs(r).mean(axis=(0, 1)), 1e-12)
     rmse = np.sqrt((d ** 2).mean(axis=(0, 1)))
-    flip = None
+    flip, note = None, "not computed (--no-flip, or with_flip=False)"
     if with_flip:
         try:
             import flip_evaluator
         except ImportError:
-            flip_evaluator = None
-        if flip_evaluator is not None:
+            flip_evaluator, note = None, "install flip-evaluator to compute"
+        if flip_evaluator is not None and not np.any(r > 0):
+            # HDR-FLIP takes its exposure range from the reference's luminance: undefined for a black one,
+            # and flip-evaluator then exits the whole process (status 255, issue 11).
+            note = "undefined: the reference has no positive pixel"
+        elif flip_evaluator is not None:
             _, flip, _ = flip_evaluator.evaluate(np.maximum(r, 0).astype(np.float32),
                                                  np.maximum(t, 0).astype(np.float32), "HDR")
-            flip = float(flip)
+            flip, note = float(flip), ""
     return Comparison(rrmse.tolist(), mre.tolist(), rmse.tolist(), float(np.sqrt(rel2.mean())),
-                      float(np.abs(d).mean() / max(np.abs(r).mean(), 1e-12)), flip, list(t.shape))
+                      float(np.abs(d).mean() / max(np.abs(r).mean(), 1e-12)), flip, list(t.shape), note)
 
 
 def error_heatmap(test, reference, vmax: float = 0.5) -> np.ndarray:

@@ -31,6 +31,8 @@ __all__ = ["check_writers", "write_exr", "read_exr", "write_png", "to_srgb8", "t
            "read_image", "TONEMAPS", "IMAGE_EXTENSIONS"]
 
 TONEMAPS = ("aces", "clamp")
+# Exposure in stops: 2^100 ~ 1e30 already maps every pixel brighter than 1e-30 to white (2^1100 overflowed).
+MAX_EXPOSURE = 100
 IMAGE_EXTENSIONS = (".exr", ".hdr", ".png", ".jpg", ".jpeg")
 
 # EXR channel suffixes by channel count. "color" is the default layer (bare R, G, B);
@@ -89,12 +91,48 @@ def check_writers() -> None:
 # Atomic writes
 
 
+# A temporary file of a write in progress: ".<name>.<writer's PID>.<random>.tmp", beside its target.
+_TMP_NAME = re.compile(r"^\..+\.(?P<pid>[0-9]+)\.[A-Za-z0-9_]{8}\.tmp$")
+
+
+def _alive(pid: int) -> bool:
+    """Whether process `pid` exists (on this machine)."""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True   # it exists, under another user (or we cannot tell: keep its file)
+    return True
+
+
+def remove_stale_temporaries(folder) -> list:
+    """Removes the temporary files that writers left in `folder` when they died (SIGKILL, a power cut):
+    those whose PID is not a running process. Returns the paths removed. Called before every write."""
+    removed = []
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return removed
+    for name in names:
+        m = _TMP_NAME.match(name)
+        if m and not _alive(int(m.group("pid"))):
+            with contextlib.suppress(OSError):
+                os.unlink(os.path.join(folder, name))
+                removed.append(os.path.join(folder, name))
+    return removed
+
+
 @contextlib.contextmanager
 def _atomic_target(path):
-    """Yields a temporary path in ``path``'s folder; on success the file written
-    there is fsynced and renamed over ``path``, on any error it is removed."""
+    """Yields a temporary path in ``path``'s folder, named with this process's PID; on success the file
+    written there is fsynced and renamed over ``path``, on any error (KeyboardInterrupt and SystemExit
+    included) it is removed. Temporaries of dead writers in that folder are removed first."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    remove_stale_temporaries(path.parent)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
     os.close(fd)
     try:
         yield tmp
@@ -217,6 +255,46 @@ def _stack_layer(path, layer, parts):
                      + ", ".join("/".join(s) for s in _EXR_SUFFIXES.values()))
 
 
+def _flush_c_stdio():
+    try:
+        import ctypes
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
+
+
+class _Printed:
+    text = ""
+
+
+@contextlib.contextmanager
+def _captured_stdout():
+    """Captures what C or C++ code prints to file descriptor 1 (OpenEXR prints "Warning: ..." lines for
+    corrupt files): stdout is the user's, and a command's own output may go there. Yields an object whose
+    ``text`` holds it afterwards."""
+    printed = _Printed()
+    import sys
+    try:
+        sys.stdout.flush()
+        saved = os.dup(1)
+    except (OSError, ValueError, AttributeError):   # no fd 1 (an embedding host): nothing to capture
+        yield printed
+        return
+    import io
+    python_side = io.StringIO()   # the binding may print through Python's sys.stdout (pybind11's py::print)
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 1)
+        try:
+            with contextlib.redirect_stdout(python_side):
+                yield printed
+        finally:
+            _flush_c_stdio()   # C/C++ buffers (std::cout syncs with C stdio) go to the capture, not later to the user
+            os.dup2(saved, 1)
+            os.close(saved)
+            sink.seek(0)
+            printed.text = python_side.getvalue()[:4096] + sink.read(4096).decode("utf-8", errors="replace")
+
+
 def read_exr(path) -> dict:
     """Reads an OpenEXR file into {AOV name: float32 (H, W, C)}: the inverse of
     ``write_exr``. The default layer (bare R, G, B[, A]) is ``"color"``;
@@ -226,10 +304,11 @@ def read_exr(path) -> dict:
     OpenEXR = _openexr()
     _check_readable(path)
     try:
-        with OpenEXR.File(str(path), separate_channels=True) as f:
+        with _captured_stdout() as printed, OpenEXR.File(str(path), separate_channels=True) as f:
             channels = {name: ch.pixels for name, ch in f.channels().items()}
     except Exception as e:  # OpenEXR raises RuntimeError (and others) for corrupt files
-        raise ValueError(f"{path}: not a readable OpenEXR file ({e})") from None
+        said = " ".join(printed.text.split())   # what the C++ library printed to stdout, in the message instead
+        raise ValueError(f"{path}: not a readable OpenEXR file ({e}{'; ' + said[:300] if said else ''})") from None
     layers = _group_exr_channels(channels)
     return {layer: _stack_layer(path, layer, parts) for layer, parts in sorted(layers.items())}
 
@@ -266,8 +345,9 @@ def tone_map(color, exposure: float = 0.0, tonemap: str = "aces"):
     """
     if tonemap not in TONEMAPS:
         raise ValueError(f"tonemap = {tonemap!r} is not one of {', '.join(map(repr, TONEMAPS))}")
-    if not np.isfinite(exposure):
-        raise ValueError(f"exposure = {exposure!r}: expected a finite number of stops")
+    if not (np.isfinite(exposure) and abs(exposure) <= MAX_EXPOSURE):
+        raise ValueError(f"exposure = {exposure!r} is out of range: expected a number of stops in "
+                         f"[-{MAX_EXPOSURE}, {MAX_EXPOSURE}]")
     x = np.asarray(color, dtype=np.float64) * 2.0 ** float(exposure)
     x = np.nan_to_num(x, nan=0.0, posinf=1e30, neginf=0.0).clip(0.0, 1e30)
     if tonemap == "aces":

@@ -52,6 +52,48 @@ def _warn_blind_delta_lights(core, opts):
                       "use 'rough_dielectric' (or 'index_matched') for delta lights", RuntimeWarning, stacklevel=3)
 
 
+# Peak host memory of a render per pixel: 300 bytes measured at 2048 x 2048 on the CPU for every integrator,
+# in Python and through the CLI with its EXR and PNG (bench/RESULTS.md, "Memory"); 320 with a margin.
+BYTES_PER_PIXEL = 320
+
+
+def available_memory() -> int | None:
+    """Bytes this process may still allocate: the smaller of the system's available memory
+    (/proc/meminfo MemAvailable) and the cgroup's limit less its usage (v2 memory.max, or v1); None
+    where neither can be read."""
+    found = []
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    found.append(int(line.split()[1]) * 1024)
+    except (OSError, ValueError, IndexError):
+        pass
+    for limit, usage in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
+                         ("/sys/fs/cgroup/memory/memory.limit_in_bytes", "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
+        try:
+            with open(limit) as f:
+                text = f.read().strip()
+            if text == "max":
+                continue
+            with open(usage) as f:
+                found.append(int(text) - int(f.read().strip()))
+        except (OSError, ValueError):
+            continue
+    return min(found) if found else None
+
+
+def check_memory(width: int, height: int, available: int | None = None):
+    """Refuses, before any work, a film whose render would not fit in memory (a render at the documented
+    limit of 2^27 pixels needs ~43 GB, and died after 33 s under a 12 GB cap: issue 11)."""
+    need = int(width) * int(height) * BYTES_PER_PIXEL
+    have = available_memory() if available is None else available
+    if have is not None and need > have:
+        raise MemoryError(f"film: {width} x {height} = {width * height} pixels needs about {need / 1e9:.2g} GB to "
+                          f"render ({BYTES_PER_PIXEL} bytes per pixel), and {max(have, 0) / 1e9:.2g} GB is available: "
+                          f"render a smaller film")
+
+
 def render(scene, *, spp: int | None = None, integrator: str | None = None, seed: int = 0, threads: int = 0,
            progress=None, **options) -> RenderResult:
     """Renders `scene` (an ``rtsss.Scene``) and returns a RenderResult.
@@ -72,6 +114,7 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     n = spp if spp is not None else getattr(scene, "spp", 16)
     opts = check_options(integ, n, seed, threads, dict(scene_opts, **options))
     core = scene.to_core()
+    check_memory(core["camera"]["width"], core["camera"]["height"])
     _warn_blind_delta_lights(core, opts)
     t0 = time.perf_counter()
     out = _core.render(core, opts, progress)

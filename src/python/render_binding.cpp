@@ -228,7 +228,8 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
         auto cb = [&](int done, int total) -> bool {
             if (progress.is_none()) return true;
             nb::gil_scoped_acquire acquire;
-            nb::object r = progress(done * pixels, total * pixels);
+            // 64-bit: a 64 x 64 render at 10^6 spp counts 4.1e9 samples (an int wrapped, issue 11).
+            nb::object r = progress(int64_t(done) * int64_t(pixels), int64_t(total) * int64_t(pixels));
             return r.is_none() || nb::cast<bool>(r);
         };
         if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats, count_queries);

@@ -19,8 +19,18 @@ class SceneError(ValueError):
     path and the bad value; ``err.path`` holds the path alone."""
 
     def __init__(self, message: str, path: str = ""):
-        super().__init__(message)
-        self.path = path
+        super().__init__(_clip(message, MAX_MESSAGE))
+        self.path = _clip(path, MAX_MESSAGE)
+
+
+# A message is one line a person reads: values are shown to MAX_VALUE characters, whole messages to
+# MAX_MESSAGE (a 50 MB string in a scene was once echoed in full).
+MAX_VALUE, MAX_MESSAGE = 80, 1000
+
+
+def _clip(text: str, limit: int = MAX_VALUE) -> str:
+    """`text`, or its first `limit` characters and how long it was."""
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
 # =================================================================== messages
@@ -39,7 +49,7 @@ def _show(v) -> str:
     if isinstance(v, (float, np.floating)):
         return repr(float(v))       # as written: 512.0 stays 512.0, so a type error is visible
     if isinstance(v, str):
-        return repr(v)
+        return repr(v) if len(v) <= MAX_VALUE else f"{v[:MAX_VALUE]!r}... ({len(v)} characters)"
     if isinstance(v, Mapping):
         return "{...}"
     if isinstance(v, (list, tuple)):
@@ -53,7 +63,7 @@ def _join(path: str, key) -> str:
     if isinstance(key, int):
         return f"{path}[{key}]"
     if not key.isidentifier():
-        return f"{path}[{json.dumps(key)}]"
+        return f"{path}[{json.dumps(_clip(key))}]"
     return f"{path}.{key}" if path else key
 
 
@@ -72,7 +82,9 @@ def _invalid(path: str, value, expected: str, *, wrong_type: bool = False):
 
 def _did_you_mean(name, known: Sequence[str]) -> str:
     """``" (did you mean 'x'?)"`` for the closest of `known`, or ``""``."""
-    close = difflib.get_close_matches(name, list(known), n=1) if isinstance(name, str) else []
+    if not isinstance(name, str) or len(name) > MAX_VALUE:   # difflib is quadratic: no hint for a huge name
+        return ""
+    close = difflib.get_close_matches(name, list(known), n=1)
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
@@ -80,4 +92,5 @@ def _unknown_name(path: str, what: str, name, known: Sequence[str], *, suggest: 
     """Raises ``"<path>: unknown <what> 'x' (did you mean 'y'?)"``, or with
     the list of known names when nothing is close (or suggest is False)."""
     hint = _did_you_mean(name, known) if suggest else ""
-    _error(path, f"unknown {what} {name!r}" + (hint or f" (known: {', '.join(known) if known else 'none'})"))
+    known_text = _clip(", ".join(map(str, known)) if known else "none", 4 * MAX_VALUE)
+    _error(path, f"unknown {what} {_show(name)}" + (hint or f" (known: {known_text})"))

@@ -25,18 +25,31 @@ HDR_EXTENSIONS = (".exr", ".hdr")
 
 
 # =================================================================== files
-def _resolve(base_dir: Path, name: str) -> Path:
-    """`name` as an absolute path, relative names against base_dir."""
+def _resolve(base_dir: Path, name: str, path: str = "file") -> Path:
+    """`name` as an absolute path, relative names against base_dir (`path`: the JSON path, for errors)."""
     p = Path(os.path.expanduser(name))
-    return (p if p.is_absolute() else base_dir / p).resolve()
+    try:
+        return (p if p.is_absolute() else base_dir / p).resolve()
+    except (RuntimeError, OSError) as e:   # a symlink loop (RuntimeError before Python 3.13, OSError after)
+        _error(path, f"cannot resolve '{p}': {'a symlink loop' if 'loop' in str(e).lower() else _reason(e)}")
 
 
 def _require_file(file: Path, path: str, extensions: Sequence[str], what: str):
-    """Checks a referenced file's extension, then that it exists."""
+    """Checks a referenced file's extension, then that it is a regular, non-empty file."""
     if file.suffix.lower() not in extensions:
         _invalid(path, str(file.name), f"a {', '.join(extensions)} {what}", wrong_type=True)
-    if not file.is_file():
+    try:
+        st = file.stat()
+    except FileNotFoundError:
         _error(path, f"no such file '{file}'")
+    except OSError as e:
+        _error(path, f"cannot open '{file}': {_reason(e)}")
+    if file.is_dir():
+        _error(path, f"'{file}' is a directory, not a {what}")
+    if not file.is_file():
+        _error(path, f"'{file}' is not a regular file (a FIFO, socket or device), not a {what}")
+    if st.st_size == 0:
+        _error(path, f"cannot read {'mesh' if 'mesh' in what else what} '{file}': the file is empty (0 bytes)")
 
 
 def _reason(e: BaseException) -> str:
@@ -144,6 +157,10 @@ def _concatenate(parts: list) -> _Geometry:
     only if every part has them."""
     pos, idx, nrm, uvs, offset = [], [], [], [], 0
     for mesh, matrix in parts:
+        faces, nv = np.asarray(mesh.faces), len(mesh.vertices)
+        if faces.size and (faces.min() < 0 or faces.max() >= nv):   # numpy would wrap negatives around
+            bad = int(faces[(faces < 0) | (faces >= nv)][0])
+            raise ValueError(f"a face refers to vertex {bad}, and the file has {nv} vertices (0 to {nv - 1})")
         p, n, i = _transform_geometry(matrix, np.asarray(mesh.vertices, dtype=np.float64), _file_normals(mesh),
                                       np.asarray(mesh.faces, dtype=np.int64))
         pos.append(p), idx.append(i + offset), nrm.append(n), uvs.append(_file_uvs(mesh))
@@ -159,13 +176,19 @@ def read_mesh_file(file: Path, path: str = "file") -> _Geometry:
     _require_file(file, path, MESH_EXTENSIONS, "mesh file")
     trimesh = _import_trimesh(path, file)
     try:
+        if file.suffix.lower() in (".gltf", ".glb"):   # its URIs stay inside its folder (gltf.check_uris)
+            from .gltf import check_uris, read_gltf_json
+            check_uris(read_gltf_json(file)[0], file)
         scene = trimesh.load(str(file), force="scene", process=False)
         parts = [(mesh, matrix) for _, mesh, matrix in _trimesh_parts(scene)]
     except Exception as e:  # noqa: BLE001 - any parser failure is a bad file
         _error(path, f"cannot read mesh '{file}': {_reason(e)}")
     if not parts:
         _error(path, f"cannot read mesh '{file}': the file holds no triangles")
-    geometry = _concatenate(parts)
+    try:
+        geometry = _concatenate(parts)
+    except ValueError as e:
+        _error(path, f"cannot read mesh '{file}': {e}")
     bad = ~np.isfinite(geometry.positions).all(axis=1)
     if np.any(bad):
         _error(path, f"cannot read mesh '{file}': vertex {int(np.argmax(bad))} is not finite")
@@ -182,7 +205,7 @@ def read_json(file: Path) -> dict:
     except (OSError, UnicodeDecodeError) as e:
         _error(name, f"cannot read the scene file: {_reason(e)}")
     try:
-        data = json.loads(text, object_pairs_hook=_no_duplicate_keys)
+        data = json.loads(text, object_pairs_hook=_no_duplicate_keys, parse_int=_json_int)
     except json.JSONDecodeError as e:
         _error(name, f"malformed JSON at line {e.lineno}, column {e.colno}: {e.msg}")
     except RecursionError:
@@ -192,6 +215,14 @@ def read_json(file: Path) -> dict:
     if not isinstance(data, dict):
         _error(name, f"expected a JSON object at the top level, got {_show(data)}")
     return data
+
+
+def _json_int(text: str):
+    """json parse_int: an integer too long for Python's int() (4300 digits) or for any range of a scene
+    becomes +-inf, which the field's reader then reports with its JSON path."""
+    if len(text) > 400:
+        return float("-inf") if text.startswith("-") else float("inf")
+    return int(text)
 
 
 def _no_duplicate_keys(pairs):

@@ -13,6 +13,7 @@ import json
 import math
 import re
 import struct
+import urllib.parse
 from collections import Counter
 from pathlib import Path
 from typing import Any, Sequence
@@ -195,10 +196,45 @@ def _gltf_lights(gltf: dict, world: dict) -> list[dict]:
     return lights
 
 
+def check_uris(gltf: dict, file: Path):
+    """The rule of browser loaders for a downloaded file (docs/scene.md, glTF scenes): every buffer and
+    image URI is a ``data:`` URI or a relative path that stays inside the file's own folder. Refused, as a
+    ValueError naming the URI: a scheme (``file://``, ``http(s)://``, any other), an absolute path, and a
+    relative path that leaves the folder by ``..`` or through a symlink."""
+    folder = Path(file).resolve().parent
+    for kind in ("buffers", "images"):
+        items = gltf.get(kind, [])
+        for i, item in enumerate(items if isinstance(items, list) else []):
+            uri = item.get("uri") if isinstance(item, dict) else None
+            if uri is None:
+                continue
+            where = f"{kind}[{i}].uri"
+            if not isinstance(uri, str):
+                raise ValueError(f"{where} is not a string")
+            if uri.startswith("data:"):
+                continue
+            shown = uri if len(uri) <= 120 else uri[:120] + "..."
+            if re.match(r"^[A-Za-z][A-Za-z0-9+.-]*:", uri):
+                raise ValueError(f"{where} = {shown!r}: a URI with a scheme is refused (only data: URIs and paths "
+                                 f"inside the file's folder are read)")
+            rel = urllib.parse.unquote(uri)
+            if rel.startswith(("/", "\\")) or Path(rel).is_absolute():
+                raise ValueError(f"{where} = {shown!r}: an absolute path is refused (only paths inside the file's "
+                                 f"folder are read)")
+            try:
+                target = (folder / rel).resolve()
+            except (RuntimeError, OSError):
+                raise ValueError(f"{where} = {shown!r}: cannot be resolved (a symlink loop)") from None
+            if target != folder and folder not in target.parents:
+                raise ValueError(f"{where} = {shown!r} leaves the file's folder ({folder}): refused (by '..' or a "
+                                 f"symlink)")
+
+
 def gltf_scene_dict(file: Path) -> dict:
     """Converts a glTF/GLB file to an rtsss scene dict (world-space inline
     meshes, materials, camera and lights), to be read by Scene.from_dict."""
     gltf, binary = read_gltf_json(file)
+    check_uris(gltf, file)
     tm_scene = _load_gltf_tagged(file, gltf, binary)
     world = _gltf_world_matrices(gltf)
     gl_materials = gltf.get("materials", [])

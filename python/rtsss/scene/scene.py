@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
@@ -23,7 +22,8 @@ import numpy as np
 from .. import lib
 from ..options import DEFAULT_OPTIONS, INTEGRATORS, KNOWN_KEYS, MAX_COORDINATE, check_options, resolve_aliases
 from ._messages import SceneError, _error, _invalid, _join, _unknown_name
-from .files import _check_image, _import_trimesh, _reason, _resolve, read_json, read_mesh_file, read_texture
+from .files import (_check_image, _import_trimesh, _reason, _require_file, _resolve, read_json, read_mesh_file,
+                    read_texture)
 from .geometry import (_Geometry, _check_indices, _check_world, _check_unit_normals, _compact, _drop_degenerate,
                        _transform_geometry, closure, icosphere, quad, signed_volume)
 from .gltf import gltf_scene_dict
@@ -95,6 +95,7 @@ class Scene:
         self.shapes: list[Mesh] = []
         self.lights: list[dict] = []
         self.warnings: list[str] = []
+        self.input_files: list[Path] = []       # every file it was read from (outputs must not overwrite them)
         self._textures: dict[Path, np.ndarray] = {}
         self._checked: set[tuple] = set()         # object groups checked by check_volumes
 
@@ -110,13 +111,13 @@ class Scene:
             _invalid(str(path), file.name, "a .json, .gltf or .glb scene file", wrong_type=True)
         scene = cls.from_dict(read_json(file), base_dir=file.resolve().parent)
         scene.source = str(path)
+        scene.input_files.insert(0, file.resolve())
         return scene
 
     @classmethod
     def _from_gltf(cls, file: Path) -> "Scene":
         """Scene.from_file for .gltf/.glb (see gltf_scene_dict)."""
-        if not file.is_file():
-            _error(str(file), f"no such file '{file.resolve()}'")
+        _require_file(file, str(file), (".gltf", ".glb"), "glTF file")
         _import_trimesh(str(file), file)
         try:
             d = gltf_scene_dict(file)
@@ -129,6 +130,7 @@ class Scene:
         except SceneError as e:
             raise SceneError(f"{file}: {e}", e.path) from None
         scene.source = str(file)
+        scene.input_files.insert(0, file.resolve())
         return scene
 
     @classmethod
@@ -288,7 +290,8 @@ class Scene:
         if isinstance(value.source, np.ndarray):
             image = _check_image(value.path, value.source, rng)
         else:
-            file = _resolve(self.base_dir, value.source)
+            file = _resolve(self.base_dir, value.source, value.path)
+            self.input_files.append(file)
             if file not in self._textures:
                 self._textures[file] = read_texture(file, value.path)
             image = self._textures[file]
@@ -336,7 +339,8 @@ class Scene:
         if s["file"] is not None:
             if inline:
                 _error(path, f"give either 'file' or inline arrays, not both (found 'file' and {inline[0]!r})")
-            file = _resolve(self.base_dir, s["file"])
+            file = _resolve(self.base_dir, s["file"], _join(path, "file"))
+            self.input_files.append(file)
             return self._usable(read_mesh_file(file, _join(path, "file")), label), "mesh file"
         for key in ("positions", "indices"):
             if s[key] is None:
@@ -453,7 +457,8 @@ class Scene:
         if (light["file"] is None) == (light["image"] is None):
             _error(path, "an envmap light needs exactly one of 'file' and 'image'")
         if light["file"] is not None:
-            file = _resolve(self.base_dir, light["file"])
+            file = _resolve(self.base_dir, light["file"], _join(path, "file"))
+            self.input_files.append(file)
             light["image"] = read_texture(file, _join(path, "file"))
             light["file"] = str(file)
         else:
@@ -509,7 +514,8 @@ class Scene:
         vertices per shape, lights by type, materials and their shapes,
         bounds, camera, film, integrator and warnings."""
         self.check_volumes()
-        return "\n".join(_info_lines(self))
+        from .info import info_lines
+        return "\n".join(info_lines(self))
 
     def __repr__(self) -> str:
         tris = sum(s.num_triangles for s in self.shapes)
@@ -517,7 +523,7 @@ class Scene:
                 f"{len(self.lights)} lights, {self.width}x{self.height} @ {self.spp} spp>")
 
 
-# =================================================================== core dicts and info
+# =================================================================== core dicts
 _CORE_MATERIAL_KEYS = {
     "subsurface": ("transmission_color", "transmission_texture", "scattering_color", "scale", "anisotropy",
                    "roughness", "ior"),
@@ -552,47 +558,6 @@ def _core_material(m: dict) -> dict:
 def _core_light(light: dict) -> dict:
     """A light with exactly the core keys of its type."""
     return {"type": light["type"], **{k: _core_value(light[k]) for k in _CORE_LIGHT_KEYS[light["type"]]}}
-
-
-def _vec(v) -> str:
-    """A vector for info(): (1, 2.5, 3)."""
-    return "(" + ", ".join(f"{float(x):.4g}" for x in v) + ")"
-
-
-def _info_lines(scene: Scene) -> list[str]:
-    """The lines of Scene.info()."""
-    tris = sum(s.num_triangles for s in scene.shapes)
-    verts = sum(s.num_vertices for s in scene.shapes)
-    lines = [f"scene: {scene.source or '(built in Python)'}",
-             f"triangles: {tris:,} in {len(scene.shapes)} shape{'s' if len(scene.shapes) != 1 else ''}, "
-             f"vertices: {verts:,}"]
-    for s, oid in zip(scene.shapes, scene.object_ids()):
-        extras = [f"emission {_vec(s.emission)}" + (" (two-sided)" if s.two_sided else "")] if s.is_emissive else []
-        extras += [f"{s.dropped} degenerate dropped"] if s.dropped else []
-        lines.append(f"  {s.label}: {s.kind}, {s.num_triangles:,} triangles, {s.num_vertices:,} vertices, "
-                     f"material {s.material!r}, object {oid}{''.join(', ' + e for e in extras)}")
-    by_type = Counter(light["type"] for light in scene.lights)
-    emissive = sum(s.is_emissive for s in scene.shapes)
-    parts = [f"{n} {t}" for t, n in by_type.items()] + ([f"{emissive} emissive mesh{'es' if emissive > 1 else ''}"]
-                                                        if emissive else [])
-    lines.append(f"lights: {len(scene.lights) + emissive}" + (f" ({', '.join(parts)})" if parts else ""))
-    lines.append(f"materials: {len(scene.materials)}")
-    for name, m in scene.materials.items():
-        users = [s.label.split(" ")[0] for s in scene.shapes if s.material == name]
-        lines.append(f"  {name}: {m['type']}, " + (f"used by {', '.join(users)}" if users else "unused"))
-    if scene.shapes:
-        lo, hi = scene.bounds()
-        lines.append(f"bounds: {_vec(lo)} .. {_vec(hi)}")
-    cam = scene.camera
-    lines.append("camera: automatic (frames the bounds)" if cam is None else
-                 f"camera: position {_vec(cam['position'])}, look_at {_vec(cam['look_at'])}, "
-                 f"up {_vec(cam['up'])}, fov {cam['fov']:.4g}")
-    lines.append(f"film: {scene.width} x {scene.height}, {scene.spp} spp")
-    opts = {k: v for k, v in scene.integrator_options.items() if k != "type"}
-    lines.append(f"integrator: {scene.integrator_options.get('type', 'rtsss')}"
-                 + (f" ({', '.join(f'{k}={v}' for k, v in opts.items())})" if opts else ""))
-    lines += [f"warning: {w}" for w in scene.warnings]
-    return lines
 
 
 def load_scene(path: str | os.PathLike) -> Scene:
