@@ -19,6 +19,14 @@ target_compile_features(rtsss INTERFACE cxx_std_17)
 
 set(RTSSS_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wdouble-promotion)
 
+# AddressSanitizer and UndefinedBehaviorSanitizer over the renderer core, the validation tools and the
+# Python extension (bench/sanitize.sh builds and runs it; a UB report aborts, so tests see it).
+option(RTSSS_SANITIZE "Build with -fsanitize=address,undefined (bench/sanitize.sh)" OFF)
+if(RTSSS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # ---------------------------------------------------------------- validation tools
 add_library(rtsss_validation STATIC src/validation/searchlight.cpp)
 target_link_libraries(rtsss_validation PUBLIC rtsss)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # bench/device_ab.sh - on the device machine, from the repository root: the working tree and the
 # landed commit (unpacked in .baseline) built with CUDA side by side, the GPU tests, both timed
-# alternately (bench_gpu.py --frames-only), then bench/speed_vs_mitsuba.py (SKIP_MITSUBA=1 skips it). Carry: .dev (devdeb.tar.xz:
+# alternately (bench_gpu.py --frames-only), then bench/speed_vs_mitsuba.py (SKIP_MITSUBA=1 skips it; ROUNDS=1 times each build once, SKIP_DIELECTRIC=1 skips the dielectric split). Carry: .dev (devdeb.tar.xz:
 # the Debian Embree/TBB packages unpacked and xz-packed; mitsuba-wheels/: cp312 mitsuba + drjit
 # stripped by bench/strip_mitsuba_wheel.py), .whl, .devassets, .baseline (bench/RESULTS.md run 11).
 set -eo pipefail; R=$PWD; S=/tmp/rtsss-site; L=/tmp/rtlib; B=/tmp/rtsss-base; mkdir -p $S $L $B
@@ -15,14 +15,14 @@ t0=$(date +%s); CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALL
 wait
 export LD_LIBRARY_PATH=$L PYTHONPATH=$S
 (cd /tmp && python3 -c "import rtsss, rtsss._core as c; print('rtsss', rtsss.__version__, 'cuda', c.cuda_available())")
-timeout 200 python3 -m pytest -q -p no:cacheprovider tests/test_cuda.py tests/test_bvh.py tests/test_compile.py > $OUT/tests.log 2>&1 || true; tail -4 $OUT/tests.log
-for i in 1 2; do
+timeout ${TEST_TIMEOUT:-200} python3 -m pytest -q -p no:cacheprovider tests/test_cuda.py tests/test_bvh.py tests/test_compile.py > $OUT/tests.log 2>&1 || true; tail -4 $OUT/tests.log
+for i in $(seq 1 ${ROUNDS:-2}); do
   PYTHONPATH=$B:$S timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_base$i.log 2>&1 || true
   timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new$i.log 2>&1 || true
 done
 # The split of HEAD's cost by its switches (RTSSS_BENCH_OPTIONS: extra render options for the frames).
 RTSSS_BENCH_OPTIONS='{"thin_slab": false}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_thinslab_off.log 2>&1 || true
-RTSSS_BENCH_OPTIONS='{"interface": "dielectric"}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_dielectric.log 2>&1 || true
+[ -n "$SKIP_DIELECTRIC" ] || RTSSS_BENCH_OPTIONS='{"interface": "dielectric"}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_dielectric.log 2>&1 || true
 grep -H "frame_ms |\|local_bytes" $OUT/frames_*.log | grep -v min_ms
 [ -n "$SKIP_MITSUBA" ] && exit 0
 PYTHONUNBUFFERED=1 timeout 170 python3 bench/speed_vs_mitsuba.py --out $OUT --scenes grey,chromatic --spp 16 --reps 3 > $OUT/speed.log 2>&1 || true

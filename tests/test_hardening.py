@@ -134,13 +134,14 @@ def test_a_5000_digit_integer_names_its_json_path(tmp_path):
         Scene.from_file(tmp_path / "s.json")
 
 
-def test_mesh_far_out_gives_the_bound_not_numpy_warnings(tmp_path, recwarn):
+@pytest.mark.parametrize("x, transform", [(1e39, None), (1e308, {"scale": 2}), (1e200, {"scale": 1e200})])
+def test_mesh_far_out_gives_the_bound_not_numpy_warnings(recwarn, x, transform):
     d = copy.deepcopy(BASE)
-    d["shapes"][1] = {"type": "mesh", "positions": [[1e39, 0, 0], [0, 1, 0], [0, 0, 1]], "indices": [[0, 1, 2]],
-                      "material": "d"}
-    with pytest.raises(SceneError, match=r"shapes\[1\]"):
+    d["shapes"][1] = {"type": "mesh", "positions": [[x, 0, 0], [0, 1, 0], [0, 0, 1]], "indices": [[0, 1, 2]],
+                      "material": "d", "transform": transform}
+    with pytest.raises(SceneError, match=r"shapes\[1\]: a vertex lies at .* expected within \+-1e\+08 m"):
         Scene.from_dict(d)
-    assert not [w for w in recwarn if "overflow" in str(w.message)]
+    assert not [w for w in recwarn if "overflow" in str(w.message) or "invalid" in str(w.message)]
 
 
 def test_corrupt_exr_prints_nothing_to_stdout(tmp_path, capfd):
@@ -337,20 +338,28 @@ def test_a_swallowed_ctrl_c_while_loading_still_stops(tmp_path, monkeypatch, cap
 
 def test_ctrl_c_at_any_moment_gives_no_traceback(tmp_path):
     """Real SIGINTs through the entry point at moments from loading to writing: exit 130 (or the render
-    finished first: 0), never a traceback. Python's own start-up (the first ~25 ms, before any rtsss code
+    finished first: 0; or killed by the signal in the interpreter's shutdown after main() returned, with the
+    outputs whole: -2), never a traceback. Python's own start-up (the first ~25 ms, before any rtsss code
     runs) is not covered and not sampled."""
     d = copy.deepcopy(BASE)
     d["film"].update(width=48, height=48, spp=64)
     scene = write_scene(tmp_path, d)
+    # The moments scale with this machine's start-up time (a loaded CI machine starts slower).
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "rtsss.cli", "--version"], capture_output=True, check=True)
+    start = time.perf_counter() - t0
     seen = set()
-    for delay in (0.06, 0.1, 0.15, 0.2, 0.3, 0.5):
+    for delay in (1.2 * start, 1.6 * start, 2 * start, 3 * start, 4 * start, 6 * start):
         p = subprocess.Popen([sys.executable, "-m", "rtsss.cli", "render", str(scene), "-o", str(tmp_path / "o.exr")],
                              stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, cwd=tmp_path)
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=120)
+        out, err = p.communicate(timeout=120)
         assert "Traceback" not in err, (delay, err)
-        assert p.returncode in (0, 130), (delay, p.returncode, err)
+        # -2: killed by the SIGINT after main() returned, in the interpreter's shutdown: the outputs are whole
+        assert p.returncode in (0, 130, -2), (delay, p.returncode, err)
+        if p.returncode == -2:
+            assert "wrote" in out and "color" in imageio.read_exr(tmp_path / "o.exr")
         seen.add(p.returncode)
     assert 130 in seen
 

@@ -269,28 +269,31 @@ class _Printed:
 
 @contextlib.contextmanager
 def _captured_stdout():
-    """Captures what C or C++ code prints to file descriptor 1 (OpenEXR prints "Warning: ..." lines for
-    corrupt files): stdout is the user's, and a command's own output may go there. Yields an object whose
-    ``text`` holds it afterwards."""
-    printed = _Printed()
+    """Captures what C or C++ code prints to file descriptors 1 and 2 while the block runs (OpenEXR prints
+    "Warning: ..." to stdout and "(EXR_ERR_...)" lines to stderr for corrupt files): stdout is the user's,
+    and a message belongs in the one error raised. Yields an object whose ``text`` holds it afterwards."""
+    import io
     import sys
+    printed = _Printed()
     try:
         sys.stdout.flush()
-        saved = os.dup(1)
-    except (OSError, ValueError, AttributeError):   # no fd 1 (an embedding host): nothing to capture
+        sys.stderr.flush()
+        saved = [os.dup(1), os.dup(2)]
+    except (OSError, ValueError, AttributeError):   # no fds 1 and 2 (an embedding host): nothing to capture
         yield printed
         return
-    import io
     python_side = io.StringIO()   # the binding may print through Python's sys.stdout (pybind11's py::print)
     with tempfile.TemporaryFile() as sink:
         os.dup2(sink.fileno(), 1)
+        os.dup2(sink.fileno(), 2)
         try:
-            with contextlib.redirect_stdout(python_side):
+            with contextlib.redirect_stdout(python_side), contextlib.redirect_stderr(python_side):
                 yield printed
         finally:
             _flush_c_stdio()   # C/C++ buffers (std::cout syncs with C stdio) go to the capture, not later to the user
-            os.dup2(saved, 1)
-            os.close(saved)
+            for fd, old in ((1, saved[0]), (2, saved[1])):
+                os.dup2(old, fd)
+                os.close(old)
             sink.seek(0)
             printed.text = python_side.getvalue()[:4096] + sink.read(4096).decode("utf-8", errors="replace")
 

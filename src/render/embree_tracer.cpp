@@ -1,5 +1,6 @@
 #include "embree_tracer.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -43,7 +44,23 @@ EmbreeTracer::~EmbreeTracer() {
     if (device_) rtcReleaseDevice(device_);
 }
 
+namespace {
+
+// Embree asserts that a ray is valid (RayK::valid: every origin and direction component within
+// FLT_LARGE = 1.844e18, tnear and tfar not NaN) and aborts the process otherwise. The scene's bounds
+// (options.h) keep every ray we build inside; this guard is the defence in depth, so that a ray made
+// invalid by a bug shows as a miss (and the NaN it came from as a non-finite pixel, which the fuzzer
+// reports) instead of killing the host (issue 11).
+inline bool embree_valid(Vec3 o, Vec3 d, float tmin, float tmax) {
+    constexpr float kLarge = 1.844e18f;
+    return fabsf(o.x) <= kLarge && fabsf(o.y) <= kLarge && fabsf(o.z) <= kLarge && fabsf(d.x) <= kLarge &&
+           fabsf(d.y) <= kLarge && fabsf(d.z) <= kLarge && !std::isnan(tmin) && !std::isnan(tmax);
+}
+
+}  // namespace
+
 Hit EmbreeTracer::intersect(Vec3 o, Vec3 d, float tmin, float tmax) const {
+    if (!embree_valid(o, d, tmin, tmax)) return Hit{};
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
@@ -69,6 +86,7 @@ Hit EmbreeTracer::intersect(Vec3 o, Vec3 d, float tmin, float tmax) const {
 }
 
 bool EmbreeTracer::occluded(Vec3 o, Vec3 d, float tmin, float tmax) const {
+    if (!embree_valid(o, d, tmin, tmax)) return true;  // no light along a ray that is not one
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay r;

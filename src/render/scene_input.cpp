@@ -177,7 +177,9 @@ Light prepare_light(const LightDesc& d, const std::string& path) {
                 fail(path + ".strength", show(d.strength) + " is out of range: expected in [0, " + show(kMaxRadiance) + "]");
             L.image = d.image;
             L.strength = d.strength;
-            L.rotation = d.rotation * kPi / 180.f;
+            check_finite(d.rotation, path + ".rotation");
+            // Reduced first: 1.7e38 degrees times pi overflowed to inf, and cos(inf) made NaN directions.
+            L.rotation = float(std::fmod(double(d.rotation), 360.0)) * kPi / 180.f;
             break;
         case LightType::mesh: fail(path + ".type", "mesh lights come from a mesh's emission, not from a light");
     }

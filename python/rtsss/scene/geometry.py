@@ -54,12 +54,14 @@ def _transform_geometry(m: np.ndarray, positions, normals, indices):
     transpose (renormalised); a mirroring m flips the winding so that faces
     keep pointing outward."""
     a = m[:3, :3]
-    positions = positions @ a.T + m[:3, 3]
-    if normals is not None:
-        normals = normals @ np.linalg.inv(a)
-        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    if np.linalg.det(a) < 0:
-        indices = indices[:, ::-1].copy()
+    with np.errstate(over="ignore", invalid="ignore", under="ignore", divide="ignore"):
+        # past float64 the positions become inf, which _check_world then reports (one error, no warnings)
+        positions = positions @ a.T + m[:3, 3]
+        if normals is not None:
+            normals = normals @ np.linalg.inv(a)
+            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        if np.linalg.det(a) < 0:
+            indices = indices[:, ::-1].copy()
     return positions, normals, indices
 
 

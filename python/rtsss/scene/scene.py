@@ -432,6 +432,7 @@ class Scene:
             self._spot_direction(light, value, path)
         elif kind == "envmap":
             self._envmap_image(light, path)
+            light["rotation"] = math.fmod(light["rotation"], 360.0)   # 1.7e38 degrees made NaN directions
         light = {k: _tuple(v) if isinstance(v, np.ndarray) and v.ndim == 1 else v
                  for k, v in light.items() if v is not None}
         self.lights.append(light)
