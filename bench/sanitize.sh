@@ -10,8 +10,10 @@ N=${1:-400}
 mkdir -p "$T"
 (cd "$R" && "$V/bin/python" -m pip install -q --no-build-isolation --no-deps --target "$T" --upgrade \
     -Cbuild-dir=build/asan -Ccmake.define.RTSSS_SANITIZE=ON -Ccmake.build-type=RelWithDebInfo .)
-ASAN_LIB=$(${CXX:-g++} -print-file-name=libasan.so)
-export LD_PRELOAD="$ASAN_LIB" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1 \
+# libstdc++ preloaded with libasan: Python itself does not link it, and ASan's __cxa_throw interceptor
+# then finds no real __cxa_throw ("CHECK failed: asan_interceptors.cpp:320") at the first C++ exception.
+ASAN_LIB=$(${CXX:-g++} -print-file-name=libasan.so); STDCXX=$(${CXX:-g++} -print-file-name=libstdc++.so)
+export LD_PRELOAD="$ASAN_LIB $STDCXX" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1 \
        UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 PYTHONPATH="$T"
 cd "$R"
 "$V/bin/python" -c "import rtsss, rtsss._core; print('rtsss', rtsss.__version__, 'from', rtsss.__file__)"

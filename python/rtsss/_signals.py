@@ -66,6 +66,12 @@ class Interrupts:
     @classmethod
     def _raise(cls, signum, frame):
         cls.requested = True
+        # Not raised inside the import machinery or a finaliser: Python would report the exception as
+        # "Exception ignored in ..." with a traceback (a weakref callback of importlib's module locks was
+        # hit under ASan's slower start) and carry on; the request is honoured at the next check instead.
+        code = getattr(frame, "f_code", None)
+        if code is not None and (code.co_filename.startswith("<frozen importlib") or code.co_name == "__del__"):
+            return
         raise KeyboardInterrupt
 
     @staticmethod

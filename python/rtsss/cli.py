@@ -566,6 +566,7 @@ def _main(argv=None) -> int:
         warnings.simplefilter("always")
         warnings.showwarning = _show_warning
         try:
+            Interrupts.check()   # a Ctrl-C noted during the imports
             return args.run(args)
         except _ERRORS as e:
             if Interrupts.requested:   # a library turned the Ctrl-C into another error (OpenEXR: ImportError)
