@@ -7,7 +7,8 @@ index reads silently; with check_outputs a no-op the envmap input is refused no 
 the interrupted write exits without its EXR; without Interrupts.check the swallowed Ctrl-C renders on; with the
 progress product back in 32 bits the total wraps; without the FLIP guard flip-evaluator exits the process with
 255; without the PID in the temporary's name the name test fails; without check_uris the escaping glTF URIs
-are read."""
+are read; without the rotation's reduction (schema and core) and Embree's ray guard the fuzz finding's scene
+aborts its process (SIGABRT, exit -6)."""
 
 from __future__ import annotations
 
@@ -393,3 +394,46 @@ def test_compare_against_an_all_black_reference(tmp_path):
     assert r.returncode == 0 and "relative RMSE" in r.stdout and "no positive pixel" in r.stdout, r
     r = cli_run("compare", "t.exr", "r.exr", "--no-flip", cwd=tmp_path)
     assert r.returncode == 0 and "install" not in r.stdout and "--no-flip" in r.stdout
+
+
+# ------------------------------------------------------------------------------------------------ fuzz findings
+def test_fuzz_finding_envmap_rotation_of_1e38_degrees(tmp_path):
+    """The fuzzer's one crash (seed 2): rotation 1.7e38 degrees -> inf radians -> NaN directions -> Embree's
+    ray.valid() assertion aborted the process. In a subprocess, since the failure mode is SIGABRT."""
+    d = copy.deepcopy(BASE)
+    d["lights"] = [{"type": "envmap", "image": None, "rotation": 1.7e38}]
+    code = f"""
+import json, numpy as np
+from rtsss import Scene, render
+d = json.loads({json.dumps(json.dumps(d))})
+d["lights"][0]["image"] = np.full((4, 8, 3), 0.5, np.float32)
+for integ in ("path", "rtsss", "randomwalk"):
+    r = render(Scene.from_dict(d), spp=2, integrator=integ)
+    assert all(np.isfinite(v).all() for v in r.aovs.values()), integ
+print("finite")
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and "finite" in r.stdout, (r.returncode, r.stderr[-2000:])
+    from rtsss import _core  # the core reduces it too (a C++ caller bypasses the schema)
+    core = Scene.from_dict(dict(d, lights=[{"type": "envmap", "image": np.full((4, 8, 3), 0.5, np.float32)}])).to_core()
+    core["lights"][0]["rotation"] = 1.7e38
+    out = render_core_scene(core)
+    assert all(np.isfinite(v).all() for v in out.aovs.values())
+
+
+def render_core_scene(core):
+    from rtsss.rendering import render as render_core
+    sys.path.insert(0, os.path.dirname(__file__))
+    from render_util import CoreScene
+    return render_core(CoreScene(core), spp=2, integrator="path")
+
+
+def test_gltf_face_index_out_of_range_is_refused(tmp_path):
+    pytest.importorskip("trimesh")
+    g = gltf_with_buffer("tri.bin", tmp_path)
+    blob = bytearray((tmp_path / "tri.bin").read_bytes())
+    blob[40:42] = (7).to_bytes(2, "little")   # the third index: vertex 7 of 3
+    (tmp_path / "tri.bin").write_bytes(bytes(blob))
+    (tmp_path / "m.gltf").write_text(json.dumps(g))
+    with pytest.raises(SceneError, match=r"vertex 7, and the file has 3 vertices|cannot read glTF"):
+        Scene.from_file(tmp_path / "m.gltf")
