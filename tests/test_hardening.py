@@ -294,10 +294,10 @@ def test_ctrl_c_during_the_write_finishes_it_then_exits_130(tmp_path, monkeypatc
     scene = write_scene(tmp_path, BASE)
     real = imageio.write_exr
 
-    def interrupted_write(path, aovs):
+    def interrupted_write(path, aovs, **kw):
         os.kill(os.getpid(), signal.SIGINT)   # Ctrl-C in the middle of the write
         time.sleep(0.05)
-        real(path, aovs)
+        real(path, aovs, **kw)
 
     monkeypatch.setattr(imageio, "write_exr", interrupted_write)
     monkeypatch.setattr(cli.Interrupts, "requested", False)

@@ -435,7 +435,7 @@ def cmd_render(args) -> int:
         return EXIT_STOPPED
     with Interrupts.writing():
         png = imageio.to_srgb8(result.color, exposure=args.exposure, tonemap=args.tonemap)   # before any write
-        imageio.write_exr(exr_path, result.aovs)
+        imageio.write_exr(exr_path, result.aovs, metadata=result.metadata())
         imageio.write_png_srgb8(png_path, png)
     _print_summary(result, exr_path, png_path, spp)
     if result.stopped:

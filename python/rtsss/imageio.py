@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import json
 import os
 import re
 import tempfile
@@ -27,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["check_writers", "write_exr", "read_exr", "write_png", "to_srgb8", "tone_map", "linear_to_srgb", "srgb_to_linear", "read_hdr",
+__all__ = ["check_writers", "write_exr", "read_exr", "read_exr_metadata", "write_png", "to_srgb8", "tone_map", "linear_to_srgb", "srgb_to_linear", "read_hdr",
            "read_image", "TONEMAPS", "IMAGE_EXTENSIONS"]
 
 TONEMAPS = ("aces", "clamp")
@@ -216,7 +217,7 @@ def _exr_channels(aovs):
     return channels
 
 
-def write_exr(path, aovs: dict) -> None:
+def write_exr(path, aovs: dict, metadata: dict | None = None) -> None:
     """Writes ``aovs`` ({name: (H, W, C) array}) to ``path`` as one OpenEXR file.
 
     All channels are 32-bit float (radiance does not fit HALF), ZIP compressed,
@@ -224,11 +225,22 @@ def write_exr(path, aovs: dict) -> None:
     G, B), which every EXR viewer shows first; any other AOV ``name`` is the
     layer ``name.R``, ``name.G``, ``name.B`` (3 channels) or ``name.Y`` (1
     channel, e.g. depth; 2-D arrays count as 1 channel). The write is atomic.
+
+    ``metadata`` ({name: value}) goes into the header as attributes: strings,
+    integers and floats as they are, anything else as JSON text
+    (``RenderResult.metadata()`` gives a render's: ``rtsss:spp``, ``:integrator``,
+    ``:seed``, ``:options``, ``:device``, ``:seconds``, ``software``). ``read_exr_metadata``
+    reads them back.
     """
     OpenEXR = _openexr()
     channels = _exr_channels(aovs)
     _check_writable_folder(path)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    for key, value in (metadata or {}).items():
+        if not isinstance(key, str) or not key or key in header:
+            raise ValueError(f"metadata key {key!r}: expected a non-empty string other than {', '.join(header)}")
+        header[key] = value if isinstance(value, (str, float)) or (isinstance(value, int) and not isinstance(
+            value, bool) and abs(value) < 2**31) else json.dumps(value, default=str)
     with _atomic_target(path) as tmp:
         with OpenEXR.File(header, channels) as f:
             f.write(tmp)
@@ -296,6 +308,19 @@ def _captured_stdout():
                 os.close(old)
             sink.seek(0)
             printed.text = python_side.getvalue()[:4096] + sink.read(4096).decode("utf-8", errors="replace")
+
+
+def read_exr_metadata(path) -> dict:
+    """The header attributes of an OpenEXR file that ``write_exr``'s ``metadata`` wrote (names with a
+    ``rtsss:`` prefix, and ``software``), values as written (JSON text is not decoded)."""
+    OpenEXR = _openexr()
+    _check_readable(path)
+    try:
+        with _captured_stdout(), OpenEXR.File(str(path)) as f:
+            header = dict(f.header())
+    except Exception as e:  # noqa: BLE001 - a corrupt file
+        raise ValueError(f"{path}: not a readable OpenEXR file ({e})") from None
+    return {k: v for k, v in header.items() if k.startswith("rtsss:") or k == "software"}
 
 
 def read_exr(path) -> dict:

@@ -8,6 +8,10 @@ core's option table) and wraps the result.
 
 from __future__ import annotations
 
+import contextlib
+import json
+import signal
+import threading
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -22,16 +26,43 @@ INTERFACES = ENUM_NAMES["interface"]
 PROFILE_FITS = ENUM_NAMES["profile_fit"]
 
 
-@dataclass
+@dataclass(repr=False)
 class RenderResult:
     color: np.ndarray                      # (H, W, 3) linear radiance
     aovs: dict = field(default_factory=dict)  # name -> (H, W, C) float32, "color" included
     spp: int = 0                           # samples per pixel actually rendered (less if stopped)
     seconds: float = 0.0
     integrator: str = ""
-    stopped: bool = False                  # True if the progress callback asked to stop
+    stopped: bool = False                  # True if stopped early (a progress callback, or Ctrl-C)
     device: str = "cpu"
     stats: dict = field(default_factory=dict)  # CUDA: device name, frame times (ms), device memory
+    seed: int = 0
+    options: dict = field(default_factory=dict)  # the integrator options it was rendered with
+
+    def __repr__(self) -> str:
+        h, w = self.color.shape[:2]
+        return (f"<RenderResult {w}x{h}, {self.spp} spp{' (stopped)' if self.stopped else ''}, integrator "
+                f"{self.integrator}, {self.device}, {self.seconds:.2f} s, layers {', '.join(self.aovs)}>")
+
+    def _repr_png_(self) -> bytes:
+        """The colour, tone-mapped as ``rtsss render`` writes its PNG (Jupyter shows it)."""
+        import io
+
+        from PIL import Image
+
+        from .imageio import to_srgb8
+        buf = io.BytesIO()
+        Image.fromarray(to_srgb8(self.color)).save(buf, format="PNG")
+        return buf.getvalue()
+
+    def metadata(self) -> dict:
+        """What produced the image, for the EXR header (``imageio.write_exr(..., metadata=)``)."""
+        from ._core import __version__
+        return {"software": f"rtsss {__version__}", "rtsss:integrator": self.integrator, "rtsss:spp": int(self.spp),
+                "rtsss:seed": str(self.seed), "rtsss:device": self.device, "rtsss:seconds": float(self.seconds),
+                "rtsss:stopped": int(self.stopped),
+                "rtsss:options": json.dumps({k: v for k, v in self.options.items()
+                                             if k not in ("spp", "seed", "integrator")}, sort_keys=True, default=str)}
 
 
 _DELTA_LIGHTS = ("directional", "point", "spot")
@@ -117,8 +148,37 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     check_memory(core["camera"]["width"], core["camera"]["height"])
     _warn_blind_delta_lights(core, opts)
     t0 = time.perf_counter()
-    out = _core.render(core, opts, progress)
+    with _stop_on_interrupt(progress) as callback:
+        out = _core.render(core, opts, callback)
     seconds = time.perf_counter() - t0
     aovs = {k: v for k, v in out.items() if isinstance(v, np.ndarray)}
     return RenderResult(color=aovs["color"], aovs=aovs, spp=int(out["spp"]), seconds=seconds, integrator=integ,
-                        stopped=bool(out["stopped"]), device=opts["device"], stats=dict(out.get("cuda", {})))
+                        stopped=bool(out["stopped"]), device=opts["device"], stats=dict(out.get("cuda", {})),
+                        seed=int(seed), options=dict(opts))
+
+
+@contextlib.contextmanager
+def _stop_on_interrupt(progress):
+    """Ctrl-C (Jupyter's interrupt) stops a render after the pass in progress, like a progress callback
+    returning False: the result holds the passes done, ``stopped=True``. Only where Python's own SIGINT
+    handler is in place (the main thread, no handler of the caller's, such as the CLI's); a second
+    Ctrl-C then raises KeyboardInterrupt as usual. Yields the callback to give the core."""
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield progress
+        return
+    asked = []
+
+    def note(signum, frame):
+        asked.append(True)
+        signal.signal(signal.SIGINT, signal.default_int_handler)   # the second one interrupts at once
+
+    def callback(done, total):
+        go = True if progress is None else progress(done, total)
+        return not asked and (go is None or bool(go))
+
+    signal.signal(signal.SIGINT, note)
+    try:
+        yield callback
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)

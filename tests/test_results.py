@@ -1,0 +1,76 @@
+"""RenderResult for people in Python and notebooks (issue 12): a compact repr, a
+PNG for Jupyter, Ctrl-C without a progress callback, and the EXR header that
+records what produced the image.
+
+Mutation checks (run by hand, each caught): with the dataclass's own repr the
+repr test fails (thousands of characters); without _stop_on_interrupt the
+SIGINT test renders all 4000 passes and then raises KeyboardInterrupt; with
+metadata dropped in cmd_render the header test finds no rtsss:spp."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from rtsss import Scene, imageio, render
+from rtsss import cli
+
+SCENE = {"camera": {"position": [0, 0.3, 3], "look_at": [0, 0, 0]}, "film": {"width": 24, "height": 24, "spp": 4},
+         "materials": {"skin": {"type": "subsurface", "transmission_color": [0.8, 0.5, 0.4], "scale": 0.05}},
+         "shapes": [{"type": "sphere", "radius": 0.5, "material": "skin"}],
+         "lights": [{"type": "constant", "radiance": 0.5}]}
+
+
+def test_repr_is_one_short_line_and_png_is_the_tone_mapped_colour():
+    r = render(Scene.from_dict(SCENE), spp=2, seed=7)
+    text = repr(r)
+    assert len(text) < 300 and "\n" not in text and "24x24" in text and "2 spp" in text, text
+    png = r._repr_png_()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    from io import BytesIO
+
+    from PIL import Image
+    img = np.asarray(Image.open(BytesIO(png)))
+    assert img.shape == (24, 24, 3) and np.array_equal(img, imageio.to_srgb8(r.color))
+
+
+def test_ctrl_c_stops_a_render_without_a_callback():
+    """SIGINT during rtsss.render (Jupyter's interrupt): the passes done come back, stopped=True."""
+    d = dict(SCENE, film={"width": 32, "height": 32, "spp": 1})
+    scene = Scene.from_dict(d)
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+    t0 = time.perf_counter()
+    timer.start()
+    try:
+        r = render(scene, spp=4000, integrator="randomwalk")   # ~5 s if it does not stop (2 cores)
+    finally:
+        timer.cancel()
+    assert r.stopped and 1 <= r.spp < 4000 and time.perf_counter() - t0 < 30
+    assert np.all(np.isfinite(r.color))
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_exr_header_records_what_produced_the_image(tmp_path):
+    (tmp_path / "s.json").write_text(json.dumps(SCENE))
+    assert cli.main(["render", str(tmp_path / "s.json"), "-o", str(tmp_path / "o.exr"), "--seed", "5",
+                     "--spp", "3", "--opt", "max_depth=2"]) == 0
+    meta = imageio.read_exr_metadata(tmp_path / "o.exr")
+    assert meta["rtsss:spp"] == 3 and meta["rtsss:integrator"] == "rtsss" and meta["rtsss:seed"] == "5"
+    assert meta["rtsss:device"] == "cpu" and meta["rtsss:seconds"] > 0 and meta["software"].startswith("rtsss ")
+    assert json.loads(meta["rtsss:options"])["max_depth"] == 2
+
+
+def test_write_exr_metadata_types_and_bad_keys(tmp_path):
+    img = {"color": np.zeros((2, 2, 3), np.float32)}
+    imageio.write_exr(tmp_path / "a.exr", img, metadata={"rtsss:n": 3, "rtsss:x": 0.5, "rtsss:s": "t",
+                                                          "rtsss:big": 2**40, "rtsss:d": {"k": [1, 2]}})
+    m = imageio.read_exr_metadata(tmp_path / "a.exr")
+    assert m == {"rtsss:n": 3, "rtsss:x": 0.5, "rtsss:s": "t", "rtsss:big": str(2**40), "rtsss:d": '{"k": [1, 2]}'}
+    with pytest.raises(ValueError, match="metadata key 'compression'"):
+        imageio.write_exr(tmp_path / "b.exr", img, metadata={"compression": 1})
