@@ -74,3 +74,23 @@ def test_write_exr_metadata_types_and_bad_keys(tmp_path):
     assert m == {"rtsss:n": 3, "rtsss:x": 0.5, "rtsss:s": "t", "rtsss:big": str(2**40), "rtsss:d": '{"k": [1, 2]}'}
     with pytest.raises(ValueError, match="metadata key 'compression'"):
         imageio.write_exr(tmp_path / "b.exr", img, metadata={"compression": 1})
+
+
+def test_time_limit_renders_passes_until_the_limit(tmp_path):
+    """Mutation check: with _with_time_limit ignoring its deadline the render runs all 4000 passes (~5 s) and
+    the assertions on stopped and the elapsed time fail."""
+    scene = Scene.from_dict(dict(SCENE, film={"width": 32, "height": 32, "spp": 1}))
+    t0 = time.perf_counter()
+    r = render(scene, spp=4000, integrator="randomwalk", time_limit=0.3)
+    elapsed = time.perf_counter() - t0
+    assert r.stopped and 1 <= r.spp < 4000 and elapsed < 3, (r.spp, elapsed)
+    quick = render(scene, spp=2, time_limit=60)   # the limit not reached: every pass, not stopped
+    assert quick.spp == 2 and not quick.stopped
+    for bad in (0, -1, float("nan"), float("inf"), "1", True):
+        with pytest.raises(ValueError, match="time_limit"):
+            render(scene, spp=1, time_limit=bad)
+    (tmp_path / "s.json").write_text(json.dumps(SCENE))
+    assert cli.main(["render", str(tmp_path / "s.json"), "-o", str(tmp_path / "o.exr"), "--spp", "100000",
+                     "--time-limit", "0.5"]) == 0
+    meta = imageio.read_exr_metadata(tmp_path / "o.exr")
+    assert meta["rtsss:stopped"] == 1 and 1 <= meta["rtsss:spp"] < 100000

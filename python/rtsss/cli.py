@@ -111,6 +111,13 @@ def _finite_float(text):
     return value
 
 
+def _positive_float(text):
+    value = _finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text} is out of range: expected a number > 0")
+    return value
+
+
 def _exposure(text):
     """An exposure in stops, within the PNG writer's range (rtsss.imageio.MAX_EXPOSURE, 100), checked before
     rendering: an exposure of 1100 used to overflow after the EXR was written."""
@@ -163,6 +170,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="cpu (Embree, default) or cuda (the same integrators on the GPU)")
     render.add_argument("--width", type=_positive_int, metavar="W", help="override the film width")
     render.add_argument("--height", type=_positive_int, metavar="H", help="override the film height")
+    render.add_argument("--time-limit", type=_positive_float, default=None, metavar="SECONDS",
+                        help="stop after this many seconds (at least one pass) and write what was rendered")
     render.add_argument("--exposure", type=_exposure, default=0.0, metavar="E",
                         help="PNG exposure in stops (default 0)")
     render.add_argument("--tonemap", choices=TONEMAPS, default="aces", help="PNG tone mapping (default aces)")
@@ -426,7 +435,8 @@ def cmd_render(args) -> int:
         progress = ProgressReporter(sys.stderr, width * height * spp, stop=lambda: ctrl_c.requested)
         try:
             result = render(scene, spp=args.spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
-                            progress=progress, **(dict(options, device="cuda") if args.device == "cuda" else options))
+                            progress=progress, **({"time_limit": args.time_limit} if args.time_limit else {}),
+                            **(dict(options, device="cuda") if args.device == "cuda" else options))
         finally:
             progress.finish()
 
@@ -438,7 +448,10 @@ def cmd_render(args) -> int:
         imageio.write_exr(exr_path, result.aovs, metadata=result.metadata())
         imageio.write_png_srgb8(png_path, png)
     _print_summary(result, exr_path, png_path, spp)
-    if result.stopped:
+    if result.stopped and args.time_limit is not None and not ctrl_c.requested:
+        print(f"rtsss: time limit of {args.time_limit:g} s reached after {result.spp} of {spp} samples per pixel",
+              file=sys.stderr)
+    elif result.stopped:
         print(f"rtsss: stopped after {result.spp} of {spp} samples per pixel", file=sys.stderr)
         return EXIT_STOPPED
     if Interrupts.requested:

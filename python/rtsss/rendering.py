@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import signal
 import threading
 import time
@@ -126,7 +127,7 @@ def check_memory(width: int, height: int, available: int | None = None):
 
 
 def render(scene, *, spp: int | None = None, integrator: str | None = None, seed: int = 0, threads: int = 0,
-           progress=None, **options) -> RenderResult:
+           progress=None, time_limit: float | None = None, **options) -> RenderResult:
     """Renders `scene` (an ``rtsss.Scene``) and returns a RenderResult.
 
     spp and integrator default to the scene's film and integrator settings;
@@ -134,8 +135,11 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     and override the scene's. ``progress(done_samples, total_samples)`` is
     called from the calling thread during rendering; returning False stops
     the render after the pass in progress, and the result then holds the
-    passes completed so far (``result.stopped`` is True). The image is a pure
-    function of (scene, options, seed): the thread count does not change it.
+    passes completed so far (``result.stopped`` is True). ``time_limit``
+    (seconds) stops it the same way once that much time has passed: passes
+    of one sample per pixel are rendered until the limit (at least one) or
+    until spp. The image is a pure function of (scene, options, seed, passes
+    done): the thread count does not change it.
     """
     from . import _core
 
@@ -144,10 +148,15 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     scene_opts.pop("type", None)
     n = spp if spp is not None else getattr(scene, "spp", 16)
     opts = check_options(integ, n, seed, threads, dict(scene_opts, **options))
+    if time_limit is not None and not (isinstance(time_limit, (int, float)) and not isinstance(time_limit, bool)
+                                       and math.isfinite(time_limit) and time_limit > 0):
+        raise ValueError(f"time_limit = {time_limit!r} is out of range: expected seconds, finite, > 0")
     core = scene.to_core()
     check_memory(core["camera"]["width"], core["camera"]["height"])
     _warn_blind_delta_lights(core, opts)
     t0 = time.perf_counter()
+    if time_limit is not None:
+        progress = _with_time_limit(progress, t0 + float(time_limit))
     with _stop_on_interrupt(progress) as callback:
         out = _core.render(core, opts, callback)
     seconds = time.perf_counter() - t0
@@ -155,6 +164,14 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     return RenderResult(color=aovs["color"], aovs=aovs, spp=int(out["spp"]), seconds=seconds, integrator=integ,
                         stopped=bool(out["stopped"]), device=opts["device"], stats=dict(out.get("cuda", {})),
                         seed=int(seed), options=dict(opts))
+
+
+def _with_time_limit(progress, deadline: float):
+    """A progress callback that also stops the render once time.perf_counter() passes deadline."""
+    def callback(done, total):
+        go = True if progress is None else progress(done, total)
+        return (go is None or bool(go)) and time.perf_counter() < deadline
+    return callback
 
 
 @contextlib.contextmanager
