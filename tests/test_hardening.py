@@ -437,3 +437,22 @@ def test_gltf_face_index_out_of_range_is_refused(tmp_path):
     (tmp_path / "m.gltf").write_text(json.dumps(g))
     with pytest.raises(SceneError, match=r"vertex 7, and the file has 3 vertices|cannot read glTF"):
         Scene.from_file(tmp_path / "m.gltf")
+
+
+# ------------------------------------------------------------------------------------------------ units
+@pytest.mark.parametrize("scale, warned", [(4.0, "larger than the object"), (1e-7, "under a thousandth"),
+                                           (0.05, None), (0.4, None)])
+def test_a_mean_free_path_out_of_proportion_is_warned(scale, warned):
+    """Issue 12: scale 4.0 (millimetres typed as metres) on a 1 m sphere rendered see-through, silently.
+    Mutation check: with mean_free_path_note returning None the two warned cases fail."""
+    d = copy.deepcopy(BASE)
+    d["materials"]["skin"]["scale"] = scale
+    with __import__("warnings").catch_warnings(record=True) as caught:
+        __import__("warnings").simplefilter("always")
+        s = Scene.from_dict(d)
+    notes = [w for w in s.warnings if "mean free path" in w]
+    if warned is None:
+        assert notes == []
+    else:
+        assert len(notes) == 1 and warned in notes[0] and "shapes[0]" in notes[0] and "'skin'" in notes[0], notes
+        assert any(warned in str(w.message) for w in caught)

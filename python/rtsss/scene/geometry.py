@@ -184,3 +184,23 @@ def _check_world(label: str, positions: np.ndarray):
     if not worst <= MAX_COORDINATE:
         _error(label, f"a vertex lies at {worst:g} m from the origin along an axis (after its transform): expected "
                       f"within +-{MAX_COORDINATE:g} m (float32 ray tracing; docs/scene.md, Limits)")
+
+
+def mean_free_path_note(material: dict, positions: np.ndarray) -> str | None:
+    """A units check of a subsurface material on its object: None, or why its mean free path
+    (scale x scattering_color) is out of all proportion to the object's size (the diagonal of its
+    bounding box): larger than the object (millimetres typed as metres: light goes through nearly
+    unscattered), or every channel under a thousandth of it (the subsurface light stays in a spot)."""
+    size = float(np.linalg.norm(positions.max(axis=0) - positions.min(axis=0)))
+    mfp = material["scale"] * np.asarray(material["scattering_color"], np.float64)
+    if not size > 0:
+        return None
+    if mfp.max() > size:
+        return (f"its mean free path (scale x scattering_color, up to {mfp.max():.3g} m) is larger than the object "
+                f"({size:.3g} m across), so light goes through it nearly unscattered: is scale in metres? "
+                f"(docs/scene.md, Subsurface materials)")
+    if mfp.max() < size / 1000:
+        return (f"its mean free path (scale x scattering_color, at most {mfp.max():.3g} m) is under a thousandth "
+                f"of the object ({size:.3g} m across), so its subsurface light stays within a spot: is scale in "
+                f"metres? (docs/scene.md, Subsurface materials)")
+    return None

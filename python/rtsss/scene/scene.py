@@ -24,8 +24,8 @@ from ..options import DEFAULT_OPTIONS, INTEGRATORS, KNOWN_KEYS, MAX_COORDINATE, 
 from ._messages import SceneError, _error, _invalid, _join, _unknown_name
 from .files import (_check_image, _import_trimesh, _reason, _require_file, _resolve, read_json, read_mesh_file,
                     read_texture)
-from .geometry import (_Geometry, _check_indices, _check_world, _check_unit_normals, _compact, _drop_degenerate,
-                       _transform_geometry, closure, icosphere, quad, signed_volume)
+from .geometry import (_Geometry, _check_indices, _check_unit_normals, _check_world, _compact, _drop_degenerate,
+                       _transform_geometry, closure, icosphere, mean_free_path_note, quad, signed_volume)
 from .gltf import gltf_scene_dict
 from .schema import (_check_envmap_peak, _check_mean_free_path, _renamed_envmap_key, _CAMERA, _FILM, _LIGHTS,
                      _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys,
@@ -405,6 +405,10 @@ class Scene:
             if signed_volume(positions, indices) < 0:
                 self._warn(f"{who}: the faces of this closed mesh point inward (negative volume), "
                            f"so subsurface material {names} sees it inside out")
+            for name in dict.fromkeys(m.material for m in meshes):   # units: the medium against the object
+                note = mean_free_path_note(self.materials[name], positions)
+                if note:
+                    self._warn(f"{who}: subsurface material {name!r}: {note}")
             return
         for m in meshes:
             m.material = self._fallback_material(m.material)
