@@ -158,3 +158,39 @@ def test_gltf_via_its_json_form(tmp_path):
     (tmp_path / "model.gltf").write_text(json.dumps(gltf))
     s = Scene.from_file(tmp_path / "model.gltf")
     assert s.materials["skin"]["type"] == "subsurface" and s.shapes[0].num_triangles == 12
+
+
+# ------------------------------------------------------------------------------------------------ extensions
+def _trimesh_glb_with(tmp_path, used=(), required=()):
+    """A glTF written by another tool (trimesh), then given extension lists."""
+    import trimesh
+    from rtsss.scene import pack_glb, read_gltf_json
+    f = tmp_path / "t.glb"
+    f.write_bytes(trimesh.Scene(trimesh.creation.box((0.2, 0.2, 0.2))).export(file_type="glb"))
+    gltf, binary = read_gltf_json(f)
+    if used:
+        gltf["extensionsUsed"] = list(used)
+    if required:
+        gltf["extensionsRequired"] = list(required)
+    f.write_bytes(pack_glb(gltf, binary))
+    return f
+
+
+def test_gltf_extensions_used_but_unsupported_are_named(tmp_path):
+    """Issue 12: KHR_materials_volume & co rendered as diffuse without a word. Mutation check: with
+    check_extensions a no-op both tests fail."""
+    f = _trimesh_glb_with(tmp_path, used=["KHR_materials_volume", "KHR_materials_transmission",
+                                         "KHR_lights_punctual"])
+    with pytest.warns(RuntimeWarning, match=r"KHR_materials_volume, KHR_materials_transmission ignored"):
+        s = Scene.from_file(f)
+    assert any("KHR_materials_volume" in w for w in s.warnings)
+    assert not any("KHR_lights_punctual" in w for w in s.warnings)   # supported: not named
+
+
+def test_gltf_extensions_required_but_unsupported_refuse_the_file(tmp_path):
+    f = _trimesh_glb_with(tmp_path, used=["KHR_materials_diffuse_transmission"],
+                          required=["KHR_materials_diffuse_transmission"])
+    with pytest.raises(SceneError, match=r"requires the glTF extension KHR_materials_diffuse_transmission"):
+        Scene.from_file(f)
+    ok = _trimesh_glb_with(tmp_path, used=["KHR_lights_punctual"], required=["KHR_lights_punctual"])
+    Scene.from_file(ok)

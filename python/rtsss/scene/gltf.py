@@ -14,12 +14,14 @@ import math
 import re
 import struct
 import urllib.parse
+import warnings
 from collections import Counter
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
+from ._messages import _error
 from .files import _concatenate, _pil_to_linear, _trimesh_parts
 from .schema import DEFAULT_ENVIRONMENT, DEFAULT_FOV, DEFAULT_SUN, MAX_RESOLUTION
 
@@ -230,11 +232,37 @@ def check_uris(gltf: dict, file: Path):
                                  f"symlink)")
 
 
+# The extensions whose meaning the conversion honours (docs/scene.md, glTF scenes).
+SUPPORTED_EXTENSIONS = ("KHR_lights_punctual", "KHR_materials_emissive_strength")
+
+
+def check_extensions(gltf: dict, file: Path):
+    """glTF 2.0 §3.12: a loader must refuse a file whose ``extensionsRequired`` names an extension it does
+    not support; one only used is ignored, with a RuntimeWarning naming it (KHR_materials_volume,
+    _transmission, _diffuse_transmission and _ior used to turn a subsurface material into a diffuse one
+    without a word)."""
+    def names(key):
+        v = gltf.get(key, [])
+        return [str(x) for x in v] if isinstance(v, list) else []
+    required = [x for x in names("extensionsRequired") if x not in SUPPORTED_EXTENSIONS]
+    if required:
+        _error(str(file), f"the file requires the glTF extension{'s' if len(required) > 1 else ''} "
+                          f"{', '.join(required)}, which rtsss does not support (supported: "
+                          f"{', '.join(SUPPORTED_EXTENSIONS)}); a loader must refuse it")
+    ignored = [x for x in names("extensionsUsed") if x not in SUPPORTED_EXTENSIONS]
+    if ignored:
+        warnings.warn(f"{file}: glTF extension{'s' if len(ignored) > 1 else ''} {', '.join(ignored)} "
+                      f"ignored: rtsss does not support {'them' if len(ignored) > 1 else 'it'} (materials that "
+                      f"use {'them' if len(ignored) > 1 else 'it'} render from their core glTF parameters)",
+                      RuntimeWarning, stacklevel=3)
+
+
 def gltf_scene_dict(file: Path) -> dict:
     """Converts a glTF/GLB file to an rtsss scene dict (world-space inline
     meshes, materials, camera and lights), to be read by Scene.from_dict."""
     gltf, binary = read_gltf_json(file)
     check_uris(gltf, file)
+    check_extensions(gltf, file)
     tm_scene = _load_gltf_tagged(file, gltf, binary)
     world = _gltf_world_matrices(gltf)
     gl_materials = gltf.get("materials", [])

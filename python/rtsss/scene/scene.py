@@ -120,7 +120,9 @@ class Scene:
         _require_file(file, str(file), (".gltf", ".glb"), "glTF file")
         _import_trimesh(str(file), file)
         try:
-            d = gltf_scene_dict(file)
+            with warnings.catch_warnings(record=True) as caught:   # kept in scene.warnings too
+                warnings.simplefilter("always")
+                d = gltf_scene_dict(file)
         except SceneError:
             raise
         except Exception as e:  # noqa: BLE001 - malformed glTF of any kind
@@ -131,6 +133,8 @@ class Scene:
             raise SceneError(f"{file}: {e}", e.path) from None
         scene.source = str(file)
         scene.input_files.insert(0, file.resolve())
+        for w in caught:
+            scene._warn(str(w.message))
         return scene
 
     @classmethod
