@@ -95,8 +95,10 @@ def test_output_paths():
     assert cli.output_paths(None, "ear") == (Path("out/ear.exr"), Path("out/ear.png"))
     assert cli.output_paths("a/b.exr", "ear") == (Path("a/b.exr"), Path("a/b.png"))
     assert cli.output_paths("a/b", "ear") == (Path("a/b.exr"), Path("a/b.png"))
-    with pytest.raises(cli.CliError, match=r"\.exr"):
-        cli.output_paths("a/b.png", "ear")
+    for ext in (".png", ".jpg", ".JPEG", ".hdr"):   # the format by extension (issue 12)
+        assert cli.output_paths(f"a/b{ext}", "ear") == (None, Path(f"a/b{ext}"))
+    with pytest.raises(cli.CliError, match=r"unknown output format '\.tif'.*\.exr"):
+        cli.output_paths("a/b.tif", "ear")
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -280,7 +282,7 @@ def test_ctrl_c_before_the_first_pass_writes_nothing(tmp_path, fake, capsys):
 
 def test_errors_in_process(tmp_path, fake, capsys):
     fake()
-    assert cli.main(["render", "-o", str(tmp_path / "img.png")]) == 2
+    assert cli.main(["render", "-o", str(tmp_path / "img.tif")]) == 2
     assert cli.main(["render", "--opt", "bogus=1"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 2 and all(line.startswith("rtsss: error: ") for line in err)

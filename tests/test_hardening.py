@@ -223,7 +223,8 @@ def test_outputs_never_overwrite_inputs(tmp_path):
     scene = write_scene(tmp_path, d, "t.json")
     one_error_line(cli_run("render", scene, "-o", "tex.exr", cwd=tmp_path), "tex.png", "overwrite an input")
     assert (tmp_path / "tex.png").read_bytes() == png and not (tmp_path / "tex.exr").exists()
-    one_error_line(cli_run("render", scene, "-o", "t.json", cwd=tmp_path), "must end in .exr")
+    one_error_line(cli_run("render", scene, "-o", "t.json", cwd=tmp_path), "unknown output format")
+    one_error_line(cli_run("render", scene, "-o", "tex.png", cwd=tmp_path), "tex.png", "overwrite an input")
 
 
 def test_bad_output_is_refused_before_rendering(tmp_path):

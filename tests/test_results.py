@@ -94,3 +94,20 @@ def test_time_limit_renders_passes_until_the_limit(tmp_path):
                      "--time-limit", "0.5"]) == 0
     meta = imageio.read_exr_metadata(tmp_path / "o.exr")
     assert meta["rtsss:stopped"] == 1 and 1 <= meta["rtsss:spp"] < 100000
+
+
+@pytest.mark.parametrize("ext", [".png", ".jpg", ".hdr"])
+def test_output_format_by_extension(tmp_path, ext):
+    """-o picks the format (issue 12): only that file is written, and it reads back as the render's colour."""
+    (tmp_path / "s.json").write_text(json.dumps(SCENE))
+    out = tmp_path / f"o{ext}"
+    assert cli.main(["render", str(tmp_path / "s.json"), "-o", str(out), "--spp", "2", "--seed", "3"]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["s.json", out.name])
+    got = imageio.read_image(out)
+    want = render(Scene.from_dict(SCENE), spp=2, seed=3).color
+    if ext == ".hdr":   # linear, to RGBE's 8-bit mantissa (relative to each pixel's largest channel)
+        assert np.all(np.abs(got - want) <= want.max(axis=2, keepdims=True) * 1.5 / 128 + 1e-6)
+    elif ext == ".png":
+        assert np.array_equal(np.rint(imageio.linear_to_srgb(got) * 255).astype(np.uint8), imageio.to_srgb8(want))
+    else:   # JPEG: lossy (chroma subsampling at the sphere's edge on a 24 x 24 image); the mean level holds
+        assert abs((imageio.linear_to_srgb(got) * 255).mean() - imageio.to_srgb8(want).mean()) < 2

@@ -161,7 +161,9 @@ def build_parser() -> argparse.ArgumentParser:
                             description="Render SCENE (default: the bundled default scene) to OUT, an OpenEXR "
                                         "file with every AOV, and a tone-mapped PNG beside it.")
     render.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
-    render.add_argument("-o", "--output", metavar="OUT", help="output .exr (default: out/<scene stem>.exr)")
+    render.add_argument("-o", "--output", metavar="OUT",
+                        help="output by extension: .exr (every layer, and a tone-mapped PNG beside it), .png, .jpg "
+                             "(tone-mapped) or .hdr (linear colour); default out/<scene stem>.exr")
     render.add_argument("--spp", type=_positive_int, metavar="N", help="samples per pixel (default: the scene's)")
     render.add_argument("--integrator", choices=INTEGRATORS, help="integrator (default: the scene's)")
     render.add_argument("--threads", type=_non_negative_int, default=0, metavar="T", help="0: all cores (default)")
@@ -243,92 +245,8 @@ def parse_options(pairs) -> dict:
 
 
 # --------------------------------------------------------------------------------------------------------------------
-# Progress
-
-
-def format_duration(seconds) -> str:
-    """``m:ss`` or ``h:mm:ss``; ``--:--`` when unknown (None, inf, NaN)."""
-    if seconds is None or not math.isfinite(seconds):
-        return "--:--"
-    s = int(round(max(seconds, 0.0)))
-    h, s = divmod(s, 3600)
-    m, s = divmod(s, 60)
-    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
-
-
-def format_rate(per_second: float) -> str:
-    """A rate to 3 significant digits with an SI prefix: ``950``, ``12.3 k``,
-    ``4.56 M``, ``1.2 G`` (``3400 G`` beyond)."""
-    for factor, prefix in ((1e9, " G"), (1e6, " M"), (1e3, " k")):
-        if per_second >= 0.9995 * factor:  # what rounds to 1.00 or more
-            v = per_second / factor
-            return f"{v:.3g}{prefix}" if v < 999.5 else f"{v:.0f}{prefix}"
-    return f"{per_second:.0f}"
-
-
-def format_progress(done: int, total: int, elapsed: float, samples_per_unit: float = 1.0,
-                    bar_width: int = 24) -> str:
-    """One progress line: bar (omitted when bar_width is 0), percent, pixel
-    samples per second, elapsed and estimated time left.
-
-    ``done`` and ``total`` are in the units of the render's progress callback;
-    ``samples_per_unit`` converts them to pixel samples.
-    """
-    fraction = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
-    rate = done * samples_per_unit / elapsed if elapsed > 0 else 0.0
-    left = elapsed * (total - done) / done if done > 0 else None
-    text = (f"{100 * fraction:3.0f}%  {format_rate(rate)} samples/s  elapsed {format_duration(elapsed)}"
-            f"  left {format_duration(left)}")
-    if bar_width <= 0:
-        return text
-    filled = int(fraction * bar_width)
-    return f"[{'#' * filled}{'-' * (bar_width - filled)}] {text}"
-
-
-class ProgressReporter:
-    """The render's ``progress(done, total)`` callback.
-
-    On a terminal it redraws one line with ``\\r`` (at most 10 times a
-    second); otherwise it prints a line at every 10 %. It returns False
-    (stop) once ``stop()`` is true. ``pixel_samples`` is the whole render's
-    number of pixel samples (width x height x spp): whatever unit ``done`` and
-    ``total`` count in (pixel samples, passes), the rate is in pixel samples.
-    """
-
-    def __init__(self, stream, pixel_samples: int, stop=lambda: False, clock=time.perf_counter):
-        self.stream, self.pixel_samples, self.stop, self.clock = stream, pixel_samples, stop, clock
-        self.tty = bool(getattr(stream, "isatty", lambda: False)())
-        self.start = clock()
-        self.last_draw = -math.inf
-        self.last_decile = 0
-        self.width = 0
-
-    def __call__(self, done, total) -> bool:
-        now = self.clock()
-        elapsed = now - self.start
-        per_unit = self.pixel_samples / total if total > 0 else 0.0
-        if self.tty:
-            if now - self.last_draw >= 0.1 or done >= total:
-                line = "rtsss: " + format_progress(done, total, elapsed, per_unit)
-                self.stream.write("\r" + line.ljust(self.width))
-                self.stream.flush()
-                self.width, self.last_draw = len(line), now
-        else:
-            decile = int(10 * done / total) if total > 0 else 10
-            if decile > self.last_decile:
-                self.last_decile = decile
-                line = format_progress(done, total, elapsed, per_unit, bar_width=0)
-                self.stream.write(f"rtsss: {line}\n")
-                self.stream.flush()
-        return not self.stop()
-
-    def finish(self):
-        """Ends the redrawn line (terminals only)."""
-        if self.tty and self.width:
-            self.stream.write("\n")
-            self.stream.flush()
-
-
+# Progress: rtsss._progress (re-exported: cli.ProgressReporter, cli.format_progress, ...)
+from ._progress import ProgressReporter, format_duration, format_progress, format_rate  # noqa: E402,F401
 from ._signals import Interrupts, StopOnCtrlC  # noqa: E402,F401 (cli.StopOnCtrlC, cli.Interrupts)
 
 
@@ -361,14 +279,21 @@ def override_film(scene, width=None, height=None):
         scene.set_film(width or scene.width, height or scene.height, scene.spp)
 
 
+OUTPUT_FORMATS = (".exr", ".png", ".jpg", ".jpeg", ".hdr")
+
+
 def output_paths(output, scene_stem):
-    """(EXR path, PNG path): OUT (default out/<stem>.exr) and the PNG beside it."""
-    exr = Path(output) if output else DEFAULT_OUT_DIR / f"{scene_stem}.exr"
-    if exr.suffix == "":
-        exr = exr.with_suffix(".exr")
-    if exr.suffix.lower() != ".exr":
-        raise CliError(f"{exr}: the output is an OpenEXR file and must end in .exr (the PNG is written beside it)")
-    return exr, exr.with_suffix(".png")
+    """(EXR path or None, image path), by OUT's extension (default out/<stem>.exr): .exr (or none) writes
+    the EXR with every layer and a tone-mapped PNG beside it; .png and .jpg the tone-mapped colour only;
+    .hdr the linear colour as Radiance RGBE."""
+    out = Path(output) if output else DEFAULT_OUT_DIR / f"{scene_stem}.exr"
+    if out.suffix == "":
+        out = out.with_suffix(".exr")
+    kind = out.suffix.lower()
+    if kind not in OUTPUT_FORMATS:
+        raise CliError(f"{out}: unknown output format {out.suffix!r}: expected .exr (every layer, and a PNG "
+                       f"beside it), .png, .jpg or .hdr")
+    return (out, out.with_suffix(".png")) if kind == ".exr" else (None, out)
 
 
 def check_outputs(paths, inputs=()):
@@ -427,7 +352,7 @@ def cmd_render(args) -> int:
     scene = open_scene(args.scene)
     Interrupts.check()
     override_film(scene, args.width, args.height)
-    check_outputs((exr_path, png_path), getattr(scene, "input_files", ()))
+    check_outputs([p for p in (exr_path, png_path) if p is not None], getattr(scene, "input_files", ()))
     spp = args.spp if args.spp is not None else int(scene.spp)
     width, height = int(scene.width), int(scene.height)
 
@@ -444,9 +369,11 @@ def cmd_render(args) -> int:
         print("rtsss: stopped before the first sample per pixel finished; nothing written", file=sys.stderr)
         return EXIT_STOPPED
     with Interrupts.writing():
-        png = imageio.to_srgb8(result.color, exposure=args.exposure, tonemap=args.tonemap)   # before any write
-        imageio.write_exr(exr_path, result.aovs, metadata=result.metadata())
-        imageio.write_png_srgb8(png_path, png)
+        hdr = png_path.suffix.lower() == ".hdr"
+        png = None if hdr else imageio.to_srgb8(result.color, exposure=args.exposure, tonemap=args.tonemap)
+        if exr_path is not None:   # (the tone mapping above comes before any write)
+            imageio.write_exr(exr_path, result.aovs, metadata=result.metadata())
+        imageio.write_hdr(png_path, result.color) if hdr else imageio.write_png_srgb8(png_path, png)
     _print_summary(result, exr_path, png_path, spp)
     if result.stopped and args.time_limit is not None and not ctrl_c.requested:
         print(f"rtsss: time limit of {args.time_limit:g} s reached after {result.spp} of {spp} samples per pixel",
@@ -464,7 +391,8 @@ def _print_summary(result, exr_path, png_path, requested_spp):
     height, width = result.color.shape[:2]
     aovs = ", ".join(result.aovs)
     rate = width * height * result.spp / result.seconds if result.seconds > 0 else 0.0
-    print(f"wrote {exr_path} ({aovs})")
+    if exr_path is not None:
+        print(f"wrote {exr_path} ({aovs})")
     print(f"wrote {png_path}")
     spp = f"{result.spp} spp" if result.spp == requested_spp else f"{result.spp} of {requested_spp} spp"
     print(f"{width}x{height}, {spp}, integrator {result.integrator}, {result.seconds:.2f} s "

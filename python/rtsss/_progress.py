@@ -1,0 +1,90 @@
+"""The command line's progress line: counts, rates and durations as text, and the reporter that the
+renderer's progress callback drives."""
+
+from __future__ import annotations
+
+import math
+import time
+
+
+def format_duration(seconds) -> str:
+    """``m:ss`` or ``h:mm:ss``; ``--:--`` when unknown (None, inf, NaN)."""
+    if seconds is None or not math.isfinite(seconds):
+        return "--:--"
+    s = int(round(max(seconds, 0.0)))
+    h, s = divmod(s, 3600)
+    m, s = divmod(s, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+
+
+def format_rate(per_second: float) -> str:
+    """A rate to 3 significant digits with an SI prefix: ``950``, ``12.3 k``,
+    ``4.56 M``, ``1.2 G`` (``3400 G`` beyond)."""
+    for factor, prefix in ((1e9, " G"), (1e6, " M"), (1e3, " k")):
+        if per_second >= 0.9995 * factor:  # what rounds to 1.00 or more
+            v = per_second / factor
+            return f"{v:.3g}{prefix}" if v < 999.5 else f"{v:.0f}{prefix}"
+    return f"{per_second:.0f}"
+
+
+def format_progress(done: int, total: int, elapsed: float, samples_per_unit: float = 1.0,
+                    bar_width: int = 24) -> str:
+    """One progress line: bar (omitted when bar_width is 0), percent, pixel
+    samples per second, elapsed and estimated time left.
+
+    ``done`` and ``total`` are in the units of the render's progress callback;
+    ``samples_per_unit`` converts them to pixel samples.
+    """
+    fraction = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
+    rate = done * samples_per_unit / elapsed if elapsed > 0 else 0.0
+    left = elapsed * (total - done) / done if done > 0 else None
+    text = (f"{100 * fraction:3.0f}%  {format_rate(rate)} samples/s  elapsed {format_duration(elapsed)}"
+            f"  left {format_duration(left)}")
+    if bar_width <= 0:
+        return text
+    filled = int(fraction * bar_width)
+    return f"[{'#' * filled}{'-' * (bar_width - filled)}] {text}"
+
+
+class ProgressReporter:
+    """The render's ``progress(done, total)`` callback.
+
+    On a terminal it redraws one line with ``\\r`` (at most 10 times a
+    second); otherwise it prints a line at every 10 %. It returns False
+    (stop) once ``stop()`` is true. ``pixel_samples`` is the whole render's
+    number of pixel samples (width x height x spp): whatever unit ``done`` and
+    ``total`` count in (pixel samples, passes), the rate is in pixel samples.
+    """
+
+    def __init__(self, stream, pixel_samples: int, stop=lambda: False, clock=time.perf_counter):
+        self.stream, self.pixel_samples, self.stop, self.clock = stream, pixel_samples, stop, clock
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self.start = clock()
+        self.last_draw = -math.inf
+        self.last_decile = 0
+        self.width = 0
+
+    def __call__(self, done, total) -> bool:
+        now = self.clock()
+        elapsed = now - self.start
+        per_unit = self.pixel_samples / total if total > 0 else 0.0
+        if self.tty:
+            if now - self.last_draw >= 0.1 or done >= total:
+                line = "rtsss: " + format_progress(done, total, elapsed, per_unit)
+                self.stream.write("\r" + line.ljust(self.width))
+                self.stream.flush()
+                self.width, self.last_draw = len(line), now
+        else:
+            decile = int(10 * done / total) if total > 0 else 10
+            if decile > self.last_decile:
+                self.last_decile = decile
+                line = format_progress(done, total, elapsed, per_unit, bar_width=0)
+                self.stream.write(f"rtsss: {line}\n")
+                self.stream.flush()
+        return not self.stop()
+
+    def finish(self):
+        """Ends the redrawn line (terminals only)."""
+        if self.tty and self.width:
+            self.stream.write("\n")
+            self.stream.flush()
