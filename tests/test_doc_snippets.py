@@ -57,6 +57,8 @@ def test_block_runs(code, tmp_path):
             if importlib.util.find_spec(module.strip()) is None:
                 pytest.skip(f"needs {module.strip()}, not installed")
     (tmp_path / "scene.json").write_text(json.dumps(SCENE))
+    import shutil
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")   # the shipped examples, as from the repository root
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0 and "Traceback" not in r.stderr, r.stdout[-2000:] + r.stderr[-4000:]
 
@@ -105,3 +107,17 @@ def test_library_walkthrough_compiles(tmp_path):
                         f"-I{ROOT / 'include'}", str(f), "-o", str(tmp_path / "w")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-4000:]
     assert subprocess.run([str(tmp_path / "w")]).returncode == 0
+
+
+def test_every_example_scene_renders():
+    """examples/*.json load and render (tiny, a few samples) with every integrator."""
+    from rtsss import load_scene, render
+    files = sorted((ROOT / "examples").glob("*.json"))
+    assert files
+    for f in files:
+        scene = load_scene(f)
+        assert not scene.warnings, (f.name, scene.warnings)
+        scene.set_film(16, 16, 1)
+        for integrator in ("rtsss", "randomwalk", "path"):
+            r = render(scene, spp=1, integrator=integrator)
+            assert r.color.shape == (16, 16, 3) and r.color.mean() > 0

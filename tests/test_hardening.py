@@ -457,3 +457,21 @@ def test_a_mean_free_path_out_of_proportion_is_warned(scale, warned):
     else:
         assert len(notes) == 1 and warned in notes[0] and "shapes[0]" in notes[0] and "'skin'" in notes[0], notes
         assert any(warned in str(w.message) for w in caught)
+
+
+def test_a_closed_pipe_is_not_an_error():
+    """`rtsss info SCENE | head -1`: the reader leaves early; no "rtsss: error: Broken pipe", exit 0.
+    Here the pipe's reading end is closed before the command writes at all. Mutation check: without the
+    BrokenPipeError branch the stderr holds that error line and the exit status is 2."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    r_fd, w_fd = os.pipe()
+    os.close(r_fd)
+    try:
+        p = subprocess.run([sys.executable, "-m", "rtsss.cli", "info", str(root / "examples" / "scene.json")],
+                           stdout=w_fd, stderr=subprocess.PIPE, timeout=60)
+    finally:
+        os.close(w_fd)
+    err = p.stderr.decode()
+    assert p.returncode == 0 and "Broken pipe" not in err and "Traceback" not in err and "Exception" not in err, (
+        p.returncode, err)

@@ -19,6 +19,7 @@ status 2; warnings print as ``rtsss: warning: <message>``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -509,6 +510,10 @@ def _main(argv=None) -> int:
         try:
             Interrupts.check()   # a Ctrl-C noted during the imports
             return args.run(args)
+        except BrokenPipeError:   # the reader went away (rtsss info | head): not an error of ours
+            with contextlib.suppress(OSError, ValueError):
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 0
         except _ERRORS as e:
             if Interrupts.requested:   # a library turned the Ctrl-C into another error (OpenEXR: ImportError)
                 print("\nrtsss: interrupted", file=sys.stderr)
