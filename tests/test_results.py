@@ -111,3 +111,22 @@ def test_output_format_by_extension(tmp_path, ext):
         assert np.array_equal(np.rint(imageio.linear_to_srgb(got) * 255).astype(np.uint8), imageio.to_srgb8(want))
     else:   # JPEG: lossy (chroma subsampling at the sphere's edge on a 24 x 24 image); the mean level holds
         assert abs((imageio.linear_to_srgb(got) * 255).mean() - imageio.to_srgb8(want).mean()) < 2
+
+
+def test_compare_reads_hdr_and_png_too(tmp_path):
+    """Issue 12: `rtsss compare` refused PNG inputs. Mutation check: with read_exr for every input the HDR
+    and PNG comparisons exit 2."""
+    color = np.random.default_rng(3).random((16, 16, 3)).astype(np.float32)
+    imageio.write_exr(tmp_path / "a.exr", {"color": color})
+    imageio.write_hdr(tmp_path / "a.hdr", color)
+    imageio.write_png(tmp_path / "a.png", color, tonemap="clamp")
+    import subprocess
+    import sys
+    for other, small in (("a.hdr", 0.02), ("a.png", 0.05)):
+        r = subprocess.run([sys.executable, "-m", "rtsss.cli", "compare", other, "a.exr", "--json", "--no-flip"],
+                           capture_output=True, text=True, cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        assert json.loads(r.stdout)["mean_relative_error_all"] < small, (other, r.stdout)
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "compare", "a.png", "a.exr", "--layer", "depth"],
+                       capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2 and "needs an EXR" in r.stderr

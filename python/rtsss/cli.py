@@ -207,8 +207,8 @@ def build_parser() -> argparse.ArgumentParser:
                                      "relative RMSE, mean relative error and RMSE per channel, and HDR-FLIP if "
                                      "flip-evaluator is installed. Optionally writes an error heatmap and a "
                                      "side-by-side PNG (test | reference | heatmap).")
-    cmp.add_argument("test", metavar="TEST", help="image under test (.exr)")
-    cmp.add_argument("reference", metavar="REFERENCE", help="reference image (.exr)")
+    cmp.add_argument("test", metavar="TEST", help="image under test (.exr, .hdr, .png or .jpg)")
+    cmp.add_argument("reference", metavar="REFERENCE", help="reference image (.exr, .hdr, .png or .jpg)")
     cmp.add_argument("--layer", default="color", help="EXR layer to compare (default color)")
     cmp.add_argument("--json", action="store_true", help="print the metrics as JSON")
     cmp.add_argument("--heatmap", metavar="PNG", help="write the per-pixel relative error as a PNG")
@@ -422,12 +422,17 @@ def cmd_export(args) -> int:
 
 def cmd_compare(args) -> int:
     from .compare import compare_images, error_heatmap, side_by_side
-    from .imageio import read_exr, write_png_srgb8
+    from .imageio import read_exr, read_image, write_png_srgb8
 
     images = []
     for path in (args.test, args.reference):
         if not Path(path).exists():
             raise CliError(f"{path}: no such file")
+        if Path(path).suffix.lower() != ".exr":   # HDR, PNG, JPEG: their colour (sRGB decoded to linear)
+            if args.layer != "color":
+                raise CliError(f"{path}: --layer {args.layer} needs an EXR; this image has only its colour")
+            images.append(read_image(path))
+            continue
         layers = read_exr(path)
         if args.layer not in layers:
             raise CliError(f"{path}: no layer '{args.layer}' (has: {', '.join(sorted(layers))})")
