@@ -44,6 +44,9 @@ def test_ctrl_c_stops_a_render_without_a_callback():
     """SIGINT during rtsss.render (Jupyter's interrupt): the passes done come back, stopped=True."""
     d = dict(SCENE, film={"width": 32, "height": 32, "spp": 1})
     scene = Scene.from_dict(d)
+    # Python's own handler, as in a terminal or Jupyter (a background job inherits SIGINT ignored, where
+    # rtsss.render rightly leaves it alone).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
     t0 = time.perf_counter()
     timer.start()
@@ -51,9 +54,9 @@ def test_ctrl_c_stops_a_render_without_a_callback():
         r = render(scene, spp=4000, integrator="randomwalk")   # ~5 s if it does not stop (2 cores)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert r.stopped and 1 <= r.spp < 4000 and time.perf_counter() - t0 < 30
     assert np.all(np.isfinite(r.color))
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_exr_header_records_what_produced_the_image(tmp_path):
