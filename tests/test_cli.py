@@ -232,7 +232,7 @@ def fake(monkeypatch):
     scene, calls = FakeScene(), []
 
     def install(interrupt_at=None):
-        monkeypatch.setattr(cli, "open_scene", lambda path: scene)
+        monkeypatch.setattr(cli, "open_scene", lambda path, *rest: scene)
         monkeypatch.setattr(cli, "scene_stem", lambda path: "fake")
         monkeypatch.setattr(cli, "_renderer", lambda: fake_renderer(calls, interrupt_at))
         return scene, calls

@@ -318,13 +318,13 @@ def test_a_swallowed_ctrl_c_while_loading_still_stops(tmp_path, monkeypatch, cap
     scene = write_scene(tmp_path, BASE)
     real = cli.open_scene
 
-    def loading_swallows(path):
+    def loading_swallows(path, *rest):
         try:
             os.kill(os.getpid(), signal.SIGINT)
             time.sleep(0.05)
         except BaseException:  # noqa: BLE001 - as trimesh does
             pass
-        return real(path)
+        return real(path, *rest)
 
     monkeypatch.setattr(cli, "open_scene", loading_swallows)
     monkeypatch.setattr(cli.Interrupts, "requested", False)

@@ -133,3 +133,26 @@ def test_compare_reads_hdr_and_png_too(tmp_path):
     r = subprocess.run([sys.executable, "-m", "rtsss.cli", "compare", "a.png", "a.exr", "--layer", "depth"],
                        capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2 and "needs an EXR" in r.stderr
+
+
+def test_render_a_bare_mesh(tmp_path):
+    """Issue 12: `rtsss render lps_head.obj` was refused. A bare .obj/.ply is framed and lit by the default
+    rig, in a skin-like material or --material's. Mutation check: without the mesh branch in open_scene the
+    render exits 2 ("expected a .json, .gltf or .glb scene file")."""
+    import trimesh
+    box = trimesh.creation.icosphere(2, radius=0.05)
+    (tmp_path / "ball.ply").write_bytes(trimesh.exchange.ply.export_ply(box))
+    (tmp_path / "ball.obj").write_text(trimesh.exchange.obj.export_obj(box))
+    for name in ("ball.ply", "ball.obj"):
+        assert cli.main(["render", str(tmp_path / name), "-o", str(tmp_path / f"{name}.png"), "--spp", "2",
+                         "--width", "32", "--height", "32"]) == 0
+        img = imageio.read_image(tmp_path / f"{name}.png")
+        corner = img[0, 0]   # the sky; the ball, framed in the middle, is not
+        assert np.allclose(img[:2, :2], corner) and np.abs(img[12:20, 12:20] - corner).mean() > 0.05
+    assert cli.main(["render", str(tmp_path / "ball.ply"), "-o", str(tmp_path / "d.exr"), "--spp", "1",
+                     "--width", "16", "--height", "16", "--material", '{"type": "diffuse", "color": 0.8}']) == 0
+    assert cli.main(["render", str(tmp_path / "ball.ply"), "--material", '{"type": "diffus"}', "-o",
+                     str(tmp_path / "x.exr")]) == 2
+    (tmp_path / "s.json").write_text(json.dumps(SCENE))
+    assert cli.main(["render", str(tmp_path / "s.json"), "--material", '{"type": "diffuse"}', "-o",
+                     str(tmp_path / "y.exr")]) == 2

@@ -119,6 +119,16 @@ def _positive_float(text):
     return value
 
 
+def _json_object(text):
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise argparse.ArgumentTypeError(f"not JSON ({e.msg} at column {e.colno})") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError("expected a JSON object, such as '{\"type\": \"diffuse\"}'")
+    return value
+
+
 def _exposure(text):
     """An exposure in stops, within the PNG writer's range (rtsss.imageio.MAX_EXPOSURE, 100), checked before
     rendering: an exposure of 1100 used to overflow after the EXR was written."""
@@ -161,7 +171,12 @@ def build_parser() -> argparse.ArgumentParser:
     render = sub.add_parser("render", help="render a scene to an EXR (all AOVs) and a PNG",
                             description="Render SCENE (default: the bundled default scene) to OUT, an OpenEXR "
                                         "file with every AOV, and a tone-mapped PNG beside it.")
-    render.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
+    render.add_argument("scene", nargs="?", metavar="SCENE",
+                        help="scene file (JSON, glTF) or a bare mesh (.obj, .ply: framed and lit by a default rig); "
+                             "default: the bundled scene")
+    render.add_argument("--material", type=_json_object, metavar="JSON",
+                        help="the material of a bare mesh, as in a scene file (default: a skin-like subsurface "
+                             "material in metres)")
     render.add_argument("-o", "--output", metavar="OUT",
                         help="output by extension: .exr (every layer, and a tone-mapped PNG beside it), .png, .jpg "
                              "(tone-mapped) or .hdr (linear colour); default out/<scene stem>.exr")
@@ -255,9 +270,16 @@ from ._signals import Interrupts, StopOnCtrlC  # noqa: E402,F401 (cli.StopOnCtrl
 # Scenes and outputs
 
 
-def open_scene(path):
-    """The scene a command names: file ``path``, or the bundled default scene for None
-    (a CLI helper, not ``rtsss.load_scene``, which takes a file only)."""
+# A bare mesh given as the scene: this material (skin-like, mean free paths of 1 / 0.35 / 0.2 mm: a mesh in
+# metres; --material replaces it), framed from +Z and lit by the default rig of files without lights.
+MESH_MATERIAL = {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45], "scattering_color": [1.0, 0.35, 0.2],
+                 "scale": 0.001, "roughness": 0.4, "ior": 1.4}
+
+
+def open_scene(path, material=None):
+    """The scene a command names: a scene file (JSON, glTF), a bare mesh (.obj, .ply: framed, lit by the
+    default rig, in ``material`` or MESH_MATERIAL), or the bundled default scene for None (a CLI helper, not
+    ``rtsss.load_scene``, which takes a scene file only)."""
     if path is None:
         from .default_scene import default_scene
 
@@ -266,6 +288,18 @@ def open_scene(path):
         raise CliError(f"{path}: no such scene file")
     from .scene import Scene
 
+    if Path(path).suffix.lower() in (".obj", ".ply"):
+        from .scene.schema import DEFAULT_ENVIRONMENT, DEFAULT_SUN
+        file = Path(path).resolve()
+        scene = Scene.from_dict({"materials": {"material": material or MESH_MATERIAL},
+                                 "shapes": [{"type": "mesh", "file": str(file), "material": "material"}],
+                                 "lights": [{"type": "constant", "radiance": DEFAULT_ENVIRONMENT},
+                                            {"type": "directional", **DEFAULT_SUN}]}, base_dir=file.parent)
+        scene.source = str(path)
+        scene.input_files.insert(0, file)
+        return scene
+    if material is not None:
+        raise CliError("--material applies to a bare mesh (.obj, .ply); a scene file names its own materials")
     return Scene.from_file(path)
 
 
@@ -350,7 +384,7 @@ def cmd_render(args) -> int:
     exr_path, png_path = output_paths(args.output, scene_stem(args.scene))
     render = _renderer()
     imageio.check_writers()
-    scene = open_scene(args.scene)
+    scene = open_scene(args.scene, args.material)
     Interrupts.check()
     override_film(scene, args.width, args.height)
     check_outputs([p for p in (exr_path, png_path) if p is not None], getattr(scene, "input_files", ()))
