@@ -96,7 +96,9 @@ def test_profile_sample_matches_pdf_and_is_unbiased(rng, subtract):
     u = rng.random((N, 3))
     s = lib.sample_profile(**kw, u_channel=u[:, 0], u_radius=u[:, 1], u_phi=u[:, 2])
     assert np.all((s.r >= 0) & (s.r <= p.r_max * (1 + 1e-6)))
-    assert np.all((s.phi >= 0) & (s.phi < 2 * np.pi))
+    # phi = 2 pi u_phi for u_phi in [0, 1]: a float64 u within 2^-25 of 1 becomes 1.0f when packed (1 in
+    # ~2e7 draws; 400,000 per run made this fail now and then with "< 2 pi"), and then phi = float32(2 pi).
+    assert np.all((s.phi >= 0) & (s.phi <= np.float32(2 * np.pi)))
     assert np.allclose(s.pdf_area, lib.pdf_profile_area(**kw, r=s.r), rtol=1e-5)
     # Radii follow the channel-mixture density.
     edges = np.concatenate([[0], np.geomspace(1e-4 * p.r_max, p.r_max, 40)])
