@@ -291,6 +291,17 @@ def test_a_failed_write_leaves_no_temporary(tmp_path, monkeypatch):
 
 
 # ------------------------------------------------------------------------------------------------ interrupts
+def render_in_process(scene, out, monkeypatch) -> int:
+    """`rtsss render SCENE -o OUT` through cli.main in this process, its signal handlers put back after."""
+    monkeypatch.setattr(cli.Interrupts, "requested", False)
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        return cli.main(["render", str(scene), "-o", str(out)])
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def test_ctrl_c_during_the_write_finishes_it_then_exits_130(tmp_path, monkeypatch, capsys):
     scene = write_scene(tmp_path, BASE)
     real = imageio.write_exr
@@ -301,13 +312,7 @@ def test_ctrl_c_during_the_write_finishes_it_then_exits_130(tmp_path, monkeypatc
         real(path, aovs, **kw)
 
     monkeypatch.setattr(imageio, "write_exr", interrupted_write)
-    monkeypatch.setattr(cli.Interrupts, "requested", False)
-    previous = signal.getsignal(signal.SIGINT)
-    try:
-        rc = cli.main(["render", str(scene), "-o", str(tmp_path / "o.exr")])
-    finally:
-        signal.signal(signal.SIGINT, previous)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    rc = render_in_process(scene, tmp_path / "o.exr", monkeypatch)
     assert rc == 130
     assert set(imageio.read_exr(tmp_path / "o.exr")) >= {"color"} and (tmp_path / "o.png").exists()
     assert "finishing the write" in capsys.readouterr().err
@@ -327,13 +332,7 @@ def test_a_swallowed_ctrl_c_while_loading_still_stops(tmp_path, monkeypatch, cap
         return real(path, *rest)
 
     monkeypatch.setattr(cli, "open_scene", loading_swallows)
-    monkeypatch.setattr(cli.Interrupts, "requested", False)
-    previous = signal.getsignal(signal.SIGINT)
-    try:
-        rc = cli.main(["render", str(scene), "-o", str(tmp_path / "o.exr")])
-    finally:
-        signal.signal(signal.SIGINT, previous)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    rc = render_in_process(scene, tmp_path / "o.exr", monkeypatch)
     assert rc == 130 and not (tmp_path / "o.exr").exists()
     assert "interrupted" in capsys.readouterr().err
 
@@ -423,9 +422,8 @@ print("finite")
 
 
 def render_core_scene(core):
-    from rtsss.rendering import render as render_core
-    sys.path.insert(0, os.path.dirname(__file__))
     from render_util import CoreScene
+    from rtsss.rendering import render as render_core
     return render_core(CoreScene(core), spp=2, integrator="path")
 
 

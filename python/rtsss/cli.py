@@ -408,7 +408,10 @@ def cmd_render(args) -> int:
         png = None if hdr else imageio.to_srgb8(result.color, exposure=args.exposure, tonemap=args.tonemap)
         if exr_path is not None:   # (the tone mapping above comes before any write)
             imageio.write_exr(exr_path, result.aovs, metadata=result.metadata())
-        imageio.write_hdr(png_path, result.color) if hdr else imageio.write_png_srgb8(png_path, png)
+        if hdr:
+            imageio.write_hdr(png_path, result.color)
+        else:
+            imageio.write_png_srgb8(png_path, png)
     _print_summary(result, exr_path, png_path, spp)
     if result.stopped and args.time_limit is not None and not ctrl_c.requested:
         print(f"rtsss: time limit of {args.time_limit:g} s reached after {result.spp} of {spp} samples per pixel",
@@ -522,17 +525,20 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"rtsss: warning: {message}", file=sys.stderr)
 
 
+def _interrupted() -> int:
+    print("\nrtsss: interrupted", file=sys.stderr)
+    return EXIT_STOPPED
+
+
 def main(argv=None) -> int:
     previous = Interrupts.install()
     try:
         return _main(argv)
     except KeyboardInterrupt:   # before the command's own handling (parsing, imports)
-        print("\nrtsss: interrupted", file=sys.stderr)
-        return EXIT_STOPPED
+        return _interrupted()
     except Exception:
         if Interrupts.requested:   # a Ctrl-C inside an import can leave a module half-made (numpy: ImportError)
-            print("\nrtsss: interrupted", file=sys.stderr)
-            return EXIT_STOPPED
+            return _interrupted()
         raise
     finally:
         Interrupts.restore(previous)
@@ -555,13 +561,11 @@ def _main(argv=None) -> int:
             return 0
         except _ERRORS as e:
             if Interrupts.requested:   # a library turned the Ctrl-C into another error (OpenEXR: ImportError)
-                print("\nrtsss: interrupted", file=sys.stderr)
-                return EXIT_STOPPED
+                return _interrupted()
             print(f"rtsss: error: {_error_message(e)}", file=sys.stderr)
             return EXIT_ERROR
         except KeyboardInterrupt:
-            print("\nrtsss: interrupted", file=sys.stderr)
-            return EXIT_STOPPED
+            return _interrupted()
 
 
 if __name__ == "__main__":

@@ -420,7 +420,10 @@ def write_png_srgb8(path, rgb8) -> None:
     _check_writable_folder(path)
     jpeg = Path(path).suffix.lower() in (".jpg", ".jpeg")
     with _atomic_target(path) as tmp:
-        image.save(tmp, format="JPEG", quality=95) if jpeg else image.save(tmp, format="PNG")
+        if jpeg:
+            image.save(tmp, format="JPEG", quality=95)
+        else:
+            image.save(tmp, format="PNG")
 
 
 def write_hdr(path, color) -> None:

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "options.h"
+#include "scene_input.h"
 
 namespace rtsss::render {
 
@@ -26,11 +27,8 @@ void check_camera(const CameraInput& cam) {
                            std::to_string(kMaxPixels) + " pixels");
     if (!(cam.fov > 0.f && cam.fov < 180.f)) fail_at("camera.fov", "must be in (0, 180)");
     for (int i = 0; i < 3; ++i) {
-        const std::string idx = "[" + std::to_string(i) + "]";
-        if (!(fabsf(cam.position[i]) <= kMaxCoordinate))
-            fail_at("camera.position" + idx, "out of range: expected a coordinate within +-1e8 m (options.h, kMaxCoordinate)");
-        if (!(fabsf(cam.look_at[i]) <= kMaxCoordinate))
-            fail_at("camera.look_at" + idx, "out of range: expected a coordinate within +-1e8 m (options.h, kMaxCoordinate)");
+        check_coordinate(cam.position[i], at("camera.position", size_t(i)));
+        check_coordinate(cam.look_at[i], at("camera.look_at", size_t(i)));
     }
     const Vec3 fwd = cam.look_at - cam.position;
     if (!(length(fwd) > 0.f) || !(length(cross(fwd, cam.up)) > 0.f)) fail_at("camera", "degenerate view (look_at = position, or up parallel to the view)");
@@ -126,10 +124,7 @@ void SceneData::add_mesh(const MeshInput& mi, const std::string& path) {
     if (!mi.normals.empty() && mi.normals.size() != mi.positions.size())
         throw std::invalid_argument(path + ".normals: expected one normal per vertex");
     if (!mi.uvs.empty() && mi.uvs.size() / 2 != nv) throw std::invalid_argument(path + ".uvs: expected one uv per vertex");
-    for (float v : mi.positions)
-        if (!(fabsf(v) <= kMaxCoordinate))
-            throw std::invalid_argument(path + ".positions: a coordinate beyond +-1e8 m or not finite "
-                                               "(options.h, kMaxCoordinate)");
+    for (float v : mi.positions) check_coordinate(v, path + ".positions");
     for (int i = 0; i < 3; ++i)
         if (!(mi.emission[i] >= 0.f && mi.emission[i] <= kMaxRadiance))
             throw std::invalid_argument(path + ".emission: expected in [0, 1e20] (options.h, kMaxRadiance)");

@@ -22,14 +22,17 @@ std::string show(float v) {
     return b;
 }
 
-// The world-space bounds of options.h: a coordinate or a length within +-kMaxCoordinate, an emitted
-// quantity within [0, kMaxRadiance].
+}  // namespace
+
 void check_coordinate(float v, const std::string& path) {
     check_finite(v, path);
     if (!(fabsf(v) <= kMaxCoordinate))
         fail(path, show(v) + " is out of range: expected a coordinate within +-" + show(kMaxCoordinate) + " m");
 }
 
+namespace {
+
+// The emitted bound of options.h: an emitted quantity at most kMaxRadiance.
 void check_emitted(Spectrum c, const std::string& path) {
     for (int i = 0; i < 3; ++i) {
         check_finite(c[i], path);

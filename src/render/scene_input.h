@@ -73,4 +73,8 @@ struct LightDesc {
 // std::invalid_argument naming `path` and the field.
 Light prepare_light(const LightDesc& d, const std::string& path);
 
+// The world-space bound of options.h: `v` finite and within +-kMaxCoordinate, or std::invalid_argument
+// naming `path`, the value and the bound. Every front end's coordinates and lengths pass through it.
+void check_coordinate(float v, const std::string& path);
+
 }  // namespace rtsss::render

@@ -62,19 +62,9 @@ def write_inputs(folder: Path, rng: np.random.Generator):
     (folder / "cyl.glb").write_bytes(trimesh.Scene(trimesh.creation.cylinder(0.2, 0.5, sections=8)).export(
         file_type="glb"))
     env = (rng.random((8, 16, 3)) * 2).astype(np.float32)
-    write_hdr(folder / "sky.hdr", env)
+    imageio.write_hdr(folder / "sky.hdr", env)
     imageio.write_exr(folder / "sky.exr", {"color": env})
     Image.fromarray((rng.random((8, 8, 3)) * 255).astype(np.uint8)).save(folder / "tex.png")
-
-
-def write_hdr(path: Path, img: np.ndarray):
-    """A flat (not run-length encoded) Radiance RGBE file."""
-    h, w, _ = img.shape
-    m = img.max(axis=2)
-    e = np.where(m > 1e-32, np.ceil(np.log2(np.maximum(m, 1e-32))), -128).astype(np.int32)
-    scale = np.where(m > 1e-32, 256.0 / np.exp2(e), 0.0)
-    rgbe = np.concatenate([np.clip(img * scale[..., None], 0, 255), (e + 128)[..., None]], axis=2).astype(np.uint8)
-    path.write_bytes(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n" + f"-Y {h} +X {w}\n".encode() + rgbe.tobytes())
 
 
 def base_scene() -> dict:
