@@ -32,6 +32,21 @@ def test_flip_when_available(rng):
     assert compare_images(a * 2, a).flip > 0.05
 
 
+def test_flip_of_a_mostly_black_reference_ignores_residues_of_1e_6(rng):
+    """A reference that is 70% black: HDR-FLIP's own exposure range then reaches ~24 stops above the image, and
+    values of 1e-6 on the black (a denoiser's residue) dominated the score (0.17 against 0.02); compare takes
+    the range of the lit pixels there, so the residue counts for nothing and real errors still count."""
+    pytest.importorskip("flip_evaluator")
+    ref = np.zeros((64, 64, 3))
+    ref[20:40] = rng.uniform(0.2, 0.6, (20, 64, 3))
+    residue = ref + np.where(ref == 0, 1e-6, 0)
+    c = compare_images(residue, ref)
+    assert c.flip < 1e-3 and "black" in c.flip_note
+    assert compare_images(ref * 1.5, ref).flip > 0.02
+    lit = ref + 0.1
+    assert compare_images(lit + np.where(ref == 0, 1e-6, 0), lit).flip_note == ""   # its own range otherwise
+
+
 def test_errors_and_images(rng):
     with pytest.raises(ValueError, match="sizes differ"):
         compare_images(np.zeros((4, 4, 3)), np.zeros((4, 5, 3)))

@@ -54,3 +54,21 @@ def test_gpu_hits_match_embree():
     te, ie, _ = _core.trace_rays(s.to_core(), opts, o, d, 1e30, False, 1, "cpu")
     same = (ig == ie) | (np.abs(tg - te) <= 1e-4 * np.maximum(np.abs(te), 1e-30))
     assert same.mean() > 1 - 1e-4
+
+
+@needs_gpu
+def test_gpu_adaptive_sampling_follows_the_cpu_rule():
+    """Adaptive sampling on the GPU (adaptive.h, the CPU loop's rule): each pixel is the GPU's own fixed-spp
+    render of its sample count, bit for bit, and the counts agree with the CPU's to within the float sums'
+    differences (a pixel near the threshold may stop a check earlier or later)."""
+    s = small_scene(48)
+    a = render(s, spp=64, seed=3, device="cuda", adaptive_threshold=0.05)
+    n = a.aovs["sample_count"][..., 0]
+    counts = np.unique(n)
+    assert len(counts) >= 2 and a.stats["adaptive_checks"] >= 1, counts
+    for k in (counts[0], counts[-1]):
+        fixed = render(s, spp=int(k), seed=3, device="cuda")
+        m = n == k
+        assert np.array_equal(fixed.color[m], a.color[m]), k
+    cpu = render(s, spp=64, seed=3, device="cpu", adaptive_threshold=0.05).aovs["sample_count"][..., 0]
+    assert np.mean(cpu == n) > 0.9 and abs(cpu.mean() - n.mean()) < 0.05 * cpu.mean()

@@ -39,41 +39,6 @@ class CliError(Exception):
 
 
 # --------------------------------------------------------------------------------------------------------------------
-# The self-check
-
-
-def _selfcheck() -> int:
-    """Quick numerical self-check of the material library (seconds)."""
-    import numpy as np
-
-    from . import lib, validation
-
-    rng = np.random.default_rng()
-    checks = []
-    # The profile integrates to its albedo.
-    A, d = 0.8, 0.37
-    r = np.geomspace(1e-6, 60 * d, 200001)
-    integral = np.trapezoid(lib.burley_profile(r, A, d) * 2 * np.pi * r, r)
-    checks.append(("Burley profile integrates to A", abs(integral - A) < 2e-3 * A))
-    # HG mean cosine is g.
-    g = 0.7
-    cos = lib.sample_hg_cos_theta(rng.random(400000), g)
-    checks.append(("HG mean cosine equals g", abs(cos.mean() - g) < 5 * cos.std() / np.sqrt(cos.size)))
-    # Albedo mapping round-trips.
-    c = np.linspace(0, 1, 101)
-    back = lib.transmission_color_from_albedo(lib.single_scattering_albedo(c, 0.3), 0.3)
-    checks.append(("albedo mapping round-trips", float(np.max(np.abs(back - c))) < 2e-3))
-    # A small searchlight walk agrees with the profile's total albedo order of magnitude.
-    sl = validation.searchlight(0.99, photons=20000, threads=1)
-    checks.append(("searchlight walk runs", 0.5 < sl.reflectance < 1.0))
-    ok = True
-    for name, passed in checks:
-        print(f"  [{'ok' if passed else 'FAIL'}] {name}")
-        ok &= bool(passed)
-    return 0 if ok else 1
-
-
-# --------------------------------------------------------------------------------------------------------------------
 # Arguments
 
 
@@ -159,14 +124,9 @@ def _add_export_parser(sub):
     export.set_defaults(run=cmd_export)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+def _add_render_parser(sub):
     from .imageio import TONEMAPS
     from .rendering import INTEGRATORS
-
-    parser = _Parser(prog="rtsss", description="Ray-traced subsurface scattering.")
-    parser.add_argument("--version", action="version", version=f"rtsss {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     render = sub.add_parser("render", help="render a scene to an EXR (all AOVs) and a PNG",
                             description="Render SCENE (default: the bundled default scene) to OUT, an OpenEXR "
@@ -190,6 +150,14 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--height", type=_positive_int, metavar="H", help="override the film height")
     render.add_argument("--time-limit", type=_positive_float, default=None, metavar="SECONDS",
                         help="stop after this many seconds (at least one pass) and write what was rendered")
+    render.add_argument("--adaptive", type=_positive_float, default=None, metavar="THRESHOLD",
+                        help="adaptive sampling: a pixel stops once its relative noise is below THRESHOLD (e.g. "
+                             "0.02), up to --spp samples (the option adaptive_threshold)")
+    render.add_argument("--min-spp", type=_positive_int, default=None, metavar="N",
+                        help="adaptive sampling: samples every pixel gets first (default spp/8, at least 16)")
+    render.add_argument("--denoise", action="store_true",
+                        help="denoise with Intel Open Image Denoise (pyoidn) into the layer 'denoised' (the raw "
+                             "colour is kept); the PNG, JPEG and HDR show the denoised image")
     render.add_argument("--exposure", type=_exposure, default=0.0, metavar="E",
                         help="PNG exposure in stops (default 0)")
     render.add_argument("--tonemap", choices=TONEMAPS, default="aces", help="PNG tone mapping (default aces)")
@@ -201,6 +169,16 @@ def build_parser() -> argparse.ArgumentParser:
                         help="integrator option, VALUE a JSON literal (true, 4, 0.01, normal); repeatable; "
                              "see docs/renderer.md or python -m rtsss.options")
     render.set_defaults(run=cmd_render)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    parser = _Parser(prog="rtsss", description="Ray-traced subsurface scattering.")
+    parser.add_argument("--version", action="version", version=f"rtsss {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    _add_render_parser(sub)
 
     info = sub.add_parser("info", help="describe a scene", description="Print a summary of SCENE.")
     info.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (JSON); default: the bundled scene")
@@ -381,6 +359,12 @@ def cmd_render(args) -> int:
     from . import imageio
 
     options = dict(PRESETS.get(args.preset or "", {}), **parse_options(args.opt))
+    if args.adaptive is not None:
+        options["adaptive_threshold"] = args.adaptive
+    if args.min_spp is not None:
+        if options.get("adaptive_threshold", 0) <= 0:
+            raise CliError("--min-spp: applies to adaptive sampling only; give --adaptive THRESHOLD too")
+        options["adaptive_min_spp"] = args.min_spp
     exr_path, png_path = output_paths(args.output, scene_stem(args.scene))
     render = _renderer()
     imageio.check_writers()
@@ -395,7 +379,8 @@ def cmd_render(args) -> int:
         progress = ProgressReporter(sys.stderr, width * height * spp, stop=lambda: ctrl_c.requested)
         try:
             result = render(scene, spp=args.spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
-                            progress=progress, **({"time_limit": args.time_limit} if args.time_limit else {}),
+                            progress=progress, **({"denoise": True} if args.denoise else {}),
+                            **({"time_limit": args.time_limit} if args.time_limit else {}),
                             **(dict(options, device="cuda") if args.device == "cuda" else options))
         finally:
             progress.finish()
@@ -405,11 +390,11 @@ def cmd_render(args) -> int:
         return EXIT_STOPPED
     with Interrupts.writing():
         hdr = png_path.suffix.lower() == ".hdr"
-        png = None if hdr else imageio.to_srgb8(result.color, exposure=args.exposure, tonemap=args.tonemap)
+        png = None if hdr else imageio.to_srgb8(result.image, exposure=args.exposure, tonemap=args.tonemap)
         if exr_path is not None:   # (the tone mapping above comes before any write)
             imageio.write_exr(exr_path, result.aovs, metadata=result.metadata())
         if hdr:
-            imageio.write_hdr(png_path, result.color)
+            imageio.write_hdr(png_path, result.image)
         else:
             imageio.write_png_srgb8(png_path, png)
     _print_summary(result, exr_path, png_path, spp)
@@ -428,17 +413,26 @@ def cmd_render(args) -> int:
 def _print_summary(result, exr_path, png_path, requested_spp):
     height, width = result.color.shape[:2]
     aovs = ", ".join(result.aovs)
-    rate = width * height * result.spp / result.seconds if result.seconds > 0 else 0.0
+    counts = result.aovs.get("sample_count")
+    samples = float(counts.sum()) if counts is not None else float(width * height * result.spp)
+    rate = samples / result.seconds if result.seconds > 0 else 0.0
     if exr_path is not None:
         print(f"wrote {exr_path} ({aovs})")
     print(f"wrote {png_path}")
     spp = f"{result.spp} spp" if result.spp == requested_spp else f"{result.spp} of {requested_spp} spp"
+    if counts is not None:
+        spp = (f"adaptive: {samples / (width * height):.1f} spp on average ({int(counts.min())} to "
+               f"{int(counts.max())}, of {requested_spp})")
     print(f"{width}x{height}, {spp}, integrator {result.integrator}, {result.seconds:.2f} s "
           f"({format_rate(rate)} samples/s)")
     st = getattr(result, "stats", None) or {}
     if st.get("mean_frame_ms"):  # GPU: progressive frames of one sample per pixel
         print(f"{st['device']}: {st['mean_frame_ms']:.2f} ms per frame ({1000.0 / st['mean_frame_ms']:.1f} frames/s), "
               f"BVH build {st['build_ms']:.0f} ms, {st['device_bytes'] / 2**20:.0f} MiB on the device")
+    if result.denoiser:
+        d = result.denoiser
+        print(f"denoised with Open Image Denoise {d['oidn']} on the {d['device'].upper()} ({d['inputs']}) in "
+              f"{d['seconds']:.2f} s")
 
 
 def cmd_info(args) -> int:
@@ -497,9 +491,10 @@ def cmd_options(args) -> int:
 
 def cmd_selfcheck(args) -> int:
     from . import __version__
+    from .selfcheck import selfcheck
 
     print(f"rtsss {__version__}: material library self-check")
-    return _selfcheck()
+    return selfcheck()
 
 
 # --------------------------------------------------------------------------------------------------------------------

@@ -33,7 +33,7 @@ class Comparison:
     mean_relative_error_all: float
     flip: float | None = None      # mean HDR-FLIP, if flip-evaluator is installed
     shape: list = field(default_factory=list)
-    flip_note: str = ""            # why flip is None
+    flip_note: str = ""            # why flip is None, or how it was computed
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), indent=2)
@@ -46,8 +46,8 @@ class Comparison:
                  "mean relative err  " + "  ".join(f"{c} {v:.4g}" for c, v in zip(ch, self.mean_relative_error))
                  + f"  all {self.mean_relative_error_all:.4g}",
                  "RMSE               " + "  ".join(f"{c} {v:.4g}" for c, v in zip(ch, self.rmse))]
-        lines.append(f"HDR-FLIP           {self.flip:.4g}" if self.flip is not None
-                     else f"HDR-FLIP           ({self.flip_note or 'not computed'})")
+        lines.append(f"HDR-FLIP           {self.flip:.4g}" + (f"  ({self.flip_note})" if self.flip_note else "")
+                     if self.flip is not None else f"HDR-FLIP           ({self.flip_note or 'not computed'})")
         return "\n".join(lines)
 
 
@@ -84,11 +84,29 @@ def compare_images(test, reference, with_flip: bool = True) -> Comparison:
             # and flip-evaluator then exits the whole process (status 255, issue 11).
             note = "undefined: the reference has no positive pixel"
         elif flip_evaluator is not None:
-            _, flip, _ = flip_evaluator.evaluate(np.maximum(r, 0).astype(np.float32),
-                                                 np.maximum(t, 0).astype(np.float32), "HDR")
-            flip, note = float(flip), ""
+            ref32 = np.maximum(r, 0).astype(np.float32)
+            params, note = _flip_exposures(flip_evaluator, ref32)
+            _, flip, _ = flip_evaluator.evaluate(ref32, np.maximum(t, 0).astype(np.float32), "HDR",
+                                                 parameters=params)
+            flip = float(flip)
     return Comparison(rrmse.tolist(), mre.tolist(), rmse.tolist(), float(np.sqrt(rel2.mean())),
                       float(np.abs(d).mean() / max(np.abs(r).mean(), 1e-12)), flip, list(t.shape), note)
+
+
+def _flip_exposures(flip_evaluator, ref32):
+    """HDR-FLIP's exposure range: its own (from the reference's median and maximum luminance), except where
+    half the reference or more is black. Its median is then 0 and the range reaches ~24 stops above the
+    image, where differences of 1e-6 (a denoiser's residue on a black background) count as fully visible: a
+    denoised 16-spp render scored 0.17 against 0.02 raw. There the range is the one of the lit pixels (FLIP
+    run on those alone gives it), and the note says so."""
+    lum = ref32.sum(axis=2)
+    if np.median(lum) > 0 or not np.any(lum > 0):
+        return {}, ""
+    lit = ref32[lum > 0][None]
+    _, _, used = flip_evaluator.evaluate(lit, lit, "HDR")
+    params = {k: used[k] for k in ("startExposure", "stopExposure", "numExposures")}
+    return params, (f"the reference is {np.mean(lum == 0):.0%} black: HDR-FLIP's exposures "
+                    f"({params['startExposure']:.2f} to {params['stopExposure']:.2f} stops) from its lit pixels")
 
 
 def error_heatmap(test, reference, vmax: float = 0.5) -> np.ndarray:

@@ -39,6 +39,12 @@ class RenderResult:
     stats: dict = field(default_factory=dict)  # CUDA: device name, frame times (ms), device memory
     seed: int = 0
     options: dict = field(default_factory=dict)  # the integrator options it was rendered with
+    denoiser: dict = field(default_factory=dict)  # denoise=True: what denoised it (rtsss.denoiser), and how long
+
+    @property
+    def image(self) -> np.ndarray:
+        """The image to show: the ``denoised`` layer where the render was denoised, else the raw ``color``."""
+        return self.aovs.get("denoised", self.color)
 
     def __repr__(self) -> str:
         h, w = self.color.shape[:2]
@@ -46,24 +52,31 @@ class RenderResult:
                 f"{self.integrator}, {self.device}, {self.seconds:.2f} s, layers {', '.join(self.aovs)}>")
 
     def _repr_png_(self) -> bytes:
-        """The colour, tone-mapped as ``rtsss render`` writes its PNG (Jupyter shows it)."""
+        """The image (denoised where it was), tone-mapped as ``rtsss render`` writes its PNG (Jupyter shows it)."""
         import io
 
         from PIL import Image
 
         from .imageio import to_srgb8
         buf = io.BytesIO()
-        Image.fromarray(to_srgb8(self.color)).save(buf, format="PNG")
+        Image.fromarray(to_srgb8(self.image)).save(buf, format="PNG")
         return buf.getvalue()
 
     def metadata(self) -> dict:
         """What produced the image, for the EXR header (``imageio.write_exr(..., metadata=)``)."""
         from ._core import __version__
-        return {"software": f"rtsss {__version__}", "rtsss:integrator": self.integrator, "rtsss:spp": int(self.spp),
+        meta = {"software": f"rtsss {__version__}", "rtsss:integrator": self.integrator, "rtsss:spp": int(self.spp),
                 "rtsss:seed": str(self.seed), "rtsss:device": self.device, "rtsss:seconds": float(self.seconds),
                 "rtsss:stopped": int(self.stopped),
                 "rtsss:options": json.dumps({k: v for k, v in self.options.items()
                                              if k not in ("spp", "seed", "integrator")}, sort_keys=True, default=str)}
+        if "sample_count" in self.aovs:
+            meta["rtsss:mean_spp"] = float(np.mean(self.aovs["sample_count"]))
+        if self.denoiser:
+            d = self.denoiser
+            meta["rtsss:denoiser"] = (f"Open Image Denoise {d['oidn']} (pyoidn), {d['device']}, {d['inputs']}, "
+                                      f"quality {d['quality']}, {d['seconds']:.3f} s; layer 'denoised'")
+        return meta
 
 
 _DELTA_LIGHTS = ("directional", "point", "spot")
@@ -87,6 +100,9 @@ def _warn_blind_delta_lights(core, opts):
 # Peak host memory of a render per pixel: 300 bytes measured at 2048 x 2048 on the CPU for every integrator,
 # in Python and through the CLI with its EXR and PNG (bench/RESULTS.md, "Memory"); 320 with a margin.
 BYTES_PER_PIXEL = 320
+# Adaptive sampling's buffers (src/render/render.cpp): the even passes' colour (24 bytes), two activity masks (2),
+# the errors (4), the sample counts (4) and their output layer (4 + 4 in Python): 42, 48 with a margin.
+ADAPTIVE_BYTES_PER_PIXEL = 48
 
 
 def available_memory() -> int | None:
@@ -115,19 +131,21 @@ def available_memory() -> int | None:
     return min(found) if found else None
 
 
-def check_memory(width: int, height: int, available: int | None = None):
+def check_memory(width: int, height: int, available: int | None = None, adaptive: bool = False):
     """Refuses, before any work, a film whose render would not fit in memory (a render at the documented
-    limit of 2^27 pixels needs ~43 GB, and died after 33 s under a 12 GB cap: issue 11)."""
-    need = int(width) * int(height) * BYTES_PER_PIXEL
+    limit of 2^27 pixels needs ~43 GB, and died after 33 s under a 12 GB cap: issue 11). Adaptive sampling
+    adds its buffers (ADAPTIVE_BYTES_PER_PIXEL)."""
+    per_pixel = BYTES_PER_PIXEL + (ADAPTIVE_BYTES_PER_PIXEL if adaptive else 0)
+    need = int(width) * int(height) * per_pixel
     have = available_memory() if available is None else available
     if have is not None and need > have:
         raise MemoryError(f"film: {width} x {height} = {width * height} pixels needs about {need / 1e9:.2g} GB to "
-                          f"render ({BYTES_PER_PIXEL} bytes per pixel), and {max(have, 0) / 1e9:.2g} GB is available: "
+                          f"render ({per_pixel} bytes per pixel), and {max(have, 0) / 1e9:.2g} GB is available: "
                           f"render a smaller film")
 
 
 def render(scene, *, spp: int | None = None, integrator: str | None = None, seed: int = 0, threads: int = 0,
-           progress=None, time_limit: float | None = None, **options) -> RenderResult:
+           progress=None, time_limit: float | None = None, denoise: bool = False, **options) -> RenderResult:
     """Renders `scene` (an ``rtsss.Scene``) and returns a RenderResult.
 
     spp and integrator default to the scene's film and integrator settings;
@@ -139,7 +157,13 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     (seconds) stops it the same way once that much time has passed: passes
     of one sample per pixel are rendered until the limit (at least one) or
     until spp. The image is a pure function of (scene, options, seed, passes
-    done): the thread count does not change it.
+    done): the thread count does not change it. ``denoise=True`` runs Intel
+    Open Image Denoise (``rtsss.denoiser``, needs pyoidn) on the colour with
+    the albedo and normal AOVs, on the render's device, into the extra layer
+    ``denoised``; ``color`` stays raw, and ``result.image`` is the denoised
+    one. Adaptive sampling: the options ``adaptive_threshold`` and
+    ``adaptive_min_spp`` (docs/renderer.md); the layer ``sample_count``
+    then holds each pixel's passes.
     """
     from . import _core
 
@@ -151,8 +175,13 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     if time_limit is not None and not (isinstance(time_limit, (int, float)) and not isinstance(time_limit, bool)
                                        and math.isfinite(time_limit) and time_limit > 0):
         raise ValueError(f"time_limit = {time_limit!r} is out of range: expected seconds, finite, > 0")
+    if not isinstance(denoise, bool):
+        raise ValueError(f"denoise = {denoise!r}: expected True or False")
+    if denoise:
+        from .denoiser import _pyoidn
+        _pyoidn()   # before the render, not after it
     core = scene.to_core()
-    check_memory(core["camera"]["width"], core["camera"]["height"])
+    check_memory(core["camera"]["width"], core["camera"]["height"], adaptive=opts["adaptive_threshold"] > 0)
     _warn_blind_delta_lights(core, opts)
     t0 = time.perf_counter()
     if time_limit is not None:
@@ -161,9 +190,14 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
         out = _core.render(core, opts, callback)
     seconds = time.perf_counter() - t0
     aovs = {k: v for k, v in out.items() if isinstance(v, np.ndarray)}
+    info = {}
+    if denoise and int(out["spp"]) > 0:
+        from .denoiser import denoise as run_denoiser
+        aovs["denoised"] = run_denoiser(aovs["color"], aovs["albedo"], aovs["normal"], device=opts["device"],
+                                        info=info)
     return RenderResult(color=aovs["color"], aovs=aovs, spp=int(out["spp"]), seconds=seconds, integrator=integ,
                         stopped=bool(out["stopped"]), device=opts["device"], stats=dict(out.get("cuda", {})),
-                        seed=int(seed), options=dict(opts))
+                        seed=int(seed), options=dict(opts), denoiser=info)
 
 
 def _with_time_limit(progress, deadline: float):

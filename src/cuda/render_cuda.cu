@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../render/adaptive.h"
 #include "../render/bvh.h"
 #include "../render/path.h"
 
@@ -55,6 +56,12 @@ BvhView upload_bvh(DeviceArena& arena, const Bvh& bvh) {
 
 struct Accum {
     float *color, *albedo, *normal, *emission, *depth, *comp;  // comp: 4 x 3 per pixel
+    // Adaptive sampling only (else null): the colour of the even passes, which pixels sample on, the last
+    // error of each pixel and the passes each stopped pixel got (adaptive.h).
+    float* even = nullptr;
+    unsigned char* active = nullptr;
+    float* err = nullptr;
+    int* samples = nullptr;
 };
 
 // The BVH tracer with per-thread counts of its queries (the counted pass).
@@ -82,10 +89,12 @@ __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uin
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
     const size_t pix = size_t(y) * size_t(s.width) + size_t(x);
+    if (acc.active && acc.active[pix] == kPixelStopped) return;
     const BvhTracer tracer{bvh};
     const Integrator<BvhTracer, Policy> integ{s, tracer, opt};
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     for (int c = 0; c < 3; ++c) {
+        if (acc.even && (pass & 1) == 0) acc.even[3 * pix + c] += ps.color[c];
         acc.color[3 * pix + c] += ps.color[c];
         acc.albedo[3 * pix + c] += ps.albedo[c];
         acc.normal[3 * pix + c] += ps.normal[c];
@@ -93,6 +102,28 @@ __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uin
         for (int k = 0; k < 4; ++k) acc.comp[(size_t(k) * size_t(s.width) * size_t(s.height) + pix) * 3 + c] += ps.component[k][c];
     }
     acc.depth[pix] += ps.depth;
+}
+
+// Adaptive sampling's check after n passes, in two launches (so that no pixel reads a neighbour's error of this
+// check before it is written): the errors of the sampling pixels, then which of them stop; n_active counts
+// those that sample on.
+__global__ void adaptive_errors(Accum acc, int W, int H, int n, double floor) {
+    const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
+    if (x >= W || y >= H) return;
+    const size_t p = size_t(y) * size_t(W) + size_t(x);
+    if (acc.active[p] != kPixelStopped) acc.err[p] = adaptive_pixel_error(acc.color + 3 * p, acc.even + 3 * p, n, floor);
+}
+
+__global__ void adaptive_stops(Accum acc, int W, int H, int n, float threshold, unsigned* n_active) {
+    const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
+    if (x >= W || y >= H) return;
+    const size_t p = size_t(y) * size_t(W) + size_t(x);
+    const unsigned char state = acc.active[p];
+    if (state == kPixelStopped) return;
+    const unsigned char next = adaptive_next_state(state, adaptive_below(acc.err, W, H, x, y, threshold));
+    acc.active[p] = next;
+    if (next == kPixelStopped) acc.samples[p] = n;
+    else atomicAdd(n_active, 1u);
 }
 
 // One pass that only counts the queries (its image is discarded).
@@ -188,17 +219,58 @@ Accum alloc_accum(DeviceArena& arena, size_t N) {
     return acc;
 }
 
+// Adaptive sampling's buffers (adaptive.h): every pixel sampling, no error yet.
+void alloc_adaptive(DeviceArena& arena, Accum& acc, size_t N) {
+    acc.even = arena.alloc<float>(3 * N);
+    acc.active = arena.alloc<unsigned char>(N);
+    acc.err = arena.alloc<float>(N);
+    acc.samples = arena.alloc<int>(N);
+    check(cudaMemset(acc.even, 0, 3 * N * sizeof(float)), "cudaMemset");
+    check(cudaMemset(acc.active, kPixelSampling, N), "cudaMemset");
+    check(cudaMemset(acc.err, 0x7f, N * sizeof(float)), "cudaMemset");  // 3.4e38: above any threshold
+    check(cudaMemset(acc.samples, 0, N * sizeof(int)), "cudaMemset");
+}
+
+// Adaptive sampling's check after `done` passes (adaptive.h); floor: below 0 before the first check, then set
+// (1% of the image's mean then, summed on the host in a fixed order). Returns the pixels that sample on.
+unsigned adaptive_check(DeviceArena& arena, const Accum& acc, int W, int H, int done, float threshold, double& floor,
+                        unsigned*& n_active) {
+    const size_t N = size_t(W) * size_t(H);
+    if (floor < 0.0) {
+        std::vector<float> h(3 * N);
+        check(cudaMemcpy(h.data(), acc.color, h.size() * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        double total = 0.0;
+        for (float v : h) total += double(v);
+        floor = 0.01 * total / (double(done) * double(h.size()));
+        n_active = arena.alloc<unsigned>(1);
+    }
+    check(cudaMemset(n_active, 0, sizeof(unsigned)), "cudaMemset");
+    const dim3 block(16, 8);
+    const dim3 grid(unsigned((W + 15) / 16), unsigned((H + 7) / 8));
+    adaptive_errors<<<grid, block>>>(acc, W, H, done, floor);
+    check(cudaGetLastError(), "adaptive kernel launch");
+    adaptive_stops<<<grid, block>>>(acc, W, H, done, threshold, n_active);
+    check(cudaGetLastError(), "adaptive kernel launch");
+    unsigned h = 0;
+    check(cudaMemcpy(&h, n_active, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+    return h;
+}
+
 // The timed passes of one policy's kernel: frame times into st; the passes done.
+// With adaptive sampling, a check follows the passes it is due after (adaptive.h), outside the frame times.
 template <class Policy>
-int timed_passes(const SceneView& v, const BvhView& bv, const IntegratorOptions& options, int spp, uint64_t seed,
-                 const Accum& acc, const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped) {
+int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
+                 const AdaptiveSchedule& sched, int spp, uint64_t seed, const Accum& acc,
+                 const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped) {
     cudaEvent_t e0, e1;
     check(cudaEventCreate(&e0), "event");
     check(cudaEventCreate(&e1), "event");
     const dim3 block(16, 8);
     const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
     int done = 0;
-    double sum_ms = 0.0, min_ms = 1e30;
+    double sum_ms = 0.0, min_ms = 1e30, floor = -1.0;
+    unsigned* n_active = nullptr;
+    int due = sched.min_spp;  // the pass count of the next adaptive check
     for (int pass = 0; pass < spp; ++pass) {
         check(cudaEventRecord(e0), "event");
         render_pass<Policy><<<grid, block>>>(v, bv, options, seed, pass, acc);
@@ -210,10 +282,17 @@ int timed_passes(const SceneView& v, const BvhView& bv, const IntegratorOptions&
         if (pass == 0) st.first_frame_ms = ms;
         else { sum_ms += ms; min_ms = ms < min_ms ? ms : min_ms; }
         done = pass + 1;
-        if (progress && !progress(done, spp)) {
-            stopped = done < spp;
+        bool converged = false;
+        if (sched.on() && done == due && done < spp) {
+            due = sched.next_check(done);
+            converged = adaptive_check(arena, acc, v.width, v.height, done, sched.threshold, floor, n_active) == 0;
+            ++st.adaptive_checks;
+        }
+        if (progress && !progress(converged ? spp : done, spp)) {
+            stopped = done < spp && !converged;
             break;
         }
+        if (converged) break;
     }
     cudaEventDestroy(e0);
     cudaEventDestroy(e1);
@@ -243,7 +322,8 @@ void count_queries_pass(DeviceArena& arena, const SceneView& v, const BvhView& b
     st.rays_all = h[2];
 }
 
-// The accumulators, averaged over `done` passes, into the host image.
+// The accumulators, averaged over `done` passes (with adaptive sampling: each pixel over its own passes),
+// into the host image.
 RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stopped) {
     const size_t N = size_t(W) * size_t(H);
     RenderOutput out;
@@ -251,11 +331,29 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
     out.height = H;
     out.spp = done;
     out.stopped = stopped;
+    if (acc.samples) {
+        std::vector<unsigned char> active(N);
+        out.sample_count.resize(N);
+        check(cudaMemcpy(active.data(), acc.active, N, cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        check(cudaMemcpy(out.sample_count.data(), acc.samples, N * sizeof(int), cudaMemcpyDeviceToHost),
+              "cudaMemcpy to host");
+        for (size_t p = 0; p < N; ++p)
+            if (active[p] != kPixelStopped) out.sample_count[p] = done;  // those still sampling got every pass
+    }
     const float inv = done > 0 ? 1.f / float(done) : 0.f;
+    // n values per pixel of a buffer of N pixels, sized n * N (the components: 4 such images back to back).
     auto download = [&](const float* d, size_t n) {
         std::vector<float> h(n);
         check(cudaMemcpy(h.data(), d, n * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
-        for (float& x : h) x *= inv;
+        if (out.sample_count.empty()) {
+            for (float& x : h) x *= inv;
+        } else {
+            const size_t per = n % (3 * N) == 0 ? 3 : 1;  // channels per pixel
+            for (size_t i = 0; i < n; ++i) {
+                const int k = out.sample_count[(i / per) % N];
+                h[i] = k > 0 ? h[i] / float(k) : 0.f;
+            }
+        }
         return h;
     };
     out.color = download(acc.color, 3 * N);
@@ -271,13 +369,15 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
 // The whole render with one policy's kernels (integrator.h).
 template <class Policy>
 RenderOutput render_with(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
-                         int spp, uint64_t seed, const std::function<bool(int, int)>& progress, CudaStats& st,
-                         bool count_queries) {
-    const Accum acc = alloc_accum(arena, size_t(v.width) * size_t(v.height));
+                         const AdaptiveSchedule& sched, int spp, uint64_t seed,
+                         const std::function<bool(int, int)>& progress, CudaStats& st, bool count_queries) {
+    const size_t N = size_t(v.width) * size_t(v.height);
+    Accum acc = alloc_accum(arena, N);
+    if (sched.on()) alloc_adaptive(arena, acc, N);
     check(cudaDeviceSynchronize(), "upload");
     st.device_bytes = arena.bytes;
     bool stopped = false;
-    const int done = timed_passes<Policy>(v, bv, options, spp, seed, acc, progress, st, stopped);
+    const int done = timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped);
     if (count_queries && !stopped) count_queries_pass<Policy>(arena, v, bv, options, seed, st);
     return download_film(acc, v.width, v.height, done, stopped);
 }
@@ -296,7 +396,8 @@ bool cuda_available(std::string* why) {
 }
 
 RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries) {
+                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries,
+                         const AdaptiveSchedule& sched) {
     std::string why;
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
     CudaStats st;
@@ -318,12 +419,12 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     st.upload_ms = now_ms() - t0;
     // The kernel of the options, as render.cpp picks it (integrator.h).
     RenderOutput out =
-        options.any_rtxcr() ? render_with<RtxcrStudy>(arena, v, bv, options, spp, seed, progress, st, count_queries)
+        options.any_rtxcr() ? render_with<RtxcrStudy>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries)
         : options.type == IntegratorType::randomwalk
-            ? render_with<RandomWalk>(arena, v, bv, options, spp, seed, progress, st, count_queries)
+            ? render_with<RandomWalk>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries)
         : uses_rough_kernel(options)
-            ? render_with<ProductionRough>(arena, v, bv, options, spp, seed, progress, st, count_queries)
-            : render_with<Production>(arena, v, bv, options, spp, seed, progress, st, count_queries);
+            ? render_with<ProductionRough>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries)
+            : render_with<Production>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries);
     if (stats) *stats = st;
     return out;
 }

@@ -24,6 +24,7 @@ struct CudaStats {
     int bvh_nodes = 0;
     int kernel_registers = 0;     // of the render kernel, per thread
     int kernel_local_bytes = 0;   // its local memory (stack frame), per thread
+    int adaptive_checks = 0;      // adaptive sampling's convergence checks (two small kernels each)
     // Traversals in one extra counted pass (not timed; count_queries):
     // closest-hit, shadow (any-hit) and all-hits (probe) queries.
     uint64_t rays_closest = 0, rays_shadow = 0, rays_all = 0;
@@ -33,9 +34,11 @@ struct CudaStats {
 bool cuda_available(std::string* why);
 
 // count_queries: after the timed passes, one more pass counting the
-// traversal queries into stats (its image is discarded).
+// traversal queries into stats (its image is discarded). sched: adaptive
+// sampling (adaptive.h), the same rule as the CPU loop's.
 RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries = false);
+                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries = false,
+                         const AdaptiveSchedule& sched = {});
 
 // Traces n rays (origins, directions: 3 floats each) on the GPU with the BVH,
 // closest hit (any_hit false) or any hit; writes t (-1 for a miss) and the

@@ -232,8 +232,10 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
             nb::object r = progress(int64_t(done) * int64_t(pixels), int64_t(total) * int64_t(pixels));
             return r.is_none() || nb::cast<bool>(r);
         };
-        if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats, count_queries);
-        else out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer);
+        const AdaptiveSchedule sched =
+            adaptive_schedule(rs.backend.adaptive_threshold, rs.backend.adaptive_min_spp, spp);
+        if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats, count_queries, sched);
+        else out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer, sched);
     }
     nb::dict res;
     const int H = out.height, W = out.width;
@@ -246,6 +248,7 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
         const char* names[4] = {"specular", "diffusion", "transmission", "single_scattering"};
         for (int k = 0; k < 4; ++k) res[names[k]] = image_out(out.component[k], H, W, 3);
     }
+    if (!out.sample_count.empty()) res["sample_count"] = image_out(out.sample_count, H, W, 1);
     res["spp"] = out.spp;
     res["stopped"] = out.stopped;
     if (use_cuda) {
@@ -256,6 +259,7 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
         c["first_frame_ms"] = cuda_stats.first_frame_ms;
         c["mean_frame_ms"] = cuda_stats.mean_frame_ms;
         c["min_frame_ms"] = cuda_stats.min_frame_ms;
+        c["adaptive_checks"] = cuda_stats.adaptive_checks;
         c["device_bytes"] = cuda_stats.device_bytes;
         c["scene_bytes"] = cuda_stats.scene_bytes;
         c["bvh_nodes"] = cuda_stats.bvh_nodes;

@@ -5,7 +5,9 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cmath>
 
+#include "adaptive.h"
 #include "bvh.h"
 #include "embree_tracer.h"
 #include "path.h"
@@ -14,16 +16,111 @@ namespace rtsss::render {
 
 namespace {
 
+// The film's sums over the passes, in double; even: the colour of the even passes only (adaptive sampling).
+struct CpuFilm {
+    size_t N;
+    std::vector<double> color, albedo, normal, emission, depth, comp[4], even;
+    explicit CpuFilm(size_t n, bool adaptive) : N(n) {
+        for (auto* v : {&color, &albedo, &normal, &emission, &comp[0], &comp[1], &comp[2], &comp[3]})
+            v->assign(3 * N, 0.0);
+        depth.assign(N, 0.0);
+        if (adaptive) even.assign(3 * N, 0.0);
+    }
+    void add(size_t pix, const PixelSample& ps, int pass) {
+        for (int c = 0; c < 3; ++c) {
+            const size_t i = 3 * pix + size_t(c);
+            color[i] += ps.color[c];
+            albedo[i] += ps.albedo[c];
+            normal[i] += ps.normal[c];
+            emission[i] += ps.emission[c];
+            for (int k = 0; k < 4; ++k) comp[k][i] += ps.component[k][c];
+            if (!even.empty() && (pass & 1) == 0) even[i] += ps.color[c];
+        }
+        depth[pix] += ps.depth;
+    }
+    // The means into out: pixel p over samples[p] passes (or `done` for every pixel when samples is empty).
+    void average(RenderOutput& out, int done, const std::vector<int>& samples) const {
+        auto avg = [&](const std::vector<double>& s, size_t ch) {
+            std::vector<float> v(s.size());
+            for (size_t i = 0; i < s.size(); ++i) {
+                const int n = samples.empty() ? done : samples[i / ch];
+                v[i] = n > 0 ? float(s[i] * (1.0 / double(n))) : 0.f;
+            }
+            return v;
+        };
+        out.color = avg(color, 3);
+        out.albedo = avg(albedo, 3);
+        out.normal = avg(normal, 3);
+        out.emission = avg(emission, 3);
+        out.depth = avg(depth, 1);
+        for (int k = 0; k < 4; ++k) out.component[k] = avg(comp[k], 3);
+        if (!samples.empty()) out.sample_count.assign(samples.begin(), samples.end());
+    }
+};
+
+// Adaptive sampling's state on the CPU (adaptive.h): which pixels sample on, their last errors, and the passes
+// each stopped one got.
+struct CpuAdaptive {
+    AdaptiveSchedule sched;
+    std::vector<unsigned char> active;
+    std::vector<float> err;
+    std::vector<int> samples;
+    double floor = -1.0;  // set at the first check
+    size_t n_active;
+    CpuAdaptive(const AdaptiveSchedule& s, size_t N) : sched(s), n_active(N), due(s.min_spp) {
+        if (!s.on()) return;
+        active.assign(N, kPixelSampling);
+        err.assign(N, INFINITY);
+        samples.assign(N, 0);
+    }
+    int due;  // the pass count of the next check
+    bool skips(size_t pix) const { return !active.empty() && active[pix] == kPixelStopped; }
+    // After `done` passes: the errors of the sampling pixels, then which of them stop (in two sweeps, so that
+    // no pixel reads a neighbour's error of this check before it is written).
+    template <class Arena>
+    void check(Arena& arena, const CpuFilm& film, int W, int H, int done) {
+        due = sched.next_check(done);
+        if (floor < 0.0) {
+            double total = 0.0;
+            for (double v : film.color) total += v;
+            floor = 0.01 * total / (double(done) * double(film.color.size()));
+        }
+        const size_t N = film.N;
+        arena.execute([&] {
+            tbb::parallel_for(size_t(0), N, [&](size_t p) {
+                if (active[p]) err[p] = adaptive_pixel_error(&film.color[3 * p], &film.even[3 * p], done, floor);
+            });
+        });
+        std::vector<unsigned char> next(active);
+        arena.execute([&] {
+            tbb::parallel_for(0, H, [&](int y) {
+                for (int x = 0; x < W; ++x) {
+                    const size_t p = size_t(y) * size_t(W) + size_t(x);
+                    if (active[p] == kPixelStopped) continue;
+                    next[p] = adaptive_next_state(active[p], adaptive_below(err.data(), W, H, x, y, sched.threshold));
+                    if (next[p] == kPixelStopped) samples[p] = done;
+                }
+            });
+        });
+        active.swap(next);
+        n_active = N - size_t(std::count(active.begin(), active.end(), kPixelStopped));
+    }
+    // The sample counts, after the last pass (`done`): those still sampling got every pass.
+    void finish(int done) {
+        for (size_t p = 0; p < active.size(); ++p)
+            if (active[p] != kPixelStopped) samples[p] = done;
+    }
+};
+
 template <class Tracer, class Policy>
-RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options, int spp,
-                         uint64_t seed, int threads, const std::function<bool(int, int)>& progress) {
+RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options,
+                         const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
+                         const std::function<bool(int, int)>& progress) {
     const SceneView view = scene.view();
     const Integrator<Tracer, Policy> integ{view, tracer, options};
     const int W = view.width, H = view.height;
-    const size_t N = size_t(W) * size_t(H);
-    std::vector<double> sum_color(3 * N, 0.0), sum_comp[4];
-    for (auto& c : sum_comp) c.assign(3 * N, 0.0);
-    std::vector<double> sum_albedo(3 * N, 0.0), sum_normal(3 * N, 0.0), sum_emission(3 * N, 0.0), sum_depth(N, 0.0);
+    CpuFilm film(size_t(W) * size_t(H), sched.on());
+    CpuAdaptive adaptive(sched, film.N);
 
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     int done = 0;
@@ -34,42 +131,28 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
                 for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
                     for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
                         const size_t pix = size_t(y) * size_t(W) + size_t(x);
-                        const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
-                        for (int c = 0; c < 3; ++c) {
-                            sum_color[3 * pix + size_t(c)] += ps.color[c];
-                            sum_albedo[3 * pix + size_t(c)] += ps.albedo[c];
-                            sum_normal[3 * pix + size_t(c)] += ps.normal[c];
-                            sum_emission[3 * pix + size_t(c)] += ps.emission[c];
-                            for (int k = 0; k < 4; ++k) sum_comp[k][3 * pix + size_t(c)] += ps.component[k][c];
-                        }
-                        sum_depth[pix] += ps.depth;
+                        if (adaptive.skips(pix)) continue;
+                        film.add(pix, render_pixel_sample(integ, x, y, seed, pass), pass);
                     }
                 }
             });
         });
         done = pass + 1;
-        if (progress && !progress(done, spp)) {
-            stopped = done < spp;
+        if (sched.on() && done == adaptive.due && done < spp) adaptive.check(arena, film, W, H, done);
+        const bool converged = adaptive.n_active == 0;
+        if (progress && !progress(converged ? spp : done, spp)) {
+            stopped = done < spp && !converged;
             break;
         }
+        if (converged) break;
     }
     RenderOutput out;
     out.width = W;
     out.height = H;
     out.spp = done;
     out.stopped = stopped;
-    const double inv = done > 0 ? 1.0 / double(done) : 0.0;
-    auto avg = [&](const std::vector<double>& s) {
-        std::vector<float> v(s.size());
-        for (size_t i = 0; i < s.size(); ++i) v[i] = float(s[i] * inv);
-        return v;
-    };
-    out.color = avg(sum_color);
-    out.albedo = avg(sum_albedo);
-    out.normal = avg(sum_normal);
-    out.emission = avg(sum_emission);
-    out.depth = avg(sum_depth);
-    for (int k = 0; k < 4; ++k) out.component[k] = avg(sum_comp[k]);
+    if (sched.on()) adaptive.finish(done);
+    film.average(out, done, adaptive.samples);
     return out;
 }
 
@@ -77,27 +160,29 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
 // is on, the random walk's for randomwalk, the rough production one for rtsss
 // with the dielectric interface, else the production one.
 template <class Tracer>
-RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options, int spp,
-                           uint64_t seed, int threads, const std::function<bool(int, int)>& progress) {
+RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options,
+                           const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
+                           const std::function<bool(int, int)>& progress) {
     if (options.any_rtxcr())
-        return render_with<Tracer, RtxcrStudy>(scene, tracer, options, spp, seed, threads, progress);
+        return render_with<Tracer, RtxcrStudy>(scene, tracer, options, sched, spp, seed, threads, progress);
     if (options.type == IntegratorType::randomwalk)
-        return render_with<Tracer, RandomWalk>(scene, tracer, options, spp, seed, threads, progress);
+        return render_with<Tracer, RandomWalk>(scene, tracer, options, sched, spp, seed, threads, progress);
     if (uses_rough_kernel(options))
-        return render_with<Tracer, ProductionRough>(scene, tracer, options, spp, seed, threads, progress);
-    return render_with<Tracer, Production>(scene, tracer, options, spp, seed, threads, progress);
+        return render_with<Tracer, ProductionRough>(scene, tracer, options, sched, spp, seed, threads, progress);
+    return render_with<Tracer, Production>(scene, tracer, options, sched, spp, seed, threads, progress);
 }
 
 }  // namespace
 
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                        int threads, const std::function<bool(int, int)>& progress, CpuTracer tracer) {
+                        int threads, const std::function<bool(int, int)>& progress, CpuTracer tracer,
+                        const AdaptiveSchedule& sched) {
     if (tracer == CpuTracer::bvh) {
         const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
-        return render_policy(scene, BvhTracer{bvh.view()}, options, spp, seed, threads, progress);
+        return render_policy(scene, BvhTracer{bvh.view()}, options, sched, spp, seed, threads, progress);
     }
     const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
-    return render_policy(scene, embree, options, spp, seed, threads, progress);
+    return render_policy(scene, embree, options, sched, spp, seed, threads, progress);
 }
 
 }  // namespace rtsss::render

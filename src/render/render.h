@@ -6,6 +6,7 @@
 #include <functional>
 #include <vector>
 
+#include "adaptive.h"
 #include "integrator.h"
 #include "scene_data.h"
 
@@ -15,7 +16,8 @@ struct RenderOutput {
     int width = 0, height = 0;
     std::vector<float> color, albedo, normal, emission, depth;  // 3 channels each, depth 1
     std::vector<float> component[4];
-    int spp = 0;
+    std::vector<int> sample_count;  // passes per pixel, with adaptive sampling only (adaptive.h)
+    int spp = 0;                    // passes done (with adaptive sampling: the most any pixel got)
     bool stopped = false;
 };
 
@@ -24,9 +26,11 @@ struct RenderOutput {
 // hits on the CPU.
 
 // progress(done_passes, total_passes) is called between passes from the
-// calling thread; returning false stops after the pass in progress.
+// calling thread; returning false stops after the pass in progress. With
+// adaptive sampling on (sched), a render whose pixels have all stopped ends
+// early, reporting done_passes = total_passes.
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         int threads, const std::function<bool(int, int)>& progress,
-                        CpuTracer tracer = CpuTracer::embree);
+                        CpuTracer tracer = CpuTracer::embree, const AdaptiveSchedule& sched = {});
 
 }  // namespace rtsss::render

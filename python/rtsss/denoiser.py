@@ -1,0 +1,135 @@
+"""Denoising with Intel Open Image Denoise (OIDN), through ``pyoidn``.
+
+``rtsss.render(scene, denoise=True)`` and ``rtsss render --denoise`` call
+:func:`denoise` on the render's colour with its ``albedo`` and ``normal``
+AOVs (the first surface's base colour and shading normal, averaged over the
+pixel's samples), and keep the result as the extra layer ``denoised``: the
+raw ``color`` stays as rendered. OIDN's "RT" filter runs in HDR mode with
+``cleanAux`` off: the auxiliary images are averages over the pixel's
+jittered samples, exact inside a surface but mixing two at its edges, so
+OIDN is told they may carry noise.
+
+On the GPU (``device="cuda"``) the images go through OIDN's CUDA device
+when this machine's OIDN build and driver support it; where they do not,
+the CPU denoises and a warning says why.
+
+pyoidn is an optional dependency (``pip install pyoidn``; ``./rtsss.sh setup``
+installs it). Without it, asking to denoise is an error that says so.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+import numpy as np
+
+QUALITIES = ("high", "balanced", "fast")
+DEVICES = ("cpu", "cuda")
+
+
+def _pyoidn():
+    try:
+        import pyoidn
+    except ImportError as e:
+        raise ImportError(f"denoise: needs the pyoidn package (Intel Open Image Denoise), which is not installed "
+                          f"({e}); install it with `pip install pyoidn`, or run ./rtsss.sh setup") from None
+    return pyoidn
+
+
+def available() -> tuple[bool, str]:
+    """(True, OIDN's version) where pyoidn imports, else (False, why)."""
+    try:
+        pyoidn = _pyoidn()
+    except ImportError as e:
+        return False, str(e)
+    return True, f"Open Image Denoise {pyoidn.version.oidn_version}"
+
+
+def _image(name: str, image, shape=None) -> np.ndarray:
+    """A finite (H, W, 3) float32 copy of image; NaN and infinity become 0 (OIDN would spread them)."""
+    a = np.asarray(image, dtype=np.float32)
+    if a.ndim != 3 or a.shape[2] != 3 or min(a.shape[:2]) == 0:
+        raise ValueError(f"denoise: {name} has shape {a.shape}: expected (height, width, 3)")
+    if shape is not None and a.shape != shape:
+        raise ValueError(f"denoise: {name} has shape {a.shape}, and color {shape}: they must match")
+    return np.ascontiguousarray(np.nan_to_num(a, nan=0.0, posinf=0.0, neginf=0.0))
+
+
+def _denoise_cuda(pyoidn, images: dict, quality: str) -> np.ndarray | None:
+    """OIDN's CUDA device on the host arrays (copied to device buffers and back), or None where this OIDN build
+    or machine has no CUDA device."""
+    if not pyoidn.Device.is_cuda_available(0):
+        return None
+    from pyoidn.denoise import _QUALITIES
+    nbytes = images["color"].nbytes
+    device = pyoidn.Device(pyoidn.OIDN_DEVICE_TYPE_CUDA)
+    buffers = []
+    try:
+        device.commit()
+        if device.get_error():
+            return None
+        h, w = images["color"].shape[:2]
+        flt = pyoidn.Filter(device, pyoidn.OIDN_FILTER_TYPE_RT)
+        try:
+            for name, a in dict(images, output=images["color"]).items():
+                buf = pyoidn.Buffer(device, nbytes)
+                buffers.append(buf)
+                if name != "output":
+                    buf.write(0, nbytes, a)
+                flt.set_image(name, buf, pyoidn.OIDN_FORMAT_FLOAT3, w, h)
+            flt.set_bool("hdr", True)
+            flt.set_quality(_QUALITIES[quality])
+            flt.commit()
+            flt.execute()
+            out = np.empty_like(images["color"])
+            buffers[-1].read(0, nbytes, out)
+            device.wait()
+        finally:
+            flt.release()
+        error = device.get_error()
+        if error:
+            raise RuntimeError(f"denoise: Open Image Denoise (CUDA) failed: {error}")
+        return out
+    finally:
+        for buf in buffers:
+            buf.release()
+        device.release()
+
+
+def denoise(color, albedo=None, normal=None, *, device: str = "cpu", quality: str = "high",
+            info: dict | None = None) -> np.ndarray:
+    """The denoised colour of an (H, W, 3) linear HDR image, with its optional albedo and normal AOVs (same
+    shape; albedo in [0, 1], normals in [-1, 1], world space). ``device``: ``"cpu"`` or ``"cuda"`` (falls back
+    to the CPU, with a warning, where OIDN has no CUDA device here). ``quality``: ``"high"`` (default),
+    ``"balanced"`` or ``"fast"``. ``info``, when given, receives what ran: the device used, OIDN's version and
+    the seconds taken."""
+    if device not in DEVICES:
+        raise ValueError(f"denoise: device = {device!r} is not one of {', '.join(map(repr, DEVICES))}")
+    if quality not in QUALITIES:
+        raise ValueError(f"denoise: quality = {quality!r} is not one of {', '.join(map(repr, QUALITIES))}")
+    if normal is not None and albedo is None:
+        raise ValueError("denoise: a normal image needs an albedo image too (Open Image Denoise takes the normal "
+                         "only with the albedo)")
+    pyoidn = _pyoidn()
+    images = {"color": np.maximum(_image("color", color), 0.0)}
+    if albedo is not None:
+        images["albedo"] = np.clip(_image("albedo", albedo, images["color"].shape), 0.0, 1.0)
+    if normal is not None:
+        images["normal"] = np.clip(_image("normal", normal, images["color"].shape), -1.0, 1.0)
+    t0 = time.perf_counter()
+    out, used = None, "cpu"
+    if device == "cuda":
+        out = _denoise_cuda(pyoidn, images, quality)
+        if out is None:
+            warnings.warn("denoise: Open Image Denoise has no CUDA device on this machine; denoising on the CPU",
+                          RuntimeWarning, stacklevel=2)
+        else:
+            used = "cuda"
+    if out is None:
+        out = pyoidn.denoise(images["color"], images.get("albedo"), images.get("normal"), hdr=True,
+                             quality=quality)
+    if info is not None:
+        info.update({"device": used, "oidn": pyoidn.version.oidn_version, "quality": quality,
+                     "seconds": time.perf_counter() - t0, "inputs": "+".join(images)})
+    return out
