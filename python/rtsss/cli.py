@@ -84,6 +84,18 @@ def _positive_float(text):
     return value
 
 
+def _material_arg(text):
+    """--material: a preset name (rtsss presets), or a material as a JSON object."""
+    if not text.lstrip().startswith("{"):
+        from .presets import lookup
+        try:
+            lookup(text, "--material")
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(str(e).split(" = ", 1)[-1]) from None
+        return {"type": "subsurface", "preset": text}
+    return _json_object(text)
+
+
 def _json_object(text):
     try:
         value = json.loads(text)
@@ -134,9 +146,9 @@ def _add_render_parser(sub):
     render.add_argument("scene", nargs="?", metavar="SCENE",
                         help="scene file (JSON, glTF) or a bare mesh (.obj, .ply: framed and lit by a default rig); "
                              "default: the bundled scene")
-    render.add_argument("--material", type=_json_object, metavar="JSON",
-                        help="the material of a bare mesh, as in a scene file (default: a skin-like subsurface "
-                             "material in metres)")
+    render.add_argument("--material", type=_material_arg, metavar="PRESET|JSON",
+                        help="the material of a bare mesh: a preset name (rtsss presets), or a material as in a "
+                             "scene file (default: a skin-like subsurface material in metres)")
     render.add_argument("-o", "--output", metavar="OUT",
                         help="output by extension: .exr (every layer, and a tone-mapped PNG beside it), .png, .jpg "
                              "(tone-mapped) or .hdr (linear colour); default out/<scene stem>.exr")
@@ -191,6 +203,12 @@ def build_parser() -> argparse.ArgumentParser:
     opts.set_defaults(run=cmd_options)
 
     _add_export_parser(sub)
+
+    presets = sub.add_parser("presets", help="list the named subsurface materials",
+                             description="List the presets: measured media (Jensen et al. 2001) and artist "
+                                         "materials, with their parameters (mean free path in mm) and sources.")
+    presets.add_argument("--json", action="store_true", help="print them as JSON (scene-file materials, metres)")
+    presets.set_defaults(run=cmd_presets)
 
     check = sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
     check.set_defaults(run=cmd_selfcheck)
@@ -486,6 +504,13 @@ def cmd_options(args) -> int:
         print(f"{path}: option table updated")
     else:
         print(options.markdown_table() if args.markdown else options.describe())
+    return 0
+
+
+def cmd_presets(args) -> int:
+    from . import presets
+
+    print(json.dumps(presets.presets(), indent=2) if args.json else presets.table_text())
     return 0
 
 

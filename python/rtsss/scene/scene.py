@@ -272,6 +272,15 @@ class Scene:
             _invalid(path, name, "a non-empty string as material name", wrong_type=True)
         if name in self.materials:
             _error(path, "a material of this name is already defined")
+        if isinstance(value, dict) and value.get("type") == "subsurface" and "name" in value:
+            _error(_join(path, "name"), "unknown key: a named medium (pbrt's \"name\") is \"preset\" here, e.g. "
+                                        "{\"type\": \"subsurface\", \"preset\": \"skin1\"} (rtsss presets lists them)")
+        if isinstance(value, dict) and ("preset" in value or "units" in value):
+            from ..presets import resolve
+            try:
+                value = resolve(value, path)
+            except ValueError as e:
+                raise SceneError(str(e), str(e).split(" ", 1)[0].rstrip(":")) from None
         m = _read_typed(value, path, _MATERIALS)
         if m["type"] == "subsurface":
             m["transmission_color"], m["transmission_texture"] = self._colour(

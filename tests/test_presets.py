@@ -1,0 +1,128 @@
+"""Named materials (rtsss.presets, docs/materials.md): the measured media of Jensen et al. 2001 keep their
+coefficients and show, by adding-doubling (iadpython), the colour their preset claims; presets in scene files,
+in Python and on the command line; clear errors."""
+
+import json
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+from rtsss import exact, lib, presets
+from rtsss.scene import Scene, SceneError
+
+from scene_util import base_dict
+
+JENSEN = sorted(presets.JENSEN_2001)
+
+
+def diffuse_fresnel(n, points=400):
+    """The hemispherical reflectance of a smooth interface of index n lit from outside: 2 int F(mu) mu dmu."""
+    mu, w = np.polynomial.legendre.leggauss(points)
+    mu, w = 0.5 * (mu + 1), 0.5 * w
+    sin_t = np.sqrt(1 - mu ** 2) / n
+    cos_t = np.sqrt(1 - sin_t ** 2)
+    rs = ((mu - n * cos_t) / (mu + n * cos_t)) ** 2
+    rp = ((n * mu - cos_t) / (n * mu + cos_t)) ** 2
+    return 2 * np.sum(w * mu * 0.5 * (rs + rp))
+
+
+@pytest.mark.parametrize("name", JENSEN)
+def test_measured_media_keep_their_coefficients(name):
+    s, a, ior = presets.JENSEN_2001[name]
+    m = presets.lookup(name)
+    sigma_t = np.add(s, a)
+    mfp_mm = np.array(m["scattering_color"]) * m["scale"] * 1e3
+    assert np.allclose(mfp_mm, 1 / sigma_t, rtol=1e-3) and m["ior"] == ior and m["anisotropy"] == 0
+    back = lib.albedo_map_single_scattering_albedo(np.array(m["transmission_color"]), 0.0, ior)
+    assert np.allclose(back, np.divide(s, sigma_t), atol=2e-3), (back, np.divide(s, sigma_t))
+
+
+@pytest.mark.parametrize("name", [n for n in JENSEN if n != "spectralon"])
+def test_measured_media_show_their_colour_by_adding_doubling(name):
+    """The colour a thick slab of the medium shows under its smooth interface, (URU - R_s) / (1 - R_s) by
+    iadpython, is the preset's transmission_color (the map's own accuracy: 2% or 0.005)."""
+    pytest.importorskip("iadpython")
+    s, a, ior = presets.JENSEN_2001[name]
+    colour = presets.lookup(name)["transmission_color"]
+    rs = diffuse_fresnel(ior)
+    for c in range(3):
+        uru = exact.slab(s[c] / (s[c] + a[c]), 0.0, np.inf, ior).URU
+        shown = (uru - rs) / (1 - rs)
+        assert abs(shown - colour[c]) <= max(0.02 * colour[c], 0.005), (name, c, shown, colour[c])
+
+
+def load(d):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return Scene.from_dict(d)
+
+
+def test_preset_in_a_scene_with_overrides_and_units():
+    d = base_dict()
+    d["materials"]["skin"] = {"type": "subsurface", "preset": "Skin1", "roughness": 0.6}
+    m = load(d).materials["skin"]
+    ref = presets.lookup("skin1")
+    assert m["roughness"] == 0.6 and np.allclose(m["transmission_color"], ref["transmission_color"])
+    assert m["scale"] == pytest.approx(ref["scale"])
+    d["materials"]["skin"] = {"type": "subsurface", "preset": "skin1", "units": "mm"}
+    assert load(d).materials["skin"]["scale"] == pytest.approx(ref["scale"] * 1000)
+    s = Scene()
+    s.add_material("wax", "subsurface", preset="wax", scale=0.01)
+    assert s.materials["wax"]["scale"] == 0.01
+
+
+@pytest.mark.parametrize("material,field,text", [
+    ({"type": "subsurface", "preset": "skinn1"}, "materials.skin.preset", "did you mean 'skin1'"),
+    ({"type": "subsurface", "preset": 3}, "materials.skin.preset", "expected a preset name"),
+    ({"type": "subsurface", "preset": "skin1", "units": "furlong"}, "materials.skin.units", "'mm'"),
+    ({"type": "subsurface", "units": "mm"}, "materials.skin.units", "applies to a preset only"),
+    ({"type": "diffuse", "preset": "skin1"}, "materials.skin.type", "a preset is a subsurface material"),
+    ({"type": "subsurface", "name": "Skin1"}, "materials.skin.name", "\"preset\" here"),
+])
+def test_bad_presets_are_one_error_naming_the_field(material, field, text):
+    d = base_dict()
+    d["materials"]["skin"] = material
+    with pytest.raises(SceneError, match=text) as e:
+        load(d)
+    assert e.value.path == field, e.value.path
+
+
+def test_cli_presets_and_material_by_name(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "presets"], capture_output=True, text=True)
+    assert r.returncode == 0 and all(n in r.stdout for n in presets.names()) and "Jensen" in r.stdout
+    j = subprocess.run([sys.executable, "-m", "rtsss.cli", "presets", "--json"], capture_output=True, text=True)
+    assert json.loads(j.stdout)["ketchup"]["material"]["type"] == "subsurface"
+    trimesh = pytest.importorskip("trimesh")
+    trimesh.creation.icosphere(subdivisions=2, radius=0.05).export(tmp_path / "m.ply")
+    ok = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(tmp_path / "m.ply"), "--material", "jade",
+                         "--spp", "1", "--width", "16", "--height", "16", "-o", str(tmp_path / "m.png")],
+                        capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    bad = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(tmp_path / "m.ply"), "--material", "jdae",
+                          "-o", str(tmp_path / "n.png")], capture_output=True, text=True)
+    assert bad.returncode == 2 and "did you mean 'jade'" in bad.stderr and "Traceback" not in bad.stderr
+
+
+@pytest.mark.parametrize("name", presets.names())
+def test_every_preset_is_a_valid_material(name):
+    m = presets.lookup(name)
+    lib.validate_material(m["transmission_color"], m["scattering_color"], m["scale"], m["anisotropy"])
+
+
+def test_the_json_of_docs_materials_loads():
+    """The scene-file snippets of docs/materials.md are materials as written."""
+    import re
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "docs" / "materials.md").read_text()
+    blocks = re.findall(r"^```json\n(.*?)^```", text, re.S | re.M)
+    assert len(blocks) == 2
+    for b in blocks:
+        body = json.loads("{" + b + "}" if b.lstrip().startswith('"materials"') else '{"m": ' + b + "}")
+        mats = body.get("materials", body)
+        d = base_dict()
+        d["materials"].update(mats)
+        scene = load(d)
+        assert all(k in scene.materials for k in mats)
