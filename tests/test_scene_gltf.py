@@ -177,20 +177,19 @@ def _trimesh_glb_with(tmp_path, used=(), required=()):
 
 
 def test_gltf_extensions_used_but_unsupported_are_named(tmp_path):
-    """Issue 12: KHR_materials_volume & co rendered as diffuse without a word. Mutation check: with
-    check_extensions a no-op both tests fail."""
-    f = _trimesh_glb_with(tmp_path, used=["KHR_materials_volume", "KHR_materials_transmission",
+    """Issue 12: extensions rendered without a word. Mutation check: with check_extensions a no-op both tests
+    fail. (The subsurface media extensions are honoured now: tests/test_gltf_media.py.)"""
+    f = _trimesh_glb_with(tmp_path, used=["KHR_materials_sheen", "KHR_materials_clearcoat",
                                          "KHR_lights_punctual"])
-    with pytest.warns(RuntimeWarning, match=r"KHR_materials_volume, KHR_materials_transmission ignored"):
+    with pytest.warns(RuntimeWarning, match=r"KHR_materials_sheen, KHR_materials_clearcoat ignored"):
         s = Scene.from_file(f)
-    assert any("KHR_materials_volume" in w for w in s.warnings)
+    assert any("KHR_materials_sheen" in w for w in s.warnings)
     assert not any("KHR_lights_punctual" in w for w in s.warnings)   # supported: not named
 
 
 def test_gltf_extensions_required_but_unsupported_refuse_the_file(tmp_path):
-    f = _trimesh_glb_with(tmp_path, used=["KHR_materials_diffuse_transmission"],
-                          required=["KHR_materials_diffuse_transmission"])
-    with pytest.raises(SceneError, match=r"requires the glTF extension KHR_materials_diffuse_transmission"):
+    f = _trimesh_glb_with(tmp_path, used=["KHR_materials_sheen"], required=["KHR_materials_sheen"])
+    with pytest.raises(SceneError, match=r"requires the glTF extension KHR_materials_sheen"):
         Scene.from_file(f)
     ok = _trimesh_glb_with(tmp_path, used=["KHR_lights_punctual"], required=["KHR_lights_punctual"])
     Scene.from_file(ok)

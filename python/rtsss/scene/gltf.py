@@ -23,6 +23,7 @@ import numpy as np
 
 from ._messages import _error
 from .files import _concatenate, _pil_to_linear, _trimesh_parts
+from .gltf_materials import MATERIAL_EXTENSIONS, subsurface_from_gltf
 from .schema import DEFAULT_ENVIRONMENT, DEFAULT_FOV, DEFAULT_SUN, MAX_RESOLUTION
 
 
@@ -95,10 +96,14 @@ def _unique_names(names: Sequence[str | None], fallback: str) -> list[str]:
     return out
 
 
-def _gltf_material(gm: dict, tm_material) -> dict:
-    """A glTF material as an rtsss material dict: subsurface if its extras hold
-    an ``rtsss`` block (whose keys win), else diffuse; the base colour (factor
-    times texture, decoded to linear) is the transmission colour / colour."""
+def _gltf_material(gm: dict, tm_material, where: str = "material", notes: list | None = None) -> dict:
+    """A glTF material as an rtsss material dict: its extras' ``rtsss`` block (whose keys win over the rest),
+    else the subsurface medium its KHR_materials_volume_scatter & co describe (gltf_materials.py), else
+    diffuse; the base colour (factor times texture, decoded to linear) is the transmission colour / colour
+    where nothing else gives one. What the extensions say that is not honoured goes to `notes`."""
+    medium, why = subsurface_from_gltf(gm, where)
+    if notes is not None:
+        notes.extend(why)
     pbr = gm.get("pbrMetallicRoughness", {})
     factor = np.asarray(pbr.get("baseColorFactor", [1, 1, 1, 1]), dtype=np.float64)[:3]
     colour: Any = tuple(factor)
@@ -107,8 +112,8 @@ def _gltf_material(gm: dict, tm_material) -> dict:
         colour = {"texture": _pil_to_linear(texture) * factor.astype(np.float32)}
     block = (gm.get("extras") or {}).get("rtsss")
     if not isinstance(block, dict):
-        return {"type": "diffuse", "color": colour}
-    out = {"type": "subsurface", **block}
+        return dict(medium) if medium is not None else {"type": "diffuse", "color": colour}
+    out = {**(medium or {}), "type": "subsurface", **block}
     key = "transmission_color" if out["type"] == "subsurface" else "color"
     if out["type"] in ("conductor", "plastic") and isinstance(colour, dict):
         colour = tuple(factor)
@@ -232,8 +237,9 @@ def check_uris(gltf: dict, file: Path):
                                  f"symlink)")
 
 
-# The extensions whose meaning the conversion honours (docs/scene.md, glTF scenes).
-SUPPORTED_EXTENSIONS = ("KHR_lights_punctual", "KHR_materials_emissive_strength")
+# The extensions whose meaning the conversion honours (docs/scene.md, glTF scenes); the material ones where a
+# material uses them as gltf_materials.py describes (else that material is named in a warning).
+SUPPORTED_EXTENSIONS = ("KHR_lights_punctual", "KHR_materials_emissive_strength", *MATERIAL_EXTENSIONS)
 
 
 def check_extensions(gltf: dict, file: Path):
@@ -257,6 +263,19 @@ def check_extensions(gltf: dict, file: Path):
                       RuntimeWarning, stacklevel=3)
 
 
+def _report_material_notes(gltf: dict, file: Path, name: str, notes: list):
+    """A material's extensions that are not honoured: refused where the file requires one of them, else one
+    RuntimeWarning naming the material and each."""
+    if not notes:
+        return
+    required = [x for x in gltf.get("extensionsRequired", []) or [] if any(str(x) in n for n in notes)]
+    if required:
+        _error(str(file), f"material {name!r}: {'; '.join(notes)}, and the file requires {', '.join(required)}: "
+                          f"a loader must refuse it")
+    warnings.warn(f"{file}: material {name!r}: {'; '.join(notes)}; it renders from its core glTF parameters "
+                  f"where these are not honoured", RuntimeWarning, stacklevel=4)
+
+
 def gltf_scene_dict(file: Path) -> dict:
     """Converts a glTF/GLB file to an rtsss scene dict (world-space inline
     meshes, materials, camera and lights), to be read by Scene.from_dict."""
@@ -274,8 +293,10 @@ def gltf_scene_dict(file: Path) -> dict:
         mi = _token(getattr(getattr(mesh.visual, "material", None), "name", None), _TOKEN_MATERIAL)
         name = mat_names[mi if mi is not None else -1]
         if name not in materials:
-            materials[name] = _gltf_material(gl_materials[mi], mesh.visual.material) if mi is not None \
-                else {"type": "diffuse"}
+            notes = []
+            materials[name] = _gltf_material(gl_materials[mi], mesh.visual.material, f"materials[{mi}]", notes) \
+                if mi is not None else {"type": "diffuse"}
+            _report_material_notes(gltf, file, name, notes)
         ni = _token(node, _TOKEN_NODE)
         g = _concatenate([(mesh, matrix)])
         shapes.append({"type": "mesh", "positions": g.positions, "indices": g.indices, "normals": g.normals,

@@ -1,0 +1,172 @@
+"""glTF materials that describe subsurface media, to rtsss materials and back (docs/scene.md, "glTF materials").
+
+Read: a material with ``KHR_materials_volume_scatter`` (the in-progress Khronos extension for dense scattering
+media, on top of ``KHR_materials_volume`` and ``KHR_materials_diffuse_transmission`` or ``_transmission``)
+becomes a subsurface material:
+
+* ``transmission_color`` = ``multiscatterColor`` (the colour after many scattering events, as rtsss's colour is);
+* mean free path per channel = 1 / sigma_t, sigma_t = -ln(``attenuationColor``) / ``attenuationDistance``
+  (``KHR_materials_volume``'s extinction, in world units: ``scattering_color`` its shape, ``scale`` its largest);
+* ``anisotropy`` = ``scatterAnisotropy``; ``ior`` = ``KHR_materials_ior``'s ``ior`` (glTF's default 1.5);
+  ``roughness`` = ``roughnessFactor``;
+* ``KHR_materials_specular``: rtsss's specular layer is the Fresnel reflectance of ``ior``, so a
+  ``specularFactor`` (times the largest channel of ``specularColorFactor``) is folded into the ior of the same
+  normal-incidence reflectance F0 = specular ((n - 1) / (n + 1))^2, when no KHR_materials_ior is given.
+
+What cannot be honoured is named in a warning, per material, and the material renders from its core glTF
+parameters (diffuse): clear transmission without scattering (glass), diffuse transmission without a volume
+(thin translucent sheets), a volume with no extinction or with ``thicknessFactor`` 0 (thin-walled), and
+textures on these extensions (their factors are used). A file whose ``extensionsRequired`` names an extension
+some material uses in a way that is not honoured is refused.
+
+Write: ``gltf_material(material)`` is the inverse, with the rtsss keys also in ``extras.rtsss`` so that rtsss
+reads its own files exactly; ``export_gltf(scene, path)`` writes a whole scene (meshes through trimesh).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+VOLUME, SCATTER = "KHR_materials_volume", "KHR_materials_volume_scatter"
+DIFFUSE_TRANSMISSION, TRANSMISSION = "KHR_materials_diffuse_transmission", "KHR_materials_transmission"
+IOR, SPECULAR = "KHR_materials_ior", "KHR_materials_specular"
+MATERIAL_EXTENSIONS = (SCATTER, VOLUME, DIFFUSE_TRANSMISSION, TRANSMISSION, IOR, SPECULAR)
+_TEXTURES = {SCATTER: "multiscatterColorTexture", VOLUME: "thicknessTexture",
+             DIFFUSE_TRANSMISSION: "diffuseTransmissionTexture", TRANSMISSION: "transmissionTexture",
+             SPECULAR: "specularTexture"}
+
+
+def _vec3(value, default, where):
+    v = value if value is not None else default
+    try:
+        a = np.asarray(v, dtype=np.float64).reshape(3)
+    except (TypeError, ValueError):
+        raise ValueError(f"{where} = {v!r}: expected 3 numbers") from None
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{where} = {v!r}: expected finite numbers")
+    return a
+
+
+def _number(value, default, where):
+    """value, a finite number, or the default where it is absent (None)."""
+    if value is None:
+        return float(default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{where} = {value!r}: expected a finite number")
+    return float(value)
+
+
+def _ior(ext: dict, where: str) -> float:
+    """KHR_materials_ior's ior (glTF's default 1.5), with KHR_materials_specular folded in when ior is not given."""
+    n = _number(ext.get(IOR, {}).get("ior"), 1.5, f"{where}.extensions.{IOR}.ior")
+    spec = ext.get(SPECULAR)
+    if spec is None or IOR in ext:
+        return n
+    factor = _number(spec.get("specularFactor"), 1.0, f"{where}.extensions.{SPECULAR}.specularFactor")
+    colour = _vec3(spec.get("specularColorFactor"), (1, 1, 1), f"{where}.extensions.{SPECULAR}.specularColorFactor")
+    f0 = min(((n - 1) / (n + 1)) ** 2 * factor * float(colour.max()), 0.25)   # ior <= 3, rtsss's bound
+    r = math.sqrt(max(f0, 0.0))
+    return max(1.0, (1 + r) / (1 - r))
+
+
+def subsurface_from_gltf(gm: dict, where: str) -> tuple[dict | None, list[str]]:
+    """(the subsurface material of glTF material gm, or None; notes on what is not honoured)."""
+    ext = gm.get("extensions") or {}
+    notes = [f"{name}.{tex} is not supported (its factor is used)" for name, tex in _TEXTURES.items()
+             if isinstance(ext.get(name), dict) and tex in ext[name]]
+    if SCATTER not in ext:
+        for name, key in ((TRANSMISSION, "transmissionFactor"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionFactor")):
+            if name in ext and _number(ext[name].get(key), 0.0, f"{where}.extensions.{name}.{key}") > 0:
+                notes.append(f"{name} without {SCATTER} (a clear or thin translucent material) is not supported")
+        return None, notes
+    volume, scatter = ext.get(VOLUME), ext[SCATTER]
+    if volume is None:
+        return None, notes + [f"{SCATTER} without {VOLUME} gives no extinction"]
+    thickness = _number(volume.get("thicknessFactor"), 0.0, f"{where}.extensions.{VOLUME}.thicknessFactor")
+    colour = _vec3(volume.get("attenuationColor"), (1, 1, 1), f"{where}.extensions.{VOLUME}.attenuationColor")
+    distance = _number(volume.get("attenuationDistance"), math.inf, f"{where}.extensions.{VOLUME}.attenuationDistance")
+    if thickness <= 0:
+        return None, notes + [f"{VOLUME}.thicknessFactor 0 (thin-walled) disables the volume"]
+    if not (0 < distance < math.inf) or np.any(colour <= 0) or np.any(colour >= 1):
+        return None, notes + [f"{VOLUME}: attenuationColor {colour.tolist()} over attenuationDistance {distance:g} "
+                              f"is no extinction in some channel (each channel must be in (0, 1), the distance "
+                              f"finite)"]
+    sigma_t = -np.log(colour) / distance
+    mfp = 1.0 / sigma_t
+    top = float(mfp.max())
+    pbr = gm.get("pbrMetallicRoughness") or {}
+    m = {"type": "subsurface",
+         "transmission_color": tuple(np.clip(_vec3(scatter.get("multiscatterColor"), (0, 0, 0),
+                                                   f"{where}.extensions.{SCATTER}.multiscatterColor"), 0, 1)),
+         "scattering_color": tuple(mfp / top), "scale": top,
+         "anisotropy": _number(scatter.get("scatterAnisotropy"), 0.0, f"{where}.extensions.{SCATTER}.scatterAnisotropy"),
+         "roughness": min(max(_number(pbr.get("roughnessFactor"), 1.0, f"{where}.pbrMetallicRoughness.roughnessFactor"),
+                              0.0), 1.0),
+         "ior": min(_ior(ext, where), 3.0)}
+    return m, notes
+
+
+def gltf_material(m: dict, name: str) -> dict:
+    """A glTF material for an rtsss material dict (as a scene file writes it): a subsurface one with the
+    extensions above (attenuationDistance = the largest mean free path), and every material with its rtsss keys
+    in extras.rtsss."""
+    keys = {k: (list(v) if isinstance(v, (tuple, np.ndarray)) else v) for k, v in m.items()
+            if v is not None and not k.endswith("texture")}
+    out = {"name": name, "extras": {"rtsss": keys}}
+    if m["type"] != "subsurface":
+        colour = keys.get("color", [0.5, 0.5, 0.5])
+        colour = [colour] * 3 if isinstance(colour, (int, float)) else colour
+        out["pbrMetallicRoughness"] = {"baseColorFactor": [*map(float, colour), 1.0], "metallicFactor":
+                                       1.0 if m["type"] == "conductor" else 0.0,
+                                       "roughnessFactor": float(keys.get("roughness", 1.0))}
+        return out
+    tc = [float(c) for c in np.broadcast_to(np.asarray(m["transmission_color"], float), 3)]
+    mfp = np.broadcast_to(np.asarray(m["scattering_color"], float), 3) * float(m["scale"])
+    distance = float(mfp.max())
+    out["pbrMetallicRoughness"] = {"baseColorFactor": [*tc, 1.0], "metallicFactor": 0.0,
+                                   "roughnessFactor": float(m.get("roughness", 1.0))}
+    out["extensions"] = {
+        SCATTER: {"multiscatterColor": tc, "scatterAnisotropy": float(m.get("anisotropy", 0.0))},
+        VOLUME: {"thicknessFactor": 1.0, "attenuationDistance": distance,
+                 "attenuationColor": [float(math.exp(-distance / x)) for x in mfp]},
+        DIFFUSE_TRANSMISSION: {"diffuseTransmissionFactor": 1.0},
+        IOR: {"ior": float(m.get("ior", 1.5))},
+    }
+    return out
+
+
+def export_gltf(scene, path, extras: bool = True) -> Path:
+    """Writes `scene` (an rtsss.Scene) as a .glb or .gltf: its meshes in world space (trimesh), one glTF material
+    per rtsss material (gltf_material; extras=False leaves out the extras.rtsss blocks, so that only the
+    extensions carry the media)."""
+    import trimesh
+
+    from .gltf import pack_glb, read_gltf_json
+    path = Path(path)
+    sc = trimesh.Scene()
+    for i, mesh in enumerate(scene.shapes):
+        tm = trimesh.Trimesh(np.asarray(mesh.positions), np.asarray(mesh.indices), process=False)
+        tm.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(name=mesh.material))
+        sc.add_geometry(tm, node_name=f"shape{i}", geom_name=f"shape{i}")
+    tmp = path.with_suffix(".tmp.glb")
+    tmp.write_bytes(sc.export(file_type="glb"))
+    gltf, binary = read_gltf_json(tmp)
+    tmp.unlink()
+    used = set()
+    for gm in gltf.get("materials", []):
+        mine = gltf_material(scene.materials[gm["name"]], gm["name"])
+        if not extras:
+            mine.pop("extras")
+        gm.clear()
+        gm.update(mine)
+        used.update(mine.get("extensions", {}))
+    if used:
+        gltf["extensionsUsed"] = sorted(used)
+    if path.suffix.lower() == ".glb":
+        path.write_bytes(pack_glb(gltf, binary))
+    else:
+        raise ValueError(f"{path}: export_gltf writes .glb files")
+    return path

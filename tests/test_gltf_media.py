@@ -1,0 +1,119 @@
+"""glTF materials that describe subsurface media (rtsss.scene.gltf_materials, docs/scene.md "glTF materials"):
+files written by another tool (trimesh) with each extension, what is honoured and what is named, and the
+round trip of rtsss's own materials through glTF."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from rtsss import presets
+from rtsss.scene import Scene, SceneError, pack_glb, read_gltf_json
+from rtsss.scene.gltf_materials import export_gltf, gltf_material
+
+trimesh = pytest.importorskip("trimesh")
+
+
+def trimesh_glb(tmp_path, material_ext=None, required=(), name="t.glb", pbr=None):
+    """A closed box written by trimesh, its one material given `material_ext` as its extensions."""
+    f = tmp_path / name
+    box = trimesh.creation.box((0.2, 0.2, 0.2))
+    box.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(name="m"))
+    f.write_bytes(trimesh.Scene(box).export(file_type="glb"))
+    gltf, binary = read_gltf_json(f)
+    m = gltf["materials"][0]
+    if pbr:
+        m.setdefault("pbrMetallicRoughness", {}).update(pbr)
+    if material_ext is not None:
+        m["extensions"] = material_ext
+        gltf["extensionsUsed"] = sorted(material_ext)
+    if required:
+        gltf["extensionsRequired"] = list(required)
+    f.write_bytes(pack_glb(gltf, binary))
+    return f
+
+
+SKIN = {"KHR_materials_volume_scatter": {"multiscatterColor": [0.572, 0.227, 0.075], "scatterAnisotropy": 0.3},
+        "KHR_materials_volume": {"thicknessFactor": 1.0, "attenuationColor": [0.9, 0.8, 0.7],
+                                 "attenuationDistance": 0.01},
+        "KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 1.0},
+        "KHR_materials_ior": {"ior": 1.4}}
+
+
+def load(f):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        s = Scene.from_file(f)
+    return s, [str(w.message) for w in caught]
+
+
+def test_volume_scatter_becomes_a_subsurface_material(tmp_path):
+    s, warned = load(trimesh_glb(tmp_path, SKIN, required=list(SKIN), pbr={"roughnessFactor": 0.4}))
+    m = s.materials["m"]
+    assert m["type"] == "subsurface" and not warned, warned
+    assert np.allclose(m["transmission_color"], [0.572, 0.227, 0.075])
+    mfp = np.array(m["scattering_color"]) * m["scale"]
+    assert np.allclose(mfp, 0.01 / -np.log([0.9, 0.8, 0.7]), rtol=1e-6)   # 1 / sigma_t
+    assert m["anisotropy"] == 0.3 and m["ior"] == 1.4 and m["roughness"] == 0.4
+
+
+def test_specular_is_folded_into_the_ior():
+    ext = {k: v for k, v in SKIN.items() if k != "KHR_materials_ior"}
+    ext["KHR_materials_specular"] = {"specularFactor": 0.5}
+    from rtsss.scene.gltf_materials import subsurface_from_gltf
+    m, _ = subsurface_from_gltf({"extensions": ext}, "materials[0]")
+    f0 = ((m["ior"] - 1) / (m["ior"] + 1)) ** 2
+    assert f0 == pytest.approx(0.5 * 0.04)   # glTF's default ior 1.5 has F0 0.04
+
+
+@pytest.mark.parametrize("ext,why", [
+    ({"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_volume": {"thicknessFactor": 1}},
+     "without KHR_materials_volume_scatter"),
+    ({"KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 0.5}}, "thin translucent"),
+    ({**SKIN, "KHR_materials_volume": {"thicknessFactor": 0.0, "attenuationDistance": 0.01,
+                                       "attenuationColor": [0.5, 0.5, 0.5]}}, "thin-walled"),
+    ({**SKIN, "KHR_materials_volume": {"thicknessFactor": 1.0}}, "no extinction"),
+])
+def test_what_is_not_honoured_is_named_and_renders_diffuse(tmp_path, ext, why):
+    s, warned = load(trimesh_glb(tmp_path, ext))
+    assert s.materials["m"]["type"] == "diffuse"
+    assert any(why in w and "material 'm'" in w for w in warned), warned
+    with pytest.raises(SceneError, match="requires"):
+        Scene.from_file(trimesh_glb(tmp_path, ext, required=sorted(ext), name="r.glb"))
+
+
+def test_bad_extension_values_name_the_field(tmp_path):
+    ext = {**SKIN, "KHR_materials_volume_scatter": {"multiscatterColor": [0.5, "red", 0.5]}}
+    with pytest.raises(SceneError, match=r"materials\[0\].extensions.KHR_materials_volume_scatter.multiscatterColor"):
+        Scene.from_file(trimesh_glb(tmp_path, ext))
+
+
+@pytest.mark.parametrize("extras", [True, False])
+def test_round_trip_of_rtsss_materials_through_gltf(tmp_path, extras):
+    s = Scene()
+    for i, name in enumerate(("skin1", "jade", "wholemilk")):
+        s.add_material(name, "subsurface", preset=name)
+        s.add_shape("sphere", center=[0.3 * i, 0, 0], radius=0.1, material=name, subdivisions=2)
+    f = export_gltf(s, tmp_path / "out.glb", extras=extras)
+    gltf, _ = read_gltf_json(f)
+    assert "KHR_materials_volume_scatter" in gltf["extensionsUsed"]
+    back, warned = load(f)
+    assert not warned, warned
+    for name, m in s.materials.items():
+        b = back.materials[name]
+        assert b["type"] == "subsurface"
+        for key in ("transmission_color", "scattering_color"):
+            assert np.allclose(b[key], m[key], rtol=1e-5, atol=1e-6), (name, key)
+        for key in ("scale", "anisotropy", "roughness", "ior"):
+            assert b[key] == pytest.approx(m[key], rel=1e-5), (name, key)
+
+
+def test_gltf_material_of_a_preset_is_its_medium():
+    m = presets.lookup("skin1")
+    g = gltf_material(m, "skin")
+    vol = g["extensions"]["KHR_materials_volume"]
+    sigma_t = -np.log(vol["attenuationColor"]) / vol["attenuationDistance"]
+    s, a, _ = presets.JENSEN_2001["skin1"]
+    assert np.allclose(sigma_t, np.add(s, a) * 1e3, rtol=1e-3)   # per metre
+    assert math.isclose(g["extensions"]["KHR_materials_ior"]["ior"], 1.3)
