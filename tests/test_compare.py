@@ -53,7 +53,8 @@ def test_errors_and_images(rng):
     with pytest.raises(ValueError, match="NaN"):
         compare_images(np.full((2, 2, 3), np.nan), np.zeros((2, 2, 3)))
     a = rng.random((8, 8, 3))
-    assert side_by_side(a, a).shape == (8, 24, 3)
+    panels = side_by_side(a, a)
+    assert panels.shape == (14 + 8 + 22, 3 * 8 + 4, 3)
     assert error_heatmap(a, a).max() == 0
 
 
@@ -76,3 +77,20 @@ def test_cli_compare(tmp_path):
     r = subprocess.run([sys.executable, "-m", "rtsss.cli", "compare", str(tmp_path / "nope.exr"),
                         str(tmp_path / "a.exr")], capture_output=True, text=True)
     assert r.returncode == 2 and "no such file" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_side_by_side_tone_maps_as_render_and_labels_its_panels(rng):
+    """Issue 12: compare drew three unlabelled panels with clamp + sRGB while render uses ACES. Now the panels
+    are render's PNG pixels, under labels, with a colour bar and the metrics."""
+    from rtsss import imageio
+    t, r = rng.uniform(0, 4, (40, 64, 3)), rng.uniform(0, 4, (40, 64, 3))
+    c = compare_images(t, r, with_flip=False)
+    img = side_by_side(t, r, exposure=-1.0, comparison=c)
+    head = 14
+    assert np.array_equal(img[head:head + 40, :64], imageio.to_srgb8(t, exposure=-1.0))
+    assert np.array_equal(img[head:head + 40, 66:130], imageio.to_srgb8(r, exposure=-1.0))
+    assert np.array_equal(img[head:head + 40, 132:196], error_heatmap(t, r))
+    assert len(np.unique(img[:head].reshape(-1, 3), axis=0)) > 2          # label text
+    assert len(np.unique(img[-14:].reshape(-1, 3), axis=0)) > 2           # metrics caption
+    bar = img[head + 40 + 2:head + 40 + 10, 132:196]
+    assert bar[:, 0].max() < 10 and bar[:, -1].min() > 245                # black (0) to white (vmax)

@@ -213,17 +213,19 @@ def build_parser() -> argparse.ArgumentParser:
     check = sub.add_parser("selfcheck", help="run a quick numerical self-check of the material library")
     check.set_defaults(run=cmd_selfcheck)
 
-    cmp = sub.add_parser("compare", help="compare two EXR images (test against reference)",
-                         description="Compare TEST with REFERENCE (both EXR, the colour layer unless --layer): "
+    cmp = sub.add_parser("compare", help="compare two images (test against reference)",
+                         description="Compare TEST with REFERENCE (EXR, HDR, PNG or JPEG; of an EXR the colour layer unless --layer): "
                                      "relative RMSE, mean relative error and RMSE per channel, and HDR-FLIP if "
                                      "flip-evaluator is installed. Optionally writes an error heatmap and a "
-                                     "side-by-side PNG (test | reference | heatmap).")
+                                     "side-by-side PNG (labelled panels, colour bar, metrics).")
     cmp.add_argument("test", metavar="TEST", help="image under test (.exr, .hdr, .png or .jpg)")
     cmp.add_argument("reference", metavar="REFERENCE", help="reference image (.exr, .hdr, .png or .jpg)")
     cmp.add_argument("--layer", default="color", help="EXR layer to compare (default color)")
     cmp.add_argument("--json", action="store_true", help="print the metrics as JSON")
     cmp.add_argument("--heatmap", metavar="PNG", help="write the per-pixel relative error as a PNG")
-    cmp.add_argument("--side-by-side", metavar="PNG", help="write test | reference | heatmap as a PNG")
+    cmp.add_argument("--side-by-side", metavar="PNG",
+                     help="write labelled panels (test | reference | relative error, tone-mapped as render does, "
+                          "with a colour bar and the metrics) as a PNG")
     cmp.add_argument("--vmax", type=_finite_float, default=0.5, help="relative error shown as white (default 0.5)")
     cmp.add_argument("--exposure", type=_exposure, default=0.0, help="exposure of the side-by-side, stops")
     cmp.add_argument("--no-flip", action="store_true", help="skip HDR-FLIP")
@@ -491,7 +493,8 @@ def cmd_compare(args) -> int:
     if args.heatmap:
         write_png_srgb8(args.heatmap, error_heatmap(images[0], images[1], args.vmax))
     if args.side_by_side:
-        write_png_srgb8(args.side_by_side, side_by_side(images[0], images[1], args.vmax, args.exposure))
+        write_png_srgb8(args.side_by_side, side_by_side(images[0], images[1], args.vmax, args.exposure,
+                                                        comparison=c))
     return 0
 
 

@@ -11,7 +11,9 @@ Metrics between a test image and a reference (linear radiance):
   (NVIDIA's reference implementation, on PyPI) is installed.
 
 Writes a heatmap PNG of the per-pixel relative error and a side-by-side PNG
-(test | reference | heatmap) when asked.
+when asked: labelled panels (test | reference | relative error), tone-mapped
+as ``rtsss render`` writes its PNG, with the error's colour bar and the
+metrics.
 """
 
 from __future__ import annotations
@@ -115,17 +117,45 @@ def error_heatmap(test, reference, vmax: float = 0.5) -> np.ndarray:
     at white."""
     t, r = _as_rgb(test, "test"), _as_rgb(reference, "reference")
     e = (np.abs(t - r) / (np.abs(r) + EPS)).mean(axis=2)
-    x = np.clip(e / vmax, 0, 1)
-    rgb = np.stack([np.clip(3 * x, 0, 1), np.clip(3 * x - 1, 0, 1), np.clip(3 * x - 2, 0, 1)], axis=2)
-    return (rgb * 255 + 0.5).astype(np.uint8)
+    return (_ramp(np.clip(e / vmax, 0, 1)) * 255 + 0.5).astype(np.uint8)
 
 
-def tonemap_srgb8(img, exposure: float = 0.0) -> np.ndarray:
-    a = np.clip(_as_rgb(img, "image") * 2.0 ** exposure, 0, 1)
-    s = np.where(a <= 0.0031308, 12.92 * a, 1.055 * np.power(a, 1 / 2.4) - 0.055)
-    return (s * 255 + 0.5).astype(np.uint8)
+def tonemap_srgb8(img, exposure: float = 0.0, tonemap: str = "aces") -> np.ndarray:
+    """The image as ``rtsss render`` writes its PNG (``imageio.to_srgb8``: exposure, ACES or clamp, sRGB)."""
+    from .imageio import to_srgb8
+    return to_srgb8(_as_rgb(img, "image"), exposure, tonemap)
 
 
-def side_by_side(test, reference, vmax: float = 0.5, exposure: float = 0.0) -> np.ndarray:
-    return np.concatenate([tonemap_srgb8(test, exposure), tonemap_srgb8(reference, exposure),
-                           error_heatmap(test, reference, vmax)], axis=1)
+def _ramp(x):
+    """The heatmap's colour ramp, black -> red -> yellow -> white, of x in [0, 1]."""
+    return np.stack([np.clip(3 * x, 0, 1), np.clip(3 * x - 1, 0, 1), np.clip(3 * x - 2, 0, 1)], axis=-1)
+
+
+def side_by_side(test, reference, vmax: float = 0.5, exposure: float = 0.0, tonemap: str = "aces",
+                 comparison: Comparison | None = None) -> np.ndarray:
+    """Three labelled panels, test | reference | relative error, tone-mapped as ``rtsss render`` does, with
+    the error's colour bar (0 to vmax) and, given a Comparison, its metrics in a caption line."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    panels = [tonemap_srgb8(test, exposure, tonemap), tonemap_srgb8(reference, exposure, tonemap),
+              error_heatmap(test, reference, vmax)]
+    h, w = panels[0].shape[:2]
+    head, bar, foot = 14, 22, 14 if comparison is not None else 0
+    canvas = Image.new("RGB", (3 * w + 4, head + h + bar + foot), (32, 32, 32))
+    draw = ImageDraw.Draw(canvas)
+    font = ImageFont.load_default()
+    for k, (panel, label) in enumerate(zip(panels, ("test", "reference", "relative error |t - r| / (|r| + 0.01)"))):
+        canvas.paste(Image.fromarray(panel), (k * (w + 2), head))
+        draw.text((k * (w + 2) + 2, 1), label, fill=(230, 230, 230), font=font)
+    x0 = 2 * (w + 2)
+    ramp = (_ramp(np.linspace(0, 1, max(w, 2)))[None] * 255 + 0.5).astype(np.uint8)
+    canvas.paste(Image.fromarray(np.repeat(ramp, 8, axis=0)), (x0, head + h + 2))
+    for frac in (0.0, 0.5, 1.0):
+        x = x0 + int(frac * (w - 1))
+        text = f"{frac * vmax:g}"
+        draw.text((min(x, x0 + w - 6 * len(text)), head + h + 10), text, fill=(230, 230, 230), font=font)
+    if comparison is not None:
+        flip = f"{comparison.flip:.4f}" if comparison.flip is not None else "n/a"
+        draw.text((2, head + h + bar), f"relative RMSE {comparison.relative_rmse_all:.4f}   mean relative error "
+                  f"{comparison.mean_relative_error_all:.4f}   HDR-FLIP {flip}", fill=(230, 230, 230), font=font)
+    return np.asarray(canvas)
