@@ -115,3 +115,4 @@ def test_cli_denoise_writes_the_layer_and_a_denoised_png(tmp_path):
     png = np.asarray(Image.open(out.with_suffix(".png")).convert("RGB"))
     assert np.array_equal(png, imageio.to_srgb8(layers["denoised"]))   # the PNG shows the denoised image
     assert "denoiser" in " ".join(imageio.read_exr_metadata(out))
+

@@ -156,8 +156,10 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     passes completed so far (``result.stopped`` is True). ``time_limit``
     (seconds) stops it the same way once that much time has passed: passes
     of one sample per pixel are rendered until the limit (at least one) or
-    until spp. The image is a pure function of (scene, options, seed, passes
-    done): the thread count does not change it. ``denoise=True`` runs Intel
+    until spp. ``progress=True`` draws a progress bar through ``tqdm.auto``
+    (a widget in Jupyter; tqdm must be installed). The image is a pure
+    function of (scene, options, seed, passes done): the thread count does
+    not change it. ``denoise=True`` runs Intel
     Open Image Denoise (``rtsss.denoiser``, needs pyoidn) on the colour with
     the albedo and normal AOVs, on the render's device, into the extra layer
     ``denoised``; ``color`` stays raw, and ``result.image`` is the denoised
@@ -183,11 +185,18 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     core = scene.to_core()
     check_memory(core["camera"]["width"], core["camera"]["height"], adaptive=opts["adaptive_threshold"] > 0)
     _warn_blind_delta_lights(core, opts)
+    bar = None
+    if progress is True:   # a progress bar: tqdm.auto (Jupyter's widget, else text on stderr)
+        progress, bar = _tqdm_progress(core["camera"]["width"] * core["camera"]["height"] * n)
     t0 = time.perf_counter()
     if time_limit is not None:
         progress = _with_time_limit(progress, t0 + float(time_limit))
-    with _stop_on_interrupt(progress) as callback:
-        out = _core.render(core, opts, callback)
+    try:
+        with _stop_on_interrupt(progress) as callback:
+            out = _core.render(core, opts, callback)
+    finally:
+        if bar is not None:
+            bar.close()
     seconds = time.perf_counter() - t0
     aovs = {k: v for k, v in out.items() if isinstance(v, np.ndarray)}
     info = {}
@@ -198,6 +207,20 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     return RenderResult(color=aovs["color"], aovs=aovs, spp=int(out["spp"]), seconds=seconds, integrator=integ,
                         stopped=bool(out["stopped"]), device=opts["device"], stats=dict(out.get("cuda", {})),
                         seed=int(seed), options=dict(opts), denoiser=info)
+
+
+def _tqdm_progress(total: int):
+    """(a progress callback, its bar) drawing through tqdm.auto, which must be installed."""
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        raise ImportError("progress=True draws a progress bar with tqdm, which is not installed (pip install "
+                          "tqdm); or pass a callback progress(done, total)") from None
+    bar = tqdm(total=int(total), unit="sample", unit_scale=True, desc="rtsss", leave=False)
+
+    def callback(done, _total):
+        bar.update(int(done) - bar.n)
+    return callback, bar
 
 
 def _with_time_limit(progress, deadline: float):

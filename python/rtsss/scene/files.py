@@ -59,9 +59,9 @@ def _reason(e: BaseException) -> str:
 
 
 def srgb_to_linear(c: np.ndarray) -> np.ndarray:
-    """The exact sRGB decoding curve (IEC 61966-2-1), for values in [0, 1]."""
-    c = np.asarray(c, dtype=np.float64)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    """The exact sRGB decoding curve (IEC 61966-2-1), for values in [0, 1]: rtsss.imageio's, the one copy."""
+    from ..imageio import srgb_to_linear as decode
+    return decode(c)
 
 
 def _pil_to_linear(img) -> np.ndarray:
