@@ -54,7 +54,8 @@ def test_exr_round_trip_is_bitwise(tmp_path, rng):
 
 
 def test_exr_layout_float_zip(tmp_path, rng):
-    """color is the default layer; other AOVs are name.R/G/B or name.Y; FLOAT, ZIP."""
+    """color is the default layer; other AOVs are name.R/G/B or name.Y, depth.Z and normal.X/Y/Z (OpenEXR's and
+    Nuke's names); FLOAT, ZIP."""
     import OpenEXR
 
     path = tmp_path / "out.exr"
@@ -62,8 +63,8 @@ def test_exr_layout_float_zip(tmp_path, rng):
     with OpenEXR.File(str(path), separate_channels=True) as f:
         channels = f.channels()
         assert f.header()["compression"] == OpenEXR.ZIP_COMPRESSION
-        assert set(channels) == {"R", "G", "B", "depth.Y"} | {f"{n}.{c}" for n in ("albedo", "normal", "specular")
-                                                                for c in "RGB"}
+        assert set(channels) == ({"R", "G", "B", "depth.Z", "normal.X", "normal.Y", "normal.Z"}
+                                 | {f"{n}.{c}" for n in ("albedo", "specular") for c in "RGB"})
         assert all(ch.pixels.dtype == np.float32 for ch in channels.values())
 
 
@@ -401,3 +402,15 @@ def test_read_image_errors_name_the_file(tmp_path, name, content, message):
     with pytest.raises(ValueError, match=message) as e:
         imageio.read_image(path)
     assert str(path) in str(e.value)
+
+
+def test_exr_files_of_the_old_names_still_read(tmp_path):
+    """depth.Y and normal.R/G/B (before the OpenEXR names) read as before."""
+    import OpenEXR
+    d, n = np.full((2, 3), 2.0, np.float32), np.random.default_rng(0).random((2, 3, 3)).astype(np.float32)
+    channels = {"R": d, "G": d, "B": d, "depth.Y": d, **{f"normal.{c}": np.ascontiguousarray(n[..., k]) for k, c in enumerate("RGB")}}
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, channels) as f:
+        f.write(str(tmp_path / "old.exr"))
+    back = imageio.read_exr(tmp_path / "old.exr")
+    np.testing.assert_array_equal(back["normal"], n)
+    np.testing.assert_array_equal(back["depth"][..., 0], d)

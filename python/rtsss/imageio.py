@@ -192,8 +192,14 @@ def _as_float_image(name, value):
     return np.ascontiguousarray(a)
 
 
+# Channel names by the OpenEXR conventions that compositors and viewers read (OpenEXR's "Technical
+# Introduction": Z is depth, Y a grey value; Nuke's depth layer is depth.Z, and renderers such as Cycles write
+# normals as X/Y/Z): a layer whose name is here takes these suffixes.
+_NAMED_SUFFIXES = {("depth", 1): ("Z",), ("normal", 3): ("X", "Y", "Z")}
+
+
 def _exr_channel_names(name, channels):
-    suffixes = _EXR_SUFFIXES[channels]
+    suffixes = _NAMED_SUFFIXES.get((name, channels), _EXR_SUFFIXES[channels])
     if name == _DEFAULT_LAYER and channels != 1:
         return list(suffixes)
     return [f"{name}.{s}" for s in suffixes]
@@ -224,7 +230,8 @@ def write_exr(path, aovs: dict, metadata: dict | None = None) -> None:
     in one scanline part. ``aovs["color"]`` is the default layer (channels R,
     G, B), which every EXR viewer shows first; any other AOV ``name`` is the
     layer ``name.R``, ``name.G``, ``name.B`` (3 channels) or ``name.Y`` (1
-    channel, e.g. depth; 2-D arrays count as 1 channel). The write is atomic.
+    channel; 2-D arrays count as 1 channel), except ``depth.Z`` and
+    ``normal.X/Y/Z``, as OpenEXR, Nuke and tev name them. The write is atomic.
 
     ``metadata`` ({name: value}) goes into the header as attributes: strings,
     integers and floats as they are, anything else as JSON text
@@ -258,7 +265,7 @@ def _group_exr_channels(channels):
 
 
 def _stack_layer(path, layer, parts):
-    for suffixes in _EXR_SUFFIXES.values():
+    for suffixes in (*_EXR_SUFFIXES.values(), ("X", "Y", "Z")):
         if set(parts) == set(suffixes):
             return np.stack([parts[s] for s in suffixes], axis=-1).astype(np.float32, copy=False)
     if len(parts) == 1:  # one channel of any name: "depth", "depth.Z", "Y"
