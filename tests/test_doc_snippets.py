@@ -110,10 +110,11 @@ def test_library_walkthrough_compiles(tmp_path):
 
 
 def test_every_example_scene_renders():
-    """examples/*.json load and render (tiny, a few samples) with every integrator."""
+    """examples/*.json and *.glb load without a warning and render (tiny, a few samples) with every
+    integrator."""
     from rtsss import load_scene, render
-    files = sorted((ROOT / "examples").glob("*.json"))
-    assert files
+    files = sorted((ROOT / "examples").glob("*.json")) + sorted((ROOT / "examples").glob("*.glb"))
+    assert len(files) >= 4
     for f in files:
         scene = load_scene(f)
         assert not scene.warnings, (f.name, scene.warnings)

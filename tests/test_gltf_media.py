@@ -117,3 +117,37 @@ def test_gltf_material_of_a_preset_is_its_medium():
     s, a, _ = presets.JENSEN_2001["skin1"]
     assert np.allclose(sigma_t, np.add(s, a) * 1e3, rtol=1e-3)   # per metre
     assert math.isclose(g["extensions"]["KHR_materials_ior"]["ior"], 1.3)
+
+
+def test_export_keeps_the_camera_and_punctual_lights(tmp_path):
+    from rtsss import load_scene
+    from pathlib import Path
+    src = load_scene(Path(__file__).resolve().parents[1] / "examples" / "presets.json")
+    with pytest.warns(RuntimeWarning, match="no constant light"):
+        f = export_gltf(src, tmp_path / "p.glb")
+    back, _ = load(f)
+    assert np.allclose(back.camera["position"], src.camera["position"], atol=1e-6)
+    view = np.subtract(src.camera["look_at"], src.camera["position"])
+    assert np.allclose(np.subtract(back.camera["look_at"], back.camera["position"]), view / np.linalg.norm(view),
+                       atol=1e-6)
+    assert back.camera["fov"] == pytest.approx(src.camera["fov"]) and back.width / back.height == 2
+    (sun,) = back.lights
+    assert sun["type"] == "directional" and np.allclose(sun["irradiance"], src.lights[0]["irradiance"])
+    assert np.allclose(sun["direction"], src.lights[0]["direction"], atol=1e-6)
+    assert back.shapes[0].normals is not None
+
+
+def test_the_example_glb_carries_its_media_by_extensions_alone():
+    """examples/media.glb (examples/make_media_glb.py, extras=False) reads back as examples/presets.json's
+    materials."""
+    from pathlib import Path
+    from rtsss import load_scene
+    from rtsss.scene import read_gltf_json
+    ex = Path(__file__).resolve().parents[1] / "examples"
+    gltf, _ = read_gltf_json(ex / "media.glb")
+    assert not any("extras" in m for m in gltf["materials"])
+    glb, src = load_scene(ex / "media.glb"), load_scene(ex / "presets.json")
+    for name, m in src.materials.items():
+        for key in ("transmission_color", "scattering_color", "scale", "anisotropy", "roughness", "ior"):
+            if m["type"] == "subsurface":
+                assert np.allclose(glb.materials[name][key], m[key], rtol=1e-5, atol=1e-6), (name, key)

@@ -138,23 +138,82 @@ def gltf_material(m: dict, name: str) -> dict:
     return out
 
 
+def _look_matrix(position, look_at, up) -> list:
+    """The column-major glTF node matrix of a camera at `position` looking at `look_at` (glTF cameras look
+    down their -Z, +Y up)."""
+    p, f = np.asarray(position, float), np.asarray(look_at, float) - np.asarray(position, float)
+    f /= np.linalg.norm(f)
+    r = np.cross(f, np.asarray(up, float))
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = r, u, -f, p
+    return [float(x) for x in m.T.ravel()]
+
+
+def _export_camera_and_lights(scene, gltf: dict) -> list:
+    """Adds the scene's camera and its punctual lights (directional, point, spot: KHR_lights_punctual) to
+    `gltf`; returns the lights glTF cannot carry (sphere, constant, envmap), for a warning."""
+    nodes, roots = gltf.setdefault("nodes", []), gltf["scenes"][gltf.get("scene", 0)].setdefault("nodes", [])
+    if getattr(scene, "camera", None):
+        c = scene.camera
+        gltf["cameras"] = [{"type": "perspective", "perspective": {
+            "yfov": math.radians(c["fov"]), "aspectRatio": scene.width / scene.height, "znear": 1e-4}}]
+        nodes.append({"name": "camera", "camera": 0, "matrix": _look_matrix(c["position"], c["look_at"], c["up"])})
+        roots.append(len(nodes) - 1)
+    defs, dropped = [], []
+    for light in scene.lights:
+        kind = light["type"]
+        if kind not in ("directional", "point", "spot"):
+            dropped.append(kind)
+            continue
+        power = np.asarray(light.get("irradiance", light.get("intensity")), float) * np.ones(3)
+        top = float(power.max()) or 1.0
+        d = {"type": kind, "color": [float(x / top) for x in power], "intensity": top}
+        if kind == "directional":
+            node = {"matrix": _look_matrix((0, 0, 0), light["direction"], _any_up(light["direction"]))}
+        else:
+            node = {"translation": [float(x) for x in light["position"]]}
+        if kind == "spot":
+            outer = math.radians(light["cone_angle"])
+            d["spot"] = {"outerConeAngle": outer, "innerConeAngle": max(0.0, outer - math.radians(
+                light["falloff_angle"]))}
+            node = {"matrix": _look_matrix(light["position"], np.add(light["position"], light["direction"]),
+                                           _any_up(light["direction"]))}
+        defs.append(d)
+        nodes.append({"name": f"light{len(defs) - 1}", **node,
+                      "extensions": {"KHR_lights_punctual": {"light": len(defs) - 1}}})
+        roots.append(len(nodes) - 1)
+    if defs:
+        gltf.setdefault("extensions", {})["KHR_lights_punctual"] = {"lights": defs}
+    return dropped
+
+
+def _any_up(direction):
+    d = np.asarray(direction, float)
+    return (1.0, 0.0, 0.0) if abs(d[1]) > 0.9 * np.linalg.norm(d) else (0.0, 1.0, 0.0)
+
+
 def export_gltf(scene, path, extras: bool = True) -> Path:
-    """Writes `scene` (an rtsss.Scene) as a .glb or .gltf: its meshes in world space (trimesh), one glTF material
-    per rtsss material (gltf_material; extras=False leaves out the extras.rtsss blocks, so that only the
-    extensions carry the media)."""
+    """Writes `scene` (an rtsss.Scene) as a .glb: its meshes in world space with their normals (trimesh), one
+    glTF material per rtsss material (gltf_material; extras=False leaves out the extras.rtsss blocks, so that
+    only the extensions carry the media), the camera, and the directional, point and spot lights
+    (KHR_lights_punctual). glTF has no sphere light nor environment: those are left out, with a warning."""
+    import warnings
+
     import trimesh
 
     from .gltf import pack_glb, read_gltf_json
     path = Path(path)
+    if path.suffix.lower() != ".glb":
+        raise ValueError(f"{path}: export_gltf writes .glb files")
     sc = trimesh.Scene()
     for i, mesh in enumerate(scene.shapes):
-        tm = trimesh.Trimesh(np.asarray(mesh.positions), np.asarray(mesh.indices), process=False)
+        tm = trimesh.Trimesh(np.asarray(mesh.positions), np.asarray(mesh.indices), process=False,
+                             vertex_normals=None if mesh.normals is None else np.asarray(mesh.normals))
         tm.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(name=mesh.material))
         sc.add_geometry(tm, node_name=f"shape{i}", geom_name=f"shape{i}")
-    tmp = path.with_suffix(".tmp.glb")
-    tmp.write_bytes(sc.export(file_type="glb"))
-    gltf, binary = read_gltf_json(tmp)
-    tmp.unlink()
+    gltf, binary = read_gltf_json_bytes(sc.export(file_type="glb", include_normals=True), read_gltf_json, path)
     used = set()
     for gm in gltf.get("materials", []):
         mine = gltf_material(scene.materials[gm["name"]], gm["name"])
@@ -163,10 +222,23 @@ def export_gltf(scene, path, extras: bool = True) -> Path:
         gm.clear()
         gm.update(mine)
         used.update(mine.get("extensions", {}))
+    dropped = _export_camera_and_lights(scene, gltf)
+    if "extensions" in gltf:
+        used.add("KHR_lights_punctual")
     if used:
         gltf["extensionsUsed"] = sorted(used)
-    if path.suffix.lower() == ".glb":
-        path.write_bytes(pack_glb(gltf, binary))
-    else:
-        raise ValueError(f"{path}: export_gltf writes .glb files")
+    if dropped:
+        warnings.warn(f"{path}: glTF has no {', '.join(sorted(set(dropped)))} light: left out", RuntimeWarning,
+                      stacklevel=2)
+    path.write_bytes(pack_glb(gltf, binary))
     return path
+
+
+def read_gltf_json_bytes(data: bytes, read_gltf_json, near: Path):
+    """read_gltf_json of GLB bytes (through a temporary file beside `near`)."""
+    tmp = near.with_name(f".{near.name}.tmp.glb")
+    try:
+        tmp.write_bytes(data)
+        return read_gltf_json(tmp)
+    finally:
+        tmp.unlink(missing_ok=True)
