@@ -444,7 +444,7 @@ def test_ctrl_c_stops_a_real_render(tmp_path):
 
 def test_render_preset_realtime_and_opt_override(tmp_path, fake, capsys):
     scene, calls = fake()
-    rc = cli.main(["render", "-o", str(tmp_path / "img.exr"), "--preset", "realtime", "--opt", "max_depth=2"])
+    rc = cli.main(["render", "-o", str(tmp_path / "img.exr"), "--settings", "realtime", "--opt", "max_depth=2"])
     assert rc == 0, capsys.readouterr().err
     assert calls[0]["options"] == {"probe_samples": 4, "transmission_samples": 1, "scattering_samples": 4,
                                    "max_depth": 2, "sss_indirect": False}

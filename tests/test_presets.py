@@ -126,3 +126,14 @@ def test_the_json_of_docs_materials_loads():
         d["materials"].update(mats)
         scene = load(d)
         assert all(k in scene.materials for k in mats)
+
+
+def test_render_preset_flag_is_now_settings(tmp_path):
+    """`render --preset realtime` (integrator settings) read like `rtsss presets` (materials): it is
+    `--settings` now; the old spelling still works, with a warning that says so."""
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", "--preset", "realtime", "--width", "8",
+                        "--height", "8", "--spp", "1", "-o", str(tmp_path / "a.png")], capture_output=True, text=True)
+    assert r.returncode == 0 and "--preset is now --settings" in r.stderr, r.stderr
+    ok = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", "--settings", "realtime", "--width", "8",
+                         "--height", "8", "--spp", "1", "-o", str(tmp_path / "b.png")], capture_output=True, text=True)
+    assert ok.returncode == 0 and "warning" not in ok.stderr, ok.stderr

@@ -1,14 +1,18 @@
-"""The ``rtsss`` command line (also ``python -m rtsss.cli``).
+"""The ``rtsss`` command line (also ``python -m rtsss.cli``); ``rtsss COMMAND --help`` has every option.
 
-    rtsss render [SCENE] [-o OUT.exr] [--spp N] [--integrator NAME] [--threads T] [--seed S]
-                 [--width W] [--height H] [--exposure E] [--tonemap aces|clamp] [--opt KEY=VALUE ...]
+    rtsss render [SCENE | MESH] [-o OUT.exr|png|jpg|hdr] [--spp N] [--integrator NAME] [--device cpu|cuda]
+                 [--adaptive T] [--denoise] [--time-limit S] [--material PRESET|JSON] [--settings realtime]
+                 [--opt KEY=VALUE ...] ...
     rtsss info [SCENE]
+    rtsss presets [--json]
+    rtsss options [--markdown]
+    rtsss compare TEST REFERENCE [--side-by-side PNG] ...
     rtsss export --mitsuba [SCENE] -o OUT.xml [--force] [--interface NAME] [--spp N] [--length-scale K]
     rtsss selfcheck
 
 Without SCENE, ``render`` and ``info`` use the bundled default scene
 (``rtsss.default_scene``). ``render`` writes OUT (default
-``out/<scene stem>.exr``) with every AOV, and a tone-mapped PNG beside it.
+``out/<scene stem>.exr``, with every layer, and a tone-mapped PNG beside it).
 Ctrl-C stops the render after the pass in progress and still writes the
 image (exit status 130); a second Ctrl-C kills the process at once.
 
@@ -140,9 +144,10 @@ def _add_render_parser(sub):
     from .imageio import TONEMAPS
     from .rendering import INTEGRATORS
 
-    render = sub.add_parser("render", help="render a scene to an EXR (all AOVs) and a PNG",
-                            description="Render SCENE (default: the bundled default scene) to OUT, an OpenEXR "
-                                        "file with every AOV, and a tone-mapped PNG beside it.")
+    render = sub.add_parser("render", help="render a scene or a bare mesh to an image",
+                            description="Render SCENE (default: the bundled default scene) to OUT: by its "
+                                        "extension an OpenEXR file with every layer (and a tone-mapped PNG beside "
+                                        "it), a PNG, a JPEG or a Radiance HDR.")
     render.add_argument("scene", nargs="?", metavar="SCENE",
                         help="scene file (JSON, glTF) or a bare mesh (.obj, .ply: framed and lit by a default rig); "
                              "default: the bundled scene")
@@ -173,13 +178,14 @@ def _add_render_parser(sub):
     render.add_argument("--exposure", type=_exposure, default=0.0, metavar="E",
                         help="PNG exposure in stops (default 0)")
     render.add_argument("--tonemap", choices=TONEMAPS, default="aces", help="PNG tone mapping (default aces)")
-    render.add_argument("--preset", choices=tuple(PRESETS),
+    render.add_argument("--settings", choices=tuple(PRESETS),
                         help="integrator settings by name (--opt wins): realtime = the real-time configuration "
                              "of bench/RESULTS.md (4 probes, 1 transmission ray, 4 scattering samples, one bounce "
                              "with SSS at the first vertex only)")
+    render.add_argument("--preset", choices=tuple(PRESETS), dest="old_preset", help=argparse.SUPPRESS)
     render.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
                         help="integrator option, VALUE a JSON literal (true, 4, 0.01, normal); repeatable; "
-                             "see docs/renderer.md or python -m rtsss.options")
+                             "see docs/renderer.md or rtsss options")
     render.set_defaults(run=cmd_render)
 
 
@@ -368,7 +374,7 @@ def _renderer():
 # Commands
 
 
-# Named integrator settings for `render --preset`.
+# Named integrator settings for `render --settings`.
 PRESETS = {
     "realtime": {"probe_samples": 4, "transmission_samples": 1, "scattering_samples": 4, "max_depth": 1,
                  "sss_indirect": False},
@@ -378,7 +384,10 @@ PRESETS = {
 def cmd_render(args) -> int:
     from . import imageio
 
-    options = dict(PRESETS.get(args.preset or "", {}), **parse_options(args.opt))
+    if args.old_preset:   # renamed: `rtsss presets` lists materials, which --material takes
+        warnings.warn("--preset is now --settings (named materials are --material NAME, listed by rtsss presets)",
+                      FutureWarning, stacklevel=2)
+    options = dict(PRESETS.get(args.settings or args.old_preset or "", {}), **parse_options(args.opt))
     if args.adaptive is not None:
         options["adaptive_threshold"] = args.adaptive
     if args.min_spp is not None:
@@ -472,30 +481,8 @@ def cmd_export(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from .compare import compare_images, error_heatmap, side_by_side
-    from .imageio import read_exr, read_image, write_png_srgb8
-
-    images = []
-    for path in (args.test, args.reference):
-        if not Path(path).exists():
-            raise CliError(f"{path}: no such file")
-        if Path(path).suffix.lower() != ".exr":   # HDR, PNG, JPEG: their colour (sRGB decoded to linear)
-            if args.layer != "color":
-                raise CliError(f"{path}: --layer {args.layer} needs an EXR; this image has only its colour")
-            images.append(read_image(path))
-            continue
-        layers = read_exr(path)
-        if args.layer not in layers:
-            raise CliError(f"{path}: no layer '{args.layer}' (has: {', '.join(sorted(layers))})")
-        images.append(layers[args.layer])
-    c = compare_images(images[0], images[1], with_flip=not args.no_flip)
-    print(c.to_json() if args.json else c.summary())
-    if args.heatmap:
-        write_png_srgb8(args.heatmap, error_heatmap(images[0], images[1], args.vmax))
-    if args.side_by_side:
-        write_png_srgb8(args.side_by_side, side_by_side(images[0], images[1], args.vmax, args.exposure,
-                                                        comparison=c))
-    return 0
+    from .compare import run_command
+    return run_command(args)
 
 
 def cmd_options(args) -> int:

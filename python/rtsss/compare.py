@@ -159,3 +159,32 @@ def side_by_side(test, reference, vmax: float = 0.5, exposure: float = 0.0, tone
         draw.text((2, head + h + bar), f"relative RMSE {comparison.relative_rmse_all:.4f}   mean relative error "
                   f"{comparison.mean_relative_error_all:.4f}   HDR-FLIP {flip}", fill=(230, 230, 230), font=font)
     return np.asarray(canvas)
+
+
+def run_command(args) -> int:
+    """``rtsss compare`` (its arguments parsed by rtsss.cli): prints the metrics, writes the PNGs asked for."""
+    from pathlib import Path
+
+    from .imageio import read_exr, read_image, write_png_srgb8
+
+    images = []
+    for path in (args.test, args.reference):
+        if not Path(path).exists():
+            raise ValueError(f"{path}: no such file")
+        if Path(path).suffix.lower() != ".exr":   # HDR, PNG, JPEG: their colour (sRGB decoded to linear)
+            if args.layer != "color":
+                raise ValueError(f"{path}: --layer {args.layer} needs an EXR; this image has only its colour")
+            images.append(read_image(path))
+            continue
+        layers = read_exr(path)
+        if args.layer not in layers:
+            raise ValueError(f"{path}: no layer '{args.layer}' (has: {', '.join(sorted(layers))})")
+        images.append(layers[args.layer])
+    c = compare_images(images[0], images[1], with_flip=not args.no_flip)
+    print(c.to_json() if args.json else c.summary())
+    if args.heatmap:
+        write_png_srgb8(args.heatmap, error_heatmap(images[0], images[1], args.vmax))
+    if args.side_by_side:
+        write_png_srgb8(args.side_by_side, side_by_side(images[0], images[1], args.vmax, args.exposure,
+                                                        comparison=c))
+    return 0
