@@ -137,3 +137,22 @@ def test_render_preset_flag_is_now_settings(tmp_path):
     ok = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", "--settings", "realtime", "--width", "8",
                          "--height", "8", "--spp", "1", "-o", str(tmp_path / "b.png")], capture_output=True, text=True)
     assert ok.returncode == 0 and "warning" not in ok.stderr, ok.stderr
+
+
+def test_material_replaces_every_material_of_a_gltf(tmp_path):
+    """`rtsss render model.glb --material skin1` (issue 12: mesh.obj|ply|glb --material): the glTF's
+    materials are all the preset; a JSON scene still refuses it."""
+    from pathlib import Path
+    ex = Path(__file__).resolve().parents[1] / "examples"
+    s = Scene.from_file(ex / "media.glb", material={"type": "subsurface", "preset": "skin1"})
+    skin1 = presets.lookup("skin1")
+    for name in ("skin", "jade", "marble", "wax", "ketchup"):   # the floor, an open plane, falls back to diffuse
+        m = s.materials[name]
+        assert m["type"] == "subsurface" and np.allclose(m["transmission_color"], skin1["transmission_color"])
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(ex / "media.glb"), "--material", "jade",
+                        "--spp", "1", "--width", "16", "--height", "8", "-o", str(tmp_path / "g.png")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    bad = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(ex / "scene.json"), "--material", "jade",
+                          "-o", str(tmp_path / "j.png")], capture_output=True, text=True)
+    assert bad.returncode == 2 and "names its own materials" in bad.stderr

@@ -152,8 +152,9 @@ def _add_render_parser(sub):
                         help="scene file (JSON, glTF) or a bare mesh (.obj, .ply: framed and lit by a default rig); "
                              "default: the bundled scene")
     render.add_argument("--material", type=_material_arg, metavar="PRESET|JSON",
-                        help="the material of a bare mesh: a preset name (rtsss presets), or a material as in a "
-                             "scene file (default: a skin-like subsurface material in metres)")
+                        help="the material of a bare mesh (default: a skin-like subsurface material in metres), "
+                             "or of every part of a glTF: a preset name (rtsss presets), or a material as in a "
+                             "scene file")
     render.add_argument("-o", "--output", metavar="OUT",
                         help="output by extension: .exr (every layer, and a tone-mapped PNG beside it), .png, .jpg "
                              "(tone-mapped) or .hdr (linear colour); default out/<scene stem>.exr")
@@ -302,9 +303,10 @@ def open_scene(path, material=None):
         scene.source = str(path)
         scene.input_files.insert(0, file)
         return scene
-    if material is not None:
-        raise CliError("--material applies to a bare mesh (.obj, .ply); a scene file names its own materials")
-    return Scene.from_file(path)
+    if material is not None and Path(path).suffix.lower() not in (".gltf", ".glb"):
+        raise CliError("--material applies to a bare mesh (.obj, .ply) or a glTF (replacing its materials); a JSON "
+                       "scene names its own materials")
+    return Scene.from_file(path, material)
 
 
 def scene_stem(path) -> str:

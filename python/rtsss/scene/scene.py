@@ -101,12 +101,15 @@ class Scene:
 
     # ------------------------------------------------------------ loading
     @classmethod
-    def from_file(cls, path: str | os.PathLike) -> "Scene":
-        """Reads a JSON scene (.json) or a glTF scene (.gltf/.glb)."""
+    def from_file(cls, path: str | os.PathLike, material: dict | None = None) -> "Scene":
+        """Reads a JSON scene (.json) or a glTF scene (.gltf/.glb); for a glTF, ``material`` (a material
+        dict, e.g. ``{"type": "subsurface", "preset": "skin1"}``) replaces every material of the file."""
         file = Path(path)
         ext = file.suffix.lower()
         if ext in (".gltf", ".glb"):
-            return cls._from_gltf(file)
+            return cls._from_gltf(file, material)
+        if material is not None:
+            _error(str(path), "material= replaces the materials of a glTF file; a JSON scene names its own")
         if ext != ".json":
             _invalid(str(path), file.name, "a .json, .gltf or .glb scene file", wrong_type=True)
         scene = cls.from_dict(read_json(file), base_dir=file.resolve().parent)
@@ -115,7 +118,7 @@ class Scene:
         return scene
 
     @classmethod
-    def _from_gltf(cls, file: Path) -> "Scene":
+    def _from_gltf(cls, file: Path, material: dict | None = None) -> "Scene":
         """Scene.from_file for .gltf/.glb (see gltf_scene_dict)."""
         _require_file(file, str(file), (".gltf", ".glb"), "glTF file")
         _import_trimesh(str(file), file)
@@ -123,6 +126,8 @@ class Scene:
             with warnings.catch_warnings(record=True) as caught:   # kept in scene.warnings too
                 warnings.simplefilter("always")
                 d = gltf_scene_dict(file)
+            if material is not None:
+                d["materials"] = {name: dict(material) for name in d["materials"]}
         except SceneError:
             raise
         except Exception as e:  # noqa: BLE001 - malformed glTF of any kind
