@@ -151,3 +151,28 @@ def test_the_example_glb_carries_its_media_by_extensions_alone():
         for key in ("transmission_color", "scattering_color", "scale", "anisotropy", "roughness", "ior"):
             if m["type"] == "subsurface":
                 assert np.allclose(glb.materials[name][key], m[key], rtol=1e-5, atol=1e-6), (name, key)
+
+
+def test_multiscatter_color_texture_is_the_transmission_texture(tmp_path):
+    """multiscatterColorTexture (times multiscatterColor) becomes the transmission_color texture, through
+    TEXCOORD_0; read from the GLB's own image."""
+    from PIL import Image
+    rgb8 = np.array([[[255, 128, 0], [0, 64, 255]], [[10, 20, 30], [200, 200, 200]]], dtype=np.uint8)
+    box = trimesh.creation.box((0.2, 0.2, 0.2))
+    uv = np.random.default_rng(0).random((len(box.vertices), 2))
+    box.visual = trimesh.visual.TextureVisuals(uv=uv, material=trimesh.visual.material.PBRMaterial(
+        name="m", baseColorTexture=Image.fromarray(rgb8)))
+    f = tmp_path / "tex.glb"
+    f.write_bytes(trimesh.Scene(box).export(file_type="glb"))
+    gltf, binary = read_gltf_json(f)
+    ext = {**SKIN, "KHR_materials_volume_scatter": {"multiscatterColor": [1.0, 0.5, 1.0],
+                                                    "multiscatterColorTexture": {"index": 0}}}
+    gltf["materials"][0]["extensions"] = ext
+    gltf["extensionsUsed"] = sorted(ext)
+    f.write_bytes(pack_glb(gltf, binary))
+    s, warned = load(f)
+    m = s.materials["m"]
+    assert m["type"] == "subsurface" and not warned, warned
+    from rtsss.imageio import srgb_to_linear
+    expect = srgb_to_linear(rgb8 / 255.0) * np.array([1.0, 0.5, 1.0])
+    assert np.allclose(m["transmission_texture"], expect, atol=1e-6)

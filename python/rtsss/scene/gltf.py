@@ -23,7 +23,7 @@ import numpy as np
 
 from ._messages import _error
 from .files import _concatenate, _pil_to_linear, _trimesh_parts
-from .gltf_materials import MATERIAL_EXTENSIONS, subsurface_from_gltf
+from .gltf_materials import MATERIAL_EXTENSIONS, gltf_image, subsurface_from_gltf
 from .schema import DEFAULT_ENVIRONMENT, DEFAULT_FOV, DEFAULT_SUN, MAX_RESOLUTION
 
 
@@ -96,12 +96,13 @@ def _unique_names(names: Sequence[str | None], fallback: str) -> list[str]:
     return out
 
 
-def _gltf_material(gm: dict, tm_material, where: str = "material", notes: list | None = None) -> dict:
+def _gltf_material(gm: dict, tm_material, where: str = "material", notes: list | None = None,
+                   image=None) -> dict:
     """A glTF material as an rtsss material dict: its extras' ``rtsss`` block (whose keys win over the rest),
     else the subsurface medium its KHR_materials_volume_scatter & co describe (gltf_materials.py), else
     diffuse; the base colour (factor times texture, decoded to linear) is the transmission colour / colour
     where nothing else gives one. What the extensions say that is not honoured goes to `notes`."""
-    medium, why = subsurface_from_gltf(gm, where)
+    medium, why = subsurface_from_gltf(gm, where, image)
     if notes is not None:
         notes.extend(why)
     pbr = gm.get("pbrMetallicRoughness", {})
@@ -294,7 +295,8 @@ def gltf_scene_dict(file: Path) -> dict:
         name = mat_names[mi if mi is not None else -1]
         if name not in materials:
             notes = []
-            materials[name] = _gltf_material(gl_materials[mi], mesh.visual.material, f"materials[{mi}]", notes) \
+            materials[name] = _gltf_material(gl_materials[mi], mesh.visual.material, f"materials[{mi}]", notes,
+                                             lambda i: gltf_image(gltf, binary, file.parent, i)) \
                 if mi is not None else {"type": "diffuse"}
             _report_material_notes(gltf, file, name, notes)
         ni = _token(node, _TOKEN_NODE)

@@ -16,7 +16,7 @@ becomes a subsurface material:
 What cannot be honoured is named in a warning, per material, and the material renders from its core glTF
 parameters (diffuse): clear transmission without scattering (glass), diffuse transmission without a volume
 (thin translucent sheets), a volume with no extinction or with ``thicknessFactor`` 0 (thin-walled), and
-textures on these extensions (their factors are used). A file whose ``extensionsRequired`` names an extension
+the textures of these extensions other than ``multiscatterColorTexture`` (their factors are used). A file whose ``extensionsRequired`` names an extension
 some material uses in a way that is not honoured is refused.
 
 Write: ``gltf_material(material)`` is the inverse, with the rtsss keys also in ``extras.rtsss`` so that rtsss
@@ -72,11 +72,39 @@ def _ior(ext: dict, where: str) -> float:
     return max(1.0, (1 + r) / (1 - r))
 
 
-def subsurface_from_gltf(gm: dict, where: str) -> tuple[dict | None, list[str]]:
-    """(the subsurface material of glTF material gm, or None; notes on what is not honoured)."""
+def gltf_image(gltf: dict, binary: bytes | None, folder: Path, texture_index) -> np.ndarray:
+    """The linear float32 (H, W, 3) image of glTF texture `texture_index` (an sRGB colour texture): from the
+    GLB's binary chunk, a data: URI or a file beside the glTF (its URIs checked by check_uris before)."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    from .files import _pil_to_linear
+    source = gltf["textures"][int(texture_index)]["source"]
+    image = gltf["images"][source]
+    if "bufferView" in image:
+        view = gltf["bufferViews"][image["bufferView"]]
+        start = view.get("byteOffset", 0)
+        data = (binary or b"")[start:start + view["byteLength"]]
+    elif image.get("uri", "").startswith("data:"):
+        data = base64.b64decode(image["uri"].split(",", 1)[1])
+    else:
+        import urllib.parse
+        data = (Path(folder) / urllib.parse.unquote(image["uri"])).read_bytes()
+    with Image.open(io.BytesIO(data)) as img:
+        return _pil_to_linear(img)
+
+
+def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None, list[str]]:
+    """(the subsurface material of glTF material gm, or None; notes on what is not honoured). image(index):
+    the linear image of a glTF texture, for multiscatterColorTexture (through TEXCOORD_0, times the factor);
+    without it that texture is a note like the others."""
     ext = gm.get("extensions") or {}
+    scatter_texture = (ext.get(SCATTER) or {}).get("multiscatterColorTexture") if image is not None else None
     notes = [f"{name}.{tex} is not supported (its factor is used)" for name, tex in _TEXTURES.items()
-             if isinstance(ext.get(name), dict) and tex in ext[name]]
+             if isinstance(ext.get(name), dict) and tex in ext[name] and
+             not (name == SCATTER and scatter_texture is not None)]
     if SCATTER not in ext:
         for name, key in ((TRANSMISSION, "transmissionFactor"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionFactor")):
             if name in ext and _number(ext[name].get(key), 0.0, f"{where}.extensions.{name}.{key}") > 0:
@@ -98,9 +126,17 @@ def subsurface_from_gltf(gm: dict, where: str) -> tuple[dict | None, list[str]]:
     mfp = 1.0 / sigma_t
     top = float(mfp.max())
     pbr = gm.get("pbrMetallicRoughness") or {}
+    colour = np.clip(_vec3(scatter.get("multiscatterColor"), (0, 0, 0),
+                           f"{where}.extensions.{SCATTER}.multiscatterColor"), 0, 1)
+    if scatter_texture is not None:   # texture times factor; the factor defaults to 0 (black) in the extension
+        if "multiscatterColor" not in scatter:
+            colour = np.ones(3)
+        if int(scatter_texture.get("texCoord", 0)) != 0:
+            notes.append(f"{SCATTER}.multiscatterColorTexture uses texCoord {scatter_texture['texCoord']}: "
+                         f"rtsss reads TEXCOORD_0")
+        colour = {"texture": np.clip(image(scatter_texture["index"]) * colour.astype(np.float32), 0, 1)}
     m = {"type": "subsurface",
-         "transmission_color": tuple(np.clip(_vec3(scatter.get("multiscatterColor"), (0, 0, 0),
-                                                   f"{where}.extensions.{SCATTER}.multiscatterColor"), 0, 1)),
+         "transmission_color": colour if isinstance(colour, dict) else tuple(colour),
          "scattering_color": tuple(mfp / top), "scale": top,
          "anisotropy": _number(scatter.get("scatterAnisotropy"), 0.0, f"{where}.extensions.{SCATTER}.scatterAnisotropy"),
          "roughness": min(max(_number(pbr.get("roughnessFactor"), 1.0, f"{where}.pbrMetallicRoughness.roughnessFactor"),
