@@ -78,6 +78,7 @@ def test_preset_in_a_scene_with_overrides_and_units():
     ({"type": "subsurface", "preset": "skinn1"}, "materials.skin.preset", "did you mean 'skin1'"),
     ({"type": "subsurface", "preset": 3}, "materials.skin.preset", "expected a preset name"),
     ({"type": "subsurface", "preset": "skin1", "units": "furlong"}, "materials.skin.units", "'mm'"),
+    ({"type": "subsurface", "preset": "skin1", "units": ["mm"]}, "materials.skin.units", "'mm'"),   # fuzz: TypeError
     ({"type": "subsurface", "units": "mm"}, "materials.skin.units", "applies to a preset only"),
     ({"type": "diffuse", "preset": "skin1"}, "materials.skin.type", "a preset is a subsurface material"),
     ({"type": "subsurface", "name": "Skin1"}, "materials.skin.name", "\"preset\" here"),

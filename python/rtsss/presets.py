@@ -143,8 +143,9 @@ def resolve(material: dict, path: str) -> dict:
         return material
     given = {k: v for k, v in material.items() if k not in ("preset", "units")}
     base = lookup(material["preset"], f"{path}.preset")
-    units = material.get("units", "m")
-    if units not in UNITS:
+    units = material.get("units")
+    units = "m" if units is None else units   # null: absent, as everywhere in a scene
+    if not isinstance(units, str) or units not in UNITS:
         raise ValueError(f"{path}.units = {units!r} is not one of {', '.join(map(repr, UNITS))}")
     base["scale"] = base["scale"] * UNITS[units]
     if given.get("type", "subsurface") != "subsurface":

@@ -67,6 +67,33 @@ def write_inputs(folder: Path, rng: np.random.Generator):
     Image.fromarray((rng.random((8, 8, 3)) * 255).astype(np.uint8)).save(folder / "tex.png")
 
 
+# The glTF materials of the glTF-scene mutants: subsurface media through the KHR extensions (issue 12).
+MEDIA_EXTENSIONS = {
+    "KHR_materials_volume_scatter": {"multiscatterColor": [0.6, 0.3, 0.2], "scatterAnisotropy": 0.2,
+                                     "multiscatterColorTexture": {"index": 0}},
+    "KHR_materials_volume": {"thicknessFactor": 1.0, "attenuationColor": [0.9, 0.8, 0.7], "attenuationDistance": 0.05},
+    "KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 1.0},
+    "KHR_materials_ior": {"ior": 1.4},
+    "KHR_materials_specular": {"specularFactor": 0.8, "specularColorFactor": [1, 1, 1]}}
+
+
+def media_gltf(folder: Path) -> tuple[dict, bytes]:
+    """The JSON and binary chunks of a textured box whose material carries MEDIA_EXTENSIONS."""
+    import trimesh
+    from PIL import Image
+
+    from rtsss.scene import read_gltf_json
+    box = trimesh.creation.box((0.3, 0.3, 0.3))
+    box.visual = trimesh.visual.TextureVisuals(uv=np.random.default_rng(1).random((8, 2)),
+                                               material=trimesh.visual.material.PBRMaterial(
+                                                   name="skin", baseColorTexture=Image.open(folder / "tex.png")))
+    (folder / "media.glb").write_bytes(trimesh.Scene(box).export(file_type="glb"))
+    gltf, binary = read_gltf_json(folder / "media.glb")
+    gltf["materials"][0]["extensions"] = copy.deepcopy(MEDIA_EXTENSIONS)
+    gltf["extensionsUsed"] = sorted(MEDIA_EXTENSIONS)
+    return gltf, binary
+
+
 def base_scene() -> dict:
     """Every shape, light and material type, and an integrator block."""
     return {
@@ -80,13 +107,15 @@ def base_scene() -> dict:
             "floor": {"type": "diffuse", "color": {"texture": "tex.png"}},
             "gold": {"type": "conductor", "color": [0.9, 0.7, 0.3], "roughness": 0.3},
             "red": {"type": "plastic", "color": [0.7, 0.1, 0.1], "roughness": 0.2, "ior": 1.5},
-            "lamp": {"type": "diffuse", "color": 0.0}},
+            "lamp": {"type": "diffuse", "color": 0.0},
+            "wax": {"type": "subsurface", "preset": "wax", "units": "m", "roughness": 0.3}},
         "shapes": [
             {"type": "sphere", "center": [0, 0, 0], "radius": 0.4, "subdivisions": 2, "material": "skin"},
             {"type": "plane", "center": [0, -0.5, 0], "size": [4, 4], "material": "floor"},
             {"type": "mesh", "file": "box.ply", "material": "jade", "transform": {"translate": [-1, 0, 0]}},
             {"type": "mesh", "file": "ico.obj", "material": "gold", "transform": {"rotate": [0, 30, 0],
                                                                                   "scale": 1.2}},
+            {"type": "sphere", "center": [1, 0, 0], "radius": 0.2, "subdivisions": 1, "material": "wax"},
             {"type": "mesh", "file": "cyl.glb", "material": "red",
              "transform": {"matrix": [[1, 0, 0, 1], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}},
             {"type": "mesh", "positions": [[0, 1.5, 0], [0.3, 1.5, 0], [0, 1.5, 0.3]], "indices": [[0, 2, 1]],
@@ -210,7 +239,8 @@ def _run_one(folder: str, integrator: str, threads: int = 1):
     try:
         if folder == "::raise::":
             raise RuntimeError("planted")
-        scene = Scene.from_file(Path(folder) / "scene.json")
+        glb = Path(folder) / "scene.glb"
+        scene = Scene.from_file(glb if glb.exists() else Path(folder) / "scene.json")
         r = render(scene, integrator=integrator, spp=1, threads=threads,
                    **({"max_depth": 2} if integrator != "rtsss" else {}))
     except Exception as e:  # noqa: BLE001 - classified below
@@ -293,7 +323,9 @@ class Pool:
 def make_mutants(work: Path, base_files: Path, n_scenes: int, n_files: int, rng):
     """Writes the mutants into work/<k>/ (scene.json and the input files, one of them mutated for file
     mutants); yields (key, folder, integrator, what)."""
+    from rtsss.scene import pack_glb
     base = base_scene()
+    gltf, binary = media_gltf(base_files)
     integrators = ("rtsss", "randomwalk", "path")
     for k in range(n_scenes + n_files):
         folder = work / str(k)
@@ -310,6 +342,8 @@ def make_mutants(work: Path, base_files: Path, n_scenes: int, n_files: int, rng)
             (folder / f).unlink()
             (folder / f).write_bytes(mutate_bytes(data, rng))
             what = f
+        if k < n_scenes and k % 8 == 7:   # a glTF scene: its JSON chunk mutated (the media extensions above)
+            (folder / "scene.glb").write_bytes(pack_glb(mutate_scene(gltf, rng, int(rng.integers(1, 4))), binary))
         text = json.dumps(d, allow_nan=True)
         if k < n_scenes and rng.random() < 0.05:  # a duplicated key at the text level
             text = text.replace('"film": {', '"film": {"spp": 2, ', 1).replace('"spp": 2, "width"', '"spp": 2, "spp": 3, "width"', 1)
