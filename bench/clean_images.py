@@ -66,6 +66,7 @@ def main(argv=None) -> int:
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", type=Path, default=None, help="write the reference and images as EXR here")
+    ap.add_argument("--times-only", action="store_true", help="no references: the times alone (on an idle machine)")
     a = ap.parse_args(argv)
     rows = []
     for name in a.scenes.split(","):
@@ -74,6 +75,15 @@ def main(argv=None) -> int:
             print(f"{name}: asset missing, skipped")
             continue
         t0 = time.perf_counter()
+        if a.times_only:
+            times = {}
+            for label, spp, extra, denoise in CONFIGS:
+                opts = {"adaptive_threshold": a.threshold} if extra.get("adaptive") else {}
+                r = rtsss.render(s, spp=spp, seed=a.seed, device=a.device, denoise=denoise, **opts)
+                times[label] = r.seconds + (r.denoiser.get("seconds", 0.0) if r.denoiser else 0.0)
+            for label, t in times.items():
+                print(f"| {name} | {label} | {t / times['64 spp raw']:.2f} |", flush=True)
+            continue
         h1 = rtsss.render(s, spp=a.ref_spp // 2, seed=1000 + a.seed, device=a.device).color
         h2 = rtsss.render(s, spp=a.ref_spp // 2, seed=2000 + a.seed, device=a.device).color
         ref = 0.5 * (h1 + h2)
