@@ -88,3 +88,28 @@ class ProgressReporter:
         if self.tty and self.width:
             self.stream.write("\n")
             self.stream.flush()
+
+
+def print_summary(result, exr_path, png_path, requested_spp):
+    height, width = result.color.shape[:2]
+    aovs = ", ".join(result.aovs)
+    counts = result.aovs.get("sample_count")
+    samples = float(counts.sum()) if counts is not None else float(width * height * result.spp)
+    rate = samples / result.seconds if result.seconds > 0 else 0.0
+    if exr_path is not None:
+        print(f"wrote {exr_path} ({aovs})")
+    print(f"wrote {png_path}")
+    spp = f"{result.spp} spp" if result.spp == requested_spp else f"{result.spp} of {requested_spp} spp"
+    if counts is not None:
+        spp = (f"adaptive: {samples / (width * height):.1f} spp on average ({int(counts.min())} to "
+               f"{int(counts.max())}, of {requested_spp})")
+    print(f"{width}x{height}, {spp}, integrator {result.integrator}, {result.seconds:.2f} s "
+          f"({format_rate(rate)} samples/s)")
+    st = getattr(result, "stats", None) or {}
+    if st.get("mean_frame_ms"):  # GPU: progressive frames of one sample per pixel
+        print(f"{st['device']}: {st['mean_frame_ms']:.2f} ms per frame ({1000.0 / st['mean_frame_ms']:.1f} frames/s), "
+              f"BVH build {st['build_ms']:.0f} ms, {st['device_bytes'] / 2**20:.0f} MiB on the device")
+    if result.denoiser:
+        d = result.denoiser
+        print(f"denoised with Open Image Denoise {d['oidn']} on the {d['device'].upper()} ({d['inputs']}) in "
+              f"{d['seconds']:.2f} s")

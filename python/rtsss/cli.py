@@ -173,6 +173,9 @@ def _add_render_parser(sub):
                              "0.02), up to --spp samples (the option adaptive_threshold)")
     render.add_argument("--min-spp", type=_positive_int, default=None, metavar="N",
                         help="adaptive sampling: samples every pixel gets first (default spp/8, at least 16)")
+    render.add_argument("--batch", metavar="K/N",
+                        help="render batch K (0 to N-1) of N of the --spp render into an EXR batch file, for "
+                             "rtsss merge (docs/farm.md)")
     render.add_argument("--denoise", action="store_true",
                         help="denoise with Intel Open Image Denoise (pyoidn) into the layer 'denoised' (the raw "
                              "colour is kept); the PNG, JPEG and HDR show the denoised image")
@@ -210,6 +213,15 @@ def build_parser() -> argparse.ArgumentParser:
     opts.set_defaults(run=cmd_options)
 
     _add_export_parser(sub)
+
+    merge = sub.add_parser("merge", help="merge the batch files of one render (render --batch K/N)",
+                           description="Merge batch files (rtsss render --batch K/N) into one EXR: the "
+                                       "pass-weighted mean of every layer, exact (docs/farm.md).")
+    merge.add_argument("batches", nargs="+", metavar="BATCH", help="batch files (.exr)")
+    merge.add_argument("-o", "--output", required=True, metavar="OUT", help="output .exr")
+    merge.add_argument("--denoise", action="store_true", help="denoise the merged colour (layer 'denoised')")
+    merge.add_argument("--force", action="store_true", help="overwrite OUT")
+    merge.set_defaults(run=cmd_merge)
 
     presets = sub.add_parser("presets", help="list the named subsurface materials",
                              description="List the presets: measured media (Jensen et al. 2001) and artist "
@@ -267,7 +279,8 @@ def parse_options(pairs) -> dict:
 
 # --------------------------------------------------------------------------------------------------------------------
 # Progress: rtsss._progress (re-exported: cli.ProgressReporter, cli.format_progress, ...)
-from ._progress import ProgressReporter, format_duration, format_progress, format_rate  # noqa: E402,F401
+from ._progress import (ProgressReporter, format_duration, format_progress, format_rate,  # noqa: E402,F401
+                        print_summary)
 from ._signals import Interrupts, StopOnCtrlC  # noqa: E402,F401 (cli.StopOnCtrlC, cli.Interrupts)
 
 
@@ -386,6 +399,8 @@ PRESETS = {
 def cmd_render(args) -> int:
     from . import imageio
 
+    from .batches import batch_metadata, batch_range, parse_batch
+
     if args.old_preset:   # renamed: `rtsss presets` lists materials, which --material takes
         warnings.warn("--preset is now --settings (named materials are --material NAME, listed by rtsss presets)",
                       FutureWarning, stacklevel=2)
@@ -396,7 +411,11 @@ def cmd_render(args) -> int:
         if options.get("adaptive_threshold", 0) <= 0:
             raise CliError("--min-spp: applies to adaptive sampling only; give --adaptive THRESHOLD too")
         options["adaptive_min_spp"] = args.min_spp
-    exr_path, png_path = output_paths(args.output, scene_stem(args.scene))
+    batch = parse_batch(args.batch) if args.batch else None
+    exr_path, png_path = output_paths(args.output, scene_stem(args.scene) + (
+        f"-batch{batch[0]}of{batch[1]}" if batch else ""))
+    if batch and exr_path is None:
+        raise CliError(f"--batch: a batch file is an EXR (every layer, for rtsss merge), not {png_path.suffix}")
     render = _renderer()
     imageio.check_writers()
     scene = open_scene(args.scene, args.material)
@@ -405,11 +424,14 @@ def cmd_render(args) -> int:
     check_outputs([p for p in (exr_path, png_path) if p is not None], getattr(scene, "input_files", ()))
     spp = args.spp if args.spp is not None else int(scene.spp)
     width, height = int(scene.width), int(scene.height)
+    spp_total = spp
+    if batch:   # passes [first_pass, first_pass + spp) of the spp_total-pass render (rtsss.batches)
+        options["first_pass"], spp = batch_range(*batch, spp_total)
 
     with StopOnCtrlC() as ctrl_c:
         progress = ProgressReporter(sys.stderr, width * height * spp, stop=lambda: ctrl_c.requested)
         try:
-            result = render(scene, spp=args.spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
+            result = render(scene, spp=spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
                             progress=progress, **({"denoise": True} if args.denoise else {}),
                             **({"time_limit": args.time_limit} if args.time_limit else {}),
                             **(dict(options, device="cuda") if args.device == "cuda" else options))
@@ -423,12 +445,13 @@ def cmd_render(args) -> int:
         hdr = png_path.suffix.lower() == ".hdr"
         png = None if hdr else imageio.to_srgb8(result.image, exposure=args.exposure, tonemap=args.tonemap)
         if exr_path is not None:   # (the tone mapping above comes before any write)
-            imageio.write_exr(exr_path, result.aovs, metadata=result.metadata())
+            imageio.write_exr(exr_path, result.aovs, metadata=batch_metadata(result, *batch, spp_total, scene.to_core())
+                              if batch else result.metadata())
         if hdr:
             imageio.write_hdr(png_path, result.image)
         else:
             imageio.write_png_srgb8(png_path, png)
-    _print_summary(result, exr_path, png_path, spp)
+    print_summary(result, exr_path, png_path, spp)
     if result.stopped and args.time_limit is not None and not ctrl_c.requested:
         print(f"rtsss: time limit of {args.time_limit:g} s reached after {result.spp} of {spp} samples per pixel",
               file=sys.stderr)
@@ -439,31 +462,6 @@ def cmd_render(args) -> int:
         print("rtsss: interrupted after the outputs were written", file=sys.stderr)
         return EXIT_STOPPED
     return 0
-
-
-def _print_summary(result, exr_path, png_path, requested_spp):
-    height, width = result.color.shape[:2]
-    aovs = ", ".join(result.aovs)
-    counts = result.aovs.get("sample_count")
-    samples = float(counts.sum()) if counts is not None else float(width * height * result.spp)
-    rate = samples / result.seconds if result.seconds > 0 else 0.0
-    if exr_path is not None:
-        print(f"wrote {exr_path} ({aovs})")
-    print(f"wrote {png_path}")
-    spp = f"{result.spp} spp" if result.spp == requested_spp else f"{result.spp} of {requested_spp} spp"
-    if counts is not None:
-        spp = (f"adaptive: {samples / (width * height):.1f} spp on average ({int(counts.min())} to "
-               f"{int(counts.max())}, of {requested_spp})")
-    print(f"{width}x{height}, {spp}, integrator {result.integrator}, {result.seconds:.2f} s "
-          f"({format_rate(rate)} samples/s)")
-    st = getattr(result, "stats", None) or {}
-    if st.get("mean_frame_ms"):  # GPU: progressive frames of one sample per pixel
-        print(f"{st['device']}: {st['mean_frame_ms']:.2f} ms per frame ({1000.0 / st['mean_frame_ms']:.1f} frames/s), "
-              f"BVH build {st['build_ms']:.0f} ms, {st['device_bytes'] / 2**20:.0f} MiB on the device")
-    if result.denoiser:
-        d = result.denoiser
-        print(f"denoised with Open Image Denoise {d['oidn']} on the {d['device'].upper()} ({d['inputs']}) in "
-              f"{d['seconds']:.2f} s")
 
 
 def cmd_info(args) -> int:
@@ -497,6 +495,11 @@ def cmd_options(args) -> int:
     else:
         print(options.markdown_table() if args.markdown else options.describe())
     return 0
+
+
+def cmd_merge(args) -> int:
+    from .batches import run_merge
+    return run_merge(args)
 
 
 def cmd_presets(args) -> int:

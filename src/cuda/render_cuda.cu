@@ -261,7 +261,7 @@ unsigned adaptive_check(DeviceArena& arena, const Accum& acc, int W, int H, int 
 template <class Policy>
 int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
                  const AdaptiveSchedule& sched, int spp, uint64_t seed, const Accum& acc,
-                 const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped) {
+                 const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped, int first_pass) {
     cudaEvent_t e0, e1;
     check(cudaEventCreate(&e0), "event");
     check(cudaEventCreate(&e1), "event");
@@ -273,7 +273,7 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
     int due = sched.min_spp;  // the pass count of the next adaptive check
     for (int pass = 0; pass < spp; ++pass) {
         check(cudaEventRecord(e0), "event");
-        render_pass<Policy><<<grid, block>>>(v, bv, options, seed, pass, acc);
+        render_pass<Policy><<<grid, block>>>(v, bv, options, seed, first_pass + pass, acc);
         check(cudaGetLastError(), "kernel launch");
         check(cudaEventRecord(e1), "event");
         check(cudaEventSynchronize(e1), "kernel");
@@ -370,14 +370,16 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
 template <class Policy>
 RenderOutput render_with(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
                          const AdaptiveSchedule& sched, int spp, uint64_t seed,
-                         const std::function<bool(int, int)>& progress, CudaStats& st, bool count_queries) {
+                         const std::function<bool(int, int)>& progress, CudaStats& st, bool count_queries,
+                         int first_pass) {
     const size_t N = size_t(v.width) * size_t(v.height);
     Accum acc = alloc_accum(arena, N);
     if (sched.on()) alloc_adaptive(arena, acc, N);
     check(cudaDeviceSynchronize(), "upload");
     st.device_bytes = arena.bytes;
     bool stopped = false;
-    const int done = timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped);
+    const int done =
+        timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped, first_pass);
     if (count_queries && !stopped) count_queries_pass<Policy>(arena, v, bv, options, seed, st);
     return download_film(acc, v.width, v.height, done, stopped);
 }
@@ -397,7 +399,7 @@ bool cuda_available(std::string* why) {
 
 RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                          const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries,
-                         const AdaptiveSchedule& sched) {
+                         const AdaptiveSchedule& sched, int first_pass) {
     std::string why;
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
     CudaStats st;
@@ -419,12 +421,14 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     st.upload_ms = now_ms() - t0;
     // The kernel of the options, as render.cpp picks it (integrator.h).
     RenderOutput out =
-        options.any_rtxcr() ? render_with<RtxcrStudy>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries)
+        options.any_rtxcr()
+            ? render_with<RtxcrStudy>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries, first_pass)
         : options.type == IntegratorType::randomwalk
-            ? render_with<RandomWalk>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries)
+            ? render_with<RandomWalk>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries, first_pass)
         : uses_rough_kernel(options)
-            ? render_with<ProductionRough>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries)
-            : render_with<Production>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries);
+            ? render_with<ProductionRough>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries,
+                                           first_pass)
+            : render_with<Production>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries, first_pass);
     if (stats) *stats = st;
     return out;
 }

@@ -38,7 +38,7 @@ bool cuda_available(std::string* why);
 // sampling (adaptive.h), the same rule as the CPU loop's.
 RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                          const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries = false,
-                         const AdaptiveSchedule& sched = {});
+                         const AdaptiveSchedule& sched = {}, int first_pass = 0);
 
 // Traces n rays (origins, directions: 3 floats each) on the GPU with the BVH,
 // closest hit (any_hit false) or any hit; writes t (-1 for a miss) and the

@@ -12,7 +12,7 @@ bool cuda_available(std::string* why) {
 }
 
 RenderOutput render_cuda(const SceneData&, const IntegratorOptions&, int, uint64_t, const std::function<bool(int, int)>&,
-                         CudaStats*, bool, const AdaptiveSchedule&) {
+                         CudaStats*, bool, const AdaptiveSchedule&, int) {
     std::string why;
     cuda_available(&why);
     throw std::invalid_argument("device = 'cuda': " + why);

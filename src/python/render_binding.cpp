@@ -234,8 +234,9 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
         };
         const AdaptiveSchedule sched =
             adaptive_schedule(rs.backend.adaptive_threshold, rs.backend.adaptive_min_spp, spp);
-        if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats, count_queries, sched);
-        else out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer, sched);
+        const int first = rs.backend.first_pass;
+        if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats, count_queries, sched, first);
+        else out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer, sched, first);
     }
     nb::dict res;
     const int H = out.height, W = out.width;

@@ -120,7 +120,10 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
       "adaptive sampling: a pixel stops once its relative noise, estimated from two half-buffers, and its "        \
       "neighbours' are below this (e.g. 0.02; 0: off; docs/renderer.md, \"Adaptive sampling\")")                  \
     I(adaptive_min_spp, 0, 0, 1000000, "all",                                                                      \
-      "adaptive sampling: passes every pixel gets before it may stop (0: spp / 8, at least 16)")
+      "adaptive sampling: passes every pixel gets before it may stop (0: spp / 8, at least 16)")                   \
+    I(first_pass, 0, 0, 1000000000, "all",                                                                         \
+      "the index of the first pass: a render of passes [first_pass, first_pass + spp), each pass its own random "  \
+      "stream, so that renders of disjoint ranges merge exactly (docs/farm.md; rtsss render --batch)")
 
 // ---------------------------------------------------------------- the structs
 #define RTSSS_FIELD_B(name, def, applies, doc) bool name = def;

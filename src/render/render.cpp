@@ -115,7 +115,7 @@ struct CpuAdaptive {
 template <class Tracer, class Policy>
 RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options,
                          const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
-                         const std::function<bool(int, int)>& progress) {
+                         const std::function<bool(int, int)>& progress, int first_pass) {
     const SceneView view = scene.view();
     const Integrator<Tracer, Policy> integ{view, tracer, options};
     const int W = view.width, H = view.height;
@@ -132,7 +132,8 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
                     for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
                         const size_t pix = size_t(y) * size_t(W) + size_t(x);
                         if (adaptive.skips(pix)) continue;
-                        film.add(pix, render_pixel_sample(integ, x, y, seed, pass), pass);
+                        const int p = first_pass + pass;  // the pass's own random stream
+                        film.add(pix, render_pixel_sample(integ, x, y, seed, p), p);
                     }
                 }
             });
@@ -162,27 +163,27 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
 template <class Tracer>
 RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options,
                            const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
-                           const std::function<bool(int, int)>& progress) {
+                           const std::function<bool(int, int)>& progress, int first_pass) {
     if (options.any_rtxcr())
-        return render_with<Tracer, RtxcrStudy>(scene, tracer, options, sched, spp, seed, threads, progress);
+        return render_with<Tracer, RtxcrStudy>(scene, tracer, options, sched, spp, seed, threads, progress, first_pass);
     if (options.type == IntegratorType::randomwalk)
-        return render_with<Tracer, RandomWalk>(scene, tracer, options, sched, spp, seed, threads, progress);
+        return render_with<Tracer, RandomWalk>(scene, tracer, options, sched, spp, seed, threads, progress, first_pass);
     if (uses_rough_kernel(options))
-        return render_with<Tracer, ProductionRough>(scene, tracer, options, sched, spp, seed, threads, progress);
-    return render_with<Tracer, Production>(scene, tracer, options, sched, spp, seed, threads, progress);
+        return render_with<Tracer, ProductionRough>(scene, tracer, options, sched, spp, seed, threads, progress, first_pass);
+    return render_with<Tracer, Production>(scene, tracer, options, sched, spp, seed, threads, progress, first_pass);
 }
 
 }  // namespace
 
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         int threads, const std::function<bool(int, int)>& progress, CpuTracer tracer,
-                        const AdaptiveSchedule& sched) {
+                        const AdaptiveSchedule& sched, int first_pass) {
     if (tracer == CpuTracer::bvh) {
         const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
-        return render_policy(scene, BvhTracer{bvh.view()}, options, sched, spp, seed, threads, progress);
+        return render_policy(scene, BvhTracer{bvh.view()}, options, sched, spp, seed, threads, progress, first_pass);
     }
     const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
-    return render_policy(scene, embree, options, sched, spp, seed, threads, progress);
+    return render_policy(scene, embree, options, sched, spp, seed, threads, progress, first_pass);
 }
 
 }  // namespace rtsss::render

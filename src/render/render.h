@@ -28,9 +28,11 @@ struct RenderOutput {
 // progress(done_passes, total_passes) is called between passes from the
 // calling thread; returning false stops after the pass in progress. With
 // adaptive sampling on (sched), a render whose pixels have all stopped ends
-// early, reporting done_passes = total_passes.
+// early, reporting done_passes = total_passes. first_pass: the passes are
+// first_pass .. first_pass + spp - 1 (their random streams), a batch of a
+// longer render (docs/farm.md).
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         int threads, const std::function<bool(int, int)>& progress,
-                        CpuTracer tracer = CpuTracer::embree, const AdaptiveSchedule& sched = {});
+                        CpuTracer tracer = CpuTracer::embree, const AdaptiveSchedule& sched = {}, int first_pass = 0);
 
 }  // namespace rtsss::render
