@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import json
 import math
 import os
@@ -34,12 +35,12 @@ from pathlib import Path
 
 EXIT_ERROR = 2
 EXIT_STOPPED = 130  # 128 + SIGINT, as a shell reports a process stopped by Ctrl-C
-DEFAULT_OUT_DIR = Path("out")
 DEFAULT_SCENE_STEM = "default"
 
 
-class CliError(Exception):
-    """An error the command line reports as one line and exit status 2."""
+# CliError, the output paths and their checks: rtsss._outputs (re-exported: cli.CliError, cli.output_paths, ...)
+from ._outputs import (DEFAULT_OUT_DIR, OUTPUT_FORMATS, CliError, check_outputs,  # noqa: E402,F401
+                       output_paths)
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -176,6 +177,10 @@ def _add_render_parser(sub):
     render.add_argument("--batch", metavar="K/N",
                         help="render batch K (0 to N-1) of N of the --spp render into an EXR batch file, for "
                              "rtsss merge (docs/farm.md)")
+    render.add_argument("--checkpoint", metavar="DIR", help="write a checkpoint to DIR after every pass (or every "
+                        "--checkpoint-every passes); a killed render resumes with --resume (docs/farm.md)")
+    render.add_argument("--resume", action="store_true", help="continue the render checkpointed in --checkpoint DIR")
+    render.add_argument("--checkpoint-every", type=_positive_int, default=1, metavar="N", help="passes per checkpoint")
     render.add_argument("--denoise", action="store_true",
                         help="denoise with Intel Open Image Denoise (pyoidn) into the layer 'denoised' (the raw "
                              "colour is kept); the PNG, JPEG and HDR show the denoised image")
@@ -333,49 +338,6 @@ def override_film(scene, width=None, height=None):
         scene.set_film(width or scene.width, height or scene.height, scene.spp)
 
 
-OUTPUT_FORMATS = (".exr", ".png", ".jpg", ".jpeg", ".hdr")
-
-
-def output_paths(output, scene_stem):
-    """(EXR path or None, image path), by OUT's extension (default out/<stem>.exr): .exr (or none) writes
-    the EXR with every layer and a tone-mapped PNG beside it; .png and .jpg the tone-mapped colour only;
-    .hdr the linear colour as Radiance RGBE."""
-    out = Path(output) if output else DEFAULT_OUT_DIR / f"{scene_stem}.exr"
-    if out.suffix == "":
-        out = out.with_suffix(".exr")
-    kind = out.suffix.lower()
-    if kind not in OUTPUT_FORMATS:
-        raise CliError(f"{out}: unknown output format {out.suffix!r}: expected .exr (every layer, and a PNG "
-                       f"beside it), .png, .jpg or .hdr")
-    return (out, out.with_suffix(".png")) if kind == ".exr" else (None, out)
-
-
-def check_outputs(paths, inputs=()):
-    """Before rendering: each output can be written, and is none of the scene's input files. Raises CliError
-    naming the path: an existing directory, a folder that cannot be created or written (tested by creating
-    and removing a file there, which also catches read-only file systems), an input of the scene."""
-    inputs = {Path(p).resolve() for p in inputs}
-    for path in paths:
-        path = Path(path)
-        if path.is_dir():
-            raise CliError(f"{path}: is a directory; name the output file")
-        if path.resolve() in inputs:
-            raise CliError(f"{path}: the output would overwrite an input of the scene; choose another name")
-        folder = path.parent
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise CliError(f"{path}: cannot create the folder {str(folder)!r} ({e.strerror or e})") from None
-        probe = folder / f".{path.name}.{os.getpid()}.writable.tmp"
-        try:
-            probe.open("xb").close()
-            probe.unlink()
-        except OSError as e:
-            raise CliError(f"{path}: cannot write in {str(folder)!r} ({e.strerror or e})") from None
-        if path.exists() and not os.access(path, os.W_OK):
-            raise CliError(f"{path}: the file exists and is read-only")
-
-
 def _renderer():
     """``rtsss.render``, once the native core has a renderer."""
     from . import _core, rendering
@@ -412,6 +374,10 @@ def cmd_render(args) -> int:
             raise CliError("--min-spp: applies to adaptive sampling only; give --adaptive THRESHOLD too")
         options["adaptive_min_spp"] = args.min_spp
     batch = parse_batch(args.batch) if args.batch else None
+    if (args.resume or args.checkpoint_every != 1) and not args.checkpoint:
+        raise CliError("--resume and --checkpoint-every go with --checkpoint DIR")
+    if args.checkpoint and batch:
+        raise CliError("--checkpoint: a batch is checkpointed as a render of its own; give one of the two")
     exr_path, png_path = output_paths(args.output, scene_stem(args.scene) + (
         f"-batch{batch[0]}of{batch[1]}" if batch else ""))
     if batch and exr_path is None:
@@ -431,6 +397,10 @@ def cmd_render(args) -> int:
     with StopOnCtrlC() as ctrl_c:
         progress = ProgressReporter(sys.stderr, width * height * spp, stop=lambda: ctrl_c.requested)
         try:
+            if args.checkpoint:   # rtsss.checkpoint: chunks of passes, a checkpoint after each
+                from .checkpoint import render_checkpointed as render
+                render = functools.partial(render, folder=args.checkpoint, resume=args.resume,
+                                           every=args.checkpoint_every)
             result = render(scene, spp=spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
                             progress=progress, **({"denoise": True} if args.denoise else {}),
                             **({"time_limit": args.time_limit} if args.time_limit else {}),
@@ -452,6 +422,9 @@ def cmd_render(args) -> int:
         else:
             imageio.write_png_srgb8(png_path, png)
     print_summary(result, exr_path, png_path, spp)
+    if args.checkpoint and not result.stopped:
+        from .checkpoint import finish
+        finish(args.checkpoint)
     if result.stopped and args.time_limit is not None and not ctrl_c.requested:
         print(f"rtsss: time limit of {args.time_limit:g} s reached after {result.spp} of {spp} samples per pixel",
               file=sys.stderr)

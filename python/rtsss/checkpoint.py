@@ -1,0 +1,132 @@
+"""Checkpoint and resume of one render (docs/farm.md): ``rtsss render ... --checkpoint DIR [--resume]``.
+
+The render runs as consecutive chunks of ``every`` passes (default 1), each a call of the core with its
+``first_pass`` (rtsss.batches: each pass its own random stream). After each chunk, the float64 sums of every
+layer over the passes done are written to ``DIR/checkpoint.npz``, atomically (a temporary file, fsynced,
+renamed over the old one), with the pass count and the fingerprints of the scene and options. A render killed
+at any moment (SIGKILL included) resumes with ``--resume`` from the last checkpoint: at most the chunk in
+progress is lost, and the result is bit-identical to an uninterrupted run of the same command. With one pass
+per chunk it is also bit-identical to a plain render (each chunk's mean is then its one sample, exact in
+float32, and the sums add them in pass order in float64, as the core does). The checkpoint is removed once
+the outputs are written. A checkpoint of another scene, other options or another spp is refused, and a
+checkpoint is never overwritten by a new render without ``--resume``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+FILE = "checkpoint.npz"
+VERSION = 1
+
+
+class _PreparedScene:
+    """A scene whose core dict is built once, for the many chunk renders."""
+
+    def __init__(self, scene):
+        self._core = scene.to_core()
+        self.spp = getattr(scene, "spp", 16)
+        self.integrator_options = dict(getattr(scene, "integrator_options", {}) or {})
+
+    def to_core(self):
+        return self._core
+
+
+def _state_id(core, options: dict, spp: int, every: int) -> dict:
+    from .batches import RUN_ONLY, fingerprint
+    return {"version": VERSION, "scene_hash": fingerprint(core), "spp": int(spp), "every": int(every),
+            "options_hash": fingerprint({k: v for k, v in options.items() if k not in RUN_ONLY})}
+
+
+def _load(path: Path, expect: dict):
+    """(passes done, sums) of the checkpoint at path, checked against `expect`; ValueError naming the mismatch."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(bytes(z["meta"]).decode())
+            sums = {k[4:]: z[k].astype(np.float64) for k in z.files if k.startswith("sum_")}
+    except (OSError, ValueError, KeyError) as e:
+        raise ValueError(f"--resume: {path} is not a readable checkpoint ({e})") from None
+    for key in ("version", "scene_hash", "options_hash", "spp", "every"):
+        if meta.get(key) != expect[key]:
+            what = {"scene_hash": "another scene", "options_hash": "other options or seed", "spp": "another spp",
+                    "every": "another --checkpoint-every", "version": "another rtsss version"}[key]
+            raise ValueError(f"--resume: {path} is a checkpoint of {what} ({key} {meta.get(key)!r}, this render "
+                             f"{expect[key]!r}); resume with the same command, or remove it")
+    return int(meta["done"]), sums, meta
+
+
+def _save(path: Path, done: int, sums: dict, ident: dict, extra: dict):
+    from .imageio import _atomic_target
+    meta = json.dumps({**ident, **extra, "done": int(done)}).encode()
+    with _atomic_target(path) as tmp:
+        with open(tmp, "wb") as f:
+            np.savez(f, meta=np.frombuffer(meta, dtype=np.uint8), **{f"sum_{k}": v for k, v in sums.items()})
+
+
+def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | None = None, progress=None,
+                        **kwargs):
+    """rtsss.render in chunks of `every` passes with a checkpoint after each (module docstring); returns the
+    RenderResult of all the passes done (stopped=True if the render was stopped before spp)."""
+    from .rendering import RenderResult, render
+    if kwargs.get("adaptive_threshold", 0) > 0 or kwargs.get("denoise") or kwargs.get("time_limit"):
+        raise ValueError("--checkpoint: adaptive sampling, --denoise and --time-limit are not checkpointed yet "
+                         "(denoise the output afterwards, or render without --checkpoint)")
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / FILE
+    prepared = _PreparedScene(scene)
+    total = int(spp if spp is not None else prepared.spp)
+    from .rendering import check_options
+    opts = check_options(kwargs.get("integrator") or prepared.integrator_options.get("type", "rtsss"), total,
+                         kwargs.get("seed", 0), kwargs.get("threads", 0),
+                         {**{k: v for k, v in prepared.integrator_options.items() if k != "type"},
+                          **{k: v for k, v in kwargs.items() if k not in ("integrator", "seed", "threads", "denoise",
+                                                                        "time_limit")}})
+    ident = _state_id(prepared.to_core(), opts, total, every)
+    done, sums, seconds = 0, {}, 0.0
+    if path.exists() and not resume:
+        raise ValueError(f"--checkpoint: {path} exists (a render stopped before it finished): --resume continues "
+                         f"it; remove it to start again")
+    if resume and path.exists():
+        done, sums, meta = _load(path, ident)
+        seconds = float(meta.get("seconds", 0.0))
+    last = None
+    stopped = False
+    cam = prepared.to_core()["camera"]
+    pixels = int(cam["width"]) * int(cam["height"])   # the core's progress counts pixel samples
+    while done < total:
+        n = min(every, total - done)
+        chunk = None if progress is None else (lambda d, t, base=done: progress(base * pixels + d, total * pixels))
+        r = render(prepared, spp=n, progress=chunk, **{**kwargs, "first_pass": done})
+        seconds += r.seconds
+        if r.spp > 0:
+            for name, a in r.aovs.items():
+                part = a.astype(np.float64) * r.spp
+                sums[name] = part if name not in sums else sums[name] + part
+            done += r.spp
+            _save(path, done, sums, ident, {"seconds": seconds})
+        last = r
+        # Stopped in the chunk, or asked to stop at its end (a one-pass chunk always ends complete):
+        if r.stopped or (progress is not None and done < total and progress(done * pixels, total * pixels) is False):
+            stopped = True
+            break
+    if done == 0:
+        return RenderResult(color=np.zeros((1, 1, 3), np.float32), spp=0, stopped=True)
+    aovs = {k: (v / done).astype(np.float32) for k, v in sums.items()}
+    base = last if last is not None else render(prepared, spp=1, progress=lambda d, t: False,
+                                                **{**kwargs, "first_pass": 0})
+    options = dict(base.options, first_pass=0, spp=total)
+    return RenderResult(color=aovs["color"], aovs=aovs, spp=done, seconds=seconds, integrator=base.integrator,
+                        stopped=stopped or done < total, device=base.device, stats=base.stats, seed=base.seed,
+                        options=options)
+
+
+def finish(folder):
+    """Removes the checkpoint once the outputs are written (they hold everything it did)."""
+    path = Path(folder) / FILE
+    if path.exists():
+        os.unlink(path)

@@ -1,0 +1,107 @@
+"""Checkpoint and resume (rtsss.checkpoint, docs/farm.md; issue 14): a render killed with SIGKILL at random
+moments resumes to the image of an uninterrupted render, bit for bit; no temporary file survives, and none is
+read as a checkpoint; a checkpoint of another render is refused."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rtsss import imageio
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def scene_file(tmp_path, size=64):
+    d = json.loads((ROOT / "examples" / "scene.json").read_text())
+    d["film"].update(width=size, height=size)
+    f = tmp_path / "s.json"
+    f.write_text(json.dumps(d))
+    return f
+
+
+def command(f, out, ck, *extra):
+    return [sys.executable, "-m", "rtsss.cli", "render", str(f), "--spp", "60", "--seed", "9", "-o", str(out),
+            "--checkpoint", str(ck), *map(str, extra)]
+
+
+def test_sigkill_at_random_moments_then_resume_is_bit_identical(tmp_path, rng):
+    f = scene_file(tmp_path)
+    plain = tmp_path / "plain.exr"
+    t0 = time.perf_counter()
+    assert subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(f), "--spp", "60", "--seed", "9", "-o",
+                           str(plain)], capture_output=True).returncode == 0
+    run_time = time.perf_counter() - t0
+    expect = imageio.read_exr(plain)
+    killed_with_checkpoint = 0
+    for trial in range(20):
+        ck, out = tmp_path / f"ck{trial}", tmp_path / f"out{trial}.exr"
+        p = subprocess.Popen(command(f, out, ck), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(float(rng.uniform(0.1, 1.1)) * run_time)
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        state = ck / "checkpoint.npz"
+        if state.exists():   # whatever the moment, the checkpoint there is whole
+            killed_with_checkpoint += 1
+            with np.load(state) as z:
+                assert 1 <= json.loads(bytes(z["meta"]).decode())["done"] <= 60
+        resume = ["--resume"] if state.exists() else []
+        r = subprocess.run(command(f, out, ck, *resume), capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        got = imageio.read_exr(out)
+        for name in expect:
+            assert np.array_equal(got[name], expect[name]), (trial, name)
+        leftovers = [x.name for x in list(ck.iterdir()) + list(tmp_path.glob(f".out{trial}*"))]
+        assert leftovers == [], (trial, leftovers)   # the checkpoint is removed; no temporary file survives
+    assert killed_with_checkpoint >= 5   # most kills fell mid-render
+
+
+def test_ctrl_c_keeps_the_checkpoint_and_resume_finishes(tmp_path):
+    f = scene_file(tmp_path, 96)
+    ck, out = tmp_path / "ck", tmp_path / "o.exr"
+    p = subprocess.Popen(command(f, out, ck), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    for _ in range(400):
+        if (ck / "checkpoint.npz").exists():
+            break
+        time.sleep(0.01)
+    p.send_signal(signal.SIGINT)
+    err = p.communicate()[1]
+    if p.returncode == 0:
+        pytest.skip("the render finished before the interrupt")
+    assert p.returncode == 130 and "stopped after" in err, err
+    assert (ck / "checkpoint.npz").exists() and out.exists()   # what was done is written, and resumable
+    assert subprocess.run(command(f, out, ck, "--resume"), capture_output=True).returncode == 0
+    full = tmp_path / "full.exr"
+    assert subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(f), "--spp", "60", "--seed", "9", "-o",
+                           str(full)], capture_output=True).returncode == 0
+    assert np.array_equal(imageio.read_exr(out)["color"], imageio.read_exr(full)["color"])
+
+
+def test_a_checkpoint_of_another_render_is_refused(tmp_path):
+    f = scene_file(tmp_path, 16)
+    ck = tmp_path / "ck"
+    p = subprocess.Popen(command(f, tmp_path / "a.exr", ck), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(500):
+        if (ck / "checkpoint.npz").exists():
+            break
+        time.sleep(0.005)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    if not (ck / "checkpoint.npz").exists():
+        pytest.skip("no checkpoint was written before the kill")
+    cases = [(["--resume", "--opt", "max_depth=1"], "other options"),
+             (["--resume", "--seed", "3"], "other options or seed"),
+             ([], "exists"),
+             (["--resume", "--checkpoint-every", "2"], "another --checkpoint-every")]
+    for extra, text in cases:
+        r = subprocess.run(command(f, tmp_path / "b.exr", ck, *extra), capture_output=True, text=True)
+        assert r.returncode == 2 and text in r.stderr and "Traceback" not in r.stderr, (extra, r.stderr)
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(f), "--resume", "-o", str(tmp_path / "c.exr")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "go with --checkpoint" in r.stderr
