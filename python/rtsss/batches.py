@@ -131,14 +131,19 @@ def merge(paths) -> tuple[dict, dict]:
 
 
 def _average(batches, imageio) -> dict:
+    return merge_layers((path, imageio.read_exr(path), float(meta.get("rtsss:spp", 0)))
+                        for path, meta, k, n in batches)
+
+
+def merge_layers(items) -> dict:
+    """The pass-weighted mean of batches given as (name, layers, passes), in the order given (the batch order):
+    every layer in float64, weighted by the passes or by the per-pixel ``sample_count`` layer."""
     sums, weights, shape = {}, None, None
-    for path, meta, k, n in batches:
-        layers = imageio.read_exr(path)
+    for path, layers, spp in items:
         size = next(iter(layers.values())).shape[:2]
         if shape is not None and size != shape:
             raise ValueError(f"merge: {path} is {size[1]}x{size[0]}, the others {shape[1]}x{shape[0]}")
         shape = size
-        spp = float(meta.get("rtsss:spp", 0))
         w = layers["sample_count"].astype(np.float64) if "sample_count" in layers else np.full(size + (1,), spp)
         weights = w if weights is None else weights + w
         for name, a in layers.items():

@@ -228,6 +228,23 @@ def build_parser() -> argparse.ArgumentParser:
     merge.add_argument("--force", action="store_true", help="overwrite OUT")
     merge.set_defaults(run=cmd_merge)
 
+    farm = sub.add_parser("farm", help="render a scene's batches as Ray tasks and merge them (docs/farm.md)",
+                          description="Render SCENE as B batches, Ray tasks on a cluster (or a local Ray "
+                                      "instance), and merge them exactly into OUT (.exr, with a PNG beside it).")
+    farm.add_argument("scene", metavar="SCENE", help="scene file (JSON, glTF) or a bare mesh")
+    farm.add_argument("--spp", type=_positive_int, metavar="N", help="samples per pixel (default: the scene's)")
+    farm.add_argument("--batches", type=_positive_int, required=True, metavar="B", help="number of batches (tasks)")
+    farm.add_argument("--address", metavar="ADDR", help="Ray cluster: auto or ray://HOST:PORT (default: a local one)")
+    farm.add_argument("--workers", type=_positive_int, metavar="W", help="CPUs of the local Ray instance")
+    farm.add_argument("--threads-per-task", type=_positive_int, default=1, metavar="T", help="CPU threads per task")
+    farm.add_argument("--device", choices=("cpu", "cuda"), default="cpu", help="cuda: one GPU per task")
+    farm.add_argument("--retries", type=_non_negative_int, default=3, metavar="R", help="re-runs of a lost batch")
+    farm.add_argument("--integrator", choices=("rtsss", "randomwalk", "path"), help="default: the scene's")
+    farm.add_argument("--seed", type=_non_negative_int, default=0, metavar="S")
+    farm.add_argument("-o", "--output", metavar="OUT", help="output .exr (default out/<scene stem>.exr)")
+    farm.add_argument("--force", action="store_true", help="overwrite OUT")
+    farm.set_defaults(run=cmd_farm)
+
     presets = sub.add_parser("presets", help="list the named subsurface materials",
                              description="List the presets: measured media (Jensen et al. 2001) and artist "
                                          "materials, with their parameters (mean free path in mm) and sources.")
@@ -468,6 +485,11 @@ def cmd_options(args) -> int:
     else:
         print(options.markdown_table() if args.markdown else options.describe())
     return 0
+
+
+def cmd_farm(args) -> int:
+    from .farm import run_command
+    return run_command(args)
 
 
 def cmd_merge(args) -> int:

@@ -1,0 +1,94 @@
+"""rtsss farm (rtsss.farm, docs/farm.md; issue 14): batches as tasks on a local Ray cluster started here, merged
+to the bit as a single process merges the same batches, also when a worker dies mid-batch; without Ray, one
+clear error."""
+
+import builtins
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rtsss import load_scene, render
+from rtsss.batches import batch_range, merge_layers
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def scene(tmp_path, size=32):
+    d = json.loads((ROOT / "examples" / "scene.json").read_text())
+    d["film"].update(width=size, height=size)
+    f = tmp_path / "s.json"
+    f.write_text(json.dumps(d))
+    return load_scene(f)
+
+
+@pytest.fixture(scope="module")
+def local_ray(tmp_path_factory):
+    ray = pytest.importorskip("ray")
+    import os
+
+    from rtsss.farm import FAULT_ENV
+    faults = tmp_path_factory.mktemp("faults")
+    os.environ[FAULT_ENV] = str(faults)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+             runtime_env={"env_vars": {FAULT_ENV: str(faults)}})
+    yield faults
+    ray.shutdown()
+    os.environ.pop(FAULT_ENV, None)
+
+
+def single_process(s, spp, n, seed):
+    items = []
+    for k in range(n):
+        first, count = batch_range(k, n, spp)
+        r = render(s, spp=count, seed=seed, threads=1, first_pass=first)
+        items.append((k, r.aovs, r.spp))
+    return merge_layers(items)
+
+
+def test_farm_merges_as_a_single_process_does(local_ray, tmp_path):
+    from rtsss.farm import farm
+    s = scene(tmp_path)
+    seen = []
+    layers, header = farm(s, 20, 5, seed=4, progress=lambda d, t, rate: seen.append((d, t)))
+    expect = single_process(s, 20, 5, 4)
+    assert set(layers) == set(expect)
+    for name in expect:
+        assert np.array_equal(layers[name], expect[name]), name
+    assert header["rtsss:spp"] == 20 and seen[-1] == (5, 5)
+
+
+def test_a_worker_that_dies_mid_batch_changes_nothing(local_ray, tmp_path):
+    from rtsss.farm import farm
+    s = scene(tmp_path)
+    (local_ray / "kill-2").write_text("")   # batch 2's first attempt kills its worker halfway
+    layers, _ = farm(s, 12, 4, seed=1)
+    assert not (local_ray / "kill-2").exists()   # the fault happened, and Ray ran the batch again
+    expect = single_process(s, 12, 4, 1)
+    for name in expect:
+        assert np.array_equal(layers[name], expect[name]), name
+
+
+def test_without_ray_one_clear_error(monkeypatch, tmp_path):
+    real = builtins.__import__
+
+    def no_ray(name, *a, **k):
+        if name == "ray" or name.startswith("ray."):
+            raise ImportError("No module named 'ray'")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", no_ray)
+    from rtsss.farm import farm
+    with pytest.raises(ImportError, match=r"pip install 'rtsss\[cluster\]'"):
+        farm(scene(tmp_path, 8), 4, 2)
+    monkeypatch.undo()
+    code = ("import builtins, sys\nreal = builtins.__import__\n"
+            "def f(n, *a, **k):\n    if n == 'ray': raise ImportError('no ray')\n    return real(n, *a, **k)\n"
+            "builtins.__import__ = f\nfrom rtsss.cli import main\n"
+            f"sys.exit(main(['farm', {str(ROOT / 'examples' / 'scene.json')!r}, '--batches', '2', '-o', "
+            f"{str(tmp_path / 'f.exr')!r}]))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 2 and "rtsss[cluster]" in r.stderr and "Traceback" not in r.stderr, r.stderr
