@@ -92,3 +92,41 @@ def test_without_ray_one_clear_error(monkeypatch, tmp_path):
             f"{str(tmp_path / 'f.exr')!r}]))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 2 and "rtsss[cluster]" in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_frames_and_sweeps_are_jobs_of_their_own_batches(local_ray, tmp_path):
+    """An animated camera (a list of cameras) and a sweep (a list of option sets): every job scheduled at
+    once, each merged to the bit as a single process merges its batches."""
+    import copy
+
+    from rtsss.farm import farm_jobs, job_cameras, job_sweep
+    s = scene(tmp_path, 16)
+    cams = [{"position": [0.0, 0.3, 1.2], "look_at": [0, 0.1, 0], "fov": 30},
+            {"position": [0.4, 0.3, 1.1], "look_at": [0, 0.1, 0], "fov": 35}]
+    frames = farm_jobs(s, 6, 2, job_cameras(s, cams), seed=3)
+    for cam, (layers, header) in zip(cams, frames):
+        frame = copy.copy(s)
+        frame.set_camera(cam["position"], cam["look_at"], fov=cam["fov"])
+        expect = single_process(frame, 6, 2, 3)
+        assert np.array_equal(layers["color"], expect["color"])
+    assert frames[0][1]["rtsss:scene_hash"] != frames[1][1]["rtsss:scene_hash"]
+    sweep = [{"max_depth": 1}, {"specular": False}]
+    runs = farm_jobs(s, 4, 2, job_sweep(sweep), seed=3)
+    for opts, (layers, _) in zip(sweep, runs):
+        items = []
+        for k in range(2):
+            first, count = batch_range(k, 2, 4)
+            r = render(s, spp=count, seed=3, threads=1, first_pass=first, **opts)
+            items.append((k, r.aovs, r.spp))
+        assert np.array_equal(layers["color"], merge_layers(items)["color"])
+    with pytest.raises(ValueError, match=r"cameras\[1\]"):
+        job_cameras(s, [cams[0], {"position": [0, 0, 0], "look_at": [0, 0, 0]}])
+    with pytest.raises(ValueError, match=r"sweep\[0\]: max_depth"):
+        farm_jobs(s, 4, 2, job_sweep([{"max_depth": -1}]))
+    f = tmp_path / "cams.json"
+    f.write_text(json.dumps(cams))
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "farm", str(tmp_path / "s.json"), "--spp", "2",
+                        "--batches", "2", "--workers", "2", "--cameras", str(f), "-o", str(tmp_path / "anim.exr")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "anim.frame0000.exr").exists() and (tmp_path / "anim.frame0001.exr").exists()

@@ -241,6 +241,8 @@ def build_parser() -> argparse.ArgumentParser:
     farm.add_argument("--retries", type=_non_negative_int, default=3, metavar="R", help="re-runs of a lost batch")
     farm.add_argument("--integrator", choices=("rtsss", "randomwalk", "path"), help="default: the scene's")
     farm.add_argument("--seed", type=_non_negative_int, default=0, metavar="S")
+    farm.add_argument("--cameras", metavar="FRAMES.json", help="an animated camera: a JSON list of cameras")
+    farm.add_argument("--sweep", metavar="OPTIONS.json", help="a sweep: a JSON list of render-option objects")
     farm.add_argument("-o", "--output", metavar="OUT", help="output .exr (default out/<scene stem>.exr)")
     farm.add_argument("--force", action="store_true", help="overwrite OUT")
     farm.set_defaults(run=cmd_farm)

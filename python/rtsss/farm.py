@@ -1,7 +1,11 @@
 """``rtsss farm``: the batches of one render (rtsss.batches) as Ray tasks, merged exactly (docs/farm.md).
 
     rtsss farm SCENE --spp N --batches B [--address auto|ray://HOST:PORT] [--device cpu|cuda]
-               [--threads-per-task T] [--retries R] [-o OUT.exr]
+               [--threads-per-task T] [--retries R] [--cameras FRAMES.json | --sweep OPTIONS.json] [-o OUT.exr]
+
+Frames (``--cameras``: a JSON list of cameras, as a scene file writes one) and sweeps (``--sweep``: a JSON
+list of option objects) are jobs of B batches each, all scheduled at once; job j writes OUT's
+``<stem>.frame<j>.exr`` or ``<stem>.sweep<j>.exr``.
 
 The scene's core dict (meshes, textures and environment images as arrays) goes into Ray's object store
 once, so workers need no shared filesystem and no copy of the scene's files. Each batch is a task: T CPU
@@ -16,9 +20,14 @@ instance is started with the machine's cores (``--workers`` limits them).
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
+
+import numpy as np
+
+from .batches import RUN_ONLY
 
 RAY_MISSING = ("rtsss farm needs Ray, which is not installed: pip install 'rtsss[cluster]' (or pip install ray); "
                "to render without a cluster, use rtsss render --batch K/N and rtsss merge")
@@ -45,36 +54,83 @@ class _Core:
         return self.core
 
 
-def render_batch(core, scene_spp, integrator_options, k: int, n: int, total_spp: int, kwargs: dict):
-    """Batch k of n, in a worker: (k, its layers, its passes, its seconds, its device)."""
+def render_batch(core, scene_spp, integrator_options, k: int, n: int, total_spp: int, kwargs: dict,
+                 camera=None, job: int = 0):
+    """Batch k of n of job `job`, in a worker (camera: the job's core camera, else the scene's):
+    (job, k, its layers, its passes, its seconds, its device)."""
     from .batches import batch_range
     from .rendering import render
     fault = os.environ.get(FAULT_ENV)
     marker = os.path.join(fault, f"kill-{k}") if fault else None
     first, count = batch_range(k, n, total_spp)
-    scene = _Core(core, scene_spp, integrator_options)
+    scene = _Core(core if camera is None else {**core, "camera": camera}, scene_spp, integrator_options)
     if marker and os.path.exists(marker):   # tests: die in the middle of this batch, once
         os.unlink(marker)
         render(scene, spp=max(1, count // 2), **{**kwargs, "first_pass": first})
         os._exit(1)
     r = render(scene, spp=count, **{**kwargs, "first_pass": first})
-    return k, r.aovs, int(r.spp), float(r.seconds), r.device
+    return job, k, r.aovs, int(r.spp), float(r.seconds), r.device
 
 
-def farm(scene, spp: int, batches: int, *, address=None, workers=None, device: str = "cpu",
-         threads_per_task: int = 1, retries: int = 3, progress=None, **kwargs):
+def farm(scene, spp: int, batches: int, **kwargs):
     """Renders `scene` as `batches` Ray tasks and merges them; returns (layers, header). kwargs: as
-    rtsss.render (integrator, seed, options). progress(batches done, batches, pixel samples per second)."""
+    farm_jobs."""
+    return farm_jobs(scene, spp, batches, [{}], **kwargs)[0]
+
+
+def job_cameras(scene, cameras) -> list:
+    """The jobs of an animated camera: one per camera dict (position, look_at, up, fov), checked as a scene
+    file's camera; errors name cameras[i]."""
+    import copy
+
+    from .scene import SceneError
+    if not isinstance(cameras, list) or not cameras:
+        raise ValueError(f"cameras: expected a non-empty list of cameras, got {type(cameras).__name__}")
+    jobs = []
+    for i, cam in enumerate(cameras):
+        probe = copy.copy(scene)
+        try:
+            probe._read_camera(cam, f"cameras[{i}]")
+        except SceneError as e:
+            raise ValueError(str(e)) from None
+        c = probe.camera
+        jobs.append({"camera": {"position": np.asarray(c["position"], np.float32),
+                                "look_at": np.asarray(c["look_at"], np.float32),
+                                "up": np.asarray(c["up"], np.float32), "fov": float(c["fov"]),
+                                "width": int(scene.width), "height": int(scene.height)}})
+    return jobs
+
+
+def job_sweep(sweep) -> list:
+    """The jobs of a sweep: one per option dict (render options, as --opt gives them)."""
+    if not isinstance(sweep, list) or not sweep or not all(isinstance(o, dict) for o in sweep):
+        raise ValueError("sweep: expected a non-empty list of option objects, e.g. [{\"max_depth\": 1}, {}]")
+    return [{"options": dict(o)} for o in sweep]
+
+
+def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, workers=None, device: str = "cpu",
+              threads_per_task: int = 1, retries: int = 3, progress=None, **kwargs) -> list:
+    """Renders each job (a frame's camera, or a sweep's options, or {} for the scene as it is) as `batches`
+    Ray tasks, all scheduled at once, and merges each job's batches; returns [(layers, header)] in job order.
+    kwargs: as rtsss.render (integrator, seed, options). progress(tasks done, tasks, pixel samples per second)."""
     from .batches import batch_range, fingerprint, merge_layers, options_fingerprint
     from .rendering import check_options
     ray = _ray()
     batch_range(batches - 1, batches, spp)   # every batch holds a pass: refuse too many batches up front
     integ_opts = dict(getattr(scene, "integrator_options", {}) or {})
-    kw = dict(kwargs, threads=threads_per_task, **({"device": "cuda"} if device == "cuda" else {}))
-    opts = check_options(kw.get("integrator") or integ_opts.get("type", "rtsss"), spp, kw.get("seed", 0),
-                         threads_per_task, {**{k: v for k, v in integ_opts.items() if k != "type"},
-                                            **{k: v for k, v in kw.items() if k not in ("integrator", "seed",
-                                                                                      "threads")}})
+    base = dict(kwargs, threads=threads_per_task, **({"device": "cuda"} if device == "cuda" else {}))
+    job_kw, job_opts = [], []
+    for i, job in enumerate(jobs):
+        kw = {**base, **job.get("options", {})}
+        try:
+            job_opts.append(check_options(kw.get("integrator") or integ_opts.get("type", "rtsss"), spp,
+                                          kw.get("seed", 0), threads_per_task,
+                                          {**{k: v for k, v in integ_opts.items() if k != "type"},
+                                           **{k: v for k, v in kw.items() if k not in ("integrator", "seed",
+                                                                                     "threads")}}))
+        except ValueError as e:
+            raise ValueError(f"sweep[{i}]: {e}" if "options" in job else str(e)) from None
+        job_kw.append(kw)
     core = scene.to_core()
     if not ray.is_initialized():
         ray.init(address=address, num_cpus=workers if address is None else None, include_dashboard=False,
@@ -83,25 +139,34 @@ def farm(scene, spp: int, batches: int, *, address=None, workers=None, device: s
     resources = {"num_gpus": 1, "num_cpus": 1} if device == "cuda" else {"num_cpus": threads_per_task}
     task = ray.remote(max_retries=retries, **resources)(render_batch)
     core_ref = ray.put(core)
-    pending = [task.remote(core_ref, getattr(scene, "spp", 16), integ_opts, k, batches, spp, kw)
-               for k in range(batches)]
-    results, t0 = {}, time.perf_counter()
+    pending = [task.remote(core_ref, getattr(scene, "spp", 16), integ_opts, k, batches, spp, job_kw[j],
+                           jobs[j].get("camera"), j)
+               for j in range(len(jobs)) for k in range(batches)]
+    results, t0, total = {}, time.perf_counter(), len(pending)
     pixels = int(core["camera"]["width"]) * int(core["camera"]["height"])
     while pending:
         ready, pending = ray.wait(pending, num_returns=1)
-        k, layers, passes, seconds, dev = ray.get(ready[0])
-        results.setdefault(k, (layers, passes, seconds, dev))   # each batch once
+        j, k, layers, passes, seconds, dev = ray.get(ready[0])
+        results.setdefault((j, k), (layers, passes, seconds, dev))   # each batch once
         if progress is not None:
             done_passes = sum(r[1] for r in results.values())
-            progress(len(results), batches, done_passes * pixels / max(time.perf_counter() - t0, 1e-9))
-    layers = merge_layers((f"batch {k}", results[k][0], results[k][1]) for k in sorted(results))
-    header = {"software": f"rtsss {_version()}", "rtsss:spp": sum(r[1] for r in results.values()),
-              "rtsss:total_spp": spp, "rtsss:batches": batches, "rtsss:scene_hash": fingerprint(core),
-              "rtsss:options_hash": options_fingerprint(opts, spp, batches), "rtsss:seed": str(opts["seed"]),
-              "rtsss:integrator": opts["integrator"], "rtsss:farm_seconds": time.perf_counter() - t0,
-              "rtsss:seconds_total": float(sum(r[2] for r in results.values())),
-              "rtsss:devices": ",".join(sorted({r[3] for r in results.values()}))}
-    return layers, header
+            progress(len(results), total, done_passes * pixels / max(time.perf_counter() - t0, 1e-9))
+    out = []
+    for j, job in enumerate(jobs):
+        mine = {k: results[(j, k)] for k in range(batches)}
+        layers = merge_layers((f"batch {k}", mine[k][0], mine[k][1]) for k in sorted(mine))
+        camera_core = {**core, "camera": job["camera"]} if "camera" in job else core
+        header = {"software": f"rtsss {_version()}", "rtsss:spp": sum(r[1] for r in mine.values()),
+                  "rtsss:total_spp": spp, "rtsss:batches": batches, "rtsss:scene_hash": fingerprint(camera_core),
+                  "rtsss:options_hash": options_fingerprint(job_opts[j], spp, batches),
+                  "rtsss:seed": str(job_opts[j]["seed"]), "rtsss:integrator": job_opts[j]["integrator"],
+                  "rtsss:options": json.dumps({k: v for k, v in job_opts[j].items() if k not in RUN_ONLY},
+                                              sort_keys=True, default=str),
+                  "rtsss:farm_seconds": time.perf_counter() - t0,
+                  "rtsss:seconds_total": float(sum(r[2] for r in mine.values())),
+                  "rtsss:devices": ",".join(sorted({r[3] for r in mine.values()}))}
+        out.append((layers, header))
+    return out
 
 
 def _version() -> str:
@@ -119,8 +184,6 @@ def run_command(args) -> int:
     out = Path(args.output) if args.output else Path("out") / f"{Path(args.scene).stem}.exr"
     if out.suffix.lower() != ".exr":
         raise ValueError(f"-o {out}: the farm writes an EXR (every layer)")
-    if out.exists() and not args.force:
-        raise ValueError(f"{out}: exists (--force overwrites it)")
     out.parent.mkdir(parents=True, exist_ok=True)
     scene = open_scene(args.scene)
     spp = args.spp if args.spp is not None else int(scene.spp)
@@ -128,11 +191,27 @@ def run_command(args) -> int:
     def report(done, total, rate):
         print(f"rtsss farm: {done}/{total} batches, {rate / 1e6:.2f} M samples/s", file=sys.stderr, flush=True)
 
-    layers, header = farm(scene, spp, args.batches, address=args.address, workers=args.workers,
-                          device=args.device, threads_per_task=args.threads_per_task, retries=args.retries,
-                          progress=report, seed=args.seed, **({"integrator": args.integrator} if args.integrator
-                                                              else {}))
-    imageio.write_exr(out, layers, metadata=header)
-    imageio.write_png(out.with_suffix(".png"), layers["color"])
-    print(f"wrote {out} ({args.batches} batches, {header['rtsss:spp']} spp, {header['rtsss:farm_seconds']:.1f} s)")
+    jobs, kind = [{}], ""
+    if args.cameras or args.sweep:
+        if args.cameras and args.sweep:
+            raise ValueError("--cameras and --sweep: give one of the two")
+        kind = "frame" if args.cameras else "sweep"
+        try:
+            listed = json.loads(Path(args.cameras or args.sweep).read_text())
+        except (OSError, ValueError) as e:
+            raise ValueError(f"--{'cameras' if args.cameras else 'sweep'} {args.cameras or args.sweep}: {e}") \
+                from None
+        jobs = job_cameras(scene, listed) if args.cameras else job_sweep(listed)
+    paths = [out] if not kind else [out.with_name(f"{out.stem}.{kind}{j:04d}.exr") for j in range(len(jobs))]
+    for p in paths:
+        if p.exists() and not args.force:
+            raise ValueError(f"{p}: exists (--force overwrites it)")
+    results = farm_jobs(scene, spp, args.batches, jobs, address=args.address, workers=args.workers,
+                        device=args.device, threads_per_task=args.threads_per_task, retries=args.retries,
+                        progress=report, seed=args.seed,
+                        **({"integrator": args.integrator} if args.integrator else {}))
+    for p, (layers, header) in zip(paths, results):
+        imageio.write_exr(p, layers, metadata=header)
+        imageio.write_png(p.with_suffix(".png"), layers["color"])
+        print(f"wrote {p} ({args.batches} batches, {header['rtsss:spp']} spp)")
     return 0
