@@ -130,3 +130,27 @@ def test_frames_and_sweeps_are_jobs_of_their_own_batches(local_ray, tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "anim.frame0000.exr").exists() and (tmp_path / "anim.frame0001.exr").exists()
+
+
+def test_workers_need_no_shared_filesystem(local_ray, tmp_path):
+    """The scene travels through Ray's object store: its mesh and texture files may be gone once it is
+    loaded."""
+    import shutil
+
+    from rtsss.farm import farm
+    trimesh = pytest.importorskip("trimesh")
+    Image = pytest.importorskip("PIL.Image")
+    folder = tmp_path / "assets"
+    folder.mkdir()
+    trimesh.creation.icosphere(subdivisions=2, radius=0.1).export(folder / "ball.ply")
+    Image.fromarray((np.random.default_rng(0).random((4, 4, 3)) * 255).astype(np.uint8)).save(folder / "t.png")
+    d = json.loads((ROOT / "examples" / "scene.json").read_text())
+    d["film"].update(width=16, height=16)
+    d["materials"]["floor"] = {"type": "diffuse", "color": {"texture": "assets/t.png"}}
+    d["shapes"][0] = {"type": "mesh", "file": "assets/ball.ply", "material": "skin"}
+    (tmp_path / "m.json").write_text(json.dumps(d))
+    s = load_scene(tmp_path / "m.json")
+    expect = single_process(s, 4, 2, 0)
+    shutil.rmtree(folder)
+    layers, _ = farm(s, 4, 2)
+    assert np.array_equal(layers["color"], expect["color"])
