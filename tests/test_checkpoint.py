@@ -57,8 +57,8 @@ def test_sigkill_at_random_moments_then_resume_is_bit_identical(tmp_path, rng):
         got = imageio.read_exr(out)
         for name in expect:
             assert np.array_equal(got[name], expect[name]), (trial, name)
-        leftovers = [x.name for x in list(ck.iterdir()) + list(tmp_path.glob(f".out{trial}*"))]
-        assert leftovers == [], (trial, leftovers)   # the checkpoint is removed; no temporary file survives
+        leftovers = [x.name for x in (list(ck.iterdir()) if ck.exists() else []) + list(tmp_path.glob(f".out{trial}*"))]
+        assert leftovers == [] and not ck.exists(), (trial, leftovers)   # checkpoint and folder removed, no temporaries
     assert killed_with_checkpoint >= 5   # most kills fell mid-render
 
 
@@ -105,3 +105,32 @@ def test_a_checkpoint_of_another_render_is_refused(tmp_path):
     r = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(f), "--resume", "-o", str(tmp_path / "c.exr")],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "go with --checkpoint" in r.stderr
+
+
+def test_a_damaged_checkpoint_is_one_error(tmp_path):
+    """Review finding: a truncated checkpoint gave a BadZipFile traceback, one with an odd header a KeyError, and
+    one claiming more passes than the render has wrote a wrong image."""
+    f = scene_file(tmp_path, 16)
+    ck = tmp_path / "ck"
+    ck.mkdir()
+    meta = {"version": 1}
+    cases = {"truncated": b"PK\x03\x04 not a whole zip", "header list": None, "too many passes": None}
+    for name, data in cases.items():
+        state = ck / "checkpoint.npz"
+        if data is not None:
+            state.write_bytes(data)
+        else:
+            header = [1, 2] if name == "header list" else dict(meta, done=100)
+            np.savez(state, meta=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8))
+        r = subprocess.run(command(f, tmp_path / "o.exr", ck, "--resume"), capture_output=True, text=True)
+        assert r.returncode == 2 and "checkpoint" in r.stderr and "Traceback" not in r.stderr, (name, r.stderr)
+    (ck / "checkpoint.npz").unlink()
+    (tmp_path / "afile").write_text("x")
+    r = subprocess.run(command(f, tmp_path / "o.exr", tmp_path / "afile"), capture_output=True, text=True)
+    assert r.returncode == 2 and "is a file, not a folder" in r.stderr
+    adaptive = json.loads(f.read_text())
+    adaptive["integrator"]["adaptive_threshold"] = 0.5   # in the scene, not on the command line
+    g = tmp_path / "adaptive.json"
+    g.write_text(json.dumps(adaptive))
+    r = subprocess.run(command(g, tmp_path / "o.exr", tmp_path / "ck2"), capture_output=True, text=True)
+    assert r.returncode == 2 and "adaptive sampling is not checkpointed" in r.stderr, r.stderr

@@ -154,3 +154,24 @@ def test_workers_need_no_shared_filesystem(local_ray, tmp_path):
     shutil.rmtree(folder)
     layers, _ = farm(s, 4, 2)
     assert np.array_equal(layers["color"], expect["color"])
+
+
+def test_tasks_no_node_can_run_are_refused_not_waited_for(local_ray, tmp_path):
+    """Review finding: --device cuda without a GPU, or more threads per task than a node has, hung for ever."""
+    from rtsss.farm import farm, farm_jobs, job_sweep
+    s = scene(tmp_path, 8)
+    with pytest.raises(ValueError, match="no node of the Ray cluster has a GPU"):
+        farm(s, 2, 2, device="cuda")
+    with pytest.raises(ValueError, match="--threads-per-task 64"):
+        farm(s, 2, 2, threads_per_task=64)
+    with pytest.raises(ValueError, match="no node of the Ray cluster has a GPU"):
+        farm_jobs(s, 2, 2, job_sweep([{"device": "cuda"}]))
+    with pytest.raises(ValueError, match="--batches 4"):
+        farm(s, 2, 4)
+
+
+def test_farm_overwrites_nothing(tmp_path):
+    (tmp_path / "keep.png").write_text("mine")
+    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "farm", str(ROOT / "examples" / "scene.json"), "--spp",
+                        "2", "--batches", "2", "-o", str(tmp_path / "keep.exr")], capture_output=True, text=True)
+    assert r.returncode == 2 and "keep.png: exists" in r.stderr and (tmp_path / "keep.png").read_text() == "mine"

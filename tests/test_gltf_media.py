@@ -176,3 +176,30 @@ def test_multiscatter_color_texture_is_the_transmission_texture(tmp_path):
     from rtsss.imageio import srgb_to_linear
     expect = srgb_to_linear(rgb8 / 255.0) * np.array([1.0, 0.5, 1.0])
     assert np.allclose(m["transmission_texture"], expect, atol=1e-6)
+
+
+@pytest.mark.parametrize("edit,field", [
+    ({"KHR_materials_volume": [1, 2]}, "extensions.KHR_materials_volume = [1, 2]: expected an object"),
+    ({"KHR_materials_ior": {"ior": 10}}, "ior = 10 is out of range"),
+    ({"KHR_materials_volume": {"thicknessFactor": 1, "attenuationColor": [[0.5, 0.5, 0.5]],
+                               "attenuationDistance": 0.01}}, "attenuationColor"),
+    ({"KHR_materials_volume_scatter": {"multiscatterColorTexture": {"index": 99}}}, "texture 99"),
+    ({"KHR_materials_volume_scatter": {"multiscatterColorTexture": {}}}, "multiscatterColorTexture"),
+])
+def test_wrong_extension_values_name_the_field(tmp_path, edit, field):
+    """Review findings: wrong-typed extension values gave AttributeError/KeyError messages naming no field."""
+    with pytest.raises(SceneError, match=re_escape(field)):
+        Scene.from_file(trimesh_glb(tmp_path, {**SKIN, **edit}))
+
+
+def re_escape(text):
+    import re
+    return re.escape(text)
+
+
+def test_required_extensions_refuse_only_the_materials_that_need_them(tmp_path):
+    """Review finding: extensionsRequired was matched as a substring of the warning, so a file requiring
+    KHR_materials_volume was refused for a glass material that does not use it."""
+    glass = {"KHR_materials_transmission": {"transmissionFactor": 1.0}}
+    s, warned = load(trimesh_glb(tmp_path, glass, required=["KHR_materials_volume"]))
+    assert s.materials["m"]["type"] == "diffuse" and any("not supported" in w for w in warned)

@@ -157,3 +157,12 @@ def test_material_replaces_every_material_of_a_gltf(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(ex / "scene.json"), "--material", "jade",
                           "-o", str(tmp_path / "j.png")], capture_output=True, text=True)
     assert bad.returncode == 2 and "names its own materials" in bad.stderr
+
+
+def test_null_beside_a_preset_means_absent():
+    """Review finding: {"preset": "jade", "roughness": null} gave the schema's default roughness, not jade's."""
+    d = base_dict()
+    d["materials"]["skin"] = {"type": "subsurface", "preset": "jade", "roughness": None, "ior": None}
+    m = load(d).materials["skin"]
+    jade = presets.lookup("jade")
+    assert m["roughness"] == jade["roughness"] and m["ior"] == jade["ior"]

@@ -107,7 +107,14 @@ def merge(paths) -> tuple[dict, dict]:
         if "rtsss:batch" not in meta:
             raise ValueError(f"merge: {p} is not a batch file (no rtsss:batch in its header; render it with "
                              f"--batch K/N)")
-        k, n = parse_batch(meta["rtsss:batch"])
+        try:
+            k, n = parse_batch(meta["rtsss:batch"])
+        except ValueError:
+            raise ValueError(f"merge: {p}: its header's rtsss:batch = {meta['rtsss:batch']!r} is not K/N with K "
+                             f"in 0 .. N - 1") from None
+        spp = meta.get("rtsss:spp")
+        if isinstance(spp, bool) or not isinstance(spp, int) or spp < 1:
+            raise ValueError(f"merge: {p}: its header's rtsss:spp = {spp!r} is not a pass count >= 1")
         batches.append((str(p), meta, k, n))
     counts = {b[3] for b in batches}
     if len(counts) > 1:
@@ -138,7 +145,7 @@ def _average(batches, imageio) -> dict:
 def merge_layers(items) -> dict:
     """The pass-weighted mean of batches given as (name, layers, passes), in the order given (the batch order):
     every layer in float64, weighted by the passes or by the per-pixel ``sample_count`` layer."""
-    sums, weights, shape = {}, None, None
+    sums, weights, shape, seen_names = {}, None, None, None
     for path, layers, spp in items:
         size = next(iter(layers.values())).shape[:2]
         if shape is not None and size != shape:
@@ -154,6 +161,11 @@ def merge_layers(items) -> dict:
                 raise ValueError(f"merge: {path}: layer {name!r} has {a.shape[2]} channels, the others "
                                  f"{sums[name].shape[2]}")
             sums[name] = part if name not in sums else sums[name] + part
+        names = {n for n in layers if n not in NOT_MERGED}
+        if seen_names is not None and names != seen_names:
+            raise ValueError(f"merge: {path} has the layers {', '.join(sorted(names))}, the others "
+                             f"{', '.join(sorted(seen_names))}")
+        seen_names = names
     out = {}
     for name, total in sums.items():
         out[name] = (total if name == "sample_count" else
@@ -192,6 +204,8 @@ def run_merge(args) -> int:
     for p in args.batches:
         if not Path(p).is_file():
             raise ValueError(f"{p}: no such batch file")
+    if out.is_dir():
+        raise ValueError(f"-o {out}: is a directory; name the output file")
     if out.exists() and not args.force:
         raise ValueError(f"{out}: exists (--force overwrites it)")
     if any(Path(p).resolve() == out.resolve() for p in args.batches):

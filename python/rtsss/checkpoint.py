@@ -42,23 +42,31 @@ def _state_id(core, options: dict, spp: int, every: int) -> dict:
             "options_hash": fingerprint({k: v for k, v in options.items() if k not in RUN_ONLY})}
 
 
-def _load(path: Path, expect: dict):
-    """(passes done, sums) of the checkpoint at path, checked against `expect`; ValueError naming the mismatch."""
+def _load(path: Path, expect: dict, shape: tuple):
+    """(passes done, sums, header) of the checkpoint at path, checked against `expect` and the image `shape`
+    (H, W); ValueError naming what is wrong: a file that is not a whole checkpoint, or one of another render."""
+    def unreadable(why):
+        return ValueError(f"--resume: {path} is not a readable checkpoint ({why}); remove it to start again")
     try:
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(bytes(z["meta"]).decode())
             sums = {k[4:]: z[k].astype(np.float64) for k in z.files if k.startswith("sum_")}
-    except (OSError, ValueError, KeyError) as e:
-        raise ValueError(f"--resume: {path} is not a readable checkpoint ({e})") from None
+    except Exception as e:  # noqa: BLE001 - a truncated or foreign file, whatever the decoder says
+        raise unreadable(type(e).__name__) from None
+    if not isinstance(meta, dict):
+        raise unreadable("its header is not an object")
     for key in ("version", "scene_hash", "options_hash", "spp", "every"):
         if meta.get(key) != expect[key]:
             what = {"scene_hash": "another scene", "options_hash": "other options or seed", "spp": "another spp",
                     "every": "another --checkpoint-every", "version": "another rtsss version"}[key]
             raise ValueError(f"--resume: {path} is a checkpoint of {what} ({key} {meta.get(key)!r}, this render "
                              f"{expect[key]!r}); resume with the same command, or remove it")
-    return int(meta["done"]), sums, meta
-
-
+    done = meta.get("done")
+    if isinstance(done, bool) or not isinstance(done, int) or not 1 <= done <= expect["spp"]:
+        raise unreadable(f"passes done {done!r}, for a render of {expect['spp']}")
+    if "color" not in sums or any(a.ndim != 3 or a.shape[:2] != shape for a in sums.values()):
+        raise unreadable("its layers are missing or of another image size")
+    return done, sums, meta
 def _save(path: Path, done: int, sums: dict, ident: dict, extra: dict):
     from .imageio import _atomic_target
     meta = json.dumps({**ident, **extra, "done": int(done)}).encode()
@@ -72,10 +80,12 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     """rtsss.render in chunks of `every` passes with a checkpoint after each (module docstring); returns the
     RenderResult of all the passes done (stopped=True if the render was stopped before spp)."""
     from .rendering import RenderResult, render
-    if kwargs.get("adaptive_threshold", 0) > 0 or kwargs.get("denoise") or kwargs.get("time_limit"):
-        raise ValueError("--checkpoint: adaptive sampling, --denoise and --time-limit are not checkpointed yet "
-                         "(denoise the output afterwards, or render without --checkpoint)")
+    if kwargs.get("denoise") or kwargs.get("time_limit"):
+        raise ValueError("--checkpoint: --denoise and --time-limit are not checkpointed yet (denoise the output "
+                         "afterwards, or render without --checkpoint)")
     folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"--checkpoint {folder}: is a file, not a folder")
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / FILE
     prepared = _PreparedScene(scene)
@@ -86,13 +96,17 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
                          {**{k: v for k, v in prepared.integrator_options.items() if k != "type"},
                           **{k: v for k, v in kwargs.items() if k not in ("integrator", "seed", "threads", "denoise",
                                                                         "time_limit")}})
+    if opts["adaptive_threshold"] > 0:   # given on the command line or in the scene's integrator block
+        raise ValueError("--checkpoint: adaptive sampling is not checkpointed yet (its state is the pixels' "
+                         "history): render without --checkpoint, or with adaptive_threshold 0")
     ident = _state_id(prepared.to_core(), opts, total, every)
     done, sums, seconds = 0, {}, 0.0
     if path.exists() and not resume:
         raise ValueError(f"--checkpoint: {path} exists (a render stopped before it finished): --resume continues "
                          f"it; remove it to start again")
     if resume and path.exists():
-        done, sums, meta = _load(path, ident)
+        cam = prepared.to_core()["camera"]
+        done, sums, meta = _load(path, ident, (int(cam["height"]), int(cam["width"])))
         seconds = float(meta.get("seconds", 0.0))
     last = None
     stopped = False
@@ -103,7 +117,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
         chunk = None if progress is None else (lambda d, t, base=done: progress(base * pixels + d, total * pixels))
         r = render(prepared, spp=n, progress=chunk, **{**kwargs, "first_pass": done})
         seconds += r.seconds
-        if r.spp > 0:
+        if r.spp == n:   # whole chunks only, so that the chunks of a resumed render are those of an uninterrupted one
             for name, a in r.aovs.items():
                 part = a.astype(np.float64) * r.spp
                 sums[name] = part if name not in sums else sums[name] + part
@@ -126,7 +140,12 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
 
 
 def finish(folder):
-    """Removes the checkpoint once the outputs are written (they hold everything it did)."""
+    """Removes the checkpoint once the outputs are written (they hold everything it did), and its folder when
+    that is left empty."""
     path = Path(folder) / FILE
     if path.exists():
         os.unlink(path)
+    try:
+        Path(folder).rmdir()
+    except OSError:   # not empty: other files of the user's
+        pass

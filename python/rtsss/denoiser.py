@@ -89,7 +89,7 @@ def _denoise_cuda(pyoidn, images: dict, quality: str) -> np.ndarray | None:
             flt.release()
         error = device.get_error()
         if error:
-            raise RuntimeError(f"denoise: Open Image Denoise (CUDA) failed: {error}")
+            raise OSError(f"denoise: Open Image Denoise (CUDA) failed: {error}")   # a device error: one line
         return out
     finally:
         for buf in buffers:

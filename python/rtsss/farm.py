@@ -116,7 +116,8 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     from .batches import batch_range, fingerprint, merge_layers, options_fingerprint
     from .rendering import check_options
     ray = _ray()
-    batch_range(batches - 1, batches, spp)   # every batch holds a pass: refuse too many batches up front
+    if batches > spp:   # every batch holds a pass
+        raise ValueError(f"--batches {batches}: more batches than the {spp} passes of the render; give at most {spp}")
     integ_opts = dict(getattr(scene, "integrator_options", {}) or {})
     base = dict(kwargs, threads=threads_per_task, **({"device": "cuda"} if device == "cuda" else {}))
     job_kw, job_opts = [], []
@@ -136,7 +137,9 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
         ray.init(address=address, num_cpus=workers if address is None else None, include_dashboard=False,
                  log_to_driver=False, runtime_env={"env_vars": {k: os.environ[k] for k in (FAULT_ENV,)
                                                                 if k in os.environ}})
-    resources = {"num_gpus": 1, "num_cpus": 1} if device == "cuda" else {"num_cpus": threads_per_task}
+    gpu = device == "cuda" or any(o.get("device") == "cuda" for o in job_opts)
+    resources = {"num_gpus": 1, "num_cpus": 1} if gpu else {"num_cpus": threads_per_task}
+    _check_cluster(ray, resources)
     task = ray.remote(max_retries=retries, **resources)(render_batch)
     core_ref = ray.put(core)
     pending = [task.remote(core_ref, getattr(scene, "spp", 16), integ_opts, k, batches, spp, job_kw[j],
@@ -146,7 +149,15 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     pixels = int(core["camera"]["width"]) * int(core["camera"]["height"])
     while pending:
         ready, pending = ray.wait(pending, num_returns=1)
-        j, k, layers, passes, seconds, dev = ray.get(ready[0])
+        try:
+            j, k, layers, passes, seconds, dev = ray.get(ready[0])
+        except ray.exceptions.RayTaskError as e:   # the worker's own error, as one line
+            for ref in pending:
+                ray.cancel(ref)
+            cause = getattr(e, "cause", None)
+            if isinstance(cause, (ValueError, OSError, MemoryError, ImportError)):
+                raise type(cause)(f"farm: {cause}") from None
+            raise ValueError(f"farm: a batch failed in its worker: {type(cause).__name__}: {cause}") from None
         results.setdefault((j, k), (layers, passes, seconds, dev))   # each batch once
         if progress is not None:
             done_passes = sum(r[1] for r in results.values())
@@ -167,6 +178,18 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
                   "rtsss:devices": ",".join(sorted({r[3] for r in mine.values()}))}
         out.append((layers, header))
     return out
+
+
+def _check_cluster(ray, resources: dict):
+    """Refuses, before scheduling, tasks that no node of the cluster can run (Ray would wait for ever)."""
+    nodes = [n.get("Resources", {}) for n in ray.nodes() if n.get("Alive")]
+    if resources.get("num_gpus") and not any(n.get("GPU", 0) >= 1 for n in nodes):
+        raise ValueError("--device cuda: no node of the Ray cluster has a GPU (ray start --num-gpus, or render "
+                         "on the CPU)")
+    cpus = max((n.get("CPU", 0) for n in nodes), default=0)
+    if resources.get("num_cpus", 1) > cpus:
+        raise ValueError(f"--threads-per-task {resources['num_cpus']}: no node of the Ray cluster has that many "
+                         f"CPUs (the largest has {cpus:g}; see --workers)")
 
 
 def _version() -> str:
@@ -203,9 +226,12 @@ def run_command(args) -> int:
                 from None
         jobs = job_cameras(scene, listed) if args.cameras else job_sweep(listed)
     paths = [out] if not kind else [out.with_name(f"{out.stem}.{kind}{j:04d}.exr") for j in range(len(jobs))]
+    from .cli import check_outputs
     for p in paths:
-        if p.exists() and not args.force:
-            raise ValueError(f"{p}: exists (--force overwrites it)")
+        for q in (p, p.with_suffix(".png")):
+            if q.exists() and not args.force:
+                raise ValueError(f"{q}: exists (--force overwrites it)")
+    check_outputs([q for p in paths for q in (p, p.with_suffix(".png"))], getattr(scene, "input_files", ()))
     results = farm_jobs(scene, spp, args.batches, jobs, address=args.address, workers=args.workers,
                         device=args.device, threads_per_task=args.threads_per_task, retries=args.retries,
                         progress=report, seed=args.seed,

@@ -141,7 +141,7 @@ def resolve(material: dict, path: str) -> dict:
         if "units" in material:
             raise ValueError(f"{path}.units: applies to a preset only (it converts the preset's mean free path)")
         return material
-    given = {k: v for k, v in material.items() if k not in ("preset", "units")}
+    given = {k: v for k, v in material.items() if k not in ("preset", "units") and v is not None}   # null: absent
     base = lookup(material["preset"], f"{path}.preset")
     units = material.get("units")
     units = "m" if units is None else units   # null: absent, as everywhere in a scene

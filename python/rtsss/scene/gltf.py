@@ -269,12 +269,14 @@ def _report_material_notes(gltf: dict, file: Path, name: str, notes: list):
     RuntimeWarning naming the material and each."""
     if not notes:
         return
-    required = [x for x in gltf.get("extensionsRequired", []) or [] if any(str(x) in n for n in notes)]
+    listed = gltf.get("extensionsRequired", [])
+    required = sorted({ext for ext, _ in notes if isinstance(listed, list) and ext in listed})
+    text = "; ".join(t for _, t in notes)
     if required:
-        _error(str(file), f"material {name!r}: {'; '.join(notes)}, and the file requires {', '.join(required)}: "
-                          f"a loader must refuse it")
-    warnings.warn(f"{file}: material {name!r}: {'; '.join(notes)}; it renders from its core glTF parameters "
-                  f"where these are not honoured", RuntimeWarning, stacklevel=4)
+        _error(str(file), f"material {name!r}: {text}, and the file requires {', '.join(required)}: a loader must "
+                          f"refuse it")
+    warnings.warn(f"{file}: material {name!r}: {text}; it renders from its core glTF parameters where these are "
+                  f"not honoured", RuntimeWarning, stacklevel=4)
 
 
 def gltf_scene_dict(file: Path) -> dict:

@@ -42,9 +42,11 @@ _TEXTURES = {SCATTER: "multiscatterColorTexture", VOLUME: "thicknessTexture",
 def _vec3(value, default, where):
     v = value if value is not None else default
     try:
-        a = np.asarray(v, dtype=np.float64).reshape(3)
+        a = np.asarray(v, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ValueError(f"{where} = {v!r}: expected 3 numbers") from None
+        a = None
+    if a is None or a.shape != (3,):
+        raise ValueError(f"{where} = {v!r}: expected 3 numbers")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{where} = {v!r}: expected finite numbers")
     return a
@@ -62,10 +64,14 @@ def _number(value, default, where):
 def _ior(ext: dict, where: str) -> float:
     """KHR_materials_ior's ior (glTF's default 1.5), with KHR_materials_specular folded in when ior is not given."""
     n = _number(ext.get(IOR, {}).get("ior"), 1.5, f"{where}.extensions.{IOR}.ior")
+    if not 1.0 <= n <= 3.0:
+        raise ValueError(f"{where}.extensions.{IOR}.ior = {n:g} is out of range: rtsss takes an ior in [1, 3]")
     spec = ext.get(SPECULAR)
     if spec is None or IOR in ext:
         return n
     factor = _number(spec.get("specularFactor"), 1.0, f"{where}.extensions.{SPECULAR}.specularFactor")
+    if factor < 0:
+        raise ValueError(f"{where}.extensions.{SPECULAR}.specularFactor = {factor:g}: expected >= 0")
     colour = _vec3(spec.get("specularColorFactor"), (1, 1, 1), f"{where}.extensions.{SPECULAR}.specularColorFactor")
     f0 = min(((n - 1) / (n + 1)) ** 2 * factor * float(colour.max()), 0.25)   # ior <= 3, rtsss's bound
     r = math.sqrt(max(f0, 0.0))
@@ -81,8 +87,12 @@ def gltf_image(gltf: dict, binary: bytes | None, folder: Path, texture_index) ->
     from PIL import Image
 
     from .files import _pil_to_linear
-    source = gltf["textures"][int(texture_index)]["source"]
-    image = gltf["images"][source]
+    try:
+        source = gltf["textures"][int(texture_index)]["source"]
+        image = gltf["images"][source]
+    except (KeyError, IndexError, TypeError):
+        raise ValueError(f"texture {texture_index!r}: not a texture of this file (textures[{texture_index}] or its "
+                         f"image is missing)") from None
     if "bufferView" in image:
         view = gltf["bufferViews"][image["bufferView"]]
         start = view.get("byteOffset", 0)
@@ -101,29 +111,41 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
     the linear image of a glTF texture, for multiscatterColorTexture (through TEXCOORD_0, times the factor);
     without it that texture is a note like the others."""
     ext = gm.get("extensions") or {}
-    scatter_texture = (ext.get(SCATTER) or {}).get("multiscatterColorTexture") if image is not None else None
-    notes = [f"{name}.{tex} is not supported (its factor is used)" for name, tex in _TEXTURES.items()
-             if isinstance(ext.get(name), dict) and tex in ext[name] and
-             not (name == SCATTER and scatter_texture is not None)]
+    if not isinstance(ext, dict):
+        raise ValueError(f"{where}.extensions = {ext!r}: expected an object")
+    for name in MATERIAL_EXTENSIONS:
+        if name in ext and not isinstance(ext[name], dict):
+            raise ValueError(f"{where}.extensions.{name} = {ext[name]!r}: expected an object")
+    scatter_texture = ext.get(SCATTER, {}).get("multiscatterColorTexture") if image is not None else None
+    if scatter_texture is not None and not (isinstance(scatter_texture, dict) and
+                                            isinstance(scatter_texture.get("index"), int) and
+                                            not isinstance(scatter_texture.get("index"), bool)):
+        raise ValueError(f"{where}.extensions.{SCATTER}.multiscatterColorTexture = {scatter_texture!r}: expected "
+                         f"a texture reference {{\"index\": N}}")
+    notes = [(name, f"{name}.{tex} is not supported (its factor is used)") for name, tex in _TEXTURES.items()
+             if tex in ext.get(name, {}) and not (name == SCATTER and scatter_texture is not None)]
     if SCATTER not in ext:
         for name, key in ((TRANSMISSION, "transmissionFactor"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionFactor")):
             if name in ext and _number(ext[name].get(key), 0.0, f"{where}.extensions.{name}.{key}") > 0:
-                notes.append(f"{name} without {SCATTER} (a clear or thin translucent material) is not supported")
+                notes.append((name, f"{name} without {SCATTER} (a clear or thin translucent material) is not "
+                                    f"supported"))
         return None, notes
     volume, scatter = ext.get(VOLUME), ext[SCATTER]
     if volume is None:
-        return None, notes + [f"{SCATTER} without {VOLUME} gives no extinction"]
+        return None, notes + [(SCATTER, f"{SCATTER} without {VOLUME} gives no extinction")]
     thickness = _number(volume.get("thicknessFactor"), 0.0, f"{where}.extensions.{VOLUME}.thicknessFactor")
     colour = _vec3(volume.get("attenuationColor"), (1, 1, 1), f"{where}.extensions.{VOLUME}.attenuationColor")
     distance = _number(volume.get("attenuationDistance"), math.inf, f"{where}.extensions.{VOLUME}.attenuationDistance")
     if thickness <= 0:
-        return None, notes + [f"{VOLUME}.thicknessFactor 0 (thin-walled) disables the volume"]
-    if not (0 < distance < math.inf) or np.any(colour <= 0) or np.any(colour >= 1):
-        return None, notes + [f"{VOLUME}: attenuationColor {colour.tolist()} over attenuationDistance {distance:g} "
-                              f"is no extinction in some channel (each channel must be in (0, 1), the distance "
-                              f"finite)"]
-    sigma_t = -np.log(colour) / distance
-    mfp = 1.0 / sigma_t
+        return None, notes + [(VOLUME, f"{VOLUME}.thicknessFactor 0 (thin-walled) disables the volume")]
+    with np.errstate(all="ignore"):
+        sigma_t = -np.log(colour) / distance if distance > 0 else np.full(3, np.nan)
+        mfp = 1.0 / sigma_t
+    if not (0 < distance < math.inf) or np.any(colour <= 0) or np.any(colour >= 1) or \
+            not np.all(np.isfinite(mfp) & (mfp > 0)):
+        return None, notes + [(VOLUME, f"{VOLUME}: attenuationColor {colour.tolist()} over attenuationDistance "
+                                       f"{distance:g} gives no extinction, or an infinite one, in some channel (each "
+                                       f"channel must be in (0, 1), the distance finite and > 0)")]
     top = float(mfp.max())
     pbr = gm.get("pbrMetallicRoughness") or {}
     colour = np.clip(_vec3(scatter.get("multiscatterColor"), (0, 0, 0),
@@ -132,8 +154,8 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
         if "multiscatterColor" not in scatter:
             colour = np.ones(3)
         if int(scatter_texture.get("texCoord", 0)) != 0:
-            notes.append(f"{SCATTER}.multiscatterColorTexture uses texCoord {scatter_texture['texCoord']}: "
-                         f"rtsss reads TEXCOORD_0")
+            notes.append((SCATTER, f"{SCATTER}.multiscatterColorTexture uses texCoord "
+                                   f"{scatter_texture['texCoord']}: rtsss reads TEXCOORD_0"))
         colour = {"texture": np.clip(image(scatter_texture["index"]) * colour.astype(np.float32), 0, 1)}
     m = {"type": "subsurface",
          "transmission_color": colour if isinstance(colour, dict) else tuple(colour),
@@ -141,7 +163,7 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
          "anisotropy": _number(scatter.get("scatterAnisotropy"), 0.0, f"{where}.extensions.{SCATTER}.scatterAnisotropy"),
          "roughness": min(max(_number(pbr.get("roughnessFactor"), 1.0, f"{where}.pbrMetallicRoughness.roughnessFactor"),
                               0.0), 1.0),
-         "ior": min(_ior(ext, where), 3.0)}
+         "ior": _ior(ext, where)}
     return m, notes
 
 
@@ -234,7 +256,8 @@ def export_gltf(scene, path, extras: bool = True) -> Path:
     """Writes `scene` (an rtsss.Scene) as a .glb: its meshes in world space with their normals (trimesh), one
     glTF material per rtsss material (gltf_material; extras=False leaves out the extras.rtsss blocks, so that
     only the extensions carry the media), the camera, and the directional, point and spot lights
-    (KHR_lights_punctual). glTF has no sphere light nor environment: those are left out, with a warning."""
+    (KHR_lights_punctual). Left out, each with a warning: sphere lights and environments (glTF has none),
+    textures (their mean colour is written) and shape emission."""
     import warnings
 
     import trimesh
@@ -259,6 +282,14 @@ def export_gltf(scene, path, extras: bool = True) -> Path:
         gm.update(mine)
         used.update(mine.get("extensions", {}))
     dropped = _export_camera_and_lights(scene, gltf)
+    textured = sorted(n for n, m in scene.materials.items()
+                      if m.get("transmission_texture") is not None or m.get("texture") is not None)
+    if textured:
+        warnings.warn(f"{path}: the textures of material(s) {', '.join(textured)} are not exported: their mean "
+                      f"colour is", RuntimeWarning, stacklevel=2)
+    if any(np.any(np.asarray(m.emission) > 0) for m in scene.shapes):
+        warnings.warn(f"{path}: emissive shapes are exported without their emission (rtsss's is per shape, "
+                      f"glTF's per material)", RuntimeWarning, stacklevel=2)
     if "extensions" in gltf:
         used.add("KHR_lights_punctual")
     if used:
