@@ -133,6 +133,9 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
             raise ValueError(f"sweep[{i}]: {e}" if "options" in job else str(e)) from None
         job_kw.append(kw)
     core = scene.to_core()
+    # A failed batch is reported as one line below; Ray's own "Unhandled error" dumps of the refs left would
+    # add its remote traceback to stderr.
+    os.environ.setdefault("RAY_IGNORE_UNHANDLED_ERRORS", "1")
     if not ray.is_initialized():
         ray.init(address=address, num_cpus=workers if address is None else None, include_dashboard=False,
                  log_to_driver=False, runtime_env={"env_vars": {k: os.environ[k] for k in (FAULT_ENV,)
