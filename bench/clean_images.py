@@ -21,8 +21,6 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import rtsss  # noqa: E402
@@ -57,6 +55,14 @@ CONFIGS = [  # label, spp, options, denoise
 ]
 
 
+def run_config(scene, config, a):
+    """(the RenderResult of one CONFIGS row, its seconds with the denoising)."""
+    _, spp, extra, denoise = config
+    opts = {"adaptive_threshold": a.threshold} if extra.get("adaptive") else {}
+    r = rtsss.render(scene, spp=spp, seed=a.seed, device=a.device, denoise=denoise, **opts)
+    return r, r.seconds + (r.denoiser.get("seconds", 0.0) if r.denoiser else 0.0)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--size", type=int, default=256)
@@ -77,10 +83,8 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         if a.times_only:
             times = {}
-            for label, spp, extra, denoise in CONFIGS:
-                opts = {"adaptive_threshold": a.threshold} if extra.get("adaptive") else {}
-                r = rtsss.render(s, spp=spp, seed=a.seed, device=a.device, denoise=denoise, **opts)
-                times[label] = r.seconds + (r.denoiser.get("seconds", 0.0) if r.denoiser else 0.0)
+            for config in CONFIGS:
+                times[config[0]] = run_config(s, config, a)[1]
             for label, t in times.items():
                 print(f"| {name} | {label} | {t / times['64 spp raw']:.2f} |", flush=True)
             continue
@@ -91,12 +95,10 @@ def main(argv=None) -> int:
         print(f"{name}: reference {a.ref_spp} spp in {time.perf_counter() - t0:.0f} s, its own relative RMSE "
               f"{ref_err:.4f}", flush=True)
         base = None
-        for label, spp, extra, denoise in CONFIGS:
-            opts = {"adaptive_threshold": a.threshold} if extra.get("adaptive") else {}
-            r = rtsss.render(s, spp=spp, seed=a.seed, device=a.device, denoise=denoise, **opts)
-            img = r.image
-            c = compare_images(img, ref)
-            seconds = r.seconds + (r.denoiser.get("seconds", 0.0) if r.denoiser else 0.0)
+        for config in CONFIGS:
+            label = config[0]
+            r, seconds = run_config(s, config, a)
+            c = compare_images(r.image, ref)
             if label == "64 spp raw":
                 base = seconds
             mean_spp = float(r.aovs["sample_count"].mean()) if "sample_count" in r.aovs else float(r.spp)

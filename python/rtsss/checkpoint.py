@@ -24,18 +24,6 @@ FILE = "checkpoint.npz"
 VERSION = 1
 
 
-class _PreparedScene:
-    """A scene whose core dict is built once, for the many chunk renders."""
-
-    def __init__(self, scene):
-        self._core = scene.to_core()
-        self.spp = getattr(scene, "spp", 16)
-        self.integrator_options = dict(getattr(scene, "integrator_options", {}) or {})
-
-    def to_core(self):
-        return self._core
-
-
 def _state_id(core, options: dict, spp: int, every: int) -> dict:
     from .batches import RUN_ONLY, fingerprint
     return {"version": VERSION, "scene_hash": fingerprint(core), "spp": int(spp), "every": int(every),
@@ -79,7 +67,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
                         **kwargs):
     """rtsss.render in chunks of `every` passes with a checkpoint after each (module docstring); returns the
     RenderResult of all the passes done (stopped=True if the render was stopped before spp)."""
-    from .rendering import RenderResult, render
+    from .rendering import CoreScene, RenderResult, render, render_options
     if kwargs.get("denoise") or kwargs.get("time_limit"):
         raise ValueError("--checkpoint: --denoise and --time-limit are not checkpointed yet (denoise the output "
                          "afterwards, or render without --checkpoint)")
@@ -88,14 +76,11 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
         raise ValueError(f"--checkpoint {folder}: is a file, not a folder")
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / FILE
-    prepared = _PreparedScene(scene)
+    prepared = CoreScene.of(scene)   # one conversion for all the chunks
     total = int(spp if spp is not None else prepared.spp)
-    from .rendering import check_options
-    opts = check_options(kwargs.get("integrator") or prepared.integrator_options.get("type", "rtsss"), total,
-                         kwargs.get("seed", 0), kwargs.get("threads", 0),
-                         {**{k: v for k, v in prepared.integrator_options.items() if k != "type"},
-                          **{k: v for k, v in kwargs.items() if k not in ("integrator", "seed", "threads", "denoise",
-                                                                        "time_limit")}})
+    opts = render_options(prepared, total, kwargs.get("integrator"), kwargs.get("seed", 0), kwargs.get("threads", 0),
+                          {k: v for k, v in kwargs.items()
+                           if k not in ("integrator", "seed", "threads", "denoise", "time_limit")})
     if opts["adaptive_threshold"] > 0:   # given on the command line or in the scene's integrator block
         raise ValueError("--checkpoint: adaptive sampling is not checkpointed yet (its state is the pixels' "
                          "history): render without --checkpoint, or with adaptive_threshold 0")
@@ -104,13 +89,12 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     if path.exists() and not resume:
         raise ValueError(f"--checkpoint: {path} exists (a render stopped before it finished): --resume continues "
                          f"it; remove it to start again")
+    cam = prepared.to_core()["camera"]
     if resume and path.exists():
-        cam = prepared.to_core()["camera"]
         done, sums, meta = _load(path, ident, (int(cam["height"]), int(cam["width"])))
         seconds = float(meta.get("seconds", 0.0))
-    last = None
+    stats = {}
     stopped = False
-    cam = prepared.to_core()["camera"]
     pixels = int(cam["width"]) * int(cam["height"])   # the core's progress counts pixel samples
     while done < total:
         n = min(every, total - done)
@@ -123,7 +107,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
                 sums[name] = part if name not in sums else sums[name] + part
             done += r.spp
             _save(path, done, sums, ident, {"seconds": seconds})
-        last = r
+        stats = r.stats
         # Stopped in the chunk, or asked to stop at its end (a one-pass chunk always ends complete):
         if r.stopped or (progress is not None and done < total and progress(done * pixels, total * pixels) is False):
             stopped = True
@@ -131,12 +115,9 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     if done == 0:
         return RenderResult(color=np.zeros((1, 1, 3), np.float32), spp=0, stopped=True)
     aovs = {k: (v / done).astype(np.float32) for k, v in sums.items()}
-    base = last if last is not None else render(prepared, spp=1, progress=lambda d, t: False,
-                                                **{**kwargs, "first_pass": 0})
-    options = dict(base.options, first_pass=0, spp=total)
-    return RenderResult(color=aovs["color"], aovs=aovs, spp=done, seconds=seconds, integrator=base.integrator,
-                        stopped=stopped or done < total, device=base.device, stats=base.stats, seed=base.seed,
-                        options=options)
+    return RenderResult(color=aovs["color"], aovs=aovs, spp=done, seconds=seconds, integrator=opts["integrator"],
+                        stopped=stopped or done < total, device=opts["device"], stats=stats, seed=opts["seed"],
+                        options=opts)
 
 
 def finish(folder):

@@ -29,7 +29,6 @@ import json
 import math
 import os
 import sys
-import time
 import warnings
 from pathlib import Path
 
@@ -200,6 +199,7 @@ def _add_render_parser(sub):
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
+    from .rendering import INTEGRATORS
 
     parser = _Parser(prog="rtsss", description="Ray-traced subsurface scattering.")
     parser.add_argument("--version", action="version", version=f"rtsss {__version__}")
@@ -239,7 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     farm.add_argument("--threads-per-task", type=_positive_int, default=1, metavar="T", help="CPU threads per task")
     farm.add_argument("--device", choices=("cpu", "cuda"), default="cpu", help="cuda: one GPU per task")
     farm.add_argument("--retries", type=_non_negative_int, default=3, metavar="R", help="re-runs of a lost batch")
-    farm.add_argument("--integrator", choices=("rtsss", "randomwalk", "path"), help="default: the scene's")
+    farm.add_argument("--integrator", choices=INTEGRATORS, help="default: the scene's")
     farm.add_argument("--seed", type=_non_negative_int, default=0, metavar="S")
     farm.add_argument("--cameras", metavar="FRAMES.json", help="an animated camera: a JSON list of cameras")
     farm.add_argument("--sweep", metavar="OPTIONS.json", help="a sweep: a JSON list of render-option objects")

@@ -44,26 +44,16 @@ def _ray():
     return ray
 
 
-class _Core:
-    """A scene that is already a core dict (what the workers receive)."""
-
-    def __init__(self, core, spp, integrator_options):
-        self.core, self.spp, self.integrator_options = core, spp, integrator_options
-
-    def to_core(self):
-        return self.core
-
-
 def render_batch(core, scene_spp, integrator_options, k: int, n: int, total_spp: int, kwargs: dict,
                  camera=None, job: int = 0):
     """Batch k of n of job `job`, in a worker (camera: the job's core camera, else the scene's):
     (job, k, its layers, its passes, its seconds, its device)."""
     from .batches import batch_range
-    from .rendering import render
+    from .rendering import CoreScene, render
     fault = os.environ.get(FAULT_ENV)
     marker = os.path.join(fault, f"kill-{k}") if fault else None
     first, count = batch_range(k, n, total_spp)
-    scene = _Core(core if camera is None else {**core, "camera": camera}, scene_spp, integrator_options)
+    scene = CoreScene(core if camera is None else {**core, "camera": camera}, scene_spp, integrator_options)
     if marker and os.path.exists(marker):   # tests: die in the middle of this batch, once
         os.unlink(marker)
         render(scene, spp=max(1, count // 2), **{**kwargs, "first_pass": first})
@@ -113,8 +103,8 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     """Renders each job (a frame's camera, or a sweep's options, or {} for the scene as it is) as `batches`
     Ray tasks, all scheduled at once, and merges each job's batches; returns [(layers, header)] in job order.
     kwargs: as rtsss.render (integrator, seed, options). progress(tasks done, tasks, pixel samples per second)."""
-    from .batches import batch_range, fingerprint, merge_layers, options_fingerprint
-    from .rendering import check_options
+    from .batches import fingerprint, merge_layers, options_fingerprint
+    from .rendering import render_options
     ray = _ray()
     if batches > spp:   # every batch holds a pass
         raise ValueError(f"--batches {batches}: more batches than the {spp} passes of the render; give at most {spp}")
@@ -124,11 +114,9 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     for i, job in enumerate(jobs):
         kw = {**base, **job.get("options", {})}
         try:
-            job_opts.append(check_options(kw.get("integrator") or integ_opts.get("type", "rtsss"), spp,
-                                          kw.get("seed", 0), threads_per_task,
-                                          {**{k: v for k, v in integ_opts.items() if k != "type"},
-                                           **{k: v for k, v in kw.items() if k not in ("integrator", "seed",
-                                                                                     "threads")}}))
+            job_opts.append(render_options(scene, spp, kw.get("integrator"), kw.get("seed", 0), threads_per_task,
+                                           {k: v for k, v in kw.items() if k not in ("integrator", "seed",
+                                                                                     "threads")}))
         except ValueError as e:
             raise ValueError(f"sweep[{i}]: {e}" if "options" in job else str(e)) from None
         job_kw.append(kw)

@@ -78,18 +78,16 @@ def material_from_coefficients(sigma_s, sigma_a, g: float = 0.0, ior: float = 1.
                          "sigma_s + sigma_a > 0 in every channel")
     sigma_t = s + a
     colour = np.clip(lib.albedo_map_color(s / sigma_t, float(g), float(ior)), 0.0, 1.0)
-    mfp = 1.0 / sigma_t
+    return _material(colour, 1.0 / sigma_t, g, roughness, ior)
+
+
+def _material(colour, mfp, g, roughness, ior, unit: float = 1.0) -> dict:
+    """The scene-file material of a colour and a mean free path per channel (in units of `unit` scene units:
+    scattering_color its shape, scale its largest channel)."""
+    mfp = np.asarray(mfp, float)
     top = float(mfp.max())
     return {"type": "subsurface", "transmission_color": [round(float(c), 4) for c in colour],
-            "scattering_color": [round(float(x / top), 4) for x in mfp], "scale": top,
-            "anisotropy": float(g), "roughness": float(roughness), "ior": float(ior)}
-
-
-def _material(colour, mfp_mm, g, roughness, ior) -> dict:
-    mfp_mm = np.asarray(mfp_mm, float)
-    top = float(mfp_mm.max())
-    return {"type": "subsurface", "transmission_color": [round(float(c), 4) for c in colour],
-            "scattering_color": [round(float(x / top), 4) for x in mfp_mm], "scale": top * 1e-3,
+            "scattering_color": [round(float(x / top), 4) for x in mfp], "scale": top * unit,
             "anisotropy": float(g), "roughness": float(roughness), "ior": float(ior)}
 
 
@@ -99,7 +97,7 @@ def _build() -> dict:
         out[name] = {"material": material_from_coefficients(np.multiply(s, 1e3), np.multiply(a, 1e3), 0.0, ior),
                      "source": JENSEN_SOURCE, "sigma_s_prime_per_mm": list(s), "sigma_a_per_mm": list(a)}
     for name, (colour, mfp, g, rough, ior, source) in ARTIST.items():
-        out[name] = {"material": _material(colour, mfp, g, rough, ior), "source": source}
+        out[name] = {"material": _material(colour, mfp, g, rough, ior, unit=1e-3), "source": source}   # mm -> m
     return out
 
 

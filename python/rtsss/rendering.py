@@ -144,6 +144,31 @@ def check_memory(width: int, height: int, available: int | None = None, adaptive
                           f"render a smaller film")
 
 
+def render_options(scene, spp: int | None, integrator: str | None, seed: int, threads: int, options: dict) -> dict:
+    """The checked options a render of `scene` runs with (rtsss.options.check_options): the scene's integrator
+    block, overridden by `options`; integrator and spp default to the scene's."""
+    scene_opts = dict(getattr(scene, "integrator_options", {}) or {})
+    integ = integrator or scene_opts.pop("type", None) or "rtsss"
+    scene_opts.pop("type", None)
+    n = spp if spp is not None else getattr(scene, "spp", 16)
+    return check_options(integ, n, seed, threads, dict(scene_opts, **options))
+
+
+class CoreScene:
+    """A scene already converted to its core dict (Scene.to_core), for renders that share one conversion:
+    checkpoint chunks, farm tasks. spp and integrator_options as the Scene it came from had them."""
+
+    def __init__(self, core: dict, spp: int = 16, integrator_options: dict | None = None):
+        self.core, self.spp, self.integrator_options = core, spp, dict(integrator_options or {})
+
+    @classmethod
+    def of(cls, scene) -> "CoreScene":
+        return cls(scene.to_core(), getattr(scene, "spp", 16), getattr(scene, "integrator_options", {}))
+
+    def to_core(self) -> dict:
+        return self.core
+
+
 def render(scene, *, spp: int | None = None, integrator: str | None = None, seed: int = 0, threads: int = 0,
            progress=None, time_limit: float | None = None, denoise: bool = False, **options) -> RenderResult:
     """Renders `scene` (an ``rtsss.Scene``) and returns a RenderResult.
@@ -169,11 +194,8 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     """
     from . import _core
 
-    scene_opts = dict(getattr(scene, "integrator_options", {}) or {})
-    integ = integrator or scene_opts.pop("type", None) or "rtsss"
-    scene_opts.pop("type", None)
-    n = spp if spp is not None else getattr(scene, "spp", 16)
-    opts = check_options(integ, n, seed, threads, dict(scene_opts, **options))
+    opts = render_options(scene, spp, integrator, seed, threads, options)
+    integ = opts["integrator"]
     if time_limit is not None and not (isinstance(time_limit, (int, float)) and not isinstance(time_limit, bool)
                                        and math.isfinite(time_limit) and time_limit > 0):
         raise ValueError(f"time_limit = {time_limit!r} is out of range: expected seconds, finite, > 0")
@@ -187,7 +209,7 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     _warn_blind_delta_lights(core, opts)
     bar = None
     if progress is True:   # a progress bar: tqdm.auto (Jupyter's widget, else text on stderr)
-        progress, bar = _tqdm_progress(core["camera"]["width"] * core["camera"]["height"] * n)
+        progress, bar = _tqdm_progress(core["camera"]["width"] * core["camera"]["height"] * opts["spp"])
     t0 = time.perf_counter()
     if time_limit is not None:
         progress = _with_time_limit(progress, t0 + float(time_limit))
