@@ -76,3 +76,4 @@ def write_glb(path, gltf_edit=None, meshes=None):
 
 def write_png(path, rgb8):
     Image.fromarray(np.asarray(rgb8, dtype=np.uint8)).save(path)
+

@@ -2,11 +2,6 @@
 merge to the bit wherever they ran, and to the full render up to float rounding; clear refusals."""
 
 import json
-import shutil
-import subprocess
-import sys
-import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,21 +9,12 @@ import pytest
 from rtsss import imageio, load_scene, render
 from rtsss.batches import batch_metadata, batch_range, merge, parse_batch
 
-ROOT = Path(__file__).resolve().parents[1]
-SCENE = ROOT / "examples" / "scene.json"
+from cli_util import example_scene_file, run_cli
 
-
-def cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "rtsss.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd)
 
 
 def small(tmp_path):
-    d = json.loads(SCENE.read_text())
-    d["film"].update(width=24, height=16)
-    f = tmp_path / "s.json"
-    f.write_text(json.dumps(d))
-    return f
+    return example_scene_file(tmp_path, 24, 16)
 
 
 def test_batch_ranges_are_disjoint_and_cover_the_render(rng):
@@ -46,10 +32,10 @@ def test_merge_is_exact_wherever_the_batches_ran(tmp_path):
     the same three rendered in this process; and to the one 10-spp render up to float rounding."""
     f = small(tmp_path)
     for k in range(3):
-        r = cli("render", f, "--spp", 10, "--seed", 5, "--batch", f"{k}/3", "--threads", k + 1, "-o",
+        r = run_cli("render", f, "--spp", 10, "--seed", 5, "--batch", f"{k}/3", "--threads", k + 1, "-o",
                 tmp_path / f"b{k}.exr")
         assert r.returncode == 0, r.stderr
-    assert cli("merge", *[tmp_path / f"b{k}.exr" for k in (2, 0, 1)], "-o", tmp_path / "m.exr").returncode == 0
+    assert run_cli("merge", *[tmp_path / f"b{k}.exr" for k in (2, 0, 1)], "-o", tmp_path / "m.exr").returncode == 0
     scene = load_scene(f)
     mine = tmp_path / "mine"
     mine.mkdir()
@@ -77,7 +63,7 @@ def test_merge_refuses_what_does_not_belong_together(tmp_path):
     g.write_text(json.dumps(other))
 
     def batch(name, *extra, scene=f, k=0, n=2):
-        assert cli("render", scene, "--spp", 4, "--batch", f"{k}/{n}", *extra, "-o", tmp_path / name).returncode == 0
+        assert run_cli("render", scene, "--spp", 4, "--batch", f"{k}/{n}", *extra, "-o", tmp_path / name).returncode == 0
         return tmp_path / name
 
     a, b = batch("a.exr"), batch("b.exr", k=1)
@@ -86,18 +72,18 @@ def test_merge_refuses_what_does_not_belong_together(tmp_path):
              ([a, batch("e.exr", "--seed", 3, k=1)], "different options, spp or seed"),
              ([a, a], "given twice"),
              ([a, batch("f.exr", k=1, n=4)], "split the render differently")]
-    assert cli("render", f, "--spp", 4, "-o", tmp_path / "plain.exr").returncode == 0
+    assert run_cli("render", f, "--spp", 4, "-o", tmp_path / "plain.exr").returncode == 0
     cases.append(([a, tmp_path / "plain.exr"], "not a batch file"))
     for files, text in cases:
-        r = cli("merge", *files, "-o", tmp_path / "m.exr")
+        r = run_cli("merge", *files, "-o", tmp_path / "m.exr")
         assert r.returncode == 2 and text in r.stderr and "Traceback" not in r.stderr, (text, r.stderr)
     with pytest.warns(RuntimeWarning, match="missing 1/2"):
         layers, meta = merge([a])
     assert json.loads(meta["rtsss:batches_missing"]) == ["1/2"] and meta["rtsss:stopped"] == 1
-    assert cli("merge", a, b, "-o", tmp_path / "ok.exr").returncode == 0
-    again = cli("merge", a, b, "-o", tmp_path / "ok.exr")
+    assert run_cli("merge", a, b, "-o", tmp_path / "ok.exr").returncode == 0
+    again = run_cli("merge", a, b, "-o", tmp_path / "ok.exr")
     assert again.returncode == 2 and "--force" in again.stderr
-    assert cli("merge", a, b, "-o", tmp_path / "ok.png").returncode == 2
+    assert run_cli("merge", a, b, "-o", tmp_path / "ok.png").returncode == 2
 
 
 def test_adaptive_batches_merge_by_their_sample_counts(tmp_path):
@@ -121,7 +107,7 @@ def test_adaptive_batches_merge_by_their_sample_counts(tmp_path):
 def test_bad_batch_is_one_error(text, tmp_path):
     with pytest.raises(ValueError, match="--batch"):
         parse_batch(text)
-    r = cli("render", small(tmp_path), "--spp", 4, "--batch", text, "-o", tmp_path / "x.exr")
+    r = run_cli("render", small(tmp_path), "--spp", 4, "--batch", text, "-o", tmp_path / "x.exr")
     assert r.returncode == 2 and "Traceback" not in r.stderr
-    r = cli("render", small(tmp_path), "--spp", 2, "--batch", "0/3", "-o", tmp_path / "y.exr")
+    r = run_cli("render", small(tmp_path), "--spp", 2, "--batch", "0/3", "-o", tmp_path / "y.exr")
     assert r.returncode == 2 and "at most 2 batches" in r.stderr

@@ -3,27 +3,22 @@ moments resumes to the image of an uninterrupted render, bit for bit; no tempora
 read as a checkpoint; a checkpoint of another render is refused."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from rtsss import imageio
 
-ROOT = Path(__file__).resolve().parents[1]
+from cli_util import example_scene_file
+
 
 
 def scene_file(tmp_path, size=64):
-    d = json.loads((ROOT / "examples" / "scene.json").read_text())
-    d["film"].update(width=size, height=size)
-    f = tmp_path / "s.json"
-    f.write_text(json.dumps(d))
-    return f
+    return example_scene_file(tmp_path, size)
 
 
 def command(f, out, ck, *extra):

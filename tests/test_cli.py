@@ -17,16 +17,12 @@ import rtsss._core
 from rtsss import cli, imageio
 from rtsss.rendering import RenderResult
 
+from cli_util import run_cli
+
 HAS_SCENE = importlib.util.find_spec("rtsss.scene") is not None
 HAS_RENDERER = hasattr(rtsss._core, "render") and HAS_SCENE
 needs_scene = pytest.mark.skipif(not HAS_SCENE, reason="rtsss.scene is not written yet")
 needs_renderer = pytest.mark.skipif(not HAS_RENDERER, reason="rtsss._core.render is not built yet")
-
-
-def run_cli(*args, cwd=None, **kwargs):
-    """``python -m rtsss.cli ARGS`` in a subprocess (the test's interpreter)."""
-    return subprocess.run([sys.executable, "-m", "rtsss.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=300, **kwargs)
 
 
 def assert_one_error_line(proc, *fragments):

@@ -1,7 +1,6 @@
 """Denoising (rtsss.denoiser: Intel Open Image Denoise through pyoidn): an extra layer that is much closer to the
 converged image than the raw colour, which stays as rendered; clear errors for bad input and a missing pyoidn."""
 
-import builtins
 import subprocess
 import sys
 import warnings
@@ -13,6 +12,7 @@ from rtsss import _core, imageio, render
 from rtsss.compare import compare_images
 from rtsss.scene import Scene
 
+from cli_util import block_imports
 from scene_util import base_dict
 
 pyoidn = pytest.importorskip("pyoidn")
@@ -87,14 +87,7 @@ def test_gpu_denoiser_agrees_with_the_cpu_one():
 
 
 def test_missing_pyoidn_is_one_clear_error_before_rendering(monkeypatch, tmp_path):
-    real_import = builtins.__import__
-
-    def no_pyoidn(name, *a, **k):
-        if name == "pyoidn":
-            raise ImportError("No module named 'pyoidn'")
-        return real_import(name, *a, **k)
-
-    monkeypatch.setattr(builtins, "__import__", no_pyoidn)
+    block_imports(monkeypatch, "pyoidn")
     calls = []
     with pytest.raises(ImportError, match="pip install pyoidn"):
         render(scene(8, 8), spp=1, denoise=True, progress=lambda *a: calls.append(a))

@@ -2,7 +2,6 @@
 to the bit as a single process merges the same batches, also when a worker dies mid-batch; without Ray, one
 clear error."""
 
-import builtins
 import json
 import subprocess
 import sys
@@ -14,15 +13,13 @@ import pytest
 from rtsss import load_scene, render
 from rtsss.batches import batch_range, merge_layers
 
+from cli_util import block_imports, example_scene_file
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def scene(tmp_path, size=32):
-    d = json.loads((ROOT / "examples" / "scene.json").read_text())
-    d["film"].update(width=size, height=size)
-    f = tmp_path / "s.json"
-    f.write_text(json.dumps(d))
-    return load_scene(f)
+    return load_scene(example_scene_file(tmp_path, size))
 
 
 @pytest.fixture(scope="module")
@@ -73,14 +70,7 @@ def test_a_worker_that_dies_mid_batch_changes_nothing(local_ray, tmp_path):
 
 
 def test_without_ray_one_clear_error(monkeypatch, tmp_path):
-    real = builtins.__import__
-
-    def no_ray(name, *a, **k):
-        if name == "ray" or name.startswith("ray."):
-            raise ImportError("No module named 'ray'")
-        return real(name, *a, **k)
-
-    monkeypatch.setattr(builtins, "__import__", no_ray)
+    block_imports(monkeypatch, "ray")
     from rtsss.farm import farm
     with pytest.raises(ImportError, match=r"pip install 'rtsss\[cluster\]'"):
         farm(scene(tmp_path, 8), 4, 2)

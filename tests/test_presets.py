@@ -3,8 +3,6 @@ coefficients and show, by adding-doubling (iadpython), the colour their preset c
 in Python and on the command line; clear errors."""
 
 import json
-import subprocess
-import sys
 import warnings
 
 import numpy as np
@@ -13,6 +11,7 @@ import pytest
 from rtsss import exact, lib, presets
 from rtsss.scene import Scene, SceneError
 
+from cli_util import run_cli
 from scene_util import base_dict
 
 JENSEN = sorted(presets.JENSEN_2001)
@@ -92,18 +91,17 @@ def test_bad_presets_are_one_error_naming_the_field(material, field, text):
 
 
 def test_cli_presets_and_material_by_name(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "presets"], capture_output=True, text=True)
+    r = run_cli("presets")
     assert r.returncode == 0 and all(n in r.stdout for n in presets.names()) and "Jensen" in r.stdout
-    j = subprocess.run([sys.executable, "-m", "rtsss.cli", "presets", "--json"], capture_output=True, text=True)
+    j = run_cli("presets", "--json")
     assert json.loads(j.stdout)["ketchup"]["material"]["type"] == "subsurface"
     trimesh = pytest.importorskip("trimesh")
     trimesh.creation.icosphere(subdivisions=2, radius=0.05).export(tmp_path / "m.ply")
-    ok = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(tmp_path / "m.ply"), "--material", "jade",
-                         "--spp", "1", "--width", "16", "--height", "16", "-o", str(tmp_path / "m.png")],
-                        capture_output=True, text=True)
+    ok = run_cli("render", str(tmp_path / "m.ply"), "--material", "jade",
+                         "--spp", "1", "--width", "16", "--height", "16", "-o", str(tmp_path / "m.png"))
     assert ok.returncode == 0, ok.stderr
-    bad = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(tmp_path / "m.ply"), "--material", "jdae",
-                          "-o", str(tmp_path / "n.png")], capture_output=True, text=True)
+    bad = run_cli("render", str(tmp_path / "m.ply"), "--material", "jdae",
+                          "-o", str(tmp_path / "n.png"))
     assert bad.returncode == 2 and "did you mean 'jade'" in bad.stderr and "Traceback" not in bad.stderr
 
 
@@ -132,11 +130,11 @@ def test_the_json_of_docs_materials_loads():
 def test_render_preset_flag_is_now_settings(tmp_path):
     """`render --preset realtime` (integrator settings) read like `rtsss presets` (materials): it is
     `--settings` now; the old spelling still works, with a warning that says so."""
-    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", "--preset", "realtime", "--width", "8",
-                        "--height", "8", "--spp", "1", "-o", str(tmp_path / "a.png")], capture_output=True, text=True)
+    r = run_cli("render", "--preset", "realtime", "--width", "8",
+                        "--height", "8", "--spp", "1", "-o", str(tmp_path / "a.png"))
     assert r.returncode == 0 and "--preset is now --settings" in r.stderr, r.stderr
-    ok = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", "--settings", "realtime", "--width", "8",
-                         "--height", "8", "--spp", "1", "-o", str(tmp_path / "b.png")], capture_output=True, text=True)
+    ok = run_cli("render", "--settings", "realtime", "--width", "8",
+                         "--height", "8", "--spp", "1", "-o", str(tmp_path / "b.png"))
     assert ok.returncode == 0 and "warning" not in ok.stderr, ok.stderr
 
 
@@ -150,12 +148,11 @@ def test_material_replaces_every_material_of_a_gltf(tmp_path):
     for name in ("skin", "jade", "marble", "wax", "ketchup"):   # the floor, an open plane, falls back to diffuse
         m = s.materials[name]
         assert m["type"] == "subsurface" and np.allclose(m["transmission_color"], skin1["transmission_color"])
-    r = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(ex / "media.glb"), "--material", "jade",
-                        "--spp", "1", "--width", "16", "--height", "8", "-o", str(tmp_path / "g.png")],
-                       capture_output=True, text=True)
+    r = run_cli("render", str(ex / "media.glb"), "--material", "jade",
+                        "--spp", "1", "--width", "16", "--height", "8", "-o", str(tmp_path / "g.png"))
     assert r.returncode == 0, r.stderr
-    bad = subprocess.run([sys.executable, "-m", "rtsss.cli", "render", str(ex / "scene.json"), "--material", "jade",
-                          "-o", str(tmp_path / "j.png")], capture_output=True, text=True)
+    bad = run_cli("render", str(ex / "scene.json"), "--material", "jade",
+                          "-o", str(tmp_path / "j.png"))
     assert bad.returncode == 2 and "names its own materials" in bad.stderr
 
 

@@ -1,11 +1,11 @@
 """rtsss.render(progress=True): a progress bar through tqdm.auto (issue 12)."""
 
-import builtins
-
 import pytest
 
 from rtsss import render
 from rtsss.default_scene import default_scene
+
+from cli_util import block_imports
 
 
 def scene(w, h):
@@ -19,13 +19,6 @@ def test_progress_true_draws_a_tqdm_bar(monkeypatch, capsys):
     pytest.importorskip("tqdm")
     r = render(scene(16, 16), spp=3, progress=True)
     assert r.spp == 3 and "rtsss" in capsys.readouterr().err
-    real_import = builtins.__import__
-
-    def no_tqdm(name, *a, **k):
-        if name.startswith("tqdm"):
-            raise ImportError("No module named 'tqdm'")
-        return real_import(name, *a, **k)
-
-    monkeypatch.setattr(builtins, "__import__", no_tqdm)
+    block_imports(monkeypatch, "tqdm")
     with pytest.raises(ImportError, match="pip install tqdm"):
         render(scene(8, 8), spp=1, progress=True)
