@@ -6,17 +6,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from rtsss.rendering import render
-
-
-class CoreScene:
-    """Minimal stand-in for rtsss.Scene: anything with to_core() renders."""
-
-    def __init__(self, core, spp=4):
-        self.core, self.spp, self.integrator_options = core, spp, {}
-
-    def to_core(self):
-        return self.core
+from rtsss.rendering import CoreScene, render  # noqa: F401 (CoreScene: used by the tests and bench/)
 
 
 def sphere_mesh(center=(0, 0, 0), radius=1.0, material=0, obj=0, subdivisions=4):
