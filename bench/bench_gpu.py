@@ -130,6 +130,9 @@ FRAME_CONFIGS = {
     "realtime": dict(max_depth=1, sss_indirect=False),
     "direct": dict(max_depth=0),
 }
+if "diffusion_lookup" in DEFAULT_OPTIONS:  # screen-space diffusion (issue 13; not in older builds)
+    FRAME_CONFIGS["realtime_screen"] = dict(FRAME_CONFIGS["realtime"], diffusion_lookup="screen")
+    FRAME_CONFIGS["realtime_hybrid"] = dict(FRAME_CONFIGS["realtime"], diffusion_lookup="hybrid")
 
 
 def frame_times(scene, name):
@@ -145,6 +148,9 @@ def frame_times(scene, name):
         st = r.stats
         RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]
         RESULTS[f"{name}_{cfg}_frame_min_ms"] = st["min_frame_ms"]
+        if "mean_screen_pass_ms" in st:  # its pass 1 (G-buffer and cached irradiance), within the frame
+            RESULTS[f"{name}_{cfg}_screen_pass_ms"] = st["mean_screen_pass_ms"]
+            RESULTS[f"{name}_{cfg}_screen_fallback_fraction"] = st.get("screen_fallback_fraction")
         if not st.get("rays_closest"):  # not counted (older builds)
             continue
         # Queries per pixel in one counted pass, and the rate the megakernel traces them at.

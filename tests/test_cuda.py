@@ -32,13 +32,27 @@ def test_cuda_request_without_gpu_is_one_clear_error():
 
 
 @needs_gpu
-@pytest.mark.parametrize("integrator", ["rtsss", "randomwalk", "path"])
-def test_gpu_matches_cpu_within_noise(integrator):
+@pytest.mark.parametrize("integrator, opts", [("rtsss", {}), ("randomwalk", {}), ("path", {}),
+                                             ("rtsss", {"diffusion_lookup": "screen"}),
+                                             ("rtsss", {"diffusion_lookup": "hybrid", "interface": "dielectric"})])
+def test_gpu_matches_cpu_within_noise(integrator, opts):
     s = small_scene(48)
-    a = render(s, spp=64, integrator=integrator, seed=1, device="cpu").color.mean(axis=2).ravel()
-    b = render(s, spp=64, integrator=integrator, seed=2, device="cuda").color.mean(axis=2).ravel()
+    a = render(s, spp=64, integrator=integrator, seed=1, device="cpu", **opts).color.mean(axis=2).ravel()
+    b = render(s, spp=64, integrator=integrator, seed=2, device="cuda", **opts).color.mean(axis=2).ravel()
     d = a - b
     assert abs(d.mean()) < 5 * d.std(ddof=1) / np.sqrt(d.size)
+
+
+@needs_gpu
+def test_gpu_screen_lookups_match_the_cpu():
+    """The same seed: the CPU's BVH tracer and the GPU draw the same disk samples, and the screen rejects the
+    same share of them (within a few texels whose float rounding differs)."""
+    s = small_scene(64)
+    a = render(s, spp=4, seed=3, device="cpu", tracer="bvh", diffusion_lookup="hybrid").stats
+    b = render(s, spp=4, seed=3, device="cuda", diffusion_lookup="hybrid").stats
+    assert b["screen_lookups"] > 0 and abs(a["screen_lookups"] - b["screen_lookups"]) <= 1e-3 * b["screen_lookups"]
+    assert abs(a["screen_fallback_fraction"] - b["screen_fallback_fraction"]) < 0.01
+    assert b["mean_screen_pass_ms"] > 0
 
 
 @needs_gpu

@@ -36,7 +36,7 @@ class RenderResult:
     integrator: str = ""
     stopped: bool = False                  # True if stopped early (a progress callback, or Ctrl-C)
     device: str = "cpu"
-    stats: dict = field(default_factory=dict)  # CUDA: device name, frame times (ms), device memory
+    stats: dict = field(default_factory=dict)  # CUDA: device name, frame times (ms), memory; screen lookups
     seed: int = 0
     options: dict = field(default_factory=dict)  # the integrator options it was rendered with
     denoiser: dict = field(default_factory=dict)  # denoise=True: what denoised it (rtsss.denoiser), and how long
@@ -227,8 +227,20 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
         aovs["denoised"] = run_denoiser(aovs["color"], aovs["albedo"], aovs["normal"], device=opts["device"],
                                         info=info)
     return RenderResult(color=aovs["color"], aovs=aovs, spp=int(out["spp"]), seconds=seconds, integrator=integ,
-                        stopped=bool(out["stopped"]), device=opts["device"], stats=dict(out.get("cuda", {})),
+                        stopped=bool(out["stopped"]), device=opts["device"], stats=_stats(out),
                         seed=int(seed), options=dict(opts), denoiser=info)
+
+
+def _stats(out: dict) -> dict:
+    """RenderResult.stats: the CUDA backend's (device, frame times, memory), and screen-space diffusion's
+    lookups (diffusion_lookup screen or hybrid): how many disk samples read the screen, and the share of
+    them it rejected (dropped by 'screen', traced by 'hybrid')."""
+    stats = dict(out.get("cuda", {}))
+    screen = out.get("screen")
+    if screen:
+        stats.update(screen)
+        stats["screen_fallback_fraction"] = screen["screen_fallbacks"] / max(screen["screen_lookups"], 1)
+    return stats
 
 
 def _tqdm_progress(total: int):

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "../render/adaptive.h"
@@ -62,6 +63,10 @@ struct Accum {
     unsigned char* active = nullptr;
     float* err = nullptr;
     int* samples = nullptr;
+    // Screen-space diffusion only (else null): its buffers (screen_space.h) and, per pixel, the disk samples
+    // looked up and those the lookup rejected.
+    ScreenTexel* screen = nullptr;
+    unsigned long long *lookups = nullptr, *fallbacks = nullptr;
 };
 
 // The BVH tracer with per-thread counts of its queries (the counted pass).
@@ -82,8 +87,25 @@ struct CountingTracer {
     }
 };
 
-// One sample per pixel. Policy: Production, RandomWalk or RtxcrStudy (a kernel
-// each, so the production kernel carries none of the others' code).
+// Screen-space diffusion's pass 1 (screen_space.h), for every pixel: the G-buffer and cached irradiance.
+template <class Policy, class Tracer = BvhTracer>
+__global__ void screen_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass,
+                            ScreenTexel* screen, unsigned long long* counts = nullptr) {
+    const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
+    if (x >= s.width || y >= s.height) return;
+    const Tracer tracer{BvhTracer{bvh}};
+    const Integrator<Tracer, Policy> integ{s, tracer, opt};
+    screen[size_t(y) * size_t(s.width) + size_t(x)] = screen_texel(integ, x, y, seed, pass);
+    if constexpr (!std::is_same<Tracer, BvhTracer>::value) {  // the counted pass (CountingTracer)
+        atomicAdd(counts + 0, (unsigned long long)tracer.closest);
+        atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
+        atomicAdd(counts + 2, (unsigned long long)tracer.all);
+    }
+}
+
+// One sample per pixel. Policy: one of integrator.h's (a kernel each, so the
+// production kernel carries none of the others' code); a Screen policy reads
+// the buffers its screen_pass wrote.
 template <class Policy>
 __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass, Accum acc) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
@@ -91,8 +113,12 @@ __global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uin
     const size_t pix = size_t(y) * size_t(s.width) + size_t(x);
     if (acc.active && acc.active[pix] == kPixelStopped) return;
     const BvhTracer tracer{bvh};
-    const Integrator<BvhTracer, Policy> integ{s, tracer, opt};
+    const Integrator<BvhTracer, Policy> integ{s, tracer, opt, Policy::screen ? acc.screen : nullptr};
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
+    if (Policy::screen) {
+        acc.lookups[pix] += (unsigned long long)ps.screen_lookups;
+        acc.fallbacks[pix] += (unsigned long long)ps.screen_fallbacks;
+    }
     for (int c = 0; c < 3; ++c) {
         if (acc.even && (pass & 1) == 0) acc.even[3 * pix + c] += ps.color[c];
         acc.color[3 * pix + c] += ps.color[c];
@@ -126,14 +152,14 @@ __global__ void adaptive_stops(Accum acc, int W, int H, int n, float threshold, 
     else atomicAdd(n_active, 1u);
 }
 
-// One pass that only counts the queries (its image is discarded).
+// One pass that only counts the queries (its image is discarded); screen: its pass 1's buffers.
 template <class Policy>
 __global__ void count_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass,
-                           unsigned long long* counts) {
+                           unsigned long long* counts, const ScreenTexel* screen) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
     const CountingTracer tracer{BvhTracer{bvh}};
-    const Integrator<CountingTracer, Policy> integ{s, tracer, opt};
+    const Integrator<CountingTracer, Policy> integ{s, tracer, opt, screen};
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     (void)ps;
     atomicAdd(counts + 0, (unsigned long long)tracer.closest);
@@ -262,25 +288,38 @@ template <class Policy>
 int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
                  const AdaptiveSchedule& sched, int spp, uint64_t seed, const Accum& acc,
                  const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped, int first_pass) {
-    cudaEvent_t e0, e1;
+    cudaEvent_t e0, e1, es;  // es: the end of the screen pass
     check(cudaEventCreate(&e0), "event");
     check(cudaEventCreate(&e1), "event");
+    check(cudaEventCreate(&es), "event");
     const dim3 block(16, 8);
     const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
     int done = 0;
     double sum_ms = 0.0, min_ms = 1e30, floor = -1.0;
     unsigned* n_active = nullptr;
     int due = sched.min_spp;  // the pass count of the next adaptive check
+    double sum_screen = 0.0, min_screen = 1e30;
     for (int pass = 0; pass < spp; ++pass) {
         check(cudaEventRecord(e0), "event");
+        if constexpr (Policy::screen) {
+            screen_pass<Policy><<<grid, block>>>(v, bv, options, seed, first_pass + pass, acc.screen);
+            check(cudaGetLastError(), "screen kernel launch");
+            check(cudaEventRecord(es), "event");
+        }
         render_pass<Policy><<<grid, block>>>(v, bv, options, seed, first_pass + pass, acc);
         check(cudaGetLastError(), "kernel launch");
         check(cudaEventRecord(e1), "event");
         check(cudaEventSynchronize(e1), "kernel");
-        float ms = 0.f;
+        float ms = 0.f, ms_screen = 0.f;
         check(cudaEventElapsedTime(&ms, e0, e1), "event time");
+        if (Policy::screen) check(cudaEventElapsedTime(&ms_screen, e0, es), "event time");
         if (pass == 0) st.first_frame_ms = ms;
-        else { sum_ms += ms; min_ms = ms < min_ms ? ms : min_ms; }
+        else {
+            sum_ms += ms;
+            min_ms = ms < min_ms ? ms : min_ms;
+            sum_screen += ms_screen;
+            min_screen = ms_screen < min_screen ? ms_screen : min_screen;
+        }
         done = pass + 1;
         bool converged = false;
         if (sched.on() && done == due && done < spp) {
@@ -296,6 +335,11 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
     }
     cudaEventDestroy(e0);
     cudaEventDestroy(e1);
+    cudaEventDestroy(es);
+    if (Policy::screen) {
+        st.mean_screen_pass_ms = done > 1 ? sum_screen / double(done - 1) : 0.0;
+        st.min_screen_pass_ms = done > 1 ? min_screen : 0.0;
+    }
     cudaFuncAttributes fa;
     check(cudaFuncGetAttributes(&fa, render_pass<Policy>), "cudaFuncGetAttributes");
     st.kernel_registers = fa.numRegs;
@@ -305,15 +349,19 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
     return done;
 }
 
-// One untimed pass counting the traversal queries.
+// One untimed pass counting the traversal queries (a Screen policy's pass 1 among them).
 template <class Policy>
 void count_queries_pass(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
-                        uint64_t seed, CudaStats& st) {
+                        uint64_t seed, ScreenTexel* screen, CudaStats& st) {
     unsigned long long* counts = arena.alloc<unsigned long long>(3);
     check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
     const dim3 block(16, 8);
     const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
-    count_pass<Policy><<<grid, block>>>(v, bv, options, seed, 0, counts);
+    if constexpr (Policy::screen) {
+        screen_pass<Policy, CountingTracer><<<grid, block>>>(v, bv, options, seed, 0, screen, counts);
+        check(cudaGetLastError(), "count kernel launch");
+    }
+    count_pass<Policy><<<grid, block>>>(v, bv, options, seed, 0, counts, screen);
     check(cudaGetLastError(), "count kernel launch");
     unsigned long long h[3];
     check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
@@ -363,6 +411,15 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
     out.depth = download(acc.depth, N);
     const std::vector<float> comp = download(acc.comp, 12 * N);
     for (int k = 0; k < 4; ++k) out.component[k].assign(comp.begin() + long(3 * N * size_t(k)), comp.begin() + long(3 * N * size_t(k + 1)));
+    if (acc.lookups) {
+        std::vector<unsigned long long> l(N), f(N);
+        check(cudaMemcpy(l.data(), acc.lookups, N * sizeof(l[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        check(cudaMemcpy(f.data(), acc.fallbacks, N * sizeof(f[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        for (size_t p = 0; p < N; ++p) {
+            out.screen_lookups += l[p];
+            out.screen_fallbacks += f[p];
+        }
+    }
     return out;
 }
 
@@ -375,12 +432,19 @@ RenderOutput render_with(DeviceArena& arena, const SceneView& v, const BvhView& 
     const size_t N = size_t(v.width) * size_t(v.height);
     Accum acc = alloc_accum(arena, N);
     if (sched.on()) alloc_adaptive(arena, acc, N);
+    if (Policy::screen) {
+        acc.screen = arena.alloc<ScreenTexel>(N);
+        acc.lookups = arena.alloc<unsigned long long>(N);
+        acc.fallbacks = arena.alloc<unsigned long long>(N);
+        check(cudaMemset(acc.lookups, 0, N * sizeof(unsigned long long)), "cudaMemset");
+        check(cudaMemset(acc.fallbacks, 0, N * sizeof(unsigned long long)), "cudaMemset");
+    }
     check(cudaDeviceSynchronize(), "upload");
     st.device_bytes = arena.bytes;
     bool stopped = false;
     const int done =
         timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped, first_pass);
-    if (count_queries && !stopped) count_queries_pass<Policy>(arena, v, bv, options, seed, st);
+    if (count_queries && !stopped) count_queries_pass<Policy>(arena, v, bv, options, seed, acc.screen, st);
     return download_film(acc, v.width, v.height, done, stopped);
 }
 
@@ -419,16 +483,11 @@ RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& option
     st.scene_bytes = arena.bytes;
     check(cudaDeviceSynchronize(), "upload");
     st.upload_ms = now_ms() - t0;
-    // The kernel of the options, as render.cpp picks it (integrator.h).
-    RenderOutput out =
-        options.any_rtxcr()
-            ? render_with<RtxcrStudy>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries, first_pass)
-        : options.type == IntegratorType::randomwalk
-            ? render_with<RandomWalk>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries, first_pass)
-        : uses_rough_kernel(options)
-            ? render_with<ProductionRough>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries,
-                                           first_pass)
-            : render_with<Production>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries, first_pass);
+    // The kernel of the options, as render.cpp picks it (integrator.h, with_policy).
+    RenderOutput out = with_policy(options, [&](auto policy) {
+        return render_with<decltype(policy)>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries,
+                                             first_pass);
+    });
     if (stats) *stats = st;
     return out;
 }

@@ -19,6 +19,9 @@ struct CudaStats {
     double first_frame_ms = 0.0;  // first pass (includes lazy module load)
     double mean_frame_ms = 0.0;   // mean of the other passes (kernel time, CUDA events)
     double min_frame_ms = 0.0;
+    // Screen-space diffusion (diffusion_lookup screen or hybrid): each frame above includes its pass 1
+    // (G-buffer and cached irradiance), whose mean and minimum over the same passes are these.
+    double mean_screen_pass_ms = 0.0, min_screen_pass_ms = 0.0;
     size_t device_bytes = 0;      // device memory the render allocated (scene + film)
     size_t scene_bytes = 0;       // of which the scene: geometry, BVH, materials, lights, images
     int bvh_nodes = 0;

@@ -252,6 +252,12 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
     if (!out.sample_count.empty()) res["sample_count"] = image_out(out.sample_count, H, W, 1);
     res["spp"] = out.spp;
     res["stopped"] = out.stopped;
+    if (out.screen_lookups > 0) {  // screen-space diffusion (screen_space.h)
+        nb::dict sc;
+        sc["screen_lookups"] = out.screen_lookups;
+        sc["screen_fallbacks"] = out.screen_fallbacks;
+        res["screen"] = sc;
+    }
     if (use_cuda) {
         nb::dict c;
         c["device"] = cuda_stats.device;
@@ -260,6 +266,10 @@ nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
         c["first_frame_ms"] = cuda_stats.first_frame_ms;
         c["mean_frame_ms"] = cuda_stats.mean_frame_ms;
         c["min_frame_ms"] = cuda_stats.min_frame_ms;
+        if (uses_screen_kernel(opt)) {
+            c["mean_screen_pass_ms"] = cuda_stats.mean_screen_pass_ms;
+            c["min_screen_pass_ms"] = cuda_stats.min_screen_pass_ms;
+        }
         c["adaptive_checks"] = cuda_stats.adaptive_checks;
         c["device_bytes"] = cuda_stats.device_bytes;
         c["scene_bytes"] = cuda_stats.scene_bytes;

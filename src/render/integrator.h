@@ -35,6 +35,20 @@ struct PixelSample {
     Spectrum color, albedo, normal, emission;
     float depth = 0.f;
     Spectrum component[4];
+    // Screen-space diffusion (screen_space.h): disk samples looked up in the G-buffer, and those of them the
+    // lookup rejected (dropped by `screen`, traced by `hybrid`).
+    int screen_lookups = 0, screen_fallbacks = 0;
+};
+
+// One pixel of screen-space diffusion's buffers (screen_space.h), written by the first pass of each sample
+// pass: the G-buffer (the camera ray's hit, its point, outward geometric and shading normals, object and
+// material; object -1 where no subsurface point is there to look up) and the cached irradiance E, the light
+// entering the surface there through the material's boundary.
+struct ScreenTexel {
+    Hit hit;
+    Vec3 q, ng, ns;
+    Spectrum E;
+    int object = -1, material = -1;
 };
 
 struct Sampler {
@@ -74,31 +88,51 @@ RTSSS_STEP void accumulate(PixelSample& out, Spectrum L, int comp) {
 // the diffuse interface's frames, nor the study's switches the method's.
 // (bench/RESULTS.md run 11: with the rough exits in the one production kernel
 // its spill went from 1136 to 2096 bytes per thread.)
-struct Production {
+template <bool Rough, bool Screen>
+struct Method {
     static constexpr bool study = false;
     static constexpr bool walk = false;
-    static constexpr bool rough = false;
+    static constexpr bool rough = Rough;
+    static constexpr bool screen = Screen;  // the depth-0 profile looks up the screen (screen_space.h)
 };
-struct ProductionRough {
-    static constexpr bool study = false;
-    static constexpr bool walk = false;
-    static constexpr bool rough = true;
-};
+using Production = Method<false, false>;
+using ProductionRough = Method<true, false>;
+using ProductionScreen = Method<false, true>;
+using ProductionRoughScreen = Method<true, true>;
 struct RandomWalk {
     static constexpr bool study = false;
     static constexpr bool walk = true;
     static constexpr bool rough = true;
+    static constexpr bool screen = false;
 };
 struct RtxcrStudy {
     static constexpr bool study = true;
     static constexpr bool walk = false;
     static constexpr bool rough = false;
+    static constexpr bool screen = false;
 };
 
 // rtsss with the dielectric interface runs ProductionRough (the caller has
 // already sent the rtxcr study and the random walk to their own kernels).
 RTSSS_HD inline bool uses_rough_kernel(const IntegratorOptions& o) {
     return o.type == IntegratorType::rtsss && o.interface == InterfaceModel::dielectric;
+}
+// rtsss with diffusion_lookup `screen` or `hybrid` runs a Screen kernel, after the G-buffer pass of each sample.
+RTSSS_HD inline bool uses_screen_kernel(const IntegratorOptions& o) {
+    return o.type == IntegratorType::rtsss && !o.any_rtxcr() && o.diffusion && o.probe_samples > 0 &&
+           o.diffusion_lookup != DiffusionLookup::trace;
+}
+
+// Calls f(Policy{}) with the policy (kernel) of the options: the study's when any rtxcr_* switch is on, the
+// random walk's for randomwalk, else the method's, rough with the dielectric interface and Screen with a
+// screen-space lookup. The CPU loop (render.cpp) and the CUDA one (render_cuda.cu) both pick through this.
+template <class F>
+auto with_policy(const IntegratorOptions& o, F&& f) {
+    if (o.any_rtxcr()) return f(RtxcrStudy{});
+    if (o.type == IntegratorType::randomwalk) return f(RandomWalk{});
+    const bool screen = uses_screen_kernel(o);
+    if (uses_rough_kernel(o)) return screen ? f(ProductionRoughScreen{}) : f(ProductionRough{});
+    return screen ? f(ProductionScreen{}) : f(Production{});
 }
 
 // What every step of a path reads: the scene, the tracer, the options. The
@@ -114,6 +148,8 @@ struct Integrator {
     const SceneView& s;
     const Tracer& tr;
     const IntegratorOptions& opt;
+    // The screen-space buffers of this sample pass (Screen policies only; s.width x s.height texels).
+    const ScreenTexel* screen = nullptr;
 
     // The study switches: constant false in the production instantiation.
     RTSSS_HD bool rtxcr_ss_uniform() const { return Policy::study && opt.rtxcr_ss_uniform; }

@@ -136,6 +136,9 @@ void check_settings(const RenderSettings& s) {
     const IntegratorOptions& o = s.integrator;
     if (o.any_rtxcr() && o.type != IntegratorType::rtsss)
         throw std::invalid_argument("the rtxcr_* options apply to integrator 'rtsss' only");
+    if (o.any_rtxcr() && o.diffusion_lookup != DiffusionLookup::trace)
+        throw std::invalid_argument(std::string("diffusion_lookup = '") + kDiffusionLookupNames[int(o.diffusion_lookup)] +
+                                    "' and the rtxcr_* study switches cannot be combined (the study traces its probes)");
     if ((o.interface == InterfaceModel::index_matched || o.interface == InterfaceModel::smooth_dielectric ||
          o.interface == InterfaceModel::rough_dielectric) &&
         o.type != IntegratorType::randomwalk)

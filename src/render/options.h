@@ -43,6 +43,11 @@ enum class FarSide : int { automatic = 0, keep = 1, skip = 2 };
 enum class CpuTracer : int { embree = 0, bvh = 1 };
 enum class Device : int { cpu = 0, cuda = 1 };
 enum class BvhBuilder : int { sah = 0, embree = 1 };
+// How rtsss's diffusion profile finds the surface at its disk samples (screen_space.h): probe rays, the
+// camera's G-buffer (the seed's real-time path), or the G-buffer with probe rays where it cannot see.
+enum class DiffusionLookup : int { trace = 0, screen = 1, hybrid = 2 };
+// The disk of the screen-space lookups: facing the camera (the seed's), or the surface's normal.
+enum class ScreenKernel : int { camera_facing = 0, normal = 1 };
 
 struct EnumNames {
     const char* const* names;
@@ -58,6 +63,8 @@ inline constexpr const char* kProfileFitNames[] = {"perpendicular_mfp", "diffuse
 inline constexpr const char* kTracerNames[] = {"embree", "bvh"};
 inline constexpr const char* kDeviceNames[] = {"cpu", "cuda"};
 inline constexpr const char* kBvhBuilderNames[] = {"sah", "embree"};
+inline constexpr const char* kDiffusionLookupNames[] = {"trace", "screen", "hybrid"};
+inline constexpr const char* kScreenKernelNames[] = {"camera_facing", "normal"};
 inline constexpr const char* kProfileAlbedoNames[] = {"transmission_color", "rtxcr_fit"};  // rtsss::ProfileAlbedo
 static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_dmfp) == 2 &&
                   int(ProfileAlbedo::rtxcr_fit) == 1,
@@ -82,6 +89,13 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
     I(scattering_samples, 1, 0, 1024, "rtsss", "distance samples per refraction ray")                              \
     E(probe_kernel, ProbeKernel, three_axis, kProbeKernelNames, "rtsss",                                           \
       "probe axes: `normal`, `camera_facing`, or `three_axis` (1/2, 1/4, 1/4 with MIS over axes)")                 \
+    E(diffusion_lookup, DiffusionLookup, trace, kDiffusionLookupNames, "rtsss",                                    \
+      "how the profile's disk samples find the surface at camera-visible points: `trace` (probe rays), `screen` "  \
+      "(the camera's G-buffer and its cached irradiance, the seed's real-time path; samples it cannot see are "    \
+      "dropped) or `hybrid` (screen, with a probe ray where the lookup is rejected or the part is thin; "           \
+      "docs/renderer.md, \"Screen-space diffusion\")")                                                            \
+    E(screen_kernel, ScreenKernel, camera_facing, kScreenKernelNames, "rtsss",                                     \
+      "the disk of the screen-space lookups: `camera_facing` (the seed's) or `normal` (the tangent plane)")         \
     E(far_side_hits, FarSide, automatic, kFarSideNames, "rtsss",                                                   \
       "probe hits on the object's far side: `auto` (skipped while transmission or single scattering is on), "      \
       "`keep`, `skip` (read only with `thin_slab` off)")                                                           \

@@ -80,9 +80,10 @@ RTSSS_HD inline bool russian_roulette(PathState& ps, int depth, Sampler& rng) {
     return true;
 }
 
-// One path from the camera ray (o, d).
+// One path from the camera ray (o, d); first: its first hit, where already traced (the screen's pass 1).
 template <class Tracer, class Policy>
-RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Vec3 d, Sampler& rng) {
+RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Vec3 d, Sampler& rng,
+                                const Hit* first = nullptr) {
     const SceneView& s = it.s;
     PixelSample out;
     PathState ps;
@@ -90,7 +91,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
     ps.d = d;
     ps.prev_p = o;
     for (int depth = 0;; ++depth) {
-        const Hit h = it.tr.intersect(ps.o, ps.d, 0.f, 1e30f);
+        const Hit h = depth == 0 && first ? *first : it.tr.intersect(ps.o, ps.d, 0.f, 1e30f);
         auto found = [&](Spectrum Le, float w) {
             accumulate(out, ps.beta * Le * w, ps.comp);
             if (depth == 0) out.emission += Le;
@@ -134,16 +135,16 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
 
 // One sample of pixel (x, y) in pass `pass`: its own counter-based random
 // stream, the camera ray through a jittered point of the pixel, and the path.
-// The CPU loop and the CUDA kernel both call this, so they sample alike.
+// The CPU loop and the CUDA kernel both call this, so they sample alike. With
+// the screen's buffers (a Screen policy), the camera ray's hit is pass 1's.
 template <class Tracer, class Policy>
 RTSSS_HD PixelSample render_pixel_sample(const Integrator<Tracer, Policy>& it, int x, int y, uint64_t seed, int pass) {
     const SceneView& v = it.s;
     const size_t pix = size_t(y) * size_t(v.width) + size_t(x);
     Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
-    const float sx = (2.f * (float(x) + rng.next()) / float(v.width) - 1.f) * v.tan_half_fov * v.aspect;
-    const float sy = (1.f - 2.f * (float(y) + rng.next()) / float(v.height)) * v.tan_half_fov;
-    const Vec3 dir = normalize(v.cam_forward + sx * v.cam_right + sy * v.cam_up);
-    return trace_path(it, v.cam_pos, dir, rng);
+    const Vec3 dir = camera_ray(v, x, y, rng);
+    const Hit* first = Policy::screen && it.screen ? &it.screen[pix].hit : nullptr;
+    return trace_path(it, v.cam_pos, dir, rng, first);
 }
 
 }  // namespace rtsss::render

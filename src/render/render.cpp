@@ -20,12 +20,14 @@ namespace {
 struct CpuFilm {
     size_t N;
     std::vector<double> color, albedo, normal, emission, depth, comp[4], even;
+    std::vector<uint64_t> lookups, fallbacks;  // per pixel, Screen policies only (screen_space.h)
     explicit CpuFilm(size_t n, bool adaptive) : N(n) {
         for (auto* v : {&color, &albedo, &normal, &emission, &comp[0], &comp[1], &comp[2], &comp[3]})
             v->assign(3 * N, 0.0);
         depth.assign(N, 0.0);
         if (adaptive) even.assign(3 * N, 0.0);
     }
+    void count_screen() { lookups.assign(N, 0); fallbacks.assign(N, 0); }
     void add(size_t pix, const PixelSample& ps, int pass) {
         for (int c = 0; c < 3; ++c) {
             const size_t i = 3 * pix + size_t(c);
@@ -37,6 +39,10 @@ struct CpuFilm {
             if (!even.empty() && (pass & 1) == 0) even[i] += ps.color[c];
         }
         depth[pix] += ps.depth;
+        if (!lookups.empty()) {
+            lookups[pix] += uint64_t(ps.screen_lookups);
+            fallbacks[pix] += uint64_t(ps.screen_fallbacks);
+        }
     }
     // The means into out: pixel p over samples[p] passes (or `done` for every pixel when samples is empty).
     void average(RenderOutput& out, int done, const std::vector<int>& samples) const {
@@ -55,6 +61,10 @@ struct CpuFilm {
         out.depth = avg(depth, 1);
         for (int k = 0; k < 4; ++k) out.component[k] = avg(comp[k], 3);
         if (!samples.empty()) out.sample_count.assign(samples.begin(), samples.end());
+        for (size_t p = 0; p < lookups.size(); ++p) {
+            out.screen_lookups += lookups[p];
+            out.screen_fallbacks += fallbacks[p];
+        }
     }
 };
 
@@ -117,26 +127,32 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
                          const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
                          const std::function<bool(int, int)>& progress, int first_pass) {
     const SceneView view = scene.view();
-    const Integrator<Tracer, Policy> integ{view, tracer, options};
     const int W = view.width, H = view.height;
     CpuFilm film(size_t(W) * size_t(H), sched.on());
     CpuAdaptive adaptive(sched, film.N);
 
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    // Screen-space diffusion (screen_space.h): pass 1 of every sample pass fills these for every pixel
+    // (those adaptive sampling stopped included: their neighbours look them up).
+    std::vector<ScreenTexel> screen(Policy::screen ? film.N : 0);
+    if (Policy::screen) film.count_screen();
+    const Integrator<Tracer, Policy> integ{view, tracer, options, Policy::screen ? screen.data() : nullptr};
+    auto each_pixel = [&](auto&& f) {
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range2d<int>(0, H, 16, 0, W, 16), [&](const tbb::blocked_range2d<int>& r) {
+                for (int y = r.rows().begin(); y < r.rows().end(); ++y)
+                    for (int x = r.cols().begin(); x < r.cols().end(); ++x) f(x, y, size_t(y) * size_t(W) + size_t(x));
+            });
+        });
+    };
     int done = 0;
     bool stopped = false;
     for (int pass = 0; pass < spp; ++pass) {
-        arena.execute([&] {
-            tbb::parallel_for(tbb::blocked_range2d<int>(0, H, 16, 0, W, 16), [&](const tbb::blocked_range2d<int>& r) {
-                for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
-                    for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
-                        const size_t pix = size_t(y) * size_t(W) + size_t(x);
-                        if (adaptive.skips(pix)) continue;
-                        const int p = first_pass + pass;  // the pass's own random stream
-                        film.add(pix, render_pixel_sample(integ, x, y, seed, p), p);
-                    }
-                }
-            });
+        const int p = first_pass + pass;  // the pass's own random stream
+        if (Policy::screen)
+            each_pixel([&](int x, int y, size_t pix) { screen[pix] = screen_texel(integ, x, y, seed, p); });
+        each_pixel([&](int x, int y, size_t pix) {
+            if (!adaptive.skips(pix)) film.add(pix, render_pixel_sample(integ, x, y, seed, p), p);
         });
         done = pass + 1;
         if (sched.on() && done == adaptive.due && done < spp) adaptive.check(arena, film, W, H, done);
@@ -157,20 +173,15 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
     return out;
 }
 
-// The kernel of the options (integrator.h): the study's when any rtxcr_* switch
-// is on, the random walk's for randomwalk, the rough production one for rtsss
-// with the dielectric interface, else the production one.
+// The kernel of the options (integrator.h, with_policy).
 template <class Tracer>
 RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options,
                            const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
                            const std::function<bool(int, int)>& progress, int first_pass) {
-    if (options.any_rtxcr())
-        return render_with<Tracer, RtxcrStudy>(scene, tracer, options, sched, spp, seed, threads, progress, first_pass);
-    if (options.type == IntegratorType::randomwalk)
-        return render_with<Tracer, RandomWalk>(scene, tracer, options, sched, spp, seed, threads, progress, first_pass);
-    if (uses_rough_kernel(options))
-        return render_with<Tracer, ProductionRough>(scene, tracer, options, sched, spp, seed, threads, progress, first_pass);
-    return render_with<Tracer, Production>(scene, tracer, options, sched, spp, seed, threads, progress, first_pass);
+    return with_policy(options, [&](auto policy) {
+        return render_with<Tracer, decltype(policy)>(scene, tracer, options, sched, spp, seed, threads, progress,
+                                                     first_pass);
+    });
 }
 
 }  // namespace

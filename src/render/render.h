@@ -19,6 +19,8 @@ struct RenderOutput {
     std::vector<int> sample_count;  // passes per pixel, with adaptive sampling only (adaptive.h)
     int spp = 0;                    // passes done (with adaptive sampling: the most any pixel got)
     bool stopped = false;
+    // Screen-space diffusion (screen_space.h): disk samples looked up, and those the lookup rejected.
+    uint64_t screen_lookups = 0, screen_fallbacks = 0;
 };
 
 // Which tracer the CPU loop uses (CpuTracer, options.h): Embree (default), or

@@ -35,11 +35,18 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
         accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl), depth == 0 ? e.component : ps.comp);
         if (!(Policy::rough && e.light_only)) res.add(e, rng.next());
     };
+    // A screen-space exit (screen_space.h, depth 0 only): lit by its texel's cached irradiance E.
+    auto emit_lit = [&](const ExitVertex& e, Spectrum E) {
+        if (is_black(e.weight) || !is_finite(e.weight)) return;
+        accumulate(out, ps.beta * e.weight * E, e.component);
+        res.add(e, rng.next());
+    };
     if (Policy::walk) {  // (the RandomWalk kernel is the one that runs integrator randomwalk)
         randomwalk_exit(it, sh, m, sb, k, wo, rng, emit);
     } else {
         const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
-        rtsss_exits(it, sh, sb, k, prof, m, wo, w_out, rng, emit);
+        const bool screen = Policy::screen && depth == 0 && it.screen != nullptr;
+        rtsss_exits(it, sh, sb, k, prof, m, wo, w_out, rng, emit, screen, out, emit_lit);
     }
 }
 

@@ -5,7 +5,7 @@
 // to `emit` (subsurface.h) as it finds them.
 #pragma once
 
-#include "subsurface.h"
+#include "screen_space.h"
 
 namespace rtsss::render {
 
@@ -39,11 +39,13 @@ RTSSS_HD void thin_slab_weights(const Integrator<Tracer, Policy>& it, const Surf
 // the same material an exit vertex weighted by the BSSRDF and the probe MIS.
 // With the thin-slab correction, near-side hits are scaled by kR and far-side
 // hits weighted by kT (probe_far_hit_weight); without it, far_side_hits says
-// whether far-side hits count at all.
-template <class Tracer, class Policy, class Emit>
+// whether far-side hits count at all. At a camera-visible point of a Screen kernel (screen: its buffers are
+// there) the screen answers the disk samples instead (screen_space.h), accepted ones lit by emit_lit.
+template <class Tracer, class Policy, class Emit, class EmitLit>
 RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const DiffusionProfile& prof,
                           const ThinSlabTable& thin, const SubsurfaceCoefficients& k, float entry_mu, Vec3 wo,
-                          Spectrum w_out, Sampler& rng, const Emit& emit) {
+                          Spectrum w_out, Sampler& rng, const Emit& emit, bool screen, PixelSample& out,
+                          const EmitLit& emit_lit) {
     const SceneView& s = it.s;
     const IntegratorOptions& opt = it.opt;
     const float inv = 1.f / float(opt.probe_samples);
@@ -54,6 +56,10 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
                                                (opt.transmission || opt.single_scattering)));
     Spectrum kR(1.f), kT(0.f);
     if (thin_slab) thin_slab_weights(it, sh, k, thin, entry_mu, kR, kT);
+    if (Policy::screen && screen) {
+        screen_probe_exits(it, sh, prof, wo, thin_slab, skip_far_side, kR, kT, w_out * inv, rng, out, emit, emit_lit);
+        return;
+    }
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -233,17 +239,18 @@ RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const Sur
     }
 }
 
-// rtsss at one shading point: the three estimators in turn.
-template <class Tracer, class Policy, class Emit>
+// rtsss at one shading point: the three estimators in turn (the profile's from the screen where `screen`).
+template <class Tracer, class Policy, class Emit, class EmitLit>
 RTSSS_HD void rtsss_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const SubsurfaceBoundary& b,
                           const SubsurfaceCoefficients& k, const DiffusionProfile& prof, const Material& m,
-                          Vec3 wo, Spectrum w_out, Sampler& rng, const Emit& emit) {
+                          Vec3 wo, Spectrum w_out, Sampler& rng, const Emit& emit, bool screen, PixelSample& out,
+                          const EmitLit& emit_lit) {
     const IntegratorOptions& opt = it.opt;
     if (opt.diffusion && opt.probe_samples > 0) {
         const bool view = refracts_view(b, Policy::rough && !Policy::walk);
         const float mu_t = view ? refracted_view_cosine(b, sh.ng, wo) : 0.f;
         const Spectrum wv = view ? w_out * view_profile_scale(m, prof, mu_t) : w_out;
-        probe_exits(it, sh, prof, m.thin_slab, k, mu_t, wo, wv, rng, emit);
+        probe_exits(it, sh, prof, m.thin_slab, k, mu_t, wo, wv, rng, emit, screen, out, emit_lit);
     }
     if ((opt.transmission || opt.single_scattering) && opt.transmission_samples > 0)
         transmission_exits(it, sh, m, k, b, wo, rng, emit);

@@ -1,0 +1,236 @@
+// Screen-space diffusion: the seed's real-time variant of the diffusion profile ("we implement the
+// diffusion profile for real-time in screen space"; docs/renderer.md, "Screen-space diffusion"). With
+// diffusion_lookup `screen` or `hybrid`, every sample pass of rtsss runs in two steps:
+//
+//   pass 1 (screen_texel)   each pixel's camera ray, and where it sees a subsurface point, the G-buffer
+//                           (point, normals, object, material, depth) and the irradiance entering there
+//                           (next-event estimation through the material's boundary, shadow rays, Fresnel
+//                           entry, every light type): the seed's cached irradiance;
+//   pass 2 (the path)       at the camera-visible shading point, the profile's disk samples are projected
+//                           to the screen and read those buffers instead of tracing probe rays (here);
+//                           transmission, single scattering, the specular layer and every deeper vertex
+//                           are traced as with `trace`.
+//
+// The estimator. A disk sample X (radius r, density pdf_disk(r) per unit disk area, disk axis a: towards
+// the camera, or the normal) names the camera ray through X. Where that ray meets the surface, at q with
+// normal n_q, the density of q per unit surface area is pdf_disk(r) J, with the Jacobian of the camera's
+// projection from the surface to the disk plane
+//
+//   J = dA_X / dA_q = (|n_q . w| / |a . w|) (|X - c|^2 / |q - c|^2)     (w the ray's direction, c the camera)
+//
+// so R(|q - p|) E(q) / (pdf_disk(r) J) estimates the profile's integral over the surface the camera sees
+// (probe.h's estimator, with the probe along the camera ray). The screen does not hold q itself but the
+// surface at the centre of the pixel that X projects to: q is taken on that texel's tangent plane (exact
+// for a plane, second order in the pixel's footprint otherwise), its light is the texel's.
+//
+// A lookup is rejected where the screen cannot answer: X projects off the screen, the texel holds another
+// object or material (an occluder, the background), or q lies outside the probe ball around the shading
+// point (the depth test). `screen` drops a rejected sample, which loses the light of occluded folds, of
+// silhouettes and of everything off-screen; `hybrid` traces the same camera ray through X instead, within
+// the probe ball, and takes every hit on the material (as a probe ray does). Where the part is thin (the
+// thin-slab correction's kappa_T > 0), its far side carries light the screen cannot see: `hybrid` traces the
+// same ray for the far-side hits alone, and `screen` loses them.
+#pragma once
+
+#include "subsurface.h"
+
+namespace rtsss::render {
+
+// The camera ray of pixel (x, y) through a point of it drawn from rng (two draws, the first of every path).
+RTSSS_HD inline Vec3 camera_ray(const SceneView& v, int x, int y, Sampler& rng) {
+    const float sx = (2.f * (float(x) + rng.next()) / float(v.width) - 1.f) * v.tan_half_fov * v.aspect;
+    const float sy = (1.f - 2.f * (float(y) + rng.next()) / float(v.height)) * v.tan_half_fov;
+    return normalize(v.cam_forward + sx * v.cam_right + sy * v.cam_up);
+}
+
+// The pixel whose footprint holds the projection of X; false when X is behind the camera or off the screen.
+RTSSS_HD inline bool project_to_pixel(const SceneView& v, Vec3 X, int& px, int& py) {
+    const Vec3 d = X - v.cam_pos;
+    const float z = dot(d, v.cam_forward);
+    if (!(z > 0.f)) return false;
+    const float fx = 0.5f * (dot(d, v.cam_right) / (z * v.tan_half_fov * v.aspect) + 1.f) * float(v.width);
+    const float fy = 0.5f * (1.f - dot(d, v.cam_up) / (z * v.tan_half_fov)) * float(v.height);
+    if (!(fx >= 0.f && fx < float(v.width) && fy >= 0.f && fy < float(v.height))) return false;
+    px = int(fx) < v.width ? int(fx) : v.width - 1;  // (fx just below width may round to it)
+    py = int(fy) < v.height ? int(fy) : v.height - 1;
+    return true;
+}
+
+// The random stream of pass 1's light samples: its own, beside the path's (seed, pixel, pass).
+RTSSS_HD inline Pcg32 screen_light_stream(uint64_t seed, size_t pix, int pass) {
+    return Pcg32::for_sample(seed ^ 0x5c5e3e5bd1ff05e1ull, pix, uint64_t(pass));
+}
+
+// Pass 1 at pixel (x, y) of sample pass `pass`: the camera ray (the same draws the path makes, so pass 2
+// reuses its hit), and at a front-facing subsurface point the G-buffer and the cached irradiance, the
+// light an exit vertex of unit weight there receives (exit_vertex_light, with MIS as a depth-0 exit has).
+template <class Tracer, class Policy>
+RTSSS_HD ScreenTexel screen_texel(const Integrator<Tracer, Policy>& it, int x, int y, uint64_t seed, int pass) {
+    const SceneView& s = it.s;
+    const size_t pix = size_t(y) * size_t(s.width) + size_t(x);
+    Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
+    const Vec3 d = camera_ray(s, x, y, rng);
+    ScreenTexel t;
+    t.hit = it.tr.intersect(s.cam_pos, d, 0.f, 1e30f);
+    if (!t.hit.valid()) return t;
+    for (int i = 0; i < s.light_count; ++i) {  // an analytic sphere light in front hides the surface
+        const Light& L = s.lights[i];
+        if (L.type == LightType::sphere && intersect_sphere(L.position, L.radius, s.cam_pos, d, 0.f, t.hit.t) > 0.f)
+            return t;
+    }
+    const SurfaceHit sh = make_surface(s, t.hit);
+    const Material& m = s.materials[sh.material];
+    if (!runs_subsurface(it, m, dot(sh.ng, d) <= 0.f, 0)) return t;
+    t.q = sh.p;
+    t.ng = sh.ng;
+    t.ns = sh.ns;
+    t.object = sh.object;
+    t.material = sh.material;
+    Sampler light_rng{screen_light_stream(seed, pix, pass)};
+    const ExitVertex e = make_exit(sh.p, sh.ng, sh.ns, Spectrum(1.f), kDiffusion);
+    t.E = exit_vertex_light(it, e, it.boundary(m), light_rng, it.opt.max_depth > 0, CenterLight{});
+    if (!is_finite(t.E)) t.E = Spectrum(0.f);
+    return t;
+}
+
+// The disk of the screen lookups at shading point p: towards the camera, or the geometric normal.
+RTSSS_HD inline ProbeFrame screen_frame(ScreenKernel kernel, Vec3 p, Vec3 ng, Vec3 to_camera,
+                                        const DiffusionProfile& prof) {
+    return make_probe_frame(kernel == ScreenKernel::normal ? ProbeKernel::normal : ProbeKernel::camera_facing, p,
+                            ng, to_camera, prof);
+}
+
+// R / (pdf_disk(r) J) for a surface point q (normal nq) on the camera ray w through the disk point X of
+// radius r (the file comment), R at `dist` (|q - p|, or the far-side distance of the thin-slab correction).
+RTSSS_HD inline Spectrum screen_hit_weight(const DiffusionProfile& prof, const ProbeFrame& f, Vec3 cam, Vec3 X,
+                                           float r, Vec3 w, Vec3 q, Vec3 nq, float dist) {
+    const float cos_x = fabsf(dot(f.axis[0].n, w));
+    const float cos_q = fabsf(dot(nq, w));
+    if (!(cos_x > 1e-4f) || !(cos_q > 1e-6f)) return Spectrum(0.f);
+    const float J = (cos_q / cos_x) * (length_squared(X - cam) / fmaxf(length_squared(q - cam), 1e-30f));
+    const float pdf = pdf_profile_area(prof, r) * J;
+    if (!(pdf > 0.f)) return Spectrum(0.f);
+    return eval_profile(prof, dist) / pdf;
+}
+
+// The distance R is evaluated at for a hit q (normal nq) of the shading point p (normal n): |q - p| on
+// the near side; with the thin-slab correction, on the far side, the distance from the line through p along
+// n (probe.h, probe_far_hit_weight).
+RTSSS_HD inline float profile_distance(Vec3 p, Vec3 n, Vec3 q, bool far_side) {
+    const Vec3 d = q - p;
+    if (!far_side) return length(d);
+    const float z = dot(d, n);
+    return safe_sqrt(length_squared(d) - z * z);
+}
+
+// What the screen answers for one disk sample.
+struct ScreenLookup {
+    bool accepted = false;
+    int texel = -1;
+    Vec3 q;  // the point on the texel's tangent plane under the sample
+};
+
+// The screen's answer for the disk sample X of shading point sh (probe ball radius r_max), object and
+// material `object`/`material`: the texel X projects to, and the point under X on its tangent plane, where
+// the texel holds the same object and material and that point lies in the probe ball.
+RTSSS_HD inline ScreenLookup screen_lookup(const SceneView& s, const ScreenTexel* screen, Vec3 p, float r_max,
+                                           int object, int material, Vec3 X) {
+    ScreenLookup L;
+    int px, py;
+    if (!project_to_pixel(s, X, px, py)) return L;
+    const int j = py * s.width + px;
+    const ScreenTexel& t = screen[j];
+    if (t.object != object || t.material != material) return L;
+    const Vec3 w = normalize(X - s.cam_pos);
+    const float dn = dot(w, t.ng);
+    // The camera ray through X on the texel's tangent plane (its own point where the ray grazes the plane).
+    Vec3 q = t.q;
+    if (fabsf(dn) > 1e-3f) {
+        const float tq = dot(t.q - s.cam_pos, t.ng) / dn;
+        if (tq > 0.f) q = s.cam_pos + tq * w;
+    }
+    if (length_squared(q - p) > r_max * r_max) return L;  // the depth test: outside the probe ball
+    L.accepted = true;
+    L.texel = j;
+    L.q = q;
+    return L;
+}
+
+// The traced answer for the disk sample X (hybrid's fallback): the camera ray through X within the probe
+// ball, every hit on the material an exit vertex weighted as a screen hit would be (so the two answers
+// estimate the same integral), thin-slab weighted as the probes are; far_only: its far-side hits alone.
+template <class Tracer, class Policy, class Emit>
+RTSSS_HD void screen_fallback(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const ProbeFrame& f,
+                              const DiffusionProfile& prof, Vec3 X, float r, bool thin_slab, bool skip_far_side,
+                              bool far_only, Spectrum kR, Spectrum kT, Spectrum w, const Emit& emit) {
+    const SceneView& s = it.s;
+    const Vec3 dir = normalize(X - s.cam_pos);
+    // The chord of the ray within the ball |x - p| <= r_max.
+    const Vec3 oc = s.cam_pos - sh.p;
+    const float b = dot(oc, dir), c = length_squared(oc) - f.r_max * f.r_max;
+    const float disc = b * b - c;
+    if (!(disc > 0.f)) return;
+    const float h = sqrtf(disc);
+    const float t0 = fmaxf(-b - h, 0.f), t1 = -b + h;
+    if (!(t1 > t0)) return;
+    const Vec3 o = s.cam_pos + t0 * dir;
+    Hit hits[kMaxProbeHits];
+    const int n_hits = it.tr.intersect_all(o, dir, 0.f, t1 - t0, hits, kMaxProbeHits);
+    float tl = 0.f;
+    for (int j = 0; j < n_hits; ++j) {
+        const Hit& hh = hits[j];
+        if (hh.t <= tl) continue;  // the same surface again (a shared edge)
+        tl = past_hit(o, dir, hh.t);
+        if (s.tri_material[hh.tri] != sh.material) continue;
+        const ExitVertex e = exit_at(s, hh);
+        const bool far_side = dot(e.ng, sh.ng) < 0.f;
+        if ((skip_far_side && far_side) || (far_only && !far_side)) continue;
+        const bool far = thin_slab && far_side;
+        Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, X, r, dir, e.q, e.ng,
+                                        profile_distance(sh.p, sh.ng, e.q, far));
+        pw = pw * (!thin_slab ? Spectrum(1.f) : far_side ? kT : kR);
+        if (is_black(pw)) continue;
+        emit(make_exit(e.q, e.ng, e.ns, pw * w, kDiffusion));
+    }
+}
+
+// The profile's disk samples at a camera-visible shading point, answered by the screen (file comment):
+// each accepted one an exit vertex lit by its texel's cached irradiance (emit_lit(exit, E)), each rejected
+// one dropped (`screen`) or traced (`hybrid`, screen_fallback, exits to `emit`). w: the exit weight over the
+// sample count.
+template <class Tracer, class Policy, class Emit, class EmitLit>
+RTSSS_HD void screen_probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const DiffusionProfile& prof,
+                                 Vec3 wo, bool thin_slab, bool skip_far_side, Spectrum kR, Spectrum kT, Spectrum w,
+                                 Sampler& rng, PixelSample& out, const Emit& emit, const EmitLit& emit_lit) {
+    const SceneView& s = it.s;
+    const IntegratorOptions& opt = it.opt;
+    const ProbeFrame f = screen_frame(opt.screen_kernel, sh.p, sh.ng, wo, prof);
+    const bool hybrid = opt.diffusion_lookup == DiffusionLookup::hybrid;
+    // A thin part's far side is out of the screen's sight: hybrid traces it.
+    const bool trace_far = hybrid && thin_slab && !is_black(kT);
+    for (int i = 0; i < opt.probe_samples; ++i) {
+        const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
+        const ProbeRay pr = sample_probe(f, prof, u0, u1, u2, u3);
+        ++out.screen_lookups;
+        const ScreenLookup L = screen_lookup(s, it.screen, sh.p, f.r_max, sh.object, sh.material, pr.disk_point);
+        if (!L.accepted || trace_far) {
+            if (!L.accepted) ++out.screen_fallbacks;
+            if (hybrid)
+                screen_fallback(it, sh, f, prof, pr.disk_point, pr.r, thin_slab, skip_far_side, L.accepted, kR, kT,
+                                w, emit);
+            if (!L.accepted) continue;
+        }
+        const ScreenTexel& t = it.screen[L.texel];
+        const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
+        if ((skip_far_side || trace_far) && far_side) continue;  // (trace_far: the traced ray took it)
+        const bool far = thin_slab && far_side;
+        const Vec3 dir = normalize(pr.disk_point - s.cam_pos);
+        Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, dir, L.q, t.ng,
+                                        profile_distance(sh.p, sh.ng, L.q, far));
+        pw = pw * (!thin_slab ? Spectrum(1.f) : far_side ? kT : kR);
+        if (is_black(pw)) continue;
+        emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);
+    }
+}
+
+}  // namespace rtsss::render
