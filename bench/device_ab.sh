@@ -16,10 +16,8 @@ wait
 export LD_LIBRARY_PATH=$L PYTHONPATH=$S
 (cd /tmp && python3 -c "import rtsss, rtsss._core as c; print('rtsss', rtsss.__version__, 'cuda', c.cuda_available())")
 timeout ${TEST_TIMEOUT:-200} python3 -m pytest -q -p no:cacheprovider tests/test_cuda.py tests/test_bvh.py tests/test_compile.py > $OUT/tests.log 2>&1 || true; tail -4 $OUT/tests.log
-for i in $(seq 1 ${ROUNDS:-2}); do
-  PYTHONPATH=$B:$S timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_base$i.log 2>&1 || true
-  timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new$i.log 2>&1 || true
-done
+# Both builds' frames, alternately; the ratio of every configuration, unexplained slowdowns > 3 % flagged.
+python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-2} --logs $OUT || true
 # The split of HEAD's cost by its switches (RTSSS_BENCH_OPTIONS: extra render options for the frames).
 RTSSS_BENCH_OPTIONS='{"thin_slab": false}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_thinslab_off.log 2>&1 || true
 [ -n "$SKIP_DIELECTRIC" ] || RTSSS_BENCH_OPTIONS='{"interface": "dielectric"}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_dielectric.log 2>&1 || true

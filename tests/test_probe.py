@@ -93,3 +93,16 @@ def test_three_axis_probabilities(rng):
     # Disk points lie in the plane perpendicular to their axis, at the sampled radius.
     assert np.allclose(np.sum((pr.disk_point - 0) * pr.dir, 1), 0, atol=1e-5)
     assert np.allclose(np.linalg.norm(pr.disk_point, axis=1), pr.r, rtol=1e-4, atol=1e-7)
+
+
+@pytest.mark.parametrize("kernel", ["normal", "camera_facing", "three_axis"])
+def test_a_hit_on_the_shading_point_keeps_the_weights_limit(kernel):
+    # R and the density are both singular as 1/r; a hit that round-off puts exactly on p must weigh what
+    # the hits just beside it weigh. With different floors in R and the density it weighed up to
+    # r_max / d (~180 for blue here) times more, which put 0.25-0.65 % too much blue on a flat slab.
+    kw = dict(MAT, kernel=kernel, p=np.zeros(3), ng=np.array([0, 0, 1.0]), to_camera=np.array([0.0, 0.0, 1.0]))
+    d = np.asarray(lib.diffusion_profile(**MAT).d, dtype=float)
+    n = np.array([0, 0, 1.0])
+    at_p = lib.probe_hit_weight(**kw, q=np.zeros(3), n_q=n)
+    beside = lib.probe_hit_weight(**kw, q=np.array([1e-3 * d.min(), 0, 0]), n_q=n)
+    assert np.allclose(at_p, beside, rtol=2e-3), (at_p, beside)

@@ -97,11 +97,12 @@ RTSSS_FN ProbeRay sample_probe(const ProbeFrame& f, const DiffusionProfile& prof
 RTSSS_FN float pdf_probe_hit(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q) {
     const Vec3 d = q - f.center;
     if (length_squared(d) > f.r_max * f.r_max) return 0.f;
+    const float floor_r = profile_radius_floor(prof);  // (profile.h: R and the density at one floor)
     float pdf = 0.f;
     for (int a = 0; a < f.count; ++a) {
         const Frame& fr = f.axis[a];
         const float z = dot(d, fr.n);
-        const float r_proj = safe_sqrt(length_squared(d) - z * z);
+        const float r_proj = fmaxf(safe_sqrt(length_squared(d) - z * z), floor_r);
         pdf += f.prob[a] * pdf_profile_area(prof, r_proj) * absdot(n_q, fr.n);
     }
     return pdf;
@@ -112,7 +113,7 @@ RTSSS_FN float pdf_probe_hit(const ProbeFrame& f, const DiffusionProfile& prof, 
 RTSSS_FN Spectrum probe_hit_weight(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q) {
     const float pdf = pdf_probe_hit(f, prof, q, n_q);
     if (!(pdf > 0.f)) return Spectrum(0.f);
-    return eval_profile(prof, length(q - f.center)) / pdf;
+    return eval_profile(prof, fmaxf(length(q - f.center), profile_radius_floor(prof))) / pdf;
 }
 
 // The weight of a probe hit on the object's far side (n_q . n < 0) for the
@@ -126,7 +127,7 @@ RTSSS_FN Spectrum probe_far_hit_weight(const ProbeFrame& f, const DiffusionProfi
     if (!(pdf > 0.f)) return Spectrum(0.f);
     const Vec3 d = q - f.center;
     const float z = dot(d, n);
-    return eval_profile(prof, safe_sqrt(length_squared(d) - z * z)) / pdf;
+    return eval_profile(prof, fmaxf(safe_sqrt(length_squared(d) - z * z), profile_radius_floor(prof))) / pdf;
 }
 
 }  // namespace rtsss

@@ -302,6 +302,16 @@ RTSSS_FN float pdf_profile_area(const DiffusionProfile& p, float r) {
     return pdf_profile_radius(p, r) / (kTwoPi * fmaxf(r, 1e-7f * p.r_max));
 }
 
+// The radius below which a hit's weight R / pdf is evaluated at this radius, for R and the density alike:
+// 1e-4 of the shortest shape parameter. Both are singular as 1/r, so their ratio has a finite limit at 0,
+// which one common floor keeps; burley_profile's and pdf_profile_area's own floors (1e-7 d and 1e-7 r_max)
+// differ, and a hit that round-off put exactly on the shading point got up to r_max / d (~180 for skin's
+// blue) times its weight, 0.25-0.65 % too much blue on a flat slab (docs/theory.md §4). Samples inside it
+// are 1e-4 / 2 of all, and their ratio is within 1e-4 of the limit.
+RTSSS_FN float profile_radius_floor(const DiffusionProfile& p) {
+    return 1e-4f * fminf(p.d[0], fminf(p.d[1], p.d[2]));
+}
+
 // Samples a radius: u_channel picks the channel, u_radius the radius.
 RTSSS_FN float sample_profile_radius(const DiffusionProfile& p, float u_channel, float u_radius,
                                      int* channel = nullptr) {

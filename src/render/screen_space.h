@@ -108,9 +108,10 @@ RTSSS_HD inline Spectrum screen_hit_weight(const DiffusionProfile& prof, const P
     const float cos_q = fabsf(dot(nq, w));
     if (!(cos_x > 1e-4f) || !(cos_q > 1e-6f)) return Spectrum(0.f);
     const float J = (cos_q / cos_x) * (length_squared(X - cam) / fmaxf(length_squared(q - cam), 1e-30f));
-    const float pdf = pdf_profile_area(prof, r) * J;
+    const float floor_r = profile_radius_floor(prof);  // (profile.h: R and the density at one floor)
+    const float pdf = pdf_profile_area(prof, fmaxf(r, floor_r)) * J;
     if (!(pdf > 0.f)) return Spectrum(0.f);
-    return eval_profile(prof, dist) / pdf;
+    return eval_profile(prof, fmaxf(dist, floor_r)) / pdf;
 }
 
 // The distance R is evaluated at for a hit q (normal nq) of the shading point p (normal n): |q - p| on

@@ -1,0 +1,137 @@
+"""Screen-space diffusion (diffusion_lookup = screen | hybrid; src/render/screen_space.h): the screen's
+answers estimate the same profile integral as the probe rays wherever the camera sees the surface, the
+lookups it must reject are rejected, `hybrid` traces what `screen` loses, and bad values are refused.
+Thresholds are the comparisons' own standard errors (independent seeds)."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import rtsss
+from rtsss.scene import Scene
+
+SKIN = {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45], "scattering_color": [1.0, 0.35, 0.2],
+        "scale": 0.02}
+PROFILE_ONLY = dict(specular=False, transmission=False, single_scattering=False, max_depth=0)
+
+
+def box(lo, hi):
+    """An axis-aligned box mesh (outward winding) from corner lo to corner hi."""
+    import trimesh
+    b = trimesh.creation.box(bounds=[lo, hi])
+    return {"type": "mesh", "positions": b.vertices.tolist(), "indices": b.faces.tolist()}
+
+
+def scene(shapes, lights, size=64, camera=None):
+    d = {"camera": camera or {"position": [0, 0.6, 1.0], "look_at": [0, 0, 0], "fov": 40},
+         "film": {"width": size, "height": size, "spp": 4},
+         "integrator": {"type": "rtsss"},
+         "materials": {"skin": SKIN, "grey": {"type": "diffuse", "color": 0.5}},
+         "shapes": shapes, "lights": lights}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # (open meshes, scale checks: not what these tests are about)
+        return Scene.from_dict(d)
+
+
+def slab(thickness=1.0):
+    return dict(box([-4, -thickness, -4], [4, 0, 4]), material="skin")
+
+
+SUN = [{"type": "directional", "direction": [0.2, -1, 0.1], "irradiance": 1.0}]
+
+
+def seed_means(sc, seeds, region, layer="diffusion", spp=16, **opts):
+    """Per seed, the mean of `layer` over the pixels region (a numpy index), per channel."""
+    out = []
+    for s in range(seeds):
+        r = rtsss.render(sc, spp=spp, seed=7000 + 13 * s, **opts)
+        out.append(r.aovs[layer][region].reshape(-1, 3).mean(0))
+    return np.array(out)
+
+
+def z(a, b):
+    """Per channel: (mean a - mean b) over its standard error."""
+    se = np.sqrt(a.var(0, ddof=1) / len(a) + b.var(0, ddof=1) / len(b))
+    return (a.mean(0) - b.mean(0)) / se
+
+
+INTERIOR = np.s_[20:44, 20:44]  # far from the image border: every disk sample lands on the screen
+
+
+@pytest.mark.parametrize("kernel", ["camera_facing", "normal"])
+def test_screen_answers_the_profile_integral_on_a_visible_slab(kernel):
+    sc = scene([slab()], SUN)
+    trace = seed_means(sc, 6, INTERIOR, probe_kernel="normal", **PROFILE_ONLY)
+    for lookup in ("screen", "hybrid"):
+        got = seed_means(sc, 6, INTERIOR, diffusion_lookup=lookup, screen_kernel=kernel, **PROFILE_ONLY)
+        assert np.all(np.abs(z(got, trace)) < 4.5), (lookup, kernel, got.mean(0) / trace.mean(0))
+
+
+def test_every_camera_visible_subsurface_pixel_looks_up_every_disk_sample():
+    sc = scene([slab()], SUN, size=32, camera={"position": [0, 1.0, 0.01], "look_at": [0, 0, 0], "fov": 30})
+    r = rtsss.render(sc, spp=3, probe_samples=5, diffusion_lookup="screen", **PROFILE_ONLY)
+    assert r.stats["screen_lookups"] == 32 * 32 * 3 * 5
+    # Looking straight down on the slab: only samples projecting off the screen are rejected, few of them.
+    assert 0 < r.stats["screen_fallback_fraction"] < 0.2
+    assert "screen_lookups" not in rtsss.render(sc, spp=1, **PROFILE_ONLY).stats  # trace: none
+
+
+def test_an_occluder_is_rejected_and_hybrid_traces_what_screen_loses():
+    # A diffuse bar just above the slab hides a strip of it from the camera: disk samples of the pixels
+    # beside the strip that project onto the bar are rejected (another object).
+    bar = dict(box([-0.02, 0.0, -4], [0.02, 0.03, 4]), material="grey")
+    sc = scene([slab(), bar], [{"type": "directional", "direction": [0, -1, 0], "irradiance": 1.0}],
+               camera={"position": [0.0, 1.0, 0.01], "look_at": [0, 0, 0], "fov": 12})
+    r = rtsss.render(sc, spp=1, diffusion_lookup="screen", **PROFILE_ONLY)
+    d = r.aovs["depth"][..., 0]
+    beside = np.zeros(d.shape, bool)
+    beside[20:44, :] = True
+    beside &= d > np.median(d) - 1e-3  # slab pixels, not the bar's
+    cols = np.where(beside.any(0))[0]
+    near = np.zeros_like(beside)
+    bar_cols = np.where((d < np.median(d) - 1e-3).any(0))[0]
+    for c in (bar_cols.min() - 3, bar_cols.min() - 2, bar_cols.max() + 2, bar_cols.max() + 3):
+        near[:, c] = beside[:, c]
+    assert near.sum() > 20 and cols.size > 0
+    trace = seed_means(sc, 6, near, probe_kernel="normal", **PROFILE_ONLY)
+    screen = seed_means(sc, 6, near, diffusion_lookup="screen", **PROFILE_ONLY)
+    hybrid = seed_means(sc, 6, near, diffusion_lookup="hybrid", **PROFILE_ONLY)
+    # The occluded light is lost: in red, whose profile reaches under the bar from 2-3 pixels away.
+    assert z(screen, trace)[0] < -5, screen.mean(0) / trace.mean(0)
+    assert np.all(np.abs(z(hybrid, trace)) < 4.5), hybrid.mean(0) / trace.mean(0)
+
+
+def test_hybrid_traces_the_far_side_of_a_thin_part():
+    # A 4 mm sheet lit from behind: its diffusion comes through the far side (the thin-slab correction's
+    # kappa_T), which the screen cannot see.
+    sheet = dict(box([-4, -0.004, -4], [4, 0, 4]), material="skin")
+    sc = scene([sheet], [{"type": "directional", "direction": [0, 1, 0], "irradiance": 1.0}])
+    trace = seed_means(sc, 6, INTERIOR, probe_kernel="normal", **PROFILE_ONLY)
+    assert trace.mean() > 0
+    hybrid = seed_means(sc, 6, INTERIOR, diffusion_lookup="hybrid", **PROFILE_ONLY)
+    screen = seed_means(sc, 2, INTERIOR, diffusion_lookup="screen", **PROFILE_ONLY)
+    assert np.all(np.abs(z(hybrid, trace)) < 4.5), hybrid.mean(0) / trace.mean(0)
+    assert np.all(screen.mean(0) < 0.05 * trace.mean(0))  # the far side is all there is: screen loses it
+
+
+def test_screen_lookups_in_the_full_integrator_keep_the_image_close():
+    # The whole integrator (specular, transmission, single scattering, bounces) around the lookup, on a
+    # sphere: the image the same within noise wherever the sphere is not near its silhouette.
+    sc = scene([{"type": "sphere", "center": [0, 0, 0], "radius": 0.25, "material": "skin", "subdivisions": 5}],
+               SUN, camera={"position": [0, 0, 1.0], "look_at": [0, 0, 0], "fov": 36})
+    centre = np.s_[24:40, 24:40]
+    trace = seed_means(sc, 6, centre, layer="color", probe_kernel="camera_facing")
+    hybrid = seed_means(sc, 6, centre, layer="color", diffusion_lookup="hybrid")
+    assert np.all(np.abs(z(hybrid, trace)) < 4.5), hybrid.mean(0) / trace.mean(0)
+
+
+@pytest.mark.parametrize("opts, message", [
+    ({"diffusion_lookup": "gbuffer"}, "diffusion_lookup = 'gbuffer' is not one of 'trace', 'screen', 'hybrid'"),
+    ({"screen_kernel": "three_axis"}, "screen_kernel = 'three_axis' is not one of 'camera_facing', 'normal'"),
+    ({"diffusion_lookup": "screen", "rtxcr": True}, "diffusion_lookup = 'screen' and the rtxcr_\\* study"),
+])
+def test_bad_lookup_options_are_one_clear_error(opts, message):
+    sc = scene([slab()], SUN, size=8)
+    with pytest.raises(ValueError, match=message):
+        rtsss.render(sc, spp=1, **opts)
