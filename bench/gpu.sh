@@ -35,6 +35,19 @@ for v in ${RTSSS_GPU_VARIANTS:-}; do
       > "/tmp/rtsss-variant-$tag.log" 2>&1 ) &
   pids+=($!)
 done
+# The previously landed commit (bench/LANDED; RTSSS_BASE_REF overrides), from a git worktree, built beside
+# this tree: bench/frame_ab.py times both in this run and fails on unexplained slowdowns.
+BASE_REF="${RTSSS_BASE_REF:-$(sed -n 's/^\([0-9a-f]\{7,40\}\).*/\1/p' bench/LANDED | head -1)}"
+BASE_SITE=/tmp/rtsss-base
+if [ -n "$BASE_REF" ] && git rev-parse --verify -q "$BASE_REF^{commit}" > /dev/null; then
+  rm -rf /tmp/rtsss-base-src && git worktree add -f --detach /tmp/rtsss-base-src "$BASE_REF" > /dev/null
+  ( cd /tmp/rtsss-base-src && CMAKE_BUILD_PARALLEL_LEVEL=$(( $(nproc) / 2 + 1 )) python3 -m pip install -q \
+      --no-build-isolation --no-deps --no-compile --target "$BASE_SITE" --upgrade -Cbuild-dir=/tmp/rtsss-base-build \
+      -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 . > /tmp/rtsss-base.log 2>&1 ) &
+  pids+=($!)
+else
+  echo "no baseline: $BASE_REF is not a commit of this clone (set RTSSS_BASE_REF)"; BASE_REF=""
+fi
 t0=$(date +%s)
 CMAKE_BUILD_PARALLEL_LEVEL=$(nproc) python3 -m pip install -q --no-build-isolation --no-deps --no-compile \
   --target "$SITE" --upgrade -Cbuild-dir=build/gpu -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 .
@@ -47,9 +60,16 @@ if python3 -c "import pytest" 2>/dev/null; then
   cd "$ROOT" && python3 -m pytest -q -p no:cacheprovider tests/test_cuda.py tests/test_bvh.py tests/test_compile.py 2>&1 | tail -8 || true
 fi
 cd "$ROOT" && PYTHONUNBUFFERED=1 python3 bench/bench_gpu.py ${RTSSS_GPU_BENCH_ARGS:-}
+status=0
+if [ -n "$BASE_REF" ]; then
+  echo "== frames: $BASE_REF (landed) against this tree, alternately"
+  PYTHONPATH="$BASE_SITE:${PYTHONPATH}" python3 -c "import rtsss" 2>/dev/null || tail -5 /tmp/rtsss-base.log
+  python3 bench/frame_ab.py --base "$BASE_SITE:$SITE" --new "$SITE" --rounds "${RTSSS_AB_ROUNDS:-2}" || status=1
+fi
 for v in ${RTSSS_GPU_VARIANTS:-}; do
   tag=$(echo "$v" | tr -c 'A-Za-z0-9\n' '_')
   echo "== variant $v"
   tail -3 "/tmp/rtsss-variant-$tag.log"
   PYTHONPATH="/tmp/rtsss-variant-$tag" PYTHONUNBUFFERED=1 python3 bench/bench_gpu.py --frames-only || true
 done
+exit $status
