@@ -4,7 +4,7 @@
   vectorised numpy functions;
 * ``rtsss.Scene`` / ``rtsss.load_scene``: scenes from JSON, glTF or numpy
   arrays (docs/scene.md);
-* ``rtsss.render``: the CPU reference renderer with the ``rtsss``,
+* ``rtsss.render``: the reference renderer (CPU, or CUDA) with the ``rtsss``,
   ``randomwalk`` and ``path`` integrators;
 * ``rtsss.denoise``: Intel Open Image Denoise on a render's colour,
   albedo and normal (``rtsss.denoiser``; needs pyoidn);
@@ -16,7 +16,7 @@
 # command line installs its Ctrl-C handling within milliseconds of starting, before numpy and the rest
 # load (a Ctrl-C during those imports gave a traceback: issue 11).
 _LAZY = {"__version__": "_core", "lib": "lib", "validation": "validation", "RenderResult": "rendering",
-         "render": "rendering", "Scene": "scene", "SceneError": "scene", "load_scene": "scene", "denoise": "denoiser"}
+         "render": "rendering", "Session": "session", "Scene": "scene", "SceneError": "scene", "load_scene": "scene", "denoise": "denoiser"}
 __all__ = list(_LAZY)
 
 

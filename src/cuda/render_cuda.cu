@@ -461,35 +461,62 @@ bool cuda_available(std::string* why) {
     return true;
 }
 
-RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
-                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries,
-                         const AdaptiveSchedule& sched, int first_pass) {
+struct CudaScene::Impl {
+    DeviceArena arena;  // the scene's copy and its BVH, for the session's life
+    SceneView v;
+    BvhView bv;
+    CudaStats st;  // device, build and upload times, sizes
+};
+
+CudaScene::CudaScene(const SceneData& scene) : impl_(new Impl) {
     std::string why;
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
-    CudaStats st;
+    CudaStats& st = impl_->st;
     cudaDeviceProp prop;
     check(cudaGetDeviceProperties(&prop, 0), "cudaGetDeviceProperties");
     st.device = prop.name;
-
     double t0 = now_ms();
     const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
     st.build_ms = now_ms() - t0;
     st.bvh_nodes = int(bvh.nodes.size());
-
     t0 = now_ms();
-    DeviceArena arena;
-    const SceneView v = upload_scene(arena, scene);
-    const BvhView bv = upload_bvh(arena, bvh);
-    st.scene_bytes = arena.bytes;
+    impl_->v = upload_scene(impl_->arena, scene);
+    impl_->bv = upload_bvh(impl_->arena, bvh);
+    st.scene_bytes = impl_->arena.bytes;
     check(cudaDeviceSynchronize(), "upload");
     st.upload_ms = now_ms() - t0;
+}
+
+CudaScene::~CudaScene() = default;
+
+RenderOutput CudaScene::render(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                               const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries,
+                               const AdaptiveSchedule& sched, int first_pass) {
+    // The device copy, with the scene's camera of now (SceneView holds it by value; the arrays are the copy's).
+    SceneView v = impl_->v;
+    const SceneView now = scene.view();
+    v.cam_pos = now.cam_pos;
+    v.cam_forward = now.cam_forward;
+    v.cam_right = now.cam_right;
+    v.cam_up = now.cam_up;
+    v.tan_half_fov = now.tan_half_fov;
+    v.aspect = now.aspect;
+    CudaStats st = impl_->st;
+    DeviceArena film;  // this render's buffers
     // The kernel of the options, as render.cpp picks it (integrator.h, with_policy).
     RenderOutput out = with_policy(options, [&](auto policy) {
-        return render_with<decltype(policy)>(arena, v, bv, options, sched, spp, seed, progress, st, count_queries,
-                                             first_pass);
+        return render_with<decltype(policy)>(film, v, impl_->bv, options, sched, spp, seed, progress, st,
+                                             count_queries, first_pass);
     });
+    st.device_bytes = st.scene_bytes + film.bytes;
     if (stats) *stats = st;
     return out;
+}
+
+RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries,
+                         const AdaptiveSchedule& sched, int first_pass) {
+    return CudaScene(scene).render(scene, options, spp, seed, progress, stats, count_queries, sched, first_pass);
 }
 
 double trace_cuda(const SceneData& scene, const float* origins, const float* directions, size_t n, float tmax,

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "../render/render.h"
@@ -42,6 +43,22 @@ bool cuda_available(std::string* why);
 RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                          const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries = false,
                          const AdaptiveSchedule& sched = {}, int first_pass = 0);
+
+// A scene on the GPU for repeated renders (a viewer's session, rtsss.Session): its BVH built and everything
+// uploaded once. render() takes the scene it was built from, whose camera may have moved since (the
+// geometry, materials and lights may not change), and renders as render_cuda does, on that copy.
+class CudaScene {
+public:
+    explicit CudaScene(const SceneData& scene);  // throws std::invalid_argument without a CUDA device
+    ~CudaScene();
+    RenderOutput render(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                        const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries = false,
+                        const AdaptiveSchedule& sched = {}, int first_pass = 0);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 // Traces n rays (origins, directions: 3 floats each) on the GPU with the BVH,
 // closest hit (any_hit false) or any hit; writes t (-1 for a miss) and the

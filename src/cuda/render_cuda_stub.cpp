@@ -18,6 +18,21 @@ RenderOutput render_cuda(const SceneData&, const IntegratorOptions&, int, uint64
     throw std::invalid_argument("device = 'cuda': " + why);
 }
 
+struct CudaScene::Impl {};
+
+CudaScene::CudaScene(const SceneData&) {
+    std::string why;
+    cuda_available(&why);
+    throw std::invalid_argument("device = 'cuda': " + why);
+}
+
+CudaScene::~CudaScene() = default;
+
+RenderOutput CudaScene::render(const SceneData&, const IntegratorOptions&, int, uint64_t,
+                               const std::function<bool(int, int)>&, CudaStats*, bool, const AdaptiveSchedule&, int) {
+    throw std::invalid_argument("device = 'cuda': no CUDA backend in this build");
+}
+
 double trace_cuda(const SceneData&, const float*, const float*, size_t, float, bool, int, float*, int*) {
     std::string why;
     cuda_available(&why);

@@ -159,8 +159,7 @@ nb::ndarray<nb::numpy, float> image_out(const std::vector<T>& v, int h, int w, i
     return nb::ndarray<nb::numpy, float>(data, {size_t(h), size_t(w), size_t(c)}, owner);
 }
 
-std::unique_ptr<SceneData> parse_scene(nb::dict core, const RenderSettings& rs) {
-    nb::handle cam = item(core, "camera", "camera");
+CameraInput camera_input(nb::handle cam) {
     CameraInput camera;
     camera.position = vec3(cam, "position", "camera");
     camera.look_at = vec3(cam, "look_at", "camera");
@@ -168,6 +167,11 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, const RenderSettings& rs) 
     camera.fov = number(cam, "fov", "camera");
     camera.width = nb::cast<int>(item(cam, "width", "camera"));
     camera.height = nb::cast<int>(item(cam, "height", "camera"));
+    return camera;
+}
+
+std::unique_ptr<SceneData> parse_scene(nb::dict core, const RenderSettings& rs) {
+    const CameraInput camera = camera_input(item(core, "camera", "camera"));
 
     std::vector<std::vector<float>> images;
     std::vector<Material> materials;
@@ -206,82 +210,114 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, const RenderSettings& rs) 
     return scene;
 }
 
-nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
-    const RenderSettings rs = settings(opts);
-    std::unique_ptr<SceneData> scene = parse_scene(core, rs);
-    const IntegratorOptions& opt = rs.integrator;
-    const int spp = rs.spp;
-    const uint64_t seed = rs.seed;
-    const int threads = rs.threads;
-    const bool count_queries = rs.backend.count_queries;
-    const int pixels = scene->camera.width * scene->camera.height;
-    const CpuTracer tracer = rs.backend.tracer;
-    const bool use_cuda = rs.backend.device == Device::cuda;
-    if (use_cuda) {
-        std::string why;
-        if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
-    }
-    CudaStats cuda_stats;
-    RenderOutput out;
-    {
-        nb::gil_scoped_release release;
-        auto cb = [&](int done, int total) -> bool {
-            if (progress.is_none()) return true;
-            nb::gil_scoped_acquire acquire;
-            // 64-bit: a 64 x 64 render at 10^6 spp counts 4.1e9 samples (an int wrapped, issue 11).
-            nb::object r = progress(int64_t(done) * int64_t(pixels), int64_t(total) * int64_t(pixels));
-            return r.is_none() || nb::cast<bool>(r);
-        };
-        const AdaptiveSchedule sched =
-            adaptive_schedule(rs.backend.adaptive_threshold, rs.backend.adaptive_min_spp, spp);
-        const int first = rs.backend.first_pass;
-        if (use_cuda) out = render_cuda(*scene, opt, spp, seed, cb, &cuda_stats, count_queries, sched, first);
-        else out = render_cpu(*scene, opt, spp, seed, threads, cb, tracer, sched, first);
-    }
-    nb::dict res;
-    const int H = out.height, W = out.width;
-    res["color"] = image_out(out.color, H, W, 3);
-    res["albedo"] = image_out(out.albedo, H, W, 3);
-    res["normal"] = image_out(out.normal, H, W, 3);
-    res["depth"] = image_out(out.depth, H, W, 1);
-    res["emission"] = image_out(out.emission, H, W, 3);
-    if (opt.type == IntegratorType::rtsss) {
-        const char* names[4] = {"specular", "diffusion", "transmission", "single_scattering"};
-        for (int k = 0; k < 4; ++k) res[names[k]] = image_out(out.component[k], H, W, 3);
-    }
-    if (!out.sample_count.empty()) res["sample_count"] = image_out(out.sample_count, H, W, 1);
-    res["spp"] = out.spp;
-    res["stopped"] = out.stopped;
-    if (out.screen_lookups > 0) {  // screen-space diffusion (screen_space.h)
-        nb::dict sc;
-        sc["screen_lookups"] = out.screen_lookups;
-        sc["screen_fallbacks"] = out.screen_fallbacks;
-        res["screen"] = sc;
-    }
-    if (use_cuda) {
-        nb::dict c;
-        c["device"] = cuda_stats.device;
-        c["build_ms"] = cuda_stats.build_ms;
-        c["upload_ms"] = cuda_stats.upload_ms;
-        c["first_frame_ms"] = cuda_stats.first_frame_ms;
-        c["mean_frame_ms"] = cuda_stats.mean_frame_ms;
-        c["min_frame_ms"] = cuda_stats.min_frame_ms;
-        if (uses_screen_kernel(opt)) {
-            c["mean_screen_pass_ms"] = cuda_stats.mean_screen_pass_ms;
-            c["min_screen_pass_ms"] = cuda_stats.min_screen_pass_ms;
+// A scene prepared once for repeated renders with fixed options (rtsss.Session, and each rtsss.render):
+// the scene's arrays and its tracer (Embree or our BVH on the CPU, the device copy on the GPU).
+struct Session {
+    RenderSettings rs;
+    std::unique_ptr<SceneData> scene;
+    std::unique_ptr<CpuScene> cpu;
+    std::unique_ptr<CudaScene> gpu;
+
+    Session(nb::dict core, nb::dict opts) : rs(settings(opts)), scene(parse_scene(core, rs)) {
+        const bool use_cuda = rs.backend.device == Device::cuda;
+        if (use_cuda) {
+            std::string why;
+            if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
         }
-        c["adaptive_checks"] = cuda_stats.adaptive_checks;
-        c["device_bytes"] = cuda_stats.device_bytes;
-        c["scene_bytes"] = cuda_stats.scene_bytes;
-        c["bvh_nodes"] = cuda_stats.bvh_nodes;
-        c["kernel_registers"] = cuda_stats.kernel_registers;
-        c["kernel_local_bytes"] = cuda_stats.kernel_local_bytes;
-        c["rays_closest"] = cuda_stats.rays_closest;
-        c["rays_shadow"] = cuda_stats.rays_shadow;
-        c["rays_all"] = cuda_stats.rays_all;
-        res["cuda"] = c;
+        nb::gil_scoped_release release;
+        if (use_cuda) gpu = std::make_unique<CudaScene>(*scene);
+        else cpu = std::make_unique<CpuScene>(*scene, rs.backend.tracer);
     }
-    return res;
+
+    // spp passes from pass first_pass on (the options' spp and first_pass when negative).
+    nb::dict render(nb::object progress, int spp, int first_pass) {
+        const IntegratorOptions& opt = rs.integrator;
+        if (spp < 0) spp = rs.spp;
+        if (first_pass < 0) first_pass = rs.backend.first_pass;
+        const int pixels = scene->camera.width * scene->camera.height;
+        CudaStats cuda_stats;
+        RenderOutput out;
+        {
+            nb::gil_scoped_release release;
+            auto cb = [&](int done, int total) -> bool {
+                if (progress.is_none()) return true;
+                nb::gil_scoped_acquire acquire;
+                // 64-bit: a 64 x 64 render at 10^6 spp counts 4.1e9 samples (an int wrapped, issue 11).
+                nb::object r = progress(int64_t(done) * int64_t(pixels), int64_t(total) * int64_t(pixels));
+                return r.is_none() || nb::cast<bool>(r);
+            };
+            const AdaptiveSchedule sched =
+                adaptive_schedule(rs.backend.adaptive_threshold, rs.backend.adaptive_min_spp, spp);
+            if (gpu) out = gpu->render(*scene, opt, spp, rs.seed, cb, &cuda_stats, rs.backend.count_queries, sched,
+                                       first_pass);
+            else out = cpu->render(*scene, opt, spp, rs.seed, rs.threads, cb, sched, first_pass);
+        }
+        return output(out, cuda_stats);
+    }
+
+    // A new camera pose and field of view (the film's size stays; a different one is an error).
+    void set_camera(nb::dict cam) {
+        const CameraInput c = camera_input(cam);
+        if (c.width != scene->camera.width || c.height != scene->camera.height)
+            throw std::invalid_argument("camera: a session's film is " + std::to_string(scene->camera.width) + "x" +
+                                        std::to_string(scene->camera.height) + ", not " + std::to_string(c.width) +
+                                        "x" + std::to_string(c.height) + " (start another session)");
+        scene->camera = c;
+    }
+
+    nb::dict output(const RenderOutput& out, const CudaStats& cuda_stats) const {
+        const IntegratorOptions& opt = rs.integrator;
+        const bool use_cuda = bool(gpu);
+        nb::dict res;
+        const int H = out.height, W = out.width;
+        res["color"] = image_out(out.color, H, W, 3);
+        res["albedo"] = image_out(out.albedo, H, W, 3);
+        res["normal"] = image_out(out.normal, H, W, 3);
+        res["depth"] = image_out(out.depth, H, W, 1);
+        res["emission"] = image_out(out.emission, H, W, 3);
+        if (opt.type == IntegratorType::rtsss) {
+            const char* names[4] = {"specular", "diffusion", "transmission", "single_scattering"};
+            for (int k = 0; k < 4; ++k) res[names[k]] = image_out(out.component[k], H, W, 3);
+        }
+        if (!out.sample_count.empty()) res["sample_count"] = image_out(out.sample_count, H, W, 1);
+        res["spp"] = out.spp;
+        res["stopped"] = out.stopped;
+        if (out.screen_lookups > 0) {  // screen-space diffusion (screen_space.h)
+            nb::dict sc;
+            sc["screen_lookups"] = out.screen_lookups;
+            sc["screen_fallbacks"] = out.screen_fallbacks;
+            res["screen"] = sc;
+        }
+        if (use_cuda) {
+            nb::dict c;
+            c["device"] = cuda_stats.device;
+            c["build_ms"] = cuda_stats.build_ms;
+            c["upload_ms"] = cuda_stats.upload_ms;
+            c["first_frame_ms"] = cuda_stats.first_frame_ms;
+            c["mean_frame_ms"] = cuda_stats.mean_frame_ms;
+            c["min_frame_ms"] = cuda_stats.min_frame_ms;
+            if (uses_screen_kernel(opt)) {
+                c["mean_screen_pass_ms"] = cuda_stats.mean_screen_pass_ms;
+                c["min_screen_pass_ms"] = cuda_stats.min_screen_pass_ms;
+            }
+            c["adaptive_checks"] = cuda_stats.adaptive_checks;
+            c["device_bytes"] = cuda_stats.device_bytes;
+            c["scene_bytes"] = cuda_stats.scene_bytes;
+            c["bvh_nodes"] = cuda_stats.bvh_nodes;
+            c["kernel_registers"] = cuda_stats.kernel_registers;
+            c["kernel_local_bytes"] = cuda_stats.kernel_local_bytes;
+            c["rays_closest"] = cuda_stats.rays_closest;
+            c["rays_shadow"] = cuda_stats.rays_shadow;
+            c["rays_all"] = cuda_stats.rays_all;
+            res["cuda"] = c;
+        }
+        return res;
+    }
+};
+
+nb::dict render(nb::dict core, nb::dict opts, nb::object progress) {
+    Session session(core, opts);
+    return session.render(progress, -1, -1);
 }
 
 }  // namespace
@@ -506,6 +542,11 @@ void bind_render(nb::module_& m) {
           nb::arg("seed"), "Tracing throughput of the renderer's tracer against a bare Embree loop (one thread).");
     m.def("render", &render, nb::arg("core"), nb::arg("options"), nb::arg("progress").none() = nb::none(),
           "Renders a core scene (docs/core-scene.md) with options (rtsss.options.check_options).");
+    nb::class_<Session>(m, "Session", "A core scene prepared once for repeated renders with fixed options.")
+        .def(nb::init<nb::dict, nb::dict>(), nb::arg("core"), nb::arg("options"))
+        .def("render", &Session::render, nb::arg("progress").none() = nb::none(), nb::arg("spp") = -1,
+             nb::arg("first_pass") = -1, "spp passes from first_pass on; render()'s output dict.")
+        .def("set_camera", &Session::set_camera, nb::arg("camera"), "A new camera (a core scene's camera dict).");
 }
 
 }  // namespace rtsss::py

@@ -186,15 +186,32 @@ RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const I
 
 }  // namespace
 
+struct CpuScene::Impl {
+    std::unique_ptr<Bvh> bvh;  // tracer bvh
+    std::unique_ptr<EmbreeTracer> embree;
+};
+
+CpuScene::CpuScene(const SceneData& scene, CpuTracer tracer) : impl_(new Impl) {
+    if (tracer == CpuTracer::bvh) impl_->bvh = std::make_unique<Bvh>(scene.positions, scene.indices, 4, scene.bvh_builder);
+    else impl_->embree = std::make_unique<EmbreeTracer>(scene.positions, scene.indices, scene.mesh_first_vertex,
+                                                         scene.mesh_first_triangle);
+}
+
+CpuScene::~CpuScene() = default;
+
+RenderOutput CpuScene::render(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                              int threads, const std::function<bool(int, int)>& progress,
+                              const AdaptiveSchedule& sched, int first_pass) const {
+    if (impl_->bvh)
+        return render_policy(scene, BvhTracer{impl_->bvh->view()}, options, sched, spp, seed, threads, progress,
+                             first_pass);
+    return render_policy(scene, *impl_->embree, options, sched, spp, seed, threads, progress, first_pass);
+}
+
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         int threads, const std::function<bool(int, int)>& progress, CpuTracer tracer,
                         const AdaptiveSchedule& sched, int first_pass) {
-    if (tracer == CpuTracer::bvh) {
-        const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
-        return render_policy(scene, BvhTracer{bvh.view()}, options, sched, spp, seed, threads, progress, first_pass);
-    }
-    const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
-    return render_policy(scene, embree, options, sched, spp, seed, threads, progress, first_pass);
+    return CpuScene(scene, tracer).render(scene, options, spp, seed, threads, progress, sched, first_pass);
 }
 
 }  // namespace rtsss::render

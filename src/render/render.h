@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "adaptive.h"
@@ -36,5 +37,22 @@ struct RenderOutput {
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         int threads, const std::function<bool(int, int)>& progress,
                         CpuTracer tracer = CpuTracer::embree, const AdaptiveSchedule& sched = {}, int first_pass = 0);
+
+// A scene prepared for repeated renders on the CPU, its ray tracer (Embree's BVH, or ours) built once: a
+// viewer's session (rtsss.Session), which renders a few passes per frame and accumulates them. render()
+// takes the scene it was built from (its camera may have moved since: the geometry may not change) and
+// renders as render_cpu does.
+class CpuScene {
+public:
+    CpuScene(const SceneData& scene, CpuTracer tracer);
+    ~CpuScene();
+    RenderOutput render(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed, int threads,
+                        const std::function<bool(int, int)>& progress, const AdaptiveSchedule& sched = {},
+                        int first_pass = 0) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace rtsss::render

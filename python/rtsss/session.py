@@ -1,0 +1,98 @@
+"""Progressive rendering for a viewer's loop: ``rtsss.Session`` keeps one scene prepared (its ray tracer, or
+its copy on the GPU, built once) and renders a few passes per call, accumulating them while the camera stays
+still (temporal accumulation) and starting over when it moves (docs/renderer.md, "Sessions").
+
+    session = rtsss.Session(scene, passes_per_frame=1, device="cuda", diffusion_lookup="hybrid")
+    while viewing:
+        result = session.frame()          # the image of every pass so far
+        show(result.image)
+        if camera_moved:
+            session.set_camera(position, look_at)
+
+Frame k renders the passes [n, n + passes) of the scene's random streams (n the passes so far), so after any
+number of frames the image is the one ``rtsss.render`` gives for that many passes, to float rounding of the
+running mean. The options are fixed for the session's life; adaptive sampling, whose stopping rule belongs
+to one render, is refused.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+
+import numpy as np
+
+from .rendering import RenderResult, _stats, check_memory, render_options
+
+_SUMMED = ("color", "albedo", "normal", "depth", "emission", "specular", "diffusion", "transmission",
+           "single_scattering")
+
+
+class Session:
+    """One scene, fixed options, frames that accumulate (the module docstring)."""
+
+    def __init__(self, scene, *, passes_per_frame: int = 1, integrator: str | None = None, seed: int = 0,
+                 threads: int = 0, **options):
+        from . import _core
+
+        if isinstance(passes_per_frame, bool) or not isinstance(passes_per_frame, int) or passes_per_frame < 1:
+            raise ValueError(f"passes_per_frame = {passes_per_frame!r}: expected an integer >= 1")
+        self._scene = copy.copy(scene)  # (set_camera replaces its camera, never the caller's)
+        self._opts = render_options(self._scene, passes_per_frame, integrator, seed, threads, options)
+        if self._opts["adaptive_threshold"] > 0:
+            raise ValueError(f"adaptive_threshold = {self._opts['adaptive_threshold']!r}: adaptive sampling "
+                             "stops pixels within one render; a Session accumulates many (use rtsss.render)")
+        core = self._scene.to_core()
+        self._film = (int(core["camera"]["width"]), int(core["camera"]["height"]))
+        check_memory(*self._film)
+        self._core = _core.Session(core, self._opts)
+        self.passes_per_frame = passes_per_frame
+        self.reset()
+
+    @property
+    def passes(self) -> int:
+        """Passes accumulated since the camera last moved."""
+        return self._passes
+
+    def reset(self):
+        """Starts the accumulation over (the next frame renders passes 0 .. passes_per_frame - 1 again)."""
+        self._passes, self._sums, self._screen, self._seconds = 0, {}, {}, 0.0
+
+    def set_camera(self, position, look_at, up=(0.0, 1.0, 0.0), fov: float | None = None):
+        """Moves the camera (Scene.set_camera's arguments; fov: the current one unless given) and resets."""
+        old = self._scene.camera or self._scene.frame()
+        self._scene.set_camera(position, look_at, up, old["fov"] if fov is None else fov)
+        cam = self._scene.camera
+        self._core.set_camera({"position": np.asarray(cam["position"], np.float32),
+                               "look_at": np.asarray(cam["look_at"], np.float32),
+                               "up": np.asarray(cam["up"], np.float32), "fov": float(cam["fov"]),
+                               "width": self._film[0], "height": self._film[1]})
+        self.reset()
+
+    def frame(self, passes: int | None = None, *, denoise: bool = False) -> RenderResult:
+        """Renders `passes` more passes (passes_per_frame by default) and returns the accumulated image:
+        ``spp`` is the passes so far, ``stats`` the last call's (GPU frame times). ``denoise=True`` adds
+        the ``denoised`` layer of the accumulated colour (rtsss.denoiser)."""
+        n = self.passes_per_frame if passes is None else passes
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise ValueError(f"passes = {n!r}: expected an integer >= 1")
+        t0 = time.perf_counter()
+        out = self._core.render(None, n, self._opts["first_pass"] + self._passes)
+        for k in _SUMMED:
+            if k in out:
+                v = np.asarray(out[k], np.float64) * n
+                self._sums[k] = v if k not in self._sums else self._sums[k] + v
+        for k, v in out.get("screen", {}).items():
+            self._screen[k] = self._screen.get(k, 0) + v
+        self._passes += n
+        self._seconds += time.perf_counter() - t0
+        aovs = {k: (v / self._passes).astype(np.float32) for k, v in self._sums.items()}
+        stats = _stats(dict(out, screen=self._screen) if self._screen else out)
+        info = {}
+        if denoise:
+            from .denoiser import denoise as run_denoiser
+            aovs["denoised"] = run_denoiser(aovs["color"], aovs["albedo"], aovs["normal"],
+                                            device=self._opts["device"], info=info)
+        return RenderResult(color=aovs["color"], aovs=aovs, spp=self._passes, seconds=self._seconds,
+                            integrator=self._opts["integrator"], device=self._opts["device"], stats=stats,
+                            seed=int(self._opts["seed"]), options=dict(self._opts), denoiser=info)

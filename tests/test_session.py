@@ -1,0 +1,57 @@
+"""rtsss.Session, progressive rendering for a viewer's loop (issue 13): frames accumulate to the image of
+one render of as many passes (bit for bit, one pass per frame), a camera move starts over at the new view,
+and bad input is one clear error. Mutation checks (each caught): with the first pass not advanced per frame,
+test_frames_accumulate_to_one_render fails; without the reset in set_camera, test_a_camera_move fails."""
+
+import numpy as np
+import pytest
+
+import rtsss
+from rtsss.scene import Scene
+
+SCENE = {"camera": {"position": [0, 0.3, 3], "look_at": [0, 0, 0]}, "film": {"width": 24, "height": 20, "spp": 4},
+         "materials": {"skin": {"type": "subsurface", "transmission_color": [0.8, 0.5, 0.4], "scale": 0.05}},
+         "shapes": [{"type": "sphere", "radius": 0.5, "material": "skin"}],
+         "lights": [{"type": "directional", "direction": [0.3, -1, -0.5], "irradiance": 2.0},
+                    {"type": "constant", "radiance": 0.2}]}
+
+
+@pytest.mark.parametrize("lookup", ["trace", "hybrid"])
+def test_frames_accumulate_to_one_render(lookup):
+    scene = Scene.from_dict(SCENE)
+    s = rtsss.Session(scene, seed=5, diffusion_lookup=lookup)
+    for k in range(1, 5):
+        r = s.frame()
+        assert r.spp == k == s.passes
+    ref = rtsss.render(scene, spp=4, seed=5, diffusion_lookup=lookup)
+    for layer in ("color", "albedo", "diffusion", "depth"):
+        assert np.array_equal(r.aovs[layer], ref.aovs[layer]), layer
+    if lookup == "hybrid":
+        assert r.stats["screen_lookups"] == ref.stats["screen_lookups"]
+    two = rtsss.Session(scene, seed=5, passes_per_frame=2, diffusion_lookup=lookup)
+    two.frame()
+    assert np.allclose(two.frame().color, ref.color, rtol=1e-5, atol=1e-6)
+
+
+def test_a_camera_move_starts_over_at_the_new_view():
+    scene = Scene.from_dict(SCENE)
+    s = rtsss.Session(scene, seed=2)
+    s.frame(3)
+    s.set_camera([1.5, 0.5, 2.5], [0, 0, 0])
+    assert s.passes == 0
+    r = s.frame(2)
+    moved = Scene.from_dict(dict(SCENE, camera={"position": [1.5, 0.5, 2.5], "look_at": [0, 0, 0]}))
+    assert np.array_equal(r.color, rtsss.render(moved, spp=2, seed=2).color)
+    assert scene.camera["position"] == (0.0, 0.3, 3.0)  # the caller's scene is not moved
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda sc: rtsss.Session(sc, passes_per_frame=0), "passes_per_frame = 0: expected an integer >= 1"),
+    (lambda sc: rtsss.Session(sc, adaptive_threshold=0.05), "adaptive_threshold = 0.05: adaptive sampling"),
+    (lambda sc: rtsss.Session(sc).frame(-1), "passes = -1: expected an integer >= 1"),
+    (lambda sc: rtsss.Session(sc).set_camera([0, 0, 3], [0, 0, 0], fov=500), "fov"),
+    (lambda sc: rtsss.Session(sc, diffusion_lookup="screne"), "diffusion_lookup = 'screne'"),
+])
+def test_bad_input_is_one_clear_error(make, message):
+    with pytest.raises(ValueError, match=message):
+        make(Scene.from_dict(SCENE))
