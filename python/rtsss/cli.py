@@ -189,7 +189,8 @@ def _add_render_parser(sub):
     render.add_argument("--settings", choices=tuple(PRESETS),
                         help="integrator settings by name (--opt wins): realtime = the real-time configuration "
                              "of bench/RESULTS.md (4 probes, 1 transmission ray, 4 scattering samples, one bounce "
-                             "with SSS at the first vertex only)")
+                             "with SSS at the first vertex only, the profile's samples answered by the screen "
+                             "where it can: diffusion_lookup=hybrid)")
     render.add_argument("--preset", choices=tuple(PRESETS), dest="old_preset", help=argparse.SUPPRESS)
     render.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
                         help="integrator option, VALUE a JSON literal (true, 4, 0.01, normal); repeatable; "
@@ -370,10 +371,12 @@ def _renderer():
 # Commands
 
 
-# Named integrator settings for `render --settings`.
+# Named integrator settings for `render --settings`. realtime's lookup: `hybrid`, the one screen-space
+# variant within 3 % of `trace` on every scene of docs/validation.md §5 (`screen` is on the head, but loses
+# 6-8 % on the default scene's thin part).
 PRESETS = {
     "realtime": {"probe_samples": 4, "transmission_samples": 1, "scattering_samples": 4, "max_depth": 1,
-                 "sss_indirect": False},
+                 "sss_indirect": False, "diffusion_lookup": "hybrid"},
 }
 
 
