@@ -77,7 +77,7 @@ def compare(base: list[dict], new: list[dict], known: dict[str, str], tolerance:
 def run_frames(path: str, log: Path | None) -> dict[str, float]:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([path, os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
     p = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_gpu.py"), "--frames-only"], env=env,
-                       capture_output=True, text=True, timeout=600)
+                       capture_output=True, text=True, timeout=int(os.environ.get("FRAME_TIMEOUT", "150")))
     if log is not None:
         log.write_text(p.stdout + p.stderr)
     frames = parse_frames(p.stdout)

@@ -86,3 +86,19 @@ def test_gpu_adaptive_sampling_follows_the_cpu_rule():
         assert np.array_equal(fixed.color[m], a.color[m]), k
     cpu = render(s, spp=64, seed=3, device="cpu", adaptive_threshold=0.05).aovs["sample_count"][..., 0]
     assert np.mean(cpu == n) > 0.9 and abs(cpu.mean() - n.mean()) < 0.05 * cpu.mean()
+
+
+@needs_gpu
+def test_gpu_session_frames_accumulate_to_one_render():
+    """rtsss.Session on the GPU keeps the scene's device copy between frames (CudaScene) and moves its camera:
+    four one-pass frames are the render of four passes (to float rounding: the GPU film sums in float)."""
+    import rtsss
+    s = small_scene(40)
+    session = rtsss.Session(s, seed=4, device="cuda", diffusion_lookup="hybrid")
+    for _ in range(4):
+        r = session.frame()
+    ref = render(s, spp=4, seed=4, device="cuda", diffusion_lookup="hybrid")
+    assert r.spp == 4 and np.allclose(r.color, ref.color, rtol=1e-4, atol=1e-5)
+    cam = s.camera or s.frame()
+    session.set_camera([p + 0.05 for p in cam["position"]], cam["look_at"])
+    assert session.frame().spp == 1
