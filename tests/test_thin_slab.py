@@ -43,6 +43,17 @@ def test_kappa_limits():
         assert abs(float(rb) - 1.0) < 0.02 and float(tb) < 0.01
 
 
+def test_no_slab_reflects_more_than_the_half_space():
+    # R_ms grows with thickness (medium below only adds light), so kappa_R <= 1 for every albedo, g, ior,
+    # thickness and entry; the table's Monte Carlo noise read up to 1.013 before kappa_R was capped.
+    a = np.linspace(0.3, 0.999, 24)
+    tau = np.geomspace(0.5, 1e4, 40)
+    A, T = np.meshgrid(a, tau)
+    for n, g, mu in [(1.0, 0.0, 0.0), (1.4, 0.0, 0.0), (1.4, 0.8, 0.9), (1.33, -0.3, 0.7)]:
+        r, _ = lib.thin_slab_kappa(A.ravel(), g, T.ravel(), n, mu=mu)
+        assert np.max(r) <= 1.0, (n, g, mu, float(np.max(r)))
+
+
 def test_kappa_rejects_bad_input():
     with pytest.raises(ValueError, match="tau"):
         lib.thin_slab_kappa(0.9, 0.0, -1.0, 1.4)

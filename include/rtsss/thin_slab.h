@@ -141,7 +141,9 @@ RTSSS_FN ThinSlabKappa thin_slab_kappa(const ThinSlabTable& t, float alpha, floa
             out[1] += wn * wu * kt;
         }
     }
-    k.R = fmaxf(out[0], 0.f);
+    // A slab reflects at most what the half-space does (adding medium below only adds light): the table's
+    // Monte Carlo noise put kappa_R up to 1.013 at 10-300 mfp, 0.16 % too much blue on a 1 m slab.
+    k.R = fminf(fmaxf(out[0], 0.f), 1.f);
     k.T = fmaxf(out[1], 0.f);
     return k;
 }
