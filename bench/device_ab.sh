@@ -19,7 +19,7 @@ timeout ${TEST_TIMEOUT:-200} python3 -m pytest -q -p no:cacheprovider tests/test
 # Both builds' frames, alternately; the ratio of every configuration, unexplained slowdowns > 3 % flagged.
 python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-2} --logs $OUT || true
 # The split of HEAD's cost by its switches (RTSSS_BENCH_OPTIONS: extra render options for the frames).
-RTSSS_BENCH_OPTIONS='{"thin_slab": false}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_thinslab_off.log 2>&1 || true
+[ -n "$SKIP_SPLIT" ] || RTSSS_BENCH_OPTIONS='{"thin_slab": false}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_thinslab_off.log 2>&1 || true
 [ -n "$SKIP_DIELECTRIC" ] || RTSSS_BENCH_OPTIONS='{"interface": "dielectric"}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_dielectric.log 2>&1 || true
 grep -H "frame_ms |\|local_bytes" $OUT/frames_*.log | grep -v min_ms
 [ -n "$SKIP_MITSUBA" ] && exit 0

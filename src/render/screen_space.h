@@ -157,81 +157,54 @@ RTSSS_HD inline ScreenLookup screen_lookup(const SceneView& s, const ScreenTexel
     return L;
 }
 
-// The traced answer for the disk sample X (hybrid's fallback): the camera ray through X within the probe
-// ball, every hit on the material an exit vertex weighted as a screen hit would be (so the two answers
-// estimate the same integral), thin-slab weighted as the probes are; far_only: its far-side hits alone.
-template <class Tracer, class Policy, class Emit>
-RTSSS_HD void screen_fallback(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const ProbeFrame& f,
-                              const DiffusionProfile& prof, Vec3 X, float r, bool thin_slab, bool skip_far_side,
-                              bool far_only, Spectrum kR, Spectrum kT, Spectrum w, const Emit& emit) {
-    const SceneView& s = it.s;
-    const Vec3 dir = normalize(X - s.cam_pos);
-    // The chord of the ray within the ball |x - p| <= r_max.
-    const Vec3 oc = s.cam_pos - sh.p;
-    const float b = dot(oc, dir), c = length_squared(oc) - f.r_max * f.r_max;
+// The camera ray through the disk point X, as the chord (origin o, direction d, length t) of the probe
+// ball around p (radius r_max) it crosses: what hybrid traces for a sample the screen cannot answer. Its
+// hits are weighted as screen hits (screen_hit_weight, with this d), so both answers estimate one
+// integral; false when the ray misses the ball.
+RTSSS_HD inline bool camera_chord(const SceneView& s, Vec3 p, float r_max, Vec3 X, Vec3& o, Vec3& d, float& t) {
+    d = normalize(X - s.cam_pos);
+    const Vec3 oc = s.cam_pos - p;
+    const float b = dot(oc, d), c = length_squared(oc) - r_max * r_max;
     const float disc = b * b - c;
-    if (!(disc > 0.f)) return;
+    if (!(disc > 0.f)) return false;
     const float h = sqrtf(disc);
     const float t0 = fmaxf(-b - h, 0.f), t1 = -b + h;
-    if (!(t1 > t0)) return;
-    const Vec3 o = s.cam_pos + t0 * dir;
-    Hit hits[kMaxProbeHits];
-    const int n_hits = it.tr.intersect_all(o, dir, 0.f, t1 - t0, hits, kMaxProbeHits);
-    float tl = 0.f;
-    for (int j = 0; j < n_hits; ++j) {
-        const Hit& hh = hits[j];
-        if (hh.t <= tl) continue;  // the same surface again (a shared edge)
-        tl = past_hit(o, dir, hh.t);
-        if (s.tri_material[hh.tri] != sh.material) continue;
-        const ExitVertex e = exit_at(s, hh);
-        const bool far_side = dot(e.ng, sh.ng) < 0.f;
-        if ((skip_far_side && far_side) || (far_only && !far_side)) continue;
-        const bool far = thin_slab && far_side;
-        Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, X, r, dir, e.q, e.ng,
-                                        profile_distance(sh.p, sh.ng, e.q, far));
-        pw = pw * (!thin_slab ? Spectrum(1.f) : far_side ? kT : kR);
-        if (is_black(pw)) continue;
-        emit(make_exit(e.q, e.ng, e.ns, pw * w, kDiffusion));
-    }
+    if (!(t1 > t0)) return false;
+    o = s.cam_pos + t0 * d;
+    t = t1 - t0;
+    return true;
 }
 
-// The profile's disk samples at a camera-visible shading point, answered by the screen (file comment):
-// each accepted one an exit vertex lit by its texel's cached irradiance (emit_lit(exit, E)), each rejected
-// one dropped (`screen`) or traced (`hybrid`, screen_fallback, exits to `emit`). w: the exit weight over the
-// sample count.
-template <class Tracer, class Policy, class Emit, class EmitLit>
-RTSSS_HD void screen_probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const DiffusionProfile& prof,
-                                 Vec3 wo, bool thin_slab, bool skip_far_side, Spectrum kR, Spectrum kT, Spectrum w,
-                                 Sampler& rng, PixelSample& out, const Emit& emit, const EmitLit& emit_lit) {
+// One disk sample pr of shading point sh, asked of the screen (the file comment). Accepted: an exit vertex
+// at its texel, lit by the texel's cached irradiance (emit_lit(exit, E)). Returns whether the camera ray
+// through the sample must be traced (camera_chord; probe_exits traces it): `hybrid` for a rejected sample,
+// and, with trace_far (a thin part), for an accepted one too, then for its far-side hits alone (far_only).
+// `screen` drops rejected samples. The counts: out.screen_lookups, out.screen_fallbacks (rejected).
+template <class Tracer, class Policy, class EmitLit>
+RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const ProbeFrame& f,
+                            const DiffusionProfile& prof, const ProbeRay& pr, bool thin_slab, bool skip_far_side,
+                            bool trace_far, Spectrum kR, Spectrum kT, Spectrum w, PixelSample& out,
+                            const EmitLit& emit_lit, bool& far_only) {
     const SceneView& s = it.s;
-    const IntegratorOptions& opt = it.opt;
-    const ProbeFrame f = screen_frame(opt.screen_kernel, sh.p, sh.ng, wo, prof);
-    const bool hybrid = opt.diffusion_lookup == DiffusionLookup::hybrid;
-    // A thin part's far side is out of the screen's sight: hybrid traces it.
-    const bool trace_far = hybrid && thin_slab && !is_black(kT);
-    for (int i = 0; i < opt.probe_samples; ++i) {
-        const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
-        const ProbeRay pr = sample_probe(f, prof, u0, u1, u2, u3);
-        ++out.screen_lookups;
-        const ScreenLookup L = screen_lookup(s, it.screen, sh.p, f.r_max, sh.object, sh.material, pr.disk_point);
-        if (!L.accepted || trace_far) {
-            if (!L.accepted) ++out.screen_fallbacks;
-            if (hybrid)
-                screen_fallback(it, sh, f, prof, pr.disk_point, pr.r, thin_slab, skip_far_side, L.accepted, kR, kT,
-                                w, emit);
-            if (!L.accepted) continue;
-        }
-        const ScreenTexel& t = it.screen[L.texel];
-        const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
-        if ((skip_far_side || trace_far) && far_side) continue;  // (trace_far: the traced ray took it)
+    ++out.screen_lookups;
+    const ScreenLookup L = screen_lookup(s, it.screen, sh.p, f.r_max, sh.object, sh.material, pr.disk_point);
+    if (!L.accepted) {
+        ++out.screen_fallbacks;
+        return it.opt.diffusion_lookup == DiffusionLookup::hybrid;
+    }
+    const ScreenTexel& t = it.screen[L.texel];
+    const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
+    // (trace_far: the traced ray takes the far side, this one included)
+    if (!((skip_far_side || trace_far) && far_side)) {
         const bool far = thin_slab && far_side;
         const Vec3 dir = normalize(pr.disk_point - s.cam_pos);
         Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, dir, L.q, t.ng,
                                         profile_distance(sh.p, sh.ng, L.q, far));
         pw = pw * (!thin_slab ? Spectrum(1.f) : far_side ? kT : kR);
-        if (is_black(pw)) continue;
-        emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);
+        if (!is_black(pw)) emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);
     }
+    far_only = true;
+    return trace_far;
 }
 
 }  // namespace rtsss::render

@@ -49,17 +49,18 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
     const SceneView& s = it.s;
     const IntegratorOptions& opt = it.opt;
     const float inv = 1.f / float(opt.probe_samples);
-    const ProbeFrame pf = make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
+    const bool on_screen = Policy::screen && screen;
+    // The disk the samples are drawn on: the probe kernel's, or the screen kernel's (screen_space.h).
+    const ProbeFrame pf = on_screen ? screen_frame(opt.screen_kernel, sh.p, sh.ng, wo, prof)
+                                    : make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
     const bool thin_slab = opt.thin_slab && !it.rtxcr_first_hit();
     const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip ||
                                               (opt.far_side_hits == FarSide::automatic &&
                                                (opt.transmission || opt.single_scattering)));
     Spectrum kR(1.f), kT(0.f);
     if (thin_slab) thin_slab_weights(it, sh, k, thin, entry_mu, kR, kT);
-    if (Policy::screen && screen) {
-        screen_probe_exits(it, sh, prof, wo, thin_slab, skip_far_side, kR, kT, w_out * inv, rng, out, emit, emit_lit);
-        return;
-    }
+    // hybrid traces a thin part's far side, out of the screen's sight.
+    const bool trace_far = on_screen && opt.diffusion_lookup == DiffusionLookup::hybrid && thin_slab && !is_black(kT);
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -69,15 +70,23 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             f = make_probe_frame(rng.next() < 0.5f ? ProbeKernel::normal : ProbeKernel::camera_facing, sh.p, sh.ng,
                                  wo, prof);
         const ProbeRay pr = sample_probe(f, prof, u0, u1, u2, u3);
-        // All surfaces along the probe chord in one query, nearest first.
+        Vec3 ro = pr.origin, rd = pr.dir;
+        float rt = pr.t_max;
+        bool far_only = false;
+        if (on_screen) {  // the screen answers, or names the camera ray through the sample to trace
+            if (!screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, kR, kT, w_out * inv, out,
+                               emit_lit, far_only) ||
+                !camera_chord(s, sh.p, f.r_max, pr.disk_point, ro, rd, rt))
+                continue;
+        }
+        // All surfaces along the chord in one query, nearest first.
         Hit hits[kMaxProbeHits];
-        const int n_hits = it.tr.intersect_all(pr.origin, pr.dir, 0.f, pr.t_max, hits,
-                                               it.rtxcr_first_hit() ? 1 : kMaxProbeHits);
+        const int n_hits = it.tr.intersect_all(ro, rd, 0.f, rt, hits, it.rtxcr_first_hit() ? 1 : kMaxProbeHits);
         float t0 = 0.f;
         for (int j = 0; j < n_hits; ++j) {
             const Hit& h = hits[j];
             if (h.t <= t0) continue;  // the same surface again (a shared edge)
-            t0 = past_hit(pr.origin, pr.dir, h.t);
+            t0 = past_hit(ro, rd, h.t);
             if (it.rtxcr_first_hit()) {  // first hit only, rejected on another mesh part
                 if (s.tri_object[h.tri] == sh.object && s.tri_material[h.tri] == sh.material) {
                     const ExitVertex e = exit_at(s, h);
@@ -91,9 +100,13 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             if (s.tri_material[h.tri] != sh.material) continue;  // any surface of the same material
             const ExitVertex e = exit_at(s, h);
             const bool far_side = dot(e.ng, sh.ng) < 0.f;
-            if (skip_far_side && far_side) continue;
+            if ((skip_far_side && far_side) || (far_only && !far_side)) continue;
             Spectrum pw;
-            if (!thin_slab) pw = probe_hit_weight(f, prof, e.q, e.ng);
+            if (on_screen)  // the camera ray: weighted as a screen hit (screen_space.h)
+                pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, rd, e.q, e.ng,
+                                       profile_distance(sh.p, sh.ng, e.q, thin_slab && far_side)) *
+                     (!thin_slab ? Spectrum(1.f) : far_side ? kT : kR);
+            else if (!thin_slab) pw = probe_hit_weight(f, prof, e.q, e.ng);
             else if (far_side) pw = kT * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
             else pw = kR * probe_hit_weight(f, prof, e.q, e.ng);
             if (is_black(pw)) continue;

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# bench/nvcc_check.sh [TREE] - without a GPU: compiles TREE's CUDA backend (default: this tree) for sm_90 as
+# the build does (C++17, fast math, 128 registers) and prints every kernel's registers and stack (spill) per
+# thread from ptxas, the first sign of a slowdown that a device run then measures (bench/RESULTS.md).
+# Needs an nvcc: on PATH, or $NVCC (the pip wheels nvidia-cuda-nvcc, -runtime, -cccl, -crt and nvidia-nvvm
+# 13.x unpacked into one folder give one: nvidia/cu13/bin/nvcc).
+set -euo pipefail
+TREE="${1:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}"
+NVCC="${NVCC:-$(command -v nvcc || true)}"
+[ -n "$NVCC" ] || { echo "no nvcc (set NVCC)"; exit 2; }
+"$NVCC" -c "$TREE/src/cuda/render_cuda.cu" -o /tmp/nvcc_check.o -std=c++17 --expt-relaxed-constexpr \
+  --use_fast_math -maxrregcount=128 -arch=sm_90 -I"$TREE/include" -I"$TREE/src" -Xptxas -v 2>&1 |
+  awk '/Compiling entry function/ { match($0, /render_pass[A-Za-z0-9_]*|screen_pass[A-Za-z0-9_]*|count_pass[A-Za-z0-9_]*/);
+                                    k = substr($0, RSTART, RLENGTH) }
+       /Used [0-9]+ registers/ && k != "" { match($0, /Used [0-9]+ registers/); r = substr($0, RSTART + 5, RLENGTH - 15);
+                                    s = "0"; if (match($0, /[0-9]+ bytes cumulative stack/)) s = substr($0, RSTART, RLENGTH - 23);
+                                    printf "%-72s %4s registers %6s bytes stack\n", k, r, s; k = "" }' |
+  sed -E "s/^(screen_pass[A-Za-z0-9_]*)CountingTracer[A-Za-z0-9_]*/\1 (counted)/; s/INS0_6MethodILb([01])ELb([01])EE[A-Za-z0-9_]*/<Method<\1,\2>>/; s/INS0_10(RandomWalk|RtxcrStudy)E[A-Za-z0-9_]*/<\1>/"
