@@ -3,7 +3,7 @@
 # landed commit (unpacked in .baseline) built with CUDA side by side, the GPU tests, both timed
 # alternately (bench_gpu.py --frames-only), then bench/speed_vs_mitsuba.py (SKIP_MITSUBA=1 skips it; ROUNDS=1 times each build once, SKIP_DIELECTRIC=1 skips the dielectric split). Carry: .dev (devdeb.tar.xz:
 # the Debian Embree/TBB packages unpacked and xz-packed; mitsuba-wheels/: cp312 mitsuba + drjit
-# stripped by bench/strip_mitsuba_wheel.py), .whl, .devassets, .baseline (bench/RESULTS.md run 11).
+# stripped by bench/strip_mitsuba_wheel.py), .whl, .devassets, .baseline (the landed commit of bench/LANDED, unpacked: git archive $(cut -c1-7 bench/LANDED) | tar -x -C .baseline).
 set -eo pipefail; R=$PWD; S=/tmp/rtsss-site; L=/tmp/rtlib; B=/tmp/rtsss-base; mkdir -p $S $L $B
 python3 -c "import tarfile; tarfile.open('.dev/devdeb.tar.xz').extractall('.', filter='tar')"
 D=$R/.devdeb/root; export RTSSS_ASSETS=$R/.devassets
