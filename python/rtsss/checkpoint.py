@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 from pathlib import Path
 
 import numpy as np
@@ -67,7 +68,9 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
                         **kwargs):
     """rtsss.render in chunks of `every` passes with a checkpoint after each (module docstring); returns the
     RenderResult of all the passes done (stopped=True if the render was stopped before spp)."""
-    from .rendering import CoreScene, RenderResult, render, render_options
+    from . import _core
+    from .rendering import (CoreScene, RenderResult, _stats, _stop_on_interrupt, _warn_blind_delta_lights,
+                            check_memory, render_options)
     if kwargs.get("denoise") or kwargs.get("time_limit"):
         raise ValueError("--checkpoint: --denoise and --time-limit are not checkpointed yet (denoise the output "
                          "afterwards, or render without --checkpoint)")
@@ -96,20 +99,29 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     stats = {}
     stopped = False
     pixels = int(cam["width"]) * int(cam["height"])   # the core's progress counts pixel samples
+    session = None
+    if done < total:   # the scene prepared once for every chunk, with render's checks
+        check_memory(int(cam["width"]), int(cam["height"]))
+        _warn_blind_delta_lights(prepared.to_core(), opts)
+        session = _core.Session(prepared.to_core(), opts)
     while done < total:
         n = min(every, total - done)
         chunk = None if progress is None else (lambda d, t, base=done: progress(base * pixels + d, total * pixels))
-        r = render(prepared, spp=n, progress=chunk, **{**kwargs, "first_pass": done})
-        seconds += r.seconds
-        if r.spp == n:   # whole chunks only, so that the chunks of a resumed render are those of an uninterrupted one
-            for name, a in r.aovs.items():
-                part = a.astype(np.float64) * r.spp
-                sums[name] = part if name not in sums else sums[name] + part
-            done += r.spp
+        t0 = time.perf_counter()
+        with _stop_on_interrupt(chunk) as callback:
+            out = session.render(callback, n, done)
+        seconds += time.perf_counter() - t0
+        passes = int(out["spp"])
+        if passes == n:   # whole chunks only, so that the chunks of a resumed render are those of an uninterrupted one
+            for name, a in out.items():
+                if isinstance(a, np.ndarray):
+                    part = a.astype(np.float64) * passes
+                    sums[name] = part if name not in sums else sums[name] + part
+            done += passes
             _save(path, done, sums, ident, {"seconds": seconds})
-        stats = r.stats
+        stats = _stats(out)
         # Stopped in the chunk, or asked to stop at its end (a one-pass chunk always ends complete):
-        if r.stopped or (progress is not None and done < total and progress(done * pixels, total * pixels) is False):
+        if out["stopped"] or (progress is not None and done < total and progress(done * pixels, total * pixels) is False):
             stopped = True
             break
     if done == 0:

@@ -44,10 +44,29 @@ def _ray():
     return ray
 
 
+# The scene this worker process prepared last, for the next batch of the same job: Ray runs a worker's tasks in
+# one process, so the batches after its first skip the scene's preparation (its tracer, or its GPU copy).
+_PREPARED: dict = {}
+
+
+def _session(scene_key: str, scene, count: int, first: int, kwargs: dict, camera):
+    """(options, rtsss._core.Session) of this batch's scene and options, prepared once per worker."""
+    from . import _core
+    from .rendering import render_options
+    kw = dict(kwargs)
+    opts = render_options(scene, count, kw.pop("integrator", None), kw.pop("seed", 0), kw.pop("threads", 0), kw)
+    key = (scene_key, json.dumps(camera, sort_keys=True, default=str),
+           json.dumps({k: v for k, v in opts.items() if k not in ("spp", "first_pass")}, sort_keys=True, default=str))
+    if key not in _PREPARED:
+        _PREPARED.clear()
+        _PREPARED[key] = (opts, _core.Session(scene.to_core(), opts))
+    return _PREPARED[key]
+
+
 def render_batch(core, scene_spp, integrator_options, k: int, n: int, total_spp: int, kwargs: dict,
-                 camera=None, job: int = 0):
-    """Batch k of n of job `job`, in a worker (camera: the job's core camera, else the scene's):
-    (job, k, its layers, its passes, its seconds, its device)."""
+                 camera=None, job: int = 0, scene_key: str = ""):
+    """Batch k of n of job `job`, in a worker (camera: the job's core camera, else the scene's; scene_key: the
+    core's fingerprint): (job, k, its layers, its passes, its seconds, its device)."""
     from .batches import batch_range
     from .rendering import CoreScene, render
     fault = os.environ.get(FAULT_ENV)
@@ -58,8 +77,11 @@ def render_batch(core, scene_spp, integrator_options, k: int, n: int, total_spp:
         os.unlink(marker)
         render(scene, spp=max(1, count // 2), **{**kwargs, "first_pass": first})
         os._exit(1)
-    r = render(scene, spp=count, **{**kwargs, "first_pass": first})
-    return job, k, r.aovs, int(r.spp), float(r.seconds), r.device
+    t0 = time.perf_counter()
+    opts, session = _session(scene_key, scene, count, first, kwargs, camera)
+    out = session.render(None, count, first)
+    layers = {name: v for name, v in out.items() if isinstance(v, np.ndarray)}
+    return job, k, layers, int(out["spp"]), time.perf_counter() - t0, opts["device"]
 
 
 def farm(scene, spp: int, batches: int, **kwargs):
@@ -133,8 +155,9 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     _check_cluster(ray, resources)
     task = ray.remote(max_retries=retries, **resources)(render_batch)
     core_ref = ray.put(core)
+    scene_key = fingerprint(core)
     pending = [task.remote(core_ref, getattr(scene, "spp", 16), integ_opts, k, batches, spp, job_kw[j],
-                           jobs[j].get("camera"), j)
+                           jobs[j].get("camera"), j, scene_key)
                for j in range(len(jobs)) for k in range(batches)]
     results, t0, total = {}, time.perf_counter(), len(pending)
     pixels = int(core["camera"]["width"]) * int(core["camera"]["height"])
