@@ -43,15 +43,19 @@ def test_kappa_limits():
         assert abs(float(rb) - 1.0) < 0.02 and float(tb) < 0.01
 
 
-def test_no_slab_reflects_more_than_the_half_space():
-    # R_ms grows with thickness (medium below only adds light), so kappa_R <= 1 for every albedo, g, ior,
-    # thickness and entry; the table's Monte Carlo noise read up to 1.013 before kappa_R was capped.
+def test_no_slab_reflects_more_than_the_half_space_without_an_interface():
+    # Without an interface (ior 1) R_ms grows with thickness (medium below only adds light), so kappa_R <= 1
+    # for every albedo, g, thickness and entry; the table's Monte Carlo noise read up to 1.07 before it was
+    # capped there. Behind an interface the back face reflects light in, and kappa_R may exceed 1: the cap
+    # must leave that alone (at ior 1.4, g 0.8 it reaches about 2 at a few mfp).
     a = np.linspace(0.3, 0.999, 24)
     tau = np.geomspace(0.5, 1e4, 40)
     A, T = np.meshgrid(a, tau)
-    for n, g, mu in [(1.0, 0.0, 0.0), (1.4, 0.0, 0.0), (1.4, 0.8, 0.9), (1.33, -0.3, 0.7)]:
-        r, _ = lib.thin_slab_kappa(A.ravel(), g, T.ravel(), n, mu=mu)
-        assert np.max(r) <= 1.0, (n, g, mu, float(np.max(r)))
+    for g, mu in [(0.0, 0.0), (0.8, 0.9), (-0.3, 0.7)]:
+        r, _ = lib.thin_slab_kappa(A.ravel(), g, T.ravel(), 1.0, mu=mu)
+        assert np.max(r) <= 1.0, (g, mu, float(np.max(r)))
+    r, _ = lib.thin_slab_kappa(A.ravel(), 0.8, T.ravel(), 1.4)
+    assert np.max(r) > 1.5
 
 
 def test_kappa_rejects_bad_input():

@@ -141,9 +141,12 @@ RTSSS_FN ThinSlabKappa thin_slab_kappa(const ThinSlabTable& t, float alpha, floa
             out[1] += wn * wu * kt;
         }
     }
-    // A slab reflects at most what the half-space does (adding medium below only adds light): the table's
-    // Monte Carlo noise put kappa_R up to 1.013 at 10-300 mfp, 0.16 % too much blue on a 1 m slab.
-    k.R = fminf(fmaxf(out[0], 0.f), 1.f);
+    // Without an interface (ior 1, mu_c 0) a slab reflects at most what the half-space does (medium added
+    // below only adds light), so kappa_R <= 1; the table's Monte Carlo noise read up to 1.07 there (+0.16 %
+    // blue on a 1 m slab). Behind an interface it may exceed 1, and does: the back face reflects light in
+    // (kappa_R reaches 2 at ior 1.4, g 0.8, a few mfp), so it is left as the table has it.
+    k.R = fmaxf(out[0], 0.f);
+    if (t.mu_c == 0.f) k.R = fminf(k.R, 1.f);
     k.T = fmaxf(out[1], 0.f);
     return k;
 }
