@@ -76,6 +76,13 @@ def compare(base: list[dict], new: list[dict], known: dict[str, str], tolerance:
 
 def run_frames(path: str, log: Path | None) -> dict[str, float]:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([path, os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+    # The build must be the one in the path's first folder: a failed baseline build would otherwise fall
+    # through to the next folder's rtsss and time the new build against itself.
+    first = os.path.realpath(path.split(os.pathsep)[0])
+    where = subprocess.run([sys.executable, "-c", "import rtsss; print(rtsss.__file__)"], env=env,
+                           capture_output=True, text=True).stdout.strip()
+    if not os.path.realpath(where).startswith(first + os.sep):
+        raise SystemExit(f"frame_ab: no rtsss build in {first} (python imports {where or 'none'}): its build failed?")
     p = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_gpu.py"), "--frames-only"], env=env,
                        capture_output=True, text=True, timeout=int(os.environ.get("FRAME_TIMEOUT", "150")))
     if log is not None:

@@ -9,7 +9,9 @@ TREE="${1:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}"
 NVCC="${NVCC:-$(command -v nvcc || true)}"
 [ -n "$NVCC" ] || { echo "no nvcc (set NVCC)"; exit 2; }
 "$NVCC" -c "$TREE/src/cuda/render_cuda.cu" -o /tmp/nvcc_check.o -std=c++17 --expt-relaxed-constexpr \
-  --use_fast_math -maxrregcount=128 -arch=sm_90 -I"$TREE/include" -I"$TREE/src" -Xptxas -v 2>&1 |
+  --use_fast_math -maxrregcount=128 -arch=sm_90 -I"$TREE/include" -I"$TREE/src" -Xptxas -v > /tmp/nvcc_check.log 2>&1 ||
+  { grep -m 20 -i "error" /tmp/nvcc_check.log; echo "nvcc failed (/tmp/nvcc_check.log)"; exit 1; }
+cat /tmp/nvcc_check.log |
   awk '/Compiling entry function/ { match($0, /render_pass[A-Za-z0-9_]*|screen_pass[A-Za-z0-9_]*|count_pass[A-Za-z0-9_]*/);
                                     k = substr($0, RSTART, RLENGTH) }
        /Used [0-9]+ registers/ && k != "" { match($0, /Used [0-9]+ registers/); r = substr($0, RSTART + 5, RLENGTH - 15);

@@ -56,3 +56,9 @@ def test_a_named_slowdown_and_noise_within_the_tolerance_pass():
 def test_the_landed_commit_is_recorded():
     ref = (ROOT / "bench" / "LANDED").read_text().split()[0]
     assert len(ref) >= 7 and all(c in "0123456789abcdef" for c in ref)
+
+
+def test_a_baseline_folder_without_a_build_is_refused(tmp_path):
+    import pytest
+    with pytest.raises(SystemExit, match="no rtsss build in"):
+        frame_ab.run_frames(f"{tmp_path}{__import__('os').pathsep}/nonexistent", None)

@@ -55,3 +55,18 @@ def test_a_camera_move_starts_over_at_the_new_view():
 def test_bad_input_is_one_clear_error(make, message):
     with pytest.raises(ValueError, match=message):
         make(Scene.from_dict(SCENE))
+
+
+def test_the_core_session_checks_what_it_is_given():
+    from rtsss import _core
+    from rtsss.rendering import render_options
+    scene = Scene.from_dict(SCENE)
+    core = scene.to_core()
+    s = _core.Session(core, render_options(scene, 1, None, 0, 0, {}))
+    bad = dict(core["camera"], fov=500.0)
+    with pytest.raises(ValueError, match="camera.fov: must be in"):
+        s.set_camera(bad)
+    with pytest.raises(ValueError, match="a session's film is 24x20"):
+        s.set_camera(dict(core["camera"], width=32))
+    with pytest.raises(ValueError, match="spp = 0 is out of range"):
+        s.render(None, 0, 0)

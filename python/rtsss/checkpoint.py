@@ -101,7 +101,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     pixels = int(cam["width"]) * int(cam["height"])   # the core's progress counts pixel samples
     session = None
     if done < total:   # the scene prepared once for every chunk, with render's checks
-        check_memory(int(cam["width"]), int(cam["height"]))
+        check_memory(int(cam["width"]), int(cam["height"]), screen=opts["diffusion_lookup"] != "trace")
         _warn_blind_delta_lights(prepared.to_core(), opts)
         session = _core.Session(prepared.to_core(), opts)
     while done < total:

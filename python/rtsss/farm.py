@@ -52,13 +52,17 @@ _PREPARED: dict = {}
 def _session(scene_key: str, scene, count: int, first: int, kwargs: dict, camera):
     """(options, rtsss._core.Session) of this batch's scene and options, prepared once per worker."""
     from . import _core
-    from .rendering import render_options
+    from .batches import fingerprint
+    from .rendering import check_memory, render_options
     kw = dict(kwargs)
     opts = render_options(scene, count, kw.pop("integrator", None), kw.pop("seed", 0), kw.pop("threads", 0), kw)
-    key = (scene_key, json.dumps(camera, sort_keys=True, default=str),
-           json.dumps({k: v for k, v in opts.items() if k not in ("spp", "first_pass")}, sort_keys=True, default=str))
+    key = (scene_key, fingerprint(camera) if camera is not None else "",
+           fingerprint({k: v for k, v in opts.items() if k not in ("spp", "first_pass")}))
     if key not in _PREPARED:
         _PREPARED.clear()
+        cam = scene.to_core()["camera"]
+        check_memory(int(cam["width"]), int(cam["height"]), adaptive=opts["adaptive_threshold"] > 0,
+                     screen=opts["diffusion_lookup"] != "trace")
         _PREPARED[key] = (opts, _core.Session(scene.to_core(), opts))
     return _PREPARED[key]
 

@@ -103,6 +103,9 @@ BYTES_PER_PIXEL = 320
 # Adaptive sampling's buffers (src/render/render.cpp): the even passes' colour (24 bytes), two activity masks (2),
 # the errors (4), the sample counts (4) and their output layer (4 + 4 in Python): 42, 48 with a margin.
 ADAPTIVE_BYTES_PER_PIXEL = 48
+# Screen-space diffusion's buffers (diffusion_lookup screen or hybrid): a 72-byte texel (ScreenTexel) and two
+# 8-byte counters per pixel on the CPU.
+SCREEN_BYTES_PER_PIXEL = 88
 
 
 def available_memory() -> int | None:
@@ -131,11 +134,13 @@ def available_memory() -> int | None:
     return min(found) if found else None
 
 
-def check_memory(width: int, height: int, available: int | None = None, adaptive: bool = False):
+def check_memory(width: int, height: int, available: int | None = None, adaptive: bool = False,
+                 screen: bool = False):
     """Refuses, before any work, a film whose render would not fit in memory (a render at the documented
     limit of 2^27 pixels needs ~43 GB, and died after 33 s under a 12 GB cap: issue 11). Adaptive sampling
-    adds its buffers (ADAPTIVE_BYTES_PER_PIXEL)."""
-    per_pixel = BYTES_PER_PIXEL + (ADAPTIVE_BYTES_PER_PIXEL if adaptive else 0)
+    and the screen-space lookups add their buffers (ADAPTIVE_BYTES_PER_PIXEL, SCREEN_BYTES_PER_PIXEL)."""
+    per_pixel = (BYTES_PER_PIXEL + (ADAPTIVE_BYTES_PER_PIXEL if adaptive else 0) +
+                 (SCREEN_BYTES_PER_PIXEL if screen else 0))
     need = int(width) * int(height) * per_pixel
     have = available_memory() if available is None else available
     if have is not None and need > have:
@@ -205,7 +210,8 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
         from .denoiser import _pyoidn
         _pyoidn()   # before the render, not after it
     core = scene.to_core()
-    check_memory(core["camera"]["width"], core["camera"]["height"], adaptive=opts["adaptive_threshold"] > 0)
+    check_memory(core["camera"]["width"], core["camera"]["height"], adaptive=opts["adaptive_threshold"] > 0,
+                 screen=opts["diffusion_lookup"] != "trace")
     _warn_blind_delta_lights(core, opts)
     bar = None
     if progress is True:   # a progress bar: tqdm.auto (Jupyter's widget, else text on stderr)

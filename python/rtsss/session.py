@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from .rendering import RenderResult, _stats, check_memory, render_options
+from .rendering import RenderResult, _stats, _stop_on_interrupt, check_memory, render_options
 
 _SUMMED = ("color", "albedo", "normal", "depth", "emission", "specular", "diffusion", "transmission",
            "single_scattering")
@@ -44,7 +44,7 @@ class Session:
                              "stops pixels within one render; a Session accumulates many (use rtsss.render)")
         core = self._scene.to_core()
         self._film = (int(core["camera"]["width"]), int(core["camera"]["height"]))
-        check_memory(*self._film)
+        check_memory(*self._film, screen=self._opts["diffusion_lookup"] != "trace")
         self._core = _core.Session(core, self._opts)
         self.passes_per_frame = passes_per_frame
         self.reset()
@@ -77,14 +77,18 @@ class Session:
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise ValueError(f"passes = {n!r}: expected an integer >= 1")
         t0 = time.perf_counter()
-        out = self._core.render(None, n, self._opts["first_pass"] + self._passes)
+        with _stop_on_interrupt(None) as callback:   # Ctrl-C: the frame ends after the pass in progress
+            out = self._core.render(callback, n, self._opts["first_pass"] + self._passes)
+        done = int(out["spp"])
+        if done == 0 and self._passes == 0:
+            raise KeyboardInterrupt
         for k in _SUMMED:
-            if k in out:
-                v = np.asarray(out[k], np.float64) * n
+            if k in out and done > 0:
+                v = np.asarray(out[k], np.float64) * done
                 self._sums[k] = v if k not in self._sums else self._sums[k] + v
         for k, v in out.get("screen", {}).items():
             self._screen[k] = self._screen.get(k, 0) + v
-        self._passes += n
+        self._passes += done
         self._seconds += time.perf_counter() - t0
         aovs = {k: (v / self._passes).astype(np.float32) for k, v in self._sums.items()}
         stats = _stats(dict(out, screen=self._screen) if self._screen else out)

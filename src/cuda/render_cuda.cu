@@ -313,8 +313,10 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
         float ms = 0.f, ms_screen = 0.f;
         check(cudaEventElapsedTime(&ms, e0, e1), "event time");
         if (Policy::screen) check(cudaEventElapsedTime(&ms_screen, e0, es), "event time");
-        if (pass == 0) st.first_frame_ms = ms;
-        else {
+        if (pass == 0) {
+            st.first_frame_ms = ms;
+            st.mean_screen_pass_ms = st.min_screen_pass_ms = ms_screen;  // (kept when it is the only pass)
+        } else {
             sum_ms += ms;
             min_ms = ms < min_ms ? ms : min_ms;
             sum_screen += ms_screen;
@@ -336,9 +338,9 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
     cudaEventDestroy(e0);
     cudaEventDestroy(e1);
     cudaEventDestroy(es);
-    if (Policy::screen) {
-        st.mean_screen_pass_ms = done > 1 ? sum_screen / double(done - 1) : 0.0;
-        st.min_screen_pass_ms = done > 1 ? min_screen : 0.0;
+    if (Policy::screen && done > 1) {
+        st.mean_screen_pass_ms = sum_screen / double(done - 1);
+        st.min_screen_pass_ms = min_screen;
     }
     cudaFuncAttributes fa;
     check(cudaFuncGetAttributes(&fa, render_pass<Policy>), "cudaFuncGetAttributes");

@@ -234,6 +234,7 @@ struct Session {
         const IntegratorOptions& opt = rs.integrator;
         if (spp < 0) spp = rs.spp;
         if (first_pass < 0) first_pass = rs.backend.first_pass;
+        if (spp < 1 || spp > kMaxSpp) throw std::invalid_argument("spp = " + std::to_string(spp) + " is out of range");
         const int pixels = scene->camera.width * scene->camera.height;
         CudaStats cuda_stats;
         RenderOutput out;
@@ -262,7 +263,7 @@ struct Session {
             throw std::invalid_argument("camera: a session's film is " + std::to_string(scene->camera.width) + "x" +
                                         std::to_string(scene->camera.height) + ", not " + std::to_string(c.width) +
                                         "x" + std::to_string(c.height) + " (start another session)");
-        scene->camera = c;
+        scene->set_camera(c);
     }
 
     nb::dict output(const RenderOutput& out, const CudaStats& cuda_stats) const {

@@ -185,6 +185,11 @@ void SceneData::add_mesh_light(const MeshInput& mi, const std::string& path, int
     lights.push_back(ml);
 }
 
+void SceneData::set_camera(const CameraInput& cam) {
+    check_camera(cam);
+    camera = cam;
+}
+
 SceneView SceneData::view() const {
     SceneView v;
     v.positions = positions.data();

@@ -37,6 +37,8 @@ public:
     SceneData& operator=(const SceneData&) = delete;
 
     SceneView view() const;
+    // A new camera (checked as the constructor checks it): a session's view moves; the geometry stays.
+    void set_camera(const CameraInput& camera);
 
     std::vector<float> positions, normals, uvs, tri_emission, emissive_cdf;
     std::vector<int> indices, tri_material, tri_object, tri_light, emissive_triangles;
