@@ -70,7 +70,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     RenderResult of all the passes done (stopped=True if the render was stopped before spp)."""
     from . import _core
     from .rendering import (CoreScene, RenderResult, _stats, _stop_on_interrupt, _warn_blind_delta_lights,
-                            check_memory, render_options)
+                            add_passes, check_memory, render_options)
     if kwargs.get("denoise") or kwargs.get("time_limit"):
         raise ValueError("--checkpoint: --denoise and --time-limit are not checkpointed yet (denoise the output "
                          "afterwards, or render without --checkpoint)")
@@ -113,10 +113,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
         seconds += time.perf_counter() - t0
         passes = int(out["spp"])
         if passes == n:   # whole chunks only, so that the chunks of a resumed render are those of an uninterrupted one
-            for name, a in out.items():
-                if isinstance(a, np.ndarray):
-                    part = a.astype(np.float64) * passes
-                    sums[name] = part if name not in sums else sums[name] + part
+            add_passes(sums, out, passes)
             done += passes
             _save(path, done, sums, ident, {"seconds": seconds})
         stats = _stats(out)

@@ -237,6 +237,16 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
                         seed=int(seed), options=dict(opts), denoiser=info)
 
 
+def add_passes(sums: dict, out: dict, passes: int) -> None:
+    """Adds a core render's layers (every array of its output dict), each times its passes, to the float64 sums
+    in `sums`: renders of consecutive pass ranges then average as one render does (a Session's frames, a
+    checkpoint's chunks)."""
+    for name, a in out.items():
+        if isinstance(a, np.ndarray):
+            part = a.astype(np.float64) * passes
+            sums[name] = part if name not in sums else sums[name] + part
+
+
 def _stats(out: dict) -> dict:
     """RenderResult.stats: the CUDA backend's (device, frame times, memory), and screen-space diffusion's
     lookups (diffusion_lookup screen or hybrid): how many disk samples read the screen, and the share of

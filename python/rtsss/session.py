@@ -22,11 +22,7 @@ import time
 
 import numpy as np
 
-from .rendering import RenderResult, _stats, _stop_on_interrupt, check_memory, render_options
-
-_SUMMED = ("color", "albedo", "normal", "depth", "emission", "specular", "diffusion", "transmission",
-           "single_scattering")
-
+from .rendering import RenderResult, _stats, _stop_on_interrupt, add_passes, check_memory, render_options
 
 class Session:
     """One scene, fixed options, frames that accumulate (the module docstring)."""
@@ -82,10 +78,8 @@ class Session:
         done = int(out["spp"])
         if done == 0 and self._passes == 0:
             raise KeyboardInterrupt
-        for k in _SUMMED:
-            if k in out and done > 0:
-                v = np.asarray(out[k], np.float64) * done
-                self._sums[k] = v if k not in self._sums else self._sums[k] + v
+        if done > 0:
+            add_passes(self._sums, out, done)
         for k, v in out.get("screen", {}).items():
             self._screen[k] = self._screen.get(k, 0) + v
         self._passes += done

@@ -442,7 +442,6 @@ RenderOutput render_with(DeviceArena& arena, const SceneView& v, const BvhView& 
         check(cudaMemset(acc.fallbacks, 0, N * sizeof(unsigned long long)), "cudaMemset");
     }
     check(cudaDeviceSynchronize(), "upload");
-    st.device_bytes = arena.bytes;
     bool stopped = false;
     const int done =
         timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped, first_pass);

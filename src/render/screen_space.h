@@ -124,11 +124,23 @@ RTSSS_HD inline float profile_distance(Vec3 p, Vec3 n, Vec3 q, bool far_side) {
     return safe_sqrt(length_squared(d) - z * z);
 }
 
+// The weight of a surface point q (normal nq) on the camera ray w through the disk sample pr of shading point
+// sh, found by the screen or by hybrid's traced ray: screen_hit_weight with R at the near-side distance, or
+// with the thin-slab correction on a far-side point at the far-side one, then times kR (near) or kT (far).
+RTSSS_HD inline Spectrum screen_exit_weight(const SceneView& s, const SurfaceHit& sh, const ProbeFrame& f,
+                                            const DiffusionProfile& prof, const ProbeRay& pr, Vec3 w, Vec3 q, Vec3 nq,
+                                            bool far_side, bool thin_slab, Spectrum kR, Spectrum kT) {
+    const Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq,
+                                          profile_distance(sh.p, sh.ng, q, thin_slab && far_side));
+    return !thin_slab ? pw : pw * (far_side ? kT : kR);
+}
+
 // What the screen answers for one disk sample.
 struct ScreenLookup {
     bool accepted = false;
     int texel = -1;
     Vec3 q;  // the point on the texel's tangent plane under the sample
+    Vec3 w;  // the direction of the camera ray through the sample
 };
 
 // The screen's answer for the disk sample X of shading point sh (probe ball radius r_max), object and
@@ -154,6 +166,7 @@ RTSSS_HD inline ScreenLookup screen_lookup(const SceneView& s, const ScreenTexel
     L.accepted = true;
     L.texel = j;
     L.q = q;
+    L.w = w;
     return L;
 }
 
@@ -196,11 +209,7 @@ RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceH
     const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
     // (trace_far: the traced ray takes the far side, this one included)
     if (!((skip_far_side || trace_far) && far_side)) {
-        const bool far = thin_slab && far_side;
-        const Vec3 dir = normalize(pr.disk_point - s.cam_pos);
-        Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, dir, L.q, t.ng,
-                                        profile_distance(sh.p, sh.ng, L.q, far));
-        pw = pw * (!thin_slab ? Spectrum(1.f) : far_side ? kT : kR);
+        const Spectrum pw = screen_exit_weight(s, sh, f, prof, pr, L.w, L.q, t.ng, far_side, thin_slab, kR, kT);
         if (!is_black(pw)) emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);
     }
     far_only = true;

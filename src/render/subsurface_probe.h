@@ -103,9 +103,7 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             if ((skip_far_side && far_side) || (far_only && !far_side)) continue;
             Spectrum pw;
             if (on_screen)  // the camera ray: weighted as a screen hit (screen_space.h)
-                pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, rd, e.q, e.ng,
-                                       profile_distance(sh.p, sh.ng, e.q, thin_slab && far_side)) *
-                     (!thin_slab ? Spectrum(1.f) : far_side ? kT : kR);
+                pw = screen_exit_weight(s, sh, f, prof, pr, rd, e.q, e.ng, far_side, thin_slab, kR, kT);
             else if (!thin_slab) pw = probe_hit_weight(f, prof, e.q, e.ng);
             else if (far_side) pw = kT * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
             else pw = kR * probe_hit_weight(f, prof, e.q, e.ng);
