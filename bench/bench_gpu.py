@@ -8,6 +8,10 @@
    throughput (primary and incoherent secondary rays), randomwalk paths/s
    against the CPU, device memory per million triangles.
 Prints a table last and writes the numbers as JSON to $OUT/gpu.json.
+
+--frames-only: the frames alone (bench/frame_ab.py times two builds with it). --split: the real-time
+frame's cost by pass (the time each pass saves when switched off; pass 1 timed directly), for each of
+diffusion_lookup trace, hybrid and screen.
 """
 
 from __future__ import annotations
@@ -179,6 +183,35 @@ def frame_times(scene, name):
     RESULTS["gpu"] = st["device"]
 
 
+# The split of a real-time frame by pass (issue 13: "report the time of every pass"): the frame with
+# each pass switched off in turn; a pass's cost is the full frame's time less the frame without it. Pass 1
+# (G-buffer and cached irradiance) is timed directly by the renderer (mean_screen_pass_ms).
+SPLIT_OFF = {
+    "without_probes": dict(probe_samples=0),                 # pass 2: the diffusion profile's lookups
+    "without_transmission": dict(transmission_samples=0),    # pass 3: ray-traced transmission
+    "without_scattering": dict(scattering_samples=0),        # pass 3: single scattering
+    "without_sss": dict(probe_samples=0, transmission_samples=0, scattering_samples=0),
+    "without_bounce": dict(max_depth=0),                     # the one indirect bounce
+    "without_thin_slab": dict(thin_slab=False),              # the thin-slab correction's thickness rays
+}
+
+
+def frame_split(scene, name, lookup):
+    scene.width, scene.height = 1920, 1080
+    base = dict(probe_samples=4, transmission_samples=1, scattering_samples=4, **FRAME_CONFIGS["realtime"],
+                diffusion_lookup=lookup, **BUILDER)
+    def ms(**over):
+        r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", **dict(base, **over))
+        return r.stats
+    full = ms()
+    tag = f"{name}_{lookup}"
+    RESULTS[f"{tag}_split_frame_ms"] = full["mean_frame_ms"]
+    if "mean_screen_pass_ms" in full:
+        RESULTS[f"{tag}_split_pass1_ms"] = full["mean_screen_pass_ms"]
+    for key, over in SPLIT_OFF.items():
+        RESULTS[f"{tag}_split_{key}_saves_ms"] = full["mean_frame_ms"] - ms(**over)["mean_frame_ms"]
+
+
 def parity(name, integrator, w=96, spp=64):
     s = scene_named(name)
     s.width = s.height = w
@@ -273,6 +306,14 @@ def main():
             fn()
         for k, v in RESULTS.items():
             print(f"| {k} | {v:.4g} |")
+        return
+    if "--split" in sys.argv:  # the real-time frame's cost by pass, each lookup
+        for n in ("head", "dragon"):
+            if scene_named(n) is not None:
+                for lookup in ("trace", "hybrid", "screen"):
+                    frame_split(scene_named(n), n, lookup)
+        for k, v in RESULTS.items():
+            print(f"| {k} | {v:.4g} |" if isinstance(v, float) else f"| {k} | {v} |")
         return
     if "--frames-only" in sys.argv or "--frames-and-rays" in sys.argv:
         for n in ("head", "dragon"):

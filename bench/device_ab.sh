@@ -21,7 +21,8 @@ python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-2} --logs $OU
 # The split of HEAD's cost by its switches (RTSSS_BENCH_OPTIONS: extra render options for the frames).
 [ -n "$SKIP_SPLIT" ] || RTSSS_BENCH_OPTIONS='{"thin_slab": false}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_thinslab_off.log 2>&1 || true
 [ -n "$SKIP_DIELECTRIC" ] || RTSSS_BENCH_OPTIONS='{"interface": "dielectric"}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_dielectric.log 2>&1 || true
-grep -H "frame_ms |\|local_bytes" $OUT/frames_*.log | grep -v min_ms
+[ -n "$SKIP_SPLIT" ] || timeout 150 python3 bench/bench_gpu.py --split > $OUT/split.log 2>&1 || true
+grep -H "frame_ms |\|local_bytes" $OUT/frames_*.log | grep -v min_ms; [ -f $OUT/split.log ] && cat $OUT/split.log
 [ -n "$SKIP_MITSUBA" ] && exit 0
 PYTHONUNBUFFERED=1 timeout 170 python3 bench/speed_vs_mitsuba.py --out $OUT --scenes grey,chromatic --spp 16 --reps 3 > $OUT/speed.log 2>&1 || true
 tail -20 $OUT/speed.log
