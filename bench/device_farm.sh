@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# bench/device_farm.sh - on the device machine, from the repository root: the farm's scaling (issue 14,
+# docs/farm.md "Scaling"): bench/farm_scaling.py on the CPU with 1-16 workers of one thread against one
+# process on every core, then one GPU render against the farm with one GPU per task. Builds rtsss with CUDA
+# unless this machine already has that build (bench/device_ab.sh, device_frames.sh). Carry (about 50 MiB):
+# .devo (devdeb.tar.xz only: the Debian Embree/TBB packages), .whl, .ray (ray.tar.xz from
+# bench/strip_ray_wheel.py: Ray 2.61 stripped, with its dependencies, as a site-packages tree).
+# Env: WORKERS (1,2,4,8,16), CPU_ARGS (--size 256 --spp 256 --batches-per-worker 2), GPU_ARGS (--size 512
+# --spp 256), CPU_TIMEOUT (200 s), GPU_TIMEOUT (100 s); the whole run ends within about 400 s.
+set -eo pipefail; R=$PWD; S=/tmp/rtsss-site; L=/tmp/rtlib; Y=/tmp/ray-site; mkdir -p $S $L
+nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
+if ! LD_LIBRARY_PATH=$L PYTHONPATH=$S python3 -c "import rtsss._core as c; assert c.cuda_available()[0]" 2>/dev/null; then
+  python3 -c "import tarfile; tarfile.open('.devo/devdeb.tar.xz').extractall('.', filter='tar')"
+  D=$R/.devdeb/root
+  python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target $S .whl/*.whl
+  ln -sf $D/usr/lib/x86_64-linux-gnu/lib*.so.* $L/
+  t0=$(date +%s); CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=$(nproc) python3 -m pip install -q --no-build-isolation --no-deps --no-compile --target $S --upgrade -Cbuild-dir=build/gpu -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 . > $OUT/build.log 2>&1 || { tail -40 $OUT/build.log; exit 1; }; echo "build: $(( $(date +%s) - t0 )) s"
+fi
+t0=$(date +%s); rm -rf $Y; mkdir -p $Y
+python3 -c "import tarfile; tarfile.open('.ray/ray.tar.xz').extractall('$Y', filter='tar')"
+python3 -m compileall -q -j0 $Y $S > /dev/null || true   # each of Ray's processes would compile its modules again
+export LD_LIBRARY_PATH=$L PYTHONPATH=$S:$Y RAY_USAGE_STATS_ENABLED=0 PYTHONUNBUFFERED=1
+python3 -c "import ray, rtsss, sys; print(f'ray {ray.__version__}, rtsss {rtsss.__version__}, python {sys.version.split()[0]}')"
+echo "ray unpacked: $(( $(date +%s) - t0 )) s; $(nproc) cores; /dev/shm: $(df -h /dev/shm | awk 'NR==2 {print $4}') free"
+rc=0
+timeout -k 10 ${CPU_TIMEOUT:-200} python3 bench/farm_scaling.py --workers ${WORKERS:-1,2,4,8,16} ${CPU_ARGS:---size 256 --spp 256 --batches-per-worker 2} --json $OUT/farm_cpu.json || { rc=$?; echo "farm_scaling.py (cpu): exit $rc"; }
+timeout -k 10 ${GPU_TIMEOUT:-100} python3 bench/farm_scaling.py --device cuda ${GPU_ARGS:---size 512 --spp 256} --json $OUT/farm_gpu.json || { rc=$?; echo "farm_scaling.py (cuda): exit $rc"; }
+tar czf $OUT/ray-logs.tgz -C /tmp/ray/session_latest logs 2>/dev/null || true
+exit $rc
