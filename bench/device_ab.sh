@@ -4,14 +4,13 @@
 # alternately (bench_gpu.py --frames-only), then bench/speed_vs_mitsuba.py (SKIP_MITSUBA=1 skips it; ROUNDS=1 times each build once, SKIP_DIELECTRIC=1 skips the dielectric frames, SKIP_THINSLAB=1 the thin_slab-off frames, SKIP_SPLIT=1 the per-pass split). Carry: .dev (devdeb.tar.xz:
 # the Debian Embree/TBB packages unpacked and xz-packed; mitsuba-wheels/: cp312 mitsuba + drjit
 # stripped by bench/strip_mitsuba_wheel.py), .whl, .devassets, .baseline (the landed commit of bench/LANDED, unpacked: git archive $(cut -c1-7 bench/LANDED) | tar -x -C .baseline).
-set -eo pipefail; R=$PWD; S=/tmp/rtsss-site; L=/tmp/rtlib; B=/tmp/rtsss-base; mkdir -p $S $L $B
-python3 -c "import tarfile; tarfile.open('.dev/devdeb.tar.xz').extractall('.', filter='tar')"
-D=$R/.devdeb/root; export RTSSS_ASSETS=$R/.devassets
-python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target $S .whl/*.whl .dev/mitsuba-wheels/*.whl
-ln -sf $D/usr/lib/x86_64-linux-gnu/lib*.so.* $L/
+set -eo pipefail; R=$PWD; . bench/device_env.sh; B=/tmp/rtsss-base; mkdir -p $B
+dev_debs .dev/devdeb.tar.xz; export RTSSS_ASSETS=$R/.devassets
+dev_wheels $S .whl/*.whl .dev/mitsuba-wheels/*.whl
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader; nvcc --version | tail -1
-(cd .baseline && CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=8 python3 -m pip install -q --no-build-isolation --no-deps --no-compile --target $B -Cbuild-dir=/tmp/build-base -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 . > $OUT/base_build.log 2>&1 || echo "baseline build failed") &
-t0=$(date +%s); CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=$(nproc) python3 -m pip install -q --no-build-isolation --no-deps --no-compile --target $S --upgrade -Cbuild-dir=build/gpu -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 . > $OUT/build.log 2>&1 || { tail -40 $OUT/build.log; exit 1; }; echo "build: $(( $(date +%s) - t0 )) s"
+(cd .baseline && dev_build $B /tmp/build-base $OUT/base_build.log 8 || echo "baseline build failed") &
+t0=$(date +%s); dev_build $S build/gpu $OUT/build.log || { tail -40 $OUT/build.log; exit 1; }; dev_tree_hash > $S/.rtsss-tree
+echo "build: $(( $(date +%s) - t0 )) s"
 wait
 export LD_LIBRARY_PATH=$L PYTHONPATH=$S
 (cd /tmp && python3 -c "import rtsss, rtsss._core as c; print('rtsss', rtsss.__version__, 'cuda', c.cuda_available())")
@@ -22,7 +21,7 @@ python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-2} --logs $OU
 [ -n "$SKIP_THINSLAB" ] || RTSSS_BENCH_OPTIONS='{"thin_slab": false}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_thinslab_off.log 2>&1 || true
 [ -n "$SKIP_DIELECTRIC" ] || RTSSS_BENCH_OPTIONS='{"interface": "dielectric"}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_dielectric.log 2>&1 || true
 [ -n "$SKIP_SPLIT" ] || timeout 150 python3 bench/bench_gpu.py --split > $OUT/split.log 2>&1 || true
-grep -H "frame_ms |\|local_bytes" $OUT/frames_*.log | grep -v min_ms; [ -f $OUT/split.log ] && cat $OUT/split.log
+{ grep -H "frame_ms |\|local_bytes" $OUT/frames_*.log | grep -v min_ms || true; }; [ -f $OUT/split.log ] && cat $OUT/split.log
 [ -n "$SKIP_MITSUBA" ] && exit 0
 PYTHONUNBUFFERED=1 timeout 170 python3 bench/speed_vs_mitsuba.py --out $OUT --scenes grey,chromatic --spp 16 --reps 3 > $OUT/speed.log 2>&1 || true
 tail -20 $OUT/speed.log

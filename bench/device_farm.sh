@@ -7,15 +7,9 @@
 # bench/strip_ray_wheel.py: Ray 2.61 stripped, with its dependencies, as a site-packages tree).
 # Env: WORKERS (1,2,4,8,16), CPU_ARGS (--size 256 --spp 256 --batches-per-worker 2), GPU_ARGS (--size 512
 # --spp 256), CPU_TIMEOUT (200 s), GPU_TIMEOUT (100 s); the whole run ends within about 400 s.
-set -eo pipefail; R=$PWD; S=/tmp/rtsss-site; L=/tmp/rtlib; Y=/tmp/ray-site; mkdir -p $S $L
+set -eo pipefail; R=$PWD; . bench/device_env.sh; Y=/tmp/ray-site
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
-if ! LD_LIBRARY_PATH=$L PYTHONPATH=$S python3 -c "import rtsss._core as c; assert c.cuda_available()[0]" 2>/dev/null; then
-  python3 -c "import tarfile; tarfile.open('.devo/devdeb.tar.xz').extractall('.', filter='tar')"
-  D=$R/.devdeb/root
-  python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --target $S .whl/*.whl
-  ln -sf $D/usr/lib/x86_64-linux-gnu/lib*.so.* $L/
-  t0=$(date +%s); CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=$(nproc) python3 -m pip install -q --no-build-isolation --no-deps --no-compile --target $S --upgrade -Cbuild-dir=build/gpu -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 . > $OUT/build.log 2>&1 || { tail -40 $OUT/build.log; exit 1; }; echo "build: $(( $(date +%s) - t0 )) s"
-fi
+dev_ensure_build .devo/devdeb.tar.xz
 t0=$(date +%s); rm -rf $Y; mkdir -p $Y
 python3 -c "import tarfile; tarfile.open('.ray/ray.tar.xz').extractall('$Y', filter='tar')"
 python3 -m compileall -q -j0 $Y $S > /dev/null || true   # each of Ray's processes would compile its modules again
