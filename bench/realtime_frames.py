@@ -1,7 +1,8 @@
 """Clean real-time frames on the GPU (issue 13): a Session at the real-time settings (--settings realtime),
 its accumulated frames at 1, 4 and 16 passes, raw and denoised by Open Image Denoise's CUDA device (albedo
 and normal AOVs), against a converged render; the denoiser's time at the film's size; each frame's kernel
-and wall time (the Session keeps the scene on the GPU, so a frame costs its kernels and the download).
+and wall time as a viewer sees it (the Session keeps the scene and the accumulating film on the GPU, so a
+frame of layers=["color"] costs its kernels and the colour's download).
 
     python bench/realtime_frames.py [--size 1920x1080] [--reference-spp 256] [--scene head]
 
@@ -42,13 +43,17 @@ def main(argv=None):
     ref = rtsss.render(scene, spp=args.reference_spp, seed=99, **opts).color
     res = {"scene": args.scene, "size": args.size, "reference_spp": args.reference_spp,
            "reference_seconds": time.perf_counter() - t0, "options": opts}
-    session = rtsss.Session(scene, seed=1, **opts)
-    rows, kernel_ms, wall_ms = [], [], []
+    viewer = rtsss.Session(scene, seed=1, **opts)  # a viewer's frames: the colour alone
+    kernel_ms, wall_ms = [], []
     for k in range(1, 17):
         t = time.perf_counter()
-        r = session.frame()
+        r = viewer.frame(layers=["color"])
         wall_ms.append(1e3 * (time.perf_counter() - t))
         kernel_ms.append(r.stats["first_frame_ms"])  # (one pass per call: its kernels' time)
+    session = rtsss.Session(scene, seed=1, **opts)  # the same frames with the denoiser's AOVs
+    rows = []
+    for k in range(1, 17):
+        r = session.frame(layers=["color", "albedo", "normal"])
         if k in (1, 4, 16):
             raw = compare_images(r.color, ref)
             info = {}

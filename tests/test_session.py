@@ -1,7 +1,11 @@
-"""rtsss.Session, progressive rendering for a viewer's loop (issue 13): frames accumulate to the image of
-one render of as many passes (bit for bit, one pass per frame), a camera move starts over at the new view,
-and bad input is one clear error. Mutation checks (each caught): with the first pass not advanced per frame,
-test_frames_accumulate_to_one_render fails; without the reset in set_camera, test_a_camera_move fails."""
+"""rtsss.Session, progressive rendering for a viewer's loop (issue 13): frames accumulate, in a film the core
+keeps between frames, to the image of one render of as many passes (bit for bit, any passes per frame), a
+frame returns the layers asked for, a camera move starts over at the new view, and bad input is one clear
+error. Mutation checks (each caught): with the first pass not advanced per frame,
+test_frames_accumulate_to_one_render fails; without the reset in set_camera, test_a_camera_move fails; with
+the kept film's sums cleared between frames (CpuFilm::clear in accumulate), test_frames_accumulate fails;
+with the layer mask ignored (every layer averaged and returned), test_a_frame_returns_the_layers_asked_for
+fails."""
 
 import numpy as np
 import pytest
@@ -30,7 +34,26 @@ def test_frames_accumulate_to_one_render(lookup):
         assert r.stats["screen_lookups"] == ref.stats["screen_lookups"]
     two = rtsss.Session(scene, seed=5, passes_per_frame=2, diffusion_lookup=lookup)
     two.frame()
-    assert np.allclose(two.frame().color, ref.color, rtol=1e-5, atol=1e-6)
+    r2 = two.frame()
+    for layer in ref.aovs:
+        assert np.array_equal(r2.aovs[layer], ref.aovs[layer]), layer
+    if lookup == "hybrid":  # the counts of every pass the film holds
+        assert r2.stats["screen_lookups"] == ref.stats["screen_lookups"]
+
+
+def test_a_frame_returns_the_layers_asked_for():
+    scene = Scene.from_dict(SCENE)
+    s = rtsss.Session(scene, seed=3)
+    r = s.frame(2, layers=["depth"])
+    assert sorted(r.aovs) == ["color", "depth"]  # the colour always
+    ref = rtsss.render(scene, spp=3, seed=3)
+    r = s.frame(1, layers=["diffusion"])
+    assert set(r.aovs) == {"color", "specular", "diffusion", "transmission", "single_scattering"}
+    assert np.array_equal(r.color, ref.color) and np.array_equal(r.aovs["diffusion"], ref.aovs["diffusion"])
+    with pytest.raises(ValueError, match="layers: unknown layer 'colour'"):
+        s.frame(layers=["colour"])
+    with pytest.raises(ValueError, match="layers = 'color': expected a list"):
+        s.frame(layers="color")
 
 
 def test_a_camera_move_starts_over_at_the_new_view():

@@ -9,10 +9,12 @@ still (temporal accumulation) and starting over when it moves (docs/renderer.md,
         if camera_moved:
             session.set_camera(position, look_at)
 
-Frame k renders the passes [n, n + passes) of the scene's random streams (n the passes so far), so after any
-number of frames the image is the one ``rtsss.render`` gives for that many passes, to float rounding of the
-running mean. The options are fixed for the session's life; adaptive sampling, whose stopping rule belongs
-to one render, is refused.
+Frame k renders the passes [n, n + passes) of the scene's random streams (n the passes so far) into a film
+the core keeps between frames (on the GPU, in device memory), so after any number of frames the image is the
+one ``rtsss.render`` gives for that many passes, bit for bit: the film's sums are that render's. A frame
+returns the layers asked for (``layers=("color",)`` for a viewer: only those are averaged and, on the GPU,
+downloaded). The options are fixed for the session's life; adaptive sampling, whose stopping rule belongs to
+one render, is refused.
 """
 
 from __future__ import annotations
@@ -22,7 +24,11 @@ import time
 
 import numpy as np
 
-from .rendering import RenderResult, _stats, _stop_on_interrupt, add_passes, check_memory, render_options
+from .rendering import RenderResult, _stats, _stop_on_interrupt, check_memory, render_options
+
+# Every layer a frame can return (rtsss.render's AOVs); the four components come for rtsss only.
+LAYERS = ("color", "albedo", "normal", "emission", "depth", "specular", "diffusion", "transmission",
+          "single_scattering")
 
 class Session:
     """One scene, fixed options, frames that accumulate (the module docstring)."""
@@ -48,11 +54,12 @@ class Session:
     @property
     def passes(self) -> int:
         """Passes accumulated since the camera last moved."""
-        return self._passes
+        return self._core.passes
 
     def reset(self):
         """Starts the accumulation over (the next frame renders passes 0 .. passes_per_frame - 1 again)."""
-        self._passes, self._sums, self._screen, self._seconds = 0, {}, {}, 0.0
+        self._core.reset()
+        self._seconds = 0.0
 
     def set_camera(self, position, look_at, up=(0.0, 1.0, 0.0), fov: float | None = None):
         """Moves the camera (Scene.set_camera's arguments; fov: the current one unless given) and resets."""
@@ -65,32 +72,43 @@ class Session:
                                "width": self._film[0], "height": self._film[1]})
         self.reset()
 
-    def frame(self, passes: int | None = None, *, denoise: bool = False) -> RenderResult:
+    def frame(self, passes: int | None = None, *, denoise: bool = False, layers=None) -> RenderResult:
         """Renders `passes` more passes (passes_per_frame by default) and returns the accumulated image:
-        ``spp`` is the passes so far, ``stats`` the last call's (GPU frame times). ``denoise=True`` adds
-        the ``denoised`` layer of the accumulated colour (rtsss.denoiser)."""
+        ``spp`` is the passes so far, ``stats`` the last call's (GPU frame times; the screen lookups of
+        every pass so far). ``layers``: the AOVs to return (names of LAYERS; every one by default; the colour
+        always). ``denoise=True`` adds the ``denoised`` layer of the accumulated colour (rtsss.denoiser)."""
         n = self.passes_per_frame if passes is None else passes
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise ValueError(f"passes = {n!r}: expected an integer >= 1")
+        names = _layer_names(layers, denoise)
+        before = self._core.passes
         t0 = time.perf_counter()
         with _stop_on_interrupt(None) as callback:   # Ctrl-C: the frame ends after the pass in progress
-            out = self._core.render(callback, n, self._opts["first_pass"] + self._passes)
-        done = int(out["spp"])
-        if done == 0 and self._passes == 0:
+            out = self._core.accumulate(callback, n, names)
+        if int(out["spp"]) == 0 and before == 0:
             raise KeyboardInterrupt
-        if done > 0:
-            add_passes(self._sums, out, done)
-        for k, v in out.get("screen", {}).items():
-            self._screen[k] = self._screen.get(k, 0) + v
-        self._passes += done
         self._seconds += time.perf_counter() - t0
-        aovs = {k: (v / self._passes).astype(np.float32) for k, v in self._sums.items()}
-        stats = _stats(dict(out, screen=self._screen) if self._screen else out)
+        aovs = {k: v for k, v in out.items() if isinstance(v, np.ndarray)}
+        stats = _stats(out)
         info = {}
         if denoise:
             from .denoiser import denoise as run_denoiser
             aovs["denoised"] = run_denoiser(aovs["color"], aovs["albedo"], aovs["normal"],
                                             device=self._opts["device"], info=info)
-        return RenderResult(color=aovs["color"], aovs=aovs, spp=self._passes, seconds=self._seconds,
+        return RenderResult(color=aovs["color"], aovs=aovs, spp=int(out["spp"]), seconds=self._seconds,
                             integrator=self._opts["integrator"], device=self._opts["device"], stats=stats,
                             seed=int(self._opts["seed"]), options=dict(self._opts), denoiser=info)
+
+
+def _layer_names(layers, denoise: bool) -> list[str]:
+    """The layers a frame asks the core for: `layers` (every one when None) with the colour, and the albedo and
+    normal the denoiser reads."""
+    if layers is None:
+        return list(LAYERS)
+    if isinstance(layers, str) or not all(isinstance(x, str) for x in layers):
+        raise ValueError(f"layers = {layers!r}: expected a list of layer names ({', '.join(LAYERS)})")
+    bad = [x for x in layers if x not in LAYERS]
+    if bad:
+        raise ValueError(f"layers: unknown layer {bad[0]!r} (expected {', '.join(LAYERS)})")
+    need = ["color"] + (["albedo", "normal"] if denoise else [])
+    return list(dict.fromkeys(need + list(layers)))

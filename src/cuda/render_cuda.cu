@@ -230,8 +230,17 @@ SceneView upload_scene(DeviceArena& arena, const SceneData& scene) {
     return v;
 }
 
-// The film's accumulators on the device, zeroed.
-Accum alloc_accum(DeviceArena& arena, size_t N) {
+// The film's accumulators (and a Screen policy's counts) zeroed.
+void zero_accum(const Accum& acc, size_t N) {
+    for (float* p : {acc.color, acc.albedo, acc.normal, acc.emission, acc.comp})
+        check(cudaMemset(p, 0, (p == acc.comp ? 12 : 3) * N * sizeof(float)), "cudaMemset");
+    check(cudaMemset(acc.depth, 0, N * sizeof(float)), "cudaMemset");
+    if (acc.lookups) check(cudaMemset(acc.lookups, 0, N * sizeof(unsigned long long)), "cudaMemset");
+    if (acc.fallbacks) check(cudaMemset(acc.fallbacks, 0, N * sizeof(unsigned long long)), "cudaMemset");
+}
+
+// The film's accumulators on the device, zeroed; screen: with screen-space diffusion's buffers.
+Accum alloc_accum(DeviceArena& arena, size_t N, bool screen) {
     Accum acc;
     acc.color = arena.alloc<float>(3 * N);
     acc.albedo = arena.alloc<float>(3 * N);
@@ -239,9 +248,12 @@ Accum alloc_accum(DeviceArena& arena, size_t N) {
     acc.emission = arena.alloc<float>(3 * N);
     acc.depth = arena.alloc<float>(N);
     acc.comp = arena.alloc<float>(12 * N);
-    for (float* p : {acc.color, acc.albedo, acc.normal, acc.emission, acc.comp})
-        check(cudaMemset(p, 0, (p == acc.comp ? 12 : 3) * N * sizeof(float)), "cudaMemset");
-    check(cudaMemset(acc.depth, 0, N * sizeof(float)), "cudaMemset");
+    if (screen) {
+        acc.screen = arena.alloc<ScreenTexel>(N);
+        acc.lookups = arena.alloc<unsigned long long>(N);
+        acc.fallbacks = arena.alloc<unsigned long long>(N);
+    }
+    zero_accum(acc, N);
     return acc;
 }
 
@@ -373,8 +385,8 @@ void count_queries_pass(DeviceArena& arena, const SceneView& v, const BvhView& b
 }
 
 // The accumulators, averaged over `done` passes (with adaptive sampling: each pixel over its own passes),
-// into the host image.
-RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stopped) {
+// into the host image: the layers asked for (RenderLayer bits).
+RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stopped, unsigned layers) {
     const size_t N = size_t(W) * size_t(H);
     RenderOutput out;
     out.width = W;
@@ -406,13 +418,16 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
         }
         return h;
     };
-    out.color = download(acc.color, 3 * N);
-    out.albedo = download(acc.albedo, 3 * N);
-    out.normal = download(acc.normal, 3 * N);
-    out.emission = download(acc.emission, 3 * N);
-    out.depth = download(acc.depth, N);
-    const std::vector<float> comp = download(acc.comp, 12 * N);
-    for (int k = 0; k < 4; ++k) out.component[k].assign(comp.begin() + long(3 * N * size_t(k)), comp.begin() + long(3 * N * size_t(k + 1)));
+    if (layers & kLayerColor) out.color = download(acc.color, 3 * N);
+    if (layers & kLayerAlbedo) out.albedo = download(acc.albedo, 3 * N);
+    if (layers & kLayerNormal) out.normal = download(acc.normal, 3 * N);
+    if (layers & kLayerEmission) out.emission = download(acc.emission, 3 * N);
+    if (layers & kLayerDepth) out.depth = download(acc.depth, N);
+    if (layers & kLayerComponents) {
+        const std::vector<float> comp = download(acc.comp, 12 * N);
+        for (int k = 0; k < 4; ++k)
+            out.component[k].assign(comp.begin() + long(3 * N * size_t(k)), comp.begin() + long(3 * N * size_t(k + 1)));
+    }
     if (acc.lookups) {
         std::vector<unsigned long long> l(N), f(N);
         check(cudaMemcpy(l.data(), acc.lookups, N * sizeof(l[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
@@ -425,28 +440,18 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
     return out;
 }
 
-// The whole render with one policy's kernels (integrator.h).
+// spp passes with one policy's kernels (integrator.h) into the accumulators acc (arena: what the passes
+// allocate besides), from pass first_pass on; the passes done.
 template <class Policy>
-RenderOutput render_with(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
-                         const AdaptiveSchedule& sched, int spp, uint64_t seed,
-                         const std::function<bool(int, int)>& progress, CudaStats& st, bool count_queries,
-                         int first_pass) {
-    const size_t N = size_t(v.width) * size_t(v.height);
-    Accum acc = alloc_accum(arena, N);
-    if (sched.on()) alloc_adaptive(arena, acc, N);
-    if (Policy::screen) {
-        acc.screen = arena.alloc<ScreenTexel>(N);
-        acc.lookups = arena.alloc<unsigned long long>(N);
-        acc.fallbacks = arena.alloc<unsigned long long>(N);
-        check(cudaMemset(acc.lookups, 0, N * sizeof(unsigned long long)), "cudaMemset");
-        check(cudaMemset(acc.fallbacks, 0, N * sizeof(unsigned long long)), "cudaMemset");
-    }
+int render_with(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
+                const AdaptiveSchedule& sched, int spp, uint64_t seed, const std::function<bool(int, int)>& progress,
+                CudaStats& st, bool count_queries, int first_pass, const Accum& acc, bool& stopped) {
     check(cudaDeviceSynchronize(), "upload");
-    bool stopped = false;
+    stopped = false;
     const int done =
         timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped, first_pass);
     if (count_queries && !stopped) count_queries_pass<Policy>(arena, v, bv, options, seed, acc.screen, st);
-    return download_film(acc, v.width, v.height, done, stopped);
+    return done;
 }
 
 }  // namespace
@@ -467,6 +472,25 @@ struct CudaScene::Impl {
     SceneView v;
     BvhView bv;
     CudaStats st;  // device, build and upload times, sizes
+    // A session's film (accumulate), kept on the device between calls: its buffers, their pixels, the passes
+    // it holds; made at the first call (with screen-space diffusion's buffers when its options need them).
+    std::unique_ptr<DeviceArena> film;
+    Accum acc{};
+    size_t film_pixels = 0;
+    int passes = 0;
+
+    // The device copy, with the scene's camera of now (SceneView holds it by value; the arrays are the copy's).
+    SceneView view(const SceneData& scene) const {
+        SceneView out = v;
+        const SceneView now = scene.view();
+        out.cam_pos = now.cam_pos;
+        out.cam_forward = now.cam_forward;
+        out.cam_right = now.cam_right;
+        out.cam_up = now.cam_up;
+        out.tan_half_fov = now.tan_half_fov;
+        out.aspect = now.aspect;
+        return out;
+    }
 };
 
 CudaScene::CudaScene(const SceneData& scene) : impl_(new Impl) {
@@ -493,26 +517,57 @@ CudaScene::~CudaScene() = default;
 RenderOutput CudaScene::render(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                                const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries,
                                const AdaptiveSchedule& sched, int first_pass) {
-    // The device copy, with the scene's camera of now (SceneView holds it by value; the arrays are the copy's).
-    SceneView v = impl_->v;
-    const SceneView now = scene.view();
-    v.cam_pos = now.cam_pos;
-    v.cam_forward = now.cam_forward;
-    v.cam_right = now.cam_right;
-    v.cam_up = now.cam_up;
-    v.tan_half_fov = now.tan_half_fov;
-    v.aspect = now.aspect;
+    const SceneView v = impl_->view(scene);
     CudaStats st = impl_->st;
     DeviceArena film;  // this render's buffers
+    const size_t N = size_t(v.width) * size_t(v.height);
+    Accum acc = alloc_accum(film, N, uses_screen_kernel(options));
+    if (sched.on()) alloc_adaptive(film, acc, N);
+    bool stopped = false;
     // The kernel of the options, as render.cpp picks it (integrator.h, with_policy).
-    RenderOutput out = with_policy(options, [&](auto policy) {
+    const int done = with_policy(options, [&](auto policy) {
         return render_with<decltype(policy)>(film, v, impl_->bv, options, sched, spp, seed, progress, st,
-                                             count_queries, first_pass);
+                                             count_queries, first_pass, acc, stopped);
     });
+    RenderOutput out = download_film(acc, v.width, v.height, done, stopped, kAllLayers);
     st.device_bytes = st.scene_bytes + film.bytes;
     if (stats) *stats = st;
     return out;
 }
+
+RenderOutput CudaScene::accumulate(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                                   const std::function<bool(int, int)>& progress, CudaStats* stats, int first_pass,
+                                   unsigned layers) {
+    Impl& I = *impl_;
+    const SceneView v = I.view(scene);
+    const size_t N = size_t(v.width) * size_t(v.height);
+    const bool screen = uses_screen_kernel(options);
+    if (!I.film || I.film_pixels != N || (screen && !I.acc.screen)) {
+        I.film = std::make_unique<DeviceArena>();
+        I.acc = alloc_accum(*I.film, N, screen);
+        I.film_pixels = N;
+        I.passes = 0;
+    }
+    CudaStats st = I.st;
+    DeviceArena scratch;  // what the passes allocate besides the film
+    bool stopped = false;
+    const int done = with_policy(options, [&](auto policy) {
+        return render_with<decltype(policy)>(scratch, v, I.bv, options, AdaptiveSchedule{}, spp, seed, progress, st,
+                                             false, first_pass + I.passes, I.acc, stopped);
+    });
+    I.passes += done;
+    RenderOutput out = download_film(I.acc, v.width, v.height, I.passes, stopped, layers);
+    st.device_bytes = st.scene_bytes + I.film->bytes + scratch.bytes;
+    if (stats) *stats = st;
+    return out;
+}
+
+void CudaScene::reset() {
+    if (impl_->film) zero_accum(impl_->acc, impl_->film_pixels);
+    impl_->passes = 0;
+}
+
+int CudaScene::passes() const { return impl_->passes; }
 
 RenderOutput render_cuda(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                          const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries,

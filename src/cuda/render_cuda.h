@@ -54,6 +54,13 @@ public:
     RenderOutput render(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         const std::function<bool(int, int)>& progress, CudaStats* stats, bool count_queries = false,
                         const AdaptiveSchedule& sched = {}, int first_pass = 0);
+    // A session's temporal accumulation, on the device (CpuScene::accumulate says what it returns): the film
+    // stays on the GPU between calls, and only the layers asked for are averaged and downloaded.
+    RenderOutput accumulate(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                            const std::function<bool(int, int)>& progress, CudaStats* stats, int first_pass,
+                            unsigned layers = kAllLayers);
+    void reset();        // the kept film zeroed (the camera moved)
+    int passes() const;  // the passes it holds
 
 private:
     struct Impl;

@@ -33,6 +33,15 @@ RenderOutput CudaScene::render(const SceneData&, const IntegratorOptions&, int, 
     throw std::invalid_argument("device = 'cuda': no CUDA backend in this build");
 }
 
+RenderOutput CudaScene::accumulate(const SceneData&, const IntegratorOptions&, int, uint64_t,
+                                   const std::function<bool(int, int)>&, CudaStats*, int, unsigned) {
+    throw std::invalid_argument("device = 'cuda': no CUDA backend in this build");
+}
+
+void CudaScene::reset() {}
+
+int CudaScene::passes() const { return 0; }
+
 double trace_cuda(const SceneData&, const float*, const float*, size_t, float, bool, int, float*, int*) {
     std::string why;
     cuda_available(&why);

@@ -5,6 +5,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
 
 #include <cmath>
 #include <memory>
@@ -159,6 +160,13 @@ nb::ndarray<nb::numpy, float> image_out(const std::vector<T>& v, int h, int w, i
     return nb::ndarray<nb::numpy, float>(data, {size_t(h), size_t(w), size_t(c)}, owner);
 }
 
+// A float layer handed to numpy without a copy (a 1080p frame's colour is 25 MB): the array owns the vector.
+nb::ndarray<nb::numpy, float> image_out(std::vector<float>&& v, int h, int w, int c) {
+    auto* owned = new std::vector<float>(std::move(v));
+    nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
+    return nb::ndarray<nb::numpy, float>(owned->data(), {size_t(h), size_t(w), size_t(c)}, owner);
+}
+
 CameraInput camera_input(nb::handle cam) {
     CameraInput camera;
     camera.position = vec3(cam, "position", "camera");
@@ -229,31 +237,80 @@ struct Session {
         else cpu = std::make_unique<CpuScene>(*scene, rs.backend.tracer);
     }
 
+    // The progress callback in the core's terms (passes done, of total), called with the GIL held.
+    std::function<bool(int, int)> callback(const nb::object& progress) const {
+        const int pixels = scene->camera.width * scene->camera.height;
+        return [&progress, pixels](int done, int total) -> bool {
+            if (progress.is_none()) return true;
+            nb::gil_scoped_acquire acquire;
+            // 64-bit: a 64 x 64 render at 10^6 spp counts 4.1e9 samples (an int wrapped, issue 11).
+            nb::object r = progress(int64_t(done) * int64_t(pixels), int64_t(total) * int64_t(pixels));
+            return r.is_none() || nb::cast<bool>(r);
+        };
+    }
+
+    static void check_spp(int spp) {
+        if (spp < 1 || spp > kMaxSpp) throw std::invalid_argument("spp = " + std::to_string(spp) + " is out of range");
+    }
+
     // spp passes from pass first_pass on (the options' spp and first_pass when negative).
     nb::dict render(nb::object progress, int spp, int first_pass) {
         const IntegratorOptions& opt = rs.integrator;
         if (spp < 0) spp = rs.spp;
         if (first_pass < 0) first_pass = rs.backend.first_pass;
-        if (spp < 1 || spp > kMaxSpp) throw std::invalid_argument("spp = " + std::to_string(spp) + " is out of range");
-        const int pixels = scene->camera.width * scene->camera.height;
+        check_spp(spp);
         CudaStats cuda_stats;
         RenderOutput out;
         {
             nb::gil_scoped_release release;
-            auto cb = [&](int done, int total) -> bool {
-                if (progress.is_none()) return true;
-                nb::gil_scoped_acquire acquire;
-                // 64-bit: a 64 x 64 render at 10^6 spp counts 4.1e9 samples (an int wrapped, issue 11).
-                nb::object r = progress(int64_t(done) * int64_t(pixels), int64_t(total) * int64_t(pixels));
-                return r.is_none() || nb::cast<bool>(r);
-            };
+            const auto cb = callback(progress);
             const AdaptiveSchedule sched =
                 adaptive_schedule(rs.backend.adaptive_threshold, rs.backend.adaptive_min_spp, spp);
             if (gpu) out = gpu->render(*scene, opt, spp, rs.seed, cb, &cuda_stats, rs.backend.count_queries, sched,
                                        first_pass);
             else out = cpu->render(*scene, opt, spp, rs.seed, rs.threads, cb, sched, first_pass);
         }
-        return output(out, cuda_stats);
+        return output(std::move(out), cuda_stats);
+    }
+
+    // Temporal accumulation (CpuScene::accumulate, CudaScene::accumulate): spp more passes into the film kept
+    // between calls, from the options' first_pass plus the passes it holds; the mean of all of them, in the
+    // layers named (render()'s names; the four components come together), spp = the passes it holds.
+    nb::dict accumulate(nb::object progress, int spp, const std::vector<std::string>& layers) {
+        check_spp(spp);
+        unsigned mask = 0;
+        for (const std::string& name : layers) mask |= layer_bit(name);
+        if (rs.backend.adaptive_threshold > 0.f)
+            throw std::invalid_argument("adaptive_threshold: a session's film accumulates without adaptive sampling");
+        CudaStats cuda_stats;
+        RenderOutput out;
+        {
+            nb::gil_scoped_release release;
+            const auto cb = callback(progress);
+            const int first = rs.backend.first_pass;
+            if (gpu) out = gpu->accumulate(*scene, rs.integrator, spp, rs.seed, cb, &cuda_stats, first, mask);
+            else out = cpu->accumulate(*scene, rs.integrator, spp, rs.seed, rs.threads, cb, first, mask);
+        }
+        return output(std::move(out), cuda_stats);
+    }
+
+    void reset() {
+        if (gpu) gpu->reset();
+        else cpu->reset();
+    }
+
+    int passes() const { return gpu ? gpu->passes() : cpu->passes(); }
+
+    static unsigned layer_bit(const std::string& name) {
+        if (name == "color") return kLayerColor;
+        if (name == "albedo") return kLayerAlbedo;
+        if (name == "normal") return kLayerNormal;
+        if (name == "emission") return kLayerEmission;
+        if (name == "depth") return kLayerDepth;
+        if (name == "specular" || name == "diffusion" || name == "transmission" || name == "single_scattering")
+            return kLayerComponents;
+        throw std::invalid_argument("layers: unknown layer '" + name + "' (expected color, albedo, normal, emission, "
+                                    "depth, specular, diffusion, transmission or single_scattering)");
     }
 
     // A new camera pose and field of view (the film's size stays; a different one is an error).
@@ -266,19 +323,20 @@ struct Session {
         scene->set_camera(c);
     }
 
-    nb::dict output(const RenderOutput& out, const CudaStats& cuda_stats) const {
+    nb::dict output(RenderOutput&& out, const CudaStats& cuda_stats) const {
         const IntegratorOptions& opt = rs.integrator;
         const bool use_cuda = bool(gpu);
         nb::dict res;
         const int H = out.height, W = out.width;
-        res["color"] = image_out(out.color, H, W, 3);
-        res["albedo"] = image_out(out.albedo, H, W, 3);
-        res["normal"] = image_out(out.normal, H, W, 3);
-        res["depth"] = image_out(out.depth, H, W, 1);
-        res["emission"] = image_out(out.emission, H, W, 3);
-        if (opt.type == IntegratorType::rtsss) {
+        // (a session's accumulate() leaves the layers it was not asked for empty)
+        if (!out.color.empty()) res["color"] = image_out(std::move(out.color), H, W, 3);
+        if (!out.albedo.empty()) res["albedo"] = image_out(std::move(out.albedo), H, W, 3);
+        if (!out.normal.empty()) res["normal"] = image_out(std::move(out.normal), H, W, 3);
+        if (!out.depth.empty()) res["depth"] = image_out(std::move(out.depth), H, W, 1);
+        if (!out.emission.empty()) res["emission"] = image_out(std::move(out.emission), H, W, 3);
+        if (opt.type == IntegratorType::rtsss && !out.component[0].empty()) {
             const char* names[4] = {"specular", "diffusion", "transmission", "single_scattering"};
-            for (int k = 0; k < 4; ++k) res[names[k]] = image_out(out.component[k], H, W, 3);
+            for (int k = 0; k < 4; ++k) res[names[k]] = image_out(std::move(out.component[k]), H, W, 3);
         }
         if (!out.sample_count.empty()) res["sample_count"] = image_out(out.sample_count, H, W, 1);
         res["spp"] = out.spp;
@@ -547,6 +605,10 @@ void bind_render(nb::module_& m) {
         .def(nb::init<nb::dict, nb::dict>(), nb::arg("core"), nb::arg("options"))
         .def("render", &Session::render, nb::arg("progress").none() = nb::none(), nb::arg("spp") = -1,
              nb::arg("first_pass") = -1, "spp passes from first_pass on; render()'s output dict.")
+        .def("accumulate", &Session::accumulate, nb::arg("progress").none(), nb::arg("spp"), nb::arg("layers"),
+             "spp more passes into the film the session keeps; the mean of all it holds, in the layers named.")
+        .def("reset", &Session::reset, "Empties the kept film (accumulate starts over).")
+        .def_prop_ro("passes", &Session::passes, "The passes the kept film holds.")
         .def("set_camera", &Session::set_camera, nb::arg("camera"), "A new camera (a core scene's camera dict).");
 }
 

@@ -17,8 +17,10 @@ namespace rtsss::render {
 namespace {
 
 // The film's sums over the passes, in double; even: the colour of the even passes only (adaptive sampling).
+// A session keeps one between renders (CpuScene::accumulate): `passes` counts what it holds.
 struct CpuFilm {
     size_t N;
+    int passes = 0;
     std::vector<double> color, albedo, normal, emission, depth, comp[4], even;
     std::vector<uint64_t> lookups, fallbacks;  // per pixel, Screen policies only (screen_space.h)
     explicit CpuFilm(size_t n, bool adaptive) : N(n) {
@@ -28,6 +30,13 @@ struct CpuFilm {
         if (adaptive) even.assign(3 * N, 0.0);
     }
     void count_screen() { lookups.assign(N, 0); fallbacks.assign(N, 0); }
+    void clear() {
+        for (auto* v : {&color, &albedo, &normal, &emission, &depth, &comp[0], &comp[1], &comp[2], &comp[3], &even})
+            std::fill(v->begin(), v->end(), 0.0);
+        std::fill(lookups.begin(), lookups.end(), uint64_t(0));
+        std::fill(fallbacks.begin(), fallbacks.end(), uint64_t(0));
+        passes = 0;
+    }
     void add(size_t pix, const PixelSample& ps, int pass) {
         for (int c = 0; c < 3; ++c) {
             const size_t i = 3 * pix + size_t(c);
@@ -44,8 +53,9 @@ struct CpuFilm {
             fallbacks[pix] += uint64_t(ps.screen_fallbacks);
         }
     }
-    // The means into out: pixel p over samples[p] passes (or `done` for every pixel when samples is empty).
-    void average(RenderOutput& out, int done, const std::vector<int>& samples) const {
+    // The means into out, of the layers asked for (RenderLayer bits): pixel p over samples[p] passes (or
+    // `done` for every pixel when samples is empty).
+    void average(RenderOutput& out, int done, const std::vector<int>& samples, unsigned layers) const {
         auto avg = [&](const std::vector<double>& s, size_t ch) {
             std::vector<float> v(s.size());
             for (size_t i = 0; i < s.size(); ++i) {
@@ -54,12 +64,13 @@ struct CpuFilm {
             }
             return v;
         };
-        out.color = avg(color, 3);
-        out.albedo = avg(albedo, 3);
-        out.normal = avg(normal, 3);
-        out.emission = avg(emission, 3);
-        out.depth = avg(depth, 1);
-        for (int k = 0; k < 4; ++k) out.component[k] = avg(comp[k], 3);
+        if (layers & kLayerColor) out.color = avg(color, 3);
+        if (layers & kLayerAlbedo) out.albedo = avg(albedo, 3);
+        if (layers & kLayerNormal) out.normal = avg(normal, 3);
+        if (layers & kLayerEmission) out.emission = avg(emission, 3);
+        if (layers & kLayerDepth) out.depth = avg(depth, 1);
+        if (layers & kLayerComponents)
+            for (int k = 0; k < 4; ++k) out.component[k] = avg(comp[k], 3);
         if (!samples.empty()) out.sample_count.assign(samples.begin(), samples.end());
         for (size_t p = 0; p < lookups.size(); ++p) {
             out.screen_lookups += lookups[p];
@@ -122,20 +133,22 @@ struct CpuAdaptive {
     }
 };
 
+// spp passes (from pass first_pass on) added to `film` (fresh, or a session's), and the mean of every pass
+// it holds in the layers asked for. screen: pass 1's buffers, sized here when the policy needs them.
 template <class Tracer, class Policy>
 RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options,
                          const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
-                         const std::function<bool(int, int)>& progress, int first_pass) {
+                         const std::function<bool(int, int)>& progress, int first_pass, CpuFilm& film,
+                         std::vector<ScreenTexel>& screen, unsigned layers) {
     const SceneView view = scene.view();
     const int W = view.width, H = view.height;
-    CpuFilm film(size_t(W) * size_t(H), sched.on());
     CpuAdaptive adaptive(sched, film.N);
 
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     // Screen-space diffusion (screen_space.h): pass 1 of every sample pass fills these for every pixel
     // (those adaptive sampling stopped included: their neighbours look them up).
-    std::vector<ScreenTexel> screen(Policy::screen ? film.N : 0);
-    if (Policy::screen) film.count_screen();
+    if (Policy::screen && screen.size() != film.N) screen.resize(film.N);
+    if (Policy::screen && film.lookups.empty()) film.count_screen();
     const Integrator<Tracer, Policy> integ{view, tracer, options, Policy::screen ? screen.data() : nullptr};
     auto each_pixel = [&](auto&& f) {
         arena.execute([&] {
@@ -163,13 +176,14 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
         }
         if (converged) break;
     }
+    film.passes += done;
     RenderOutput out;
     out.width = W;
     out.height = H;
-    out.spp = done;
+    out.spp = film.passes;
     out.stopped = stopped;
     if (sched.on()) adaptive.finish(done);
-    film.average(out, done, adaptive.samples);
+    film.average(out, film.passes, adaptive.samples, layers);
     return out;
 }
 
@@ -177,10 +191,11 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
 template <class Tracer>
 RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options,
                            const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
-                           const std::function<bool(int, int)>& progress, int first_pass) {
+                           const std::function<bool(int, int)>& progress, int first_pass, CpuFilm& film,
+                           std::vector<ScreenTexel>& screen, unsigned layers) {
     return with_policy(options, [&](auto policy) {
         return render_with<Tracer, decltype(policy)>(scene, tracer, options, sched, spp, seed, threads, progress,
-                                                     first_pass);
+                                                     first_pass, film, screen, layers);
     });
 }
 
@@ -189,6 +204,18 @@ RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const I
 struct CpuScene::Impl {
     std::unique_ptr<Bvh> bvh;  // tracer bvh
     std::unique_ptr<EmbreeTracer> embree;
+    // A session's film (accumulate), and its pass 1 buffers; made at the first call.
+    std::unique_ptr<CpuFilm> film;
+    std::vector<ScreenTexel> screen;
+
+    RenderOutput run(const SceneData& scene, const IntegratorOptions& options, const AdaptiveSchedule& sched, int spp,
+                     uint64_t seed, int threads, const std::function<bool(int, int)>& progress, int first_pass,
+                     CpuFilm& f, std::vector<ScreenTexel>& sc, unsigned layers) const {
+        if (bvh)
+            return render_policy(scene, BvhTracer{bvh->view()}, options, sched, spp, seed, threads, progress,
+                                 first_pass, f, sc, layers);
+        return render_policy(scene, *embree, options, sched, spp, seed, threads, progress, first_pass, f, sc, layers);
+    }
 };
 
 CpuScene::CpuScene(const SceneData& scene, CpuTracer tracer) : impl_(new Impl) {
@@ -202,11 +229,28 @@ CpuScene::~CpuScene() = default;
 RenderOutput CpuScene::render(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                               int threads, const std::function<bool(int, int)>& progress,
                               const AdaptiveSchedule& sched, int first_pass) const {
-    if (impl_->bvh)
-        return render_policy(scene, BvhTracer{impl_->bvh->view()}, options, sched, spp, seed, threads, progress,
-                             first_pass);
-    return render_policy(scene, *impl_->embree, options, sched, spp, seed, threads, progress, first_pass);
+    const SceneView v = scene.view();
+    CpuFilm film(size_t(v.width) * size_t(v.height), sched.on());
+    std::vector<ScreenTexel> screen;
+    return impl_->run(scene, options, sched, spp, seed, threads, progress, first_pass, film, screen, kAllLayers);
 }
+
+RenderOutput CpuScene::accumulate(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                                  int threads, const std::function<bool(int, int)>& progress, int first_pass,
+                                  unsigned layers) {
+    const SceneView v = scene.view();
+    const size_t N = size_t(v.width) * size_t(v.height);
+    if (!impl_->film || impl_->film->N != N) impl_->film = std::make_unique<CpuFilm>(N, false);
+    CpuFilm& film = *impl_->film;
+    return impl_->run(scene, options, AdaptiveSchedule{}, spp, seed, threads, progress, first_pass + film.passes,
+                      film, impl_->screen, layers);
+}
+
+void CpuScene::reset() {
+    if (impl_->film) impl_->film->clear();
+}
+
+int CpuScene::passes() const { return impl_->film ? impl_->film->passes : 0; }
 
 RenderOutput render_cpu(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
                         int threads, const std::function<bool(int, int)>& progress, CpuTracer tracer,

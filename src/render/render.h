@@ -24,6 +24,18 @@ struct RenderOutput {
     uint64_t screen_lookups = 0, screen_fallbacks = 0;
 };
 
+// The layers of a RenderOutput, a bit each: what a session's accumulate() averages and returns (a viewer
+// shows the colour alone; the others cost their averaging and, on the GPU, their download).
+enum RenderLayer : unsigned {
+    kLayerColor = 1u,
+    kLayerAlbedo = 2u,
+    kLayerNormal = 4u,
+    kLayerEmission = 8u,
+    kLayerDepth = 16u,
+    kLayerComponents = 32u,  // the four components (rtsss: specular, diffusion, transmission, single scattering)
+    kAllLayers = 63u,
+};
+
 // Which tracer the CPU loop uses (CpuTracer, options.h): Embree (default), or
 // the BVH that the GPU backend traverses (bvh.h), to check that backend's
 // hits on the CPU.
@@ -49,6 +61,15 @@ public:
     RenderOutput render(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed, int threads,
                         const std::function<bool(int, int)>& progress, const AdaptiveSchedule& sched = {},
                         int first_pass = 0) const;
+    // A session's temporal accumulation: adds spp passes to the film this scene keeps between calls (passes
+    // first_pass + passes() on) and returns the mean of every pass it holds, in the layers asked for
+    // (RenderLayer bits), with spp = passes(). The film's sums are those of one render of as many passes, in
+    // the same order, so its image is that render's to the bit. No adaptive sampling (a session refuses it).
+    RenderOutput accumulate(const SceneData& scene, const IntegratorOptions& options, int spp, uint64_t seed,
+                            int threads, const std::function<bool(int, int)>& progress, int first_pass,
+                            unsigned layers = kAllLayers);
+    void reset();        // the kept film emptied (the camera moved)
+    int passes() const;  // the passes the kept film holds
 
 private:
     struct Impl;
