@@ -2,6 +2,7 @@
 tested; with one, CPU/GPU parity (bench/gpu.sh runs the full set and the
 timings, results in bench/RESULTS.md)."""
 
+import copy
 import subprocess
 import sys
 
@@ -90,15 +91,25 @@ def test_gpu_adaptive_sampling_follows_the_cpu_rule():
 
 @needs_gpu
 def test_gpu_session_frames_accumulate_to_one_render():
-    """rtsss.Session on the GPU keeps the scene's device copy between frames (CudaScene) and moves its camera:
-    four one-pass frames are the render of four passes (to float rounding: the GPU film sums in float)."""
+    """rtsss.Session on the GPU keeps the scene's device copy and the accumulating film on the device between
+    frames (CudaScene::accumulate) and moves its camera: four one-pass frames, and two of two passes, are the
+    render of four passes bit for bit (the film's sums are that render's); a frame of layers=["color"]
+    downloads the colour alone."""
     import rtsss
     s = small_scene(40)
-    session = rtsss.Session(s, seed=4, device="cuda", diffusion_lookup="hybrid")
-    for _ in range(4):
-        r = session.frame()
     ref = render(s, spp=4, seed=4, device="cuda", diffusion_lookup="hybrid")
-    assert r.spp == 4 and np.allclose(r.color, ref.color, rtol=1e-4, atol=1e-5)
+    for per_frame in (1, 2):
+        session = rtsss.Session(s, seed=4, device="cuda", diffusion_lookup="hybrid", passes_per_frame=per_frame)
+        for _ in range(4 // per_frame):
+            r = session.frame()
+        assert r.spp == 4
+        for layer in ref.aovs:
+            assert np.array_equal(r.aovs[layer], ref.aovs[layer]), (per_frame, layer)
+        assert r.stats["screen_lookups"] == ref.stats["screen_lookups"]
     cam = s.camera or s.frame()
     session.set_camera([p + 0.05 for p in cam["position"]], cam["look_at"])
-    assert session.frame().spp == 1
+    r = session.frame(layers=["color"])
+    assert r.spp == 2 and sorted(r.aovs) == ["color"]
+    moved = copy.copy(s)
+    moved.set_camera([p + 0.05 for p in cam["position"]], cam["look_at"], fov=cam["fov"])
+    assert np.array_equal(r.color, render(moved, spp=2, seed=4, device="cuda", diffusion_lookup="hybrid").color)
