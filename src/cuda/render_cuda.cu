@@ -11,49 +11,11 @@
 #include "../render/adaptive.h"
 #include "../render/bvh.h"
 #include "../render/path.h"
+#include "device_memory.cuh"
 
 namespace rtsss::render {
 
 namespace {
-
-void check(cudaError_t e, const char* what) {
-    if (e != cudaSuccess) throw std::runtime_error(std::string("CUDA: ") + what + ": " + cudaGetErrorString(e));
-}
-
-// Device allocations of one render, freed together.
-struct DeviceArena {
-    std::vector<void*> blocks;
-    size_t bytes = 0;
-    ~DeviceArena() {
-        for (void* p : blocks) cudaFree(p);
-    }
-    template <class T>
-    T* alloc(size_t n) {
-        if (n == 0) return nullptr;
-        void* p = nullptr;
-        check(cudaMalloc(&p, n * sizeof(T)), "cudaMalloc");
-        blocks.push_back(p);
-        bytes += n * sizeof(T);
-        return static_cast<T*>(p);
-    }
-    template <class T>
-    T* upload(const T* data, size_t n) {
-        T* d = alloc<T>(n);
-        if (n) check(cudaMemcpy(d, data, n * sizeof(T), cudaMemcpyHostToDevice), "cudaMemcpy to device");
-        return d;
-    }
-    template <class T>
-    T* upload(const std::vector<T>& v) { return upload(v.data(), v.size()); }
-};
-
-// Device copies of a BVH's arrays.
-BvhView upload_bvh(DeviceArena& arena, const Bvh& bvh) {
-    BvhView bv;
-    bv.nodes = arena.upload(bvh.nodes);
-    bv.tris = arena.upload(bvh.tris);
-    bv.tri_ids = arena.upload(bvh.tri_ids);
-    return bv;
-}
 
 struct Accum {
     float *color, *albedo, *normal, *emission, *depth, *comp;  // comp: 4 x 3 per pixel
@@ -185,49 +147,6 @@ __global__ void trace_kernel(BvhView bvh, const float* org, const float* dir, si
 
 double now_ms() {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-// Device copies of the scene's arrays; materials and lights re-pointed to the
-// device copies of their images and tables.
-SceneView upload_scene(DeviceArena& arena, const SceneData& scene) {
-    SceneView v = scene.view();
-    v.positions = arena.upload(scene.positions);
-    v.normals = arena.upload(scene.normals);
-    v.uvs = arena.upload(scene.uvs);
-    v.indices = arena.upload(scene.indices);
-    v.tri_material = arena.upload(scene.tri_material);
-    v.tri_object = arena.upload(scene.tri_object);
-    v.tri_light = arena.upload(scene.tri_light);
-    v.tri_has_normals = arena.upload(scene.tri_has_normals);
-    v.tri_has_uvs = arena.upload(scene.tri_has_uvs);
-    v.mesh_first_triangle = arena.upload(scene.mesh_first_triangle);
-    v.emissive_triangles = arena.upload(scene.emissive_triangles);
-    v.emissive_cdf = arena.upload(scene.emissive_cdf);
-    v.tri_emission = arena.upload(scene.tri_emission);
-    std::vector<const float*> image_dev(scene.images.size());
-    for (size_t i = 0; i < scene.images.size(); ++i) image_dev[i] = arena.upload(scene.images[i]);
-    std::vector<Material> mats = scene.materials;
-    const SingleScatteringTable* ss_dev = arena.upload(scene.ss_tables);
-    auto to_device = [&](const SingleScatteringTable* t) {
-        return t ? ss_dev + (t - scene.ss_tables.data()) : nullptr;
-    };
-    for (Material& m : mats) {
-        if (m.texture.image >= 0) m.texture.data = image_dev[size_t(m.texture.image)];
-        if (m.type != MaterialType::subsurface) continue;
-        m.profile.ss_table = to_device(m.profile.ss_table);
-        m.profile_full.ss_table = to_device(m.profile_full.ss_table);
-    }
-    std::vector<Light> lights = scene.lights;
-    for (Light& L : lights) {
-        if (L.image.image >= 0) L.image.data = image_dev[size_t(L.image.image)];
-        for (const std::vector<float>& t : scene.env_tables) {
-            if (L.marginal_cdf == t.data()) L.marginal_cdf = arena.upload(t);
-            if (L.conditional_cdf == t.data()) L.conditional_cdf = arena.upload(t);
-        }
-    }
-    v.materials = arena.upload(mats);
-    v.lights = arena.upload(lights);
-    return v;
 }
 
 // The film's accumulators (and a Screen policy's counts) zeroed.
