@@ -1,11 +1,12 @@
 """rtsss.Session, progressive rendering for a viewer's loop (issue 13): frames accumulate, in a film the core
 keeps between frames, to the image of one render of as many passes (bit for bit, any passes per frame), a
 frame returns the layers asked for, a camera move starts over at the new view, and bad input is one clear
-error. Mutation checks (each caught): with the first pass not advanced per frame,
+error; a stopped or failing frame leaves the film consistent. Mutation checks (each caught): with the first pass not advanced per frame,
 test_frames_accumulate_to_one_render fails; without the reset in set_camera, test_a_camera_move fails; with
 the kept film's sums cleared between frames (CpuFilm::clear in accumulate), test_frames_accumulate fails;
 with the layer mask ignored (every layer averaged and returned), test_a_frame_returns_the_layers_asked_for
-fails."""
+fails; with the film's passes counted after the loop instead of per pass (render.cpp),
+test_a_stopped_or_failing_frame fails; without the reset in the core's set_camera, the same test fails."""
 
 import numpy as np
 import pytest
@@ -58,14 +59,57 @@ def test_a_frame_returns_the_layers_asked_for():
 
 def test_a_camera_move_starts_over_at_the_new_view():
     scene = Scene.from_dict(SCENE)
-    s = rtsss.Session(scene, seed=2)
+    s = rtsss.Session(scene, seed=2, diffusion_lookup="hybrid")
     s.frame(3)
     s.set_camera([1.5, 0.5, 2.5], [0, 0, 0])
     assert s.passes == 0
     r = s.frame(2)
     moved = Scene.from_dict(dict(SCENE, camera={"position": [1.5, 0.5, 2.5], "look_at": [0, 0, 0]}))
-    assert np.array_equal(r.color, rtsss.render(moved, spp=2, seed=2).color)
+    ref = rtsss.render(moved, spp=2, seed=2, diffusion_lookup="hybrid")
+    for layer in ref.aovs:  # every layer of the film starts over, and the screen counts
+        assert np.array_equal(r.aovs[layer], ref.aovs[layer]), layer
+    assert r.stats["screen_lookups"] == ref.stats["screen_lookups"]
     assert scene.camera["position"] == (0.0, 0.3, 3.0)  # the caller's scene is not moved
+
+
+def _core_session(scene, integrator=None, seed=0, **options):
+    from rtsss import _core
+    from rtsss.rendering import render_options
+    return _core.Session(scene.to_core(), render_options(scene, 1, integrator, seed, 0, options))
+
+
+def test_a_stopped_or_failing_frame_leaves_the_film_consistent():
+    """A progress callback returning False ends the frame after its pass (stopped); one that raises (a
+    second Ctrl-C) leaves the passes it saw in the film, counted: the next frames still add up to one
+    render."""
+    scene = Scene.from_dict(SCENE)
+    core = _core_session(scene, seed=6)
+    out = core.accumulate(lambda done, total: False, 3, ["color"])
+    assert out["spp"] == 1 and out["stopped"] and core.passes == 1
+
+    def boom(done, total):
+        raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        core.accumulate(boom, 3, ["color"])
+    assert core.passes == 2
+    out = core.accumulate(None, 2, ["color"])
+    assert out["spp"] == 4
+    assert np.array_equal(out["color"], rtsss.render(scene, spp=4, seed=6).color)
+    core.set_camera(scene.to_core()["camera"])  # the core's own camera move starts over too
+    assert core.passes == 0
+
+
+def test_layers_follow_the_integrator():
+    scene = Scene.from_dict(SCENE)
+    s = rtsss.Session(scene, integrator="path")
+    assert "diffusion" not in s.frame().aovs and "albedo" in s.frame().aovs
+    with pytest.raises(ValueError, match="'diffusion' .*rtsss integrator only"):
+        s.frame(layers=["diffusion"])
+    assert sorted(s.frame(layers=(x for x in ["depth"])).aovs) == ["color", "depth"]  # any iterable
+    with pytest.raises(ValueError, match="layers = 3: expected a list"):
+        s.frame(layers=3)
+    with pytest.raises(ValueError, match="rtsss integrator only"):
+        _core_session(scene, integrator="path").accumulate(None, 1, ["specular"])
 
 
 @pytest.mark.parametrize("make, message", [

@@ -57,7 +57,8 @@ class Session:
         return self._core.passes
 
     def reset(self):
-        """Starts the accumulation over (the next frame renders passes 0 .. passes_per_frame - 1 again)."""
+        """Starts the accumulation over (the next frame renders the first passes_per_frame passes again, from
+        the options' first_pass)."""
         self._core.reset()
         self._seconds = 0.0
 
@@ -80,13 +81,10 @@ class Session:
         n = self.passes_per_frame if passes is None else passes
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise ValueError(f"passes = {n!r}: expected an integer >= 1")
-        names = _layer_names(layers, denoise)
-        before = self._core.passes
+        names = _layer_names(layers, denoise, self._opts["integrator"])
         t0 = time.perf_counter()
         with _stop_on_interrupt(None) as callback:   # Ctrl-C: the frame ends after the pass in progress
             out = self._core.accumulate(callback, n, names)
-        if int(out["spp"]) == 0 and before == 0:
-            raise KeyboardInterrupt
         self._seconds += time.perf_counter() - t0
         aovs = {k: v for k, v in out.items() if isinstance(v, np.ndarray)}
         stats = _stats(out)
@@ -96,19 +94,31 @@ class Session:
             aovs["denoised"] = run_denoiser(aovs["color"], aovs["albedo"], aovs["normal"],
                                             device=self._opts["device"], info=info)
         return RenderResult(color=aovs["color"], aovs=aovs, spp=int(out["spp"]), seconds=self._seconds,
+                            stopped=bool(out["stopped"]),
                             integrator=self._opts["integrator"], device=self._opts["device"], stats=stats,
                             seed=int(self._opts["seed"]), options=dict(self._opts), denoiser=info)
 
 
-def _layer_names(layers, denoise: bool) -> list[str]:
-    """The layers a frame asks the core for: `layers` (every one when None) with the colour, and the albedo and
-    normal the denoiser reads."""
+COMPONENTS = ("specular", "diffusion", "transmission", "single_scattering")  # rtsss's own layers
+
+
+def _layer_names(layers, denoise: bool, integrator: str) -> list[str]:
+    """The layers a frame asks the core for: `layers` (every one of the integrator's when None) with the
+    colour, and the albedo and normal the denoiser reads."""
+    known = LAYERS if integrator == "rtsss" else tuple(x for x in LAYERS if x not in COMPONENTS)
     if layers is None:
-        return list(LAYERS)
-    if isinstance(layers, str) or not all(isinstance(x, str) for x in layers):
-        raise ValueError(f"layers = {layers!r}: expected a list of layer names ({', '.join(LAYERS)})")
-    bad = [x for x in layers if x not in LAYERS]
+        return list(known)
+    try:
+        names = None if isinstance(layers, str) else list(layers)
+    except TypeError:
+        names = None
+    if names is None or not all(isinstance(x, str) for x in names):
+        raise ValueError(f"layers = {layers!r}: expected a list of layer names ({', '.join(known)})")
+    bad = [x for x in names if x not in known]
     if bad:
-        raise ValueError(f"layers: unknown layer {bad[0]!r} (expected {', '.join(LAYERS)})")
+        why = f"a layer of the rtsss integrator only (integrator = {integrator!r})" if bad[0] in LAYERS else \
+            f"expected {', '.join(known)}"
+        raise ValueError(f"layers: unknown layer {bad[0]!r} ({why})")
+    layers = names
     need = ["color"] + (["albedo", "normal"] if denoise else [])
     return list(dict.fromkeys(need + list(layers)))

@@ -218,7 +218,8 @@ unsigned adaptive_check(DeviceArena& arena, const Accum& acc, int W, int H, int 
 template <class Policy>
 int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
                  const AdaptiveSchedule& sched, int spp, uint64_t seed, const Accum& acc,
-                 const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped, int first_pass) {
+                 const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped, int first_pass,
+                 int* kept_passes) {
     cudaEvent_t e0, e1, es;  // es: the end of the screen pass
     check(cudaEventCreate(&e0), "event");
     check(cudaEventCreate(&e1), "event");
@@ -254,6 +255,7 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
             min_screen = ms_screen < min_screen ? ms_screen : min_screen;
         }
         done = pass + 1;
+        if (kept_passes) ++*kept_passes;  // a session's count, before progress runs (which may throw)
         bool converged = false;
         if (sched.on() && done == due && done < spp) {
             due = sched.next_check(done);
@@ -364,11 +366,12 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
 template <class Policy>
 int render_with(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
                 const AdaptiveSchedule& sched, int spp, uint64_t seed, const std::function<bool(int, int)>& progress,
-                CudaStats& st, bool count_queries, int first_pass, const Accum& acc, bool& stopped) {
+                CudaStats& st, bool count_queries, int first_pass, const Accum& acc, bool& stopped,
+                int* kept_passes = nullptr) {
     check(cudaDeviceSynchronize(), "upload");
     stopped = false;
-    const int done =
-        timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped, first_pass);
+    const int done = timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped,
+                                          first_pass, kept_passes);
     if (count_queries && !stopped) count_queries_pass<Policy>(arena, v, bv, options, seed, acc.screen, st);
     return done;
 }
@@ -470,11 +473,11 @@ RenderOutput CudaScene::accumulate(const SceneData& scene, const IntegratorOptio
     CudaStats st = I.st;
     DeviceArena scratch;  // what the passes allocate besides the film
     bool stopped = false;
-    const int done = with_policy(options, [&](auto policy) {
+    const int first = first_pass + I.passes;
+    with_policy(options, [&](auto policy) {
         return render_with<decltype(policy)>(scratch, v, I.bv, options, AdaptiveSchedule{}, spp, seed, progress, st,
-                                             false, first_pass + I.passes, I.acc, stopped);
+                                             false, first, I.acc, stopped, &I.passes);
     });
-    I.passes += done;
     RenderOutput out = download_film(I.acc, v.width, v.height, I.passes, stopped, layers);
     st.device_bytes = st.scene_bytes + I.film->bytes + scratch.bytes;
     if (stats) *stats = st;

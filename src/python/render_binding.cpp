@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -36,9 +37,11 @@ nb::ndarray<nb::numpy, float> image_out(const std::vector<T>& v, int h, int w, i
 
 // A float layer handed to numpy without a copy (a 1080p frame's colour is 25 MB): the array owns the vector.
 nb::ndarray<nb::numpy, float> image_out(std::vector<float>&& v, int h, int w, int c) {
-    auto* owned = new std::vector<float>(std::move(v));
-    nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
-    return nb::ndarray<nb::numpy, float>(owned->data(), {size_t(h), size_t(w), size_t(c)}, owner);
+    auto owned = std::make_unique<std::vector<float>>(std::move(v));
+    float* data = owned->data();
+    nb::capsule owner(owned.get(), [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
+    owned.release();  // (the capsule owns it now)
+    return nb::ndarray<nb::numpy, float>(data, {size_t(h), size_t(w), size_t(c)}, owner);
 }
 
 // A scene prepared once for repeated renders with fixed options (rtsss.Session, and each rtsss.render):
@@ -48,6 +51,10 @@ struct Session {
     std::unique_ptr<SceneData> scene;
     std::unique_ptr<CpuScene> cpu;
     std::unique_ptr<CudaScene> gpu;
+    // One call at a time changes the kept film and the camera (renders run with the GIL released, so two
+    // Python threads could otherwise reach them together). Taken after the GIL is released, never while
+    // holding it: a render's progress callback takes the GIL under this lock.
+    std::mutex mu;
 
     Session(nb::dict core, nb::dict opts) : rs(settings(opts)), scene(parse_scene(core, rs)) {
         const bool use_cuda = rs.backend.device == Device::cuda;
@@ -86,6 +93,7 @@ struct Session {
         RenderOutput out;
         {
             nb::gil_scoped_release release;
+            const std::lock_guard<std::mutex> lock(mu);
             const auto cb = callback(progress);
             const AdaptiveSchedule sched =
                 adaptive_schedule(rs.backend.adaptive_threshold, rs.backend.adaptive_min_spp, spp);
@@ -103,12 +111,21 @@ struct Session {
         check_spp(spp);
         unsigned mask = 0;
         for (const std::string& name : layers) mask |= layer_bit(name);
+        if ((mask & kLayerComponents) && rs.integrator.type != IntegratorType::rtsss)
+            throw std::invalid_argument("layers: the components (specular, diffusion, transmission, "
+                                        "single_scattering) are layers of the rtsss integrator only");
         if (rs.backend.adaptive_threshold > 0.f)
             throw std::invalid_argument("adaptive_threshold: a session's film accumulates without adaptive sampling");
         CudaStats cuda_stats;
         RenderOutput out;
         {
             nb::gil_scoped_release release;
+            const std::lock_guard<std::mutex> lock(mu);
+            const int held = gpu ? gpu->passes() : cpu->passes();
+            if (spp > kMaxSpp - held)
+                throw std::invalid_argument("spp = " + std::to_string(spp) + ": the session's film holds " +
+                                            std::to_string(held) + " passes, and holds at most " +
+                                            std::to_string(kMaxSpp) + " (move the camera or reset it)");
             const auto cb = callback(progress);
             const int first = rs.backend.first_pass;
             if (gpu) out = gpu->accumulate(*scene, rs.integrator, spp, rs.seed, cb, &cuda_stats, first, mask);
@@ -118,11 +135,17 @@ struct Session {
     }
 
     void reset() {
+        nb::gil_scoped_release release;
+        const std::lock_guard<std::mutex> lock(mu);
         if (gpu) gpu->reset();
         else cpu->reset();
     }
 
-    int passes() const { return gpu ? gpu->passes() : cpu->passes(); }
+    int passes() {
+        nb::gil_scoped_release release;
+        const std::lock_guard<std::mutex> lock(mu);
+        return gpu ? gpu->passes() : cpu->passes();
+    }
 
     static unsigned layer_bit(const std::string& name) {
         if (name == "color") return kLayerColor;
@@ -136,14 +159,19 @@ struct Session {
                                     "depth, specular, diffusion, transmission or single_scattering)");
     }
 
-    // A new camera pose and field of view (the film's size stays; a different one is an error).
+    // A new camera pose and field of view (the film's size stays; a different one is an error); the kept
+    // film starts over.
     void set_camera(nb::dict cam) {
         const CameraInput c = camera_input(cam);
         if (c.width != scene->camera.width || c.height != scene->camera.height)
             throw std::invalid_argument("camera: a session's film is " + std::to_string(scene->camera.width) + "x" +
                                         std::to_string(scene->camera.height) + ", not " + std::to_string(c.width) +
                                         "x" + std::to_string(c.height) + " (start another session)");
+        nb::gil_scoped_release release;
+        const std::lock_guard<std::mutex> lock(mu);
         scene->set_camera(c);
+        if (gpu) gpu->reset();
+        else cpu->reset();
     }
 
     nb::dict output(RenderOutput&& out, const CudaStats& cuda_stats) const {

@@ -168,6 +168,7 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
             if (!adaptive.skips(pix)) film.add(pix, render_pixel_sample(integ, x, y, seed, p), p);
         });
         done = pass + 1;
+        ++film.passes;  // counted before progress runs: an exception there leaves the film consistent
         if (sched.on() && done == adaptive.due && done < spp) adaptive.check(arena, film, W, H, done);
         const bool converged = adaptive.n_active == 0;
         if (progress && !progress(converged ? spp : done, spp)) {
@@ -176,7 +177,6 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
         }
         if (converged) break;
     }
-    film.passes += done;
     RenderOutput out;
     out.width = W;
     out.height = H;
