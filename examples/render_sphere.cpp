@@ -4,6 +4,8 @@
 // as a PFM image.
 //
 //   render_sphere OUT.pfm [name=value ...]      e.g. spp=16 integrator=randomwalk interface=dielectric
+//   render_sphere OUT.pfm spp=8 frames=4        a viewer's loop: four frames of two passes each,
+//                                                accumulated in the film a CpuScene keeps (the same image)
 //
 // Built with -DRTSSS_EXAMPLES=ON (it links the target rtsss_render); the
 // option names are those of docs/renderer.md.
@@ -85,12 +87,21 @@ int main(int argc, char** argv) {
     try {
         RenderSettings rs;
         rs.spp = 8;
+        int frames = 0;  // 0: one render
         for (int i = 2; i < argc; ++i) {
             const std::string a = argv[i];
             const size_t eq = a.find('=');
             if (eq == std::string::npos) throw std::invalid_argument(a + ": expected name=value");
+            if (a.substr(0, eq) == "frames") {
+                frames = std::atoi(a.c_str() + eq + 1);
+                if (frames < 1) throw std::invalid_argument(a + ": expected an integer >= 1");
+                continue;
+            }
             set_option(rs, a.substr(0, eq), parse_value(a.substr(eq + 1)));
         }
+        if (frames > 0 && rs.spp % frames != 0)
+            throw std::invalid_argument("frames = " + std::to_string(frames) + " does not divide spp = " +
+                                        std::to_string(rs.spp));
         check_settings(rs);
 
         MaterialDesc skin = default_material(MaterialType::subsurface);  // the SDK's skin
@@ -115,8 +126,15 @@ int main(int argc, char** argv) {
         cam.height = 72;
 
         const SceneData scene(cam, std::move(materials), meshes, {point, sky}, {});
-        const RenderOutput out = render_cpu(scene, rs.integrator, rs.spp, rs.seed, rs.threads, nullptr,
-                                            rs.backend.tracer);
+        RenderOutput out;
+        if (frames == 0) {
+            out = render_cpu(scene, rs.integrator, rs.spp, rs.seed, rs.threads, nullptr, rs.backend.tracer);
+        } else {  // the scene's tracer built once; each frame adds its passes to the kept film
+            CpuScene session(scene, rs.backend.tracer);
+            for (int f = 0; f < frames; ++f)
+                out = session.accumulate(scene, rs.integrator, rs.spp / frames, rs.seed, rs.threads, nullptr, 0,
+                                         kLayerColor);
+        }
         write_pfm(argv[1], out);
         double sum = 0.0;
         for (float v : out.color) sum += double(v);

@@ -70,6 +70,18 @@ def test_cpp_program_renders_without_python(render_sphere, tmp_path, args):
     assert again.read_bytes() == out.read_bytes()
 
 
+def test_cpp_program_accumulates_frames_as_one_render(render_sphere, tmp_path):
+    """The C++ side of a viewer's loop (CpuScene::accumulate): four frames of two passes are the render of
+    eight passes, to the byte."""
+    one, four = tmp_path / "one.pfm", tmp_path / "four.pfm"
+    subprocess.run([str(render_sphere), str(one), "spp=8"], check=True, capture_output=True)
+    r = subprocess.run([str(render_sphere), str(four), "spp=8", "frames=4"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert four.read_bytes() == one.read_bytes()
+    r = subprocess.run([str(render_sphere), str(four), "spp=8", "frames=3"], capture_output=True, text=True)
+    assert r.returncode == 1 and "frames = 3 does not divide spp = 8" in r.stderr
+
+
 def test_cpp_program_names_a_bad_option(render_sphere, tmp_path):
     r = subprocess.run([str(render_sphere), str(tmp_path / "x.pfm"), "probe_kernel=sideways"],
                        capture_output=True, text=True)
