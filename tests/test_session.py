@@ -6,7 +6,8 @@ test_frames_accumulate_to_one_render fails; without the reset in set_camera, tes
 the kept film's sums cleared between frames (CpuFilm::clear in accumulate), test_frames_accumulate fails;
 with the layer mask ignored (every layer averaged and returned), test_a_frame_returns_the_layers_asked_for
 fails; with the film's passes counted after the loop instead of per pass (render.cpp),
-test_a_stopped_or_failing_frame fails; without the reset in the core's set_camera, the same test fails."""
+test_a_stopped_or_failing_frame fails; without the reset in the core's set_camera, the same test fails;
+without the re-entry check of the binding's Session lock, it hangs (the callback waits for its own call)."""
 
 import numpy as np
 import pytest
@@ -97,6 +98,10 @@ def test_a_stopped_or_failing_frame_leaves_the_film_consistent():
     assert np.array_equal(out["color"], rtsss.render(scene, spp=4, seed=6).color)
     core.set_camera(scene.to_core()["camera"])  # the core's own camera move starts over too
     assert core.passes == 0
+    # a callback that calls its own session is refused, not left waiting for itself
+    with pytest.raises(RuntimeError, match="progress callback may not call the session"):
+        core.accumulate(lambda done, total: core.passes, 2, ["color"])
+    assert core.passes == 1
 
 
 def test_layers_follow_the_integrator():

@@ -6,11 +6,13 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "../cuda/render_cuda.h"
 #include "../bench/bench_trace.h"
@@ -55,6 +57,23 @@ struct Session {
     // Python threads could otherwise reach them together). Taken after the GIL is released, never while
     // holding it: a render's progress callback takes the GIL under this lock.
     std::mutex mu;
+    std::atomic<std::thread::id> owner{};  // the thread inside, while one is
+
+    // The lock of one call; a progress callback that calls back into its own session (on the thread that
+    // holds the lock) is refused instead of waiting for itself.
+    struct Exclusive {
+        Session& s;
+        explicit Exclusive(Session& session) : s(session) {
+            if (s.owner.load() == std::this_thread::get_id())
+                throw std::runtime_error("a session's progress callback may not call the session");
+            s.mu.lock();
+            s.owner.store(std::this_thread::get_id());
+        }
+        ~Exclusive() {
+            s.owner.store(std::thread::id{});
+            s.mu.unlock();
+        }
+    };
 
     Session(nb::dict core, nb::dict opts) : rs(settings(opts)), scene(parse_scene(core, rs)) {
         const bool use_cuda = rs.backend.device == Device::cuda;
@@ -93,7 +112,7 @@ struct Session {
         RenderOutput out;
         {
             nb::gil_scoped_release release;
-            const std::lock_guard<std::mutex> lock(mu);
+            const Exclusive lock(*this);
             const auto cb = callback(progress);
             const AdaptiveSchedule sched =
                 adaptive_schedule(rs.backend.adaptive_threshold, rs.backend.adaptive_min_spp, spp);
@@ -120,7 +139,7 @@ struct Session {
         RenderOutput out;
         {
             nb::gil_scoped_release release;
-            const std::lock_guard<std::mutex> lock(mu);
+            const Exclusive lock(*this);
             const int held = gpu ? gpu->passes() : cpu->passes();
             if (spp > kMaxSpp - held)
                 throw std::invalid_argument("spp = " + std::to_string(spp) + ": the session's film holds " +
@@ -136,14 +155,14 @@ struct Session {
 
     void reset() {
         nb::gil_scoped_release release;
-        const std::lock_guard<std::mutex> lock(mu);
+        const Exclusive lock(*this);
         if (gpu) gpu->reset();
         else cpu->reset();
     }
 
     int passes() {
         nb::gil_scoped_release release;
-        const std::lock_guard<std::mutex> lock(mu);
+        const Exclusive lock(*this);
         return gpu ? gpu->passes() : cpu->passes();
     }
 
@@ -168,7 +187,7 @@ struct Session {
                                         std::to_string(scene->camera.height) + ", not " + std::to_string(c.width) +
                                         "x" + std::to_string(c.height) + " (start another session)");
         nb::gil_scoped_release release;
-        const std::lock_guard<std::mutex> lock(mu);
+        const Exclusive lock(*this);
         scene->set_camera(c);
         if (gpu) gpu->reset();
         else cpu->reset();
