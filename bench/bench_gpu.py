@@ -31,6 +31,11 @@ from rtsss import Scene, _core, render  # noqa: E402
 from rtsss.default_scene import default_scene  # noqa: E402
 from rtsss.rendering import DEFAULT_OPTIONS, check_options  # noqa: E402
 
+try:  # the real-time settings (rtsss render --settings realtime; not in builds before them)
+    from rtsss.cli import PRESETS  # noqa: E402
+except ImportError:
+    PRESETS = {}
+
 RESULTS = {}
 # RTSSS_BVH_BUILDER=embree times the frames and rays with Embree's BVH builder instead of ours.
 BUILDER = {"bvh_builder": os.environ["RTSSS_BVH_BUILDER"]} if os.environ.get("RTSSS_BVH_BUILDER") else {}
@@ -198,8 +203,7 @@ SPLIT_OFF = {
 
 def frame_split(scene, name, lookup):
     scene.width, scene.height = 1920, 1080
-    base = dict(probe_samples=4, transmission_samples=1, scattering_samples=4, **FRAME_CONFIGS["realtime"],
-                diffusion_lookup=lookup, **BUILDER)
+    base = dict(PRESETS["realtime"], diffusion_lookup=lookup, **BUILDER)  # the CLI's --settings realtime
     def ms(**over):
         r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", **dict(base, **over))
         return r.stats

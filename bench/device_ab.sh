@@ -9,8 +9,7 @@ dev_debs .dev/devdeb.tar.xz; export RTSSS_ASSETS=$R/.devassets
 dev_wheels $S .whl/*.whl .dev/mitsuba-wheels/*.whl
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader; nvcc --version | tail -1
 (cd .baseline && dev_build $B /tmp/build-base $OUT/base_build.log 8 || echo "baseline build failed") &
-t0=$(date +%s); dev_build $S build/gpu $OUT/build.log || { tail -40 $OUT/build.log; exit 1; }; dev_tree_hash > $S/.rtsss-tree
-echo "build: $(( $(date +%s) - t0 )) s"
+dev_build_tree
 wait
 export LD_LIBRARY_PATH=$L PYTHONPATH=$S
 (cd /tmp && python3 -c "import rtsss, rtsss._core as c; print('rtsss', rtsss.__version__, 'cuda', c.cuda_available())")

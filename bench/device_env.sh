@@ -5,8 +5,12 @@
 # bench/device_dryrun.sh runs any of these scripts on a machine without a GPU, up to the first GPU step.
 S=/tmp/rtsss-site; L=/tmp/rtlib; mkdir -p "$S" "$L"
 
+dev_untar() {  # $1: a carried .tar.xz, unpacked into the folder $2 (the device has no xz tool; Python reads it)
+  python3 -c "import sys, tarfile; tarfile.open(sys.argv[1]).extractall(sys.argv[2], filter='tar')" "$1" "$2"
+}
+
 dev_debs() {  # $1: devdeb.tar.xz (from .dev or .devo): unpacked under .devdeb/root ($D), its libraries linked into $L
-  python3 -c "import sys, tarfile; tarfile.open(sys.argv[1]).extractall('.', filter='tar')" "$1"
+  dev_untar "$1" .
   D=$PWD/.devdeb/root
   ln -sf "$D"/usr/lib/x86_64-linux-gnu/lib*.so.* "$L"/
 }
@@ -32,12 +36,16 @@ dev_cuda_built() {  # whether $S holds a build of this very tree whose CUDA back
     LD_LIBRARY_PATH=$L PYTHONPATH=$S python3 -c "import rtsss._core as c; assert c.cuda_available()[0]" 2>/dev/null
 }
 
-dev_ensure_build() {  # $1: devdeb.tar.xz: this tree built into $S with the carried wheels, unless it already is
-  dev_cuda_built && return 0
-  dev_debs "$1"
-  dev_wheels "$S" .whl/*.whl
+dev_build_tree() {  # this tree built into $S (after dev_debs and the wheels), stamped with its hash, timed
   local t0; t0=$(date +%s)
   dev_build "$S" build/gpu "$OUT/build.log" || { tail -40 "$OUT/build.log"; exit 1; }
   dev_tree_hash > "$S/.rtsss-tree"
   echo "build: $(( $(date +%s) - t0 )) s"
+}
+
+dev_ensure_build() {  # $1: devdeb.tar.xz: this tree built into $S with the carried wheels, unless it already is
+  dev_cuda_built && return 0
+  dev_debs "$1"
+  dev_wheels "$S" .whl/*.whl
+  dev_build_tree
 }

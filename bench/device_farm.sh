@@ -11,7 +11,7 @@ set -eo pipefail; R=$PWD; . bench/device_env.sh; Y=/tmp/ray-site
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
 dev_ensure_build .devo/devdeb.tar.xz
 t0=$(date +%s); rm -rf $Y; mkdir -p $Y
-python3 -c "import tarfile; tarfile.open('.ray/ray.tar.xz').extractall('$Y', filter='tar')"
+dev_untar .ray/ray.tar.xz $Y
 python3 -m compileall -q -j0 $Y $S > /dev/null || true   # each of Ray's processes would compile its modules again
 export LD_LIBRARY_PATH=$L PYTHONPATH=$S:$Y RAY_USAGE_STATS_ENABLED=0 PYTHONUNBUFFERED=1
 python3 -c "import ray, rtsss, sys; print(f'ray {ray.__version__}, rtsss {rtsss.__version__}, python {sys.version.split()[0]}')"

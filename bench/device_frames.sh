@@ -8,7 +8,7 @@
 set -eo pipefail; R=$PWD; . bench/device_env.sh; O=/tmp/oidn-site; mkdir -p $O
 export RTSSS_ASSETS=$R/.devassets
 dev_ensure_build .devo/devdeb.tar.xz
-python3 -c "import tarfile; tarfile.open('.oidn/pyoidn.tar.xz').extractall('$O', filter='tar')"
+dev_untar .oidn/pyoidn.tar.xz $O
 dev_wheels $O .oidn/*.whl
 export LD_LIBRARY_PATH=$L PYTHONPATH=$S:$O
 nvidia-smi --query-gpu=name --format=csv,noheader

@@ -27,8 +27,8 @@ import numpy as np
 from .rendering import RenderResult, _stats, _stop_on_interrupt, check_memory, render_options
 
 # Every layer a frame can return (rtsss.render's AOVs); the four components come for rtsss only.
-LAYERS = ("color", "albedo", "normal", "emission", "depth", "specular", "diffusion", "transmission",
-          "single_scattering")
+COMPONENTS = ("specular", "diffusion", "transmission", "single_scattering")
+LAYERS = ("color", "albedo", "normal", "emission", "depth") + COMPONENTS
 
 class Session:
     """One scene, fixed options, frames that accumulate (the module docstring)."""
@@ -99,9 +99,6 @@ class Session:
                             seed=int(self._opts["seed"]), options=dict(self._opts), denoiser=info)
 
 
-COMPONENTS = ("specular", "diffusion", "transmission", "single_scattering")  # rtsss's own layers
-
-
 def _layer_names(layers, denoise: bool, integrator: str) -> list[str]:
     """The layers a frame asks the core for: `layers` (every one of the integrator's when None) with the
     colour, and the albedo and normal the denoiser reads."""
@@ -119,6 +116,5 @@ def _layer_names(layers, denoise: bool, integrator: str) -> list[str]:
         why = f"a layer of the rtsss integrator only (integrator = {integrator!r})" if bad[0] in LAYERS else \
             f"expected {', '.join(known)}"
         raise ValueError(f"layers: unknown layer {bad[0]!r} ({why})")
-    layers = names
     need = ["color"] + (["albedo", "normal"] if denoise else [])
-    return list(dict.fromkeys(need + list(layers)))
+    return list(dict.fromkeys(need + names))

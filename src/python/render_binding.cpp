@@ -46,6 +46,9 @@ nb::ndarray<nb::numpy, float> image_out(std::vector<float>&& v, int h, int w, in
     return nb::ndarray<nb::numpy, float>(data, {size_t(h), size_t(w), size_t(c)}, owner);
 }
 
+// The four components of rtsss's image, by name (RenderOutput::component's order).
+constexpr const char* kComponentNames[4] = {"specular", "diffusion", "transmission", "single_scattering"};
+
 // A scene prepared once for repeated renders with fixed options (rtsss.Session, and each rtsss.render):
 // the scene's arrays and its tracer (Embree or our BVH on the CPU, the device copy on the GPU).
 struct Session {
@@ -140,7 +143,7 @@ struct Session {
         {
             nb::gil_scoped_release release;
             const Exclusive lock(*this);
-            const int held = gpu ? gpu->passes() : cpu->passes();
+            const int held = held_passes();
             if (spp > kMaxSpp - held)
                 throw std::invalid_argument("spp = " + std::to_string(spp) + ": the session's film holds " +
                                             std::to_string(held) + " passes, and holds at most " +
@@ -156,15 +159,21 @@ struct Session {
     void reset() {
         nb::gil_scoped_release release;
         const Exclusive lock(*this);
-        if (gpu) gpu->reset();
-        else cpu->reset();
+        clear_film();
     }
 
     int passes() {
         nb::gil_scoped_release release;
         const Exclusive lock(*this);
-        return gpu ? gpu->passes() : cpu->passes();
+        return held_passes();
     }
+
+    // The kept film, under the lock.
+    void clear_film() {
+        if (gpu) gpu->reset();
+        else cpu->reset();
+    }
+    int held_passes() const { return gpu ? gpu->passes() : cpu->passes(); }
 
     static unsigned layer_bit(const std::string& name) {
         if (name == "color") return kLayerColor;
@@ -172,8 +181,8 @@ struct Session {
         if (name == "normal") return kLayerNormal;
         if (name == "emission") return kLayerEmission;
         if (name == "depth") return kLayerDepth;
-        if (name == "specular" || name == "diffusion" || name == "transmission" || name == "single_scattering")
-            return kLayerComponents;
+        for (const char* c : kComponentNames)
+            if (name == c) return kLayerComponents;
         throw std::invalid_argument("layers: unknown layer '" + name + "' (expected color, albedo, normal, emission, "
                                     "depth, specular, diffusion, transmission or single_scattering)");
     }
@@ -189,8 +198,7 @@ struct Session {
         nb::gil_scoped_release release;
         const Exclusive lock(*this);
         scene->set_camera(c);
-        if (gpu) gpu->reset();
-        else cpu->reset();
+        clear_film();
     }
 
     nb::dict output(RenderOutput&& out, const CudaStats& cuda_stats) const {
@@ -205,8 +213,7 @@ struct Session {
         if (!out.depth.empty()) res["depth"] = image_out(std::move(out.depth), H, W, 1);
         if (!out.emission.empty()) res["emission"] = image_out(std::move(out.emission), H, W, 3);
         if (opt.type == IntegratorType::rtsss && !out.component[0].empty()) {
-            const char* names[4] = {"specular", "diffusion", "transmission", "single_scattering"};
-            for (int k = 0; k < 4; ++k) res[names[k]] = image_out(std::move(out.component[k]), H, W, 3);
+            for (int k = 0; k < 4; ++k) res[kComponentNames[k]] = image_out(std::move(out.component[k]), H, W, 3);
         }
         if (!out.sample_count.empty()) res["sample_count"] = image_out(out.sample_count, H, W, 1);
         res["spp"] = out.spp;
