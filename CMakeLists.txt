@@ -55,7 +55,7 @@ endif()
 
 if(RTSSS_HAVE_RENDERER)
 add_library(rtsss_render STATIC src/render/scene_data.cpp src/render/embree_tracer.cpp src/render/render.cpp
-            src/render/bvh.cpp src/render/scene_input.cpp src/render/option_table.cpp)
+            src/render/bvh.cpp src/render/cwbvh.cpp src/render/scene_input.cpp src/render/option_table.cpp)
 target_link_libraries(rtsss_render PUBLIC rtsss embree TBB::tbb)
 target_include_directories(rtsss_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set_target_properties(rtsss_render PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -37,8 +37,10 @@ except ImportError:
     PRESETS = {}
 
 RESULTS = {}
-# RTSSS_BVH_BUILDER=embree times the frames and rays with Embree's BVH builder instead of ours.
-BUILDER = {"bvh_builder": os.environ["RTSSS_BVH_BUILDER"]} if os.environ.get("RTSSS_BVH_BUILDER") else {}
+# RTSSS_BVH_BUILDER=embree times the frames and rays with Embree's BVH builder instead of ours;
+# RTSSS_BVH_LAYOUT=cwbvh with the wide BVH (option bvh_layout) instead of the binary one.
+BUILDER = {k: os.environ[e] for k, e in (("bvh_builder", "RTSSS_BVH_BUILDER"), ("bvh_layout", "RTSSS_BVH_LAYOUT"))
+           if os.environ.get(e)}
 # RTSSS_BENCH_OPTIONS='{"thin_slab": false}' (JSON) adds render options to the timed frames (not to the
 # rtxcr frame, which sets its own): the split of a change's cost by its switch (bench/device_ab.sh).
 FRAME_OPTIONS = json.loads(os.environ.get("RTSSS_BENCH_OPTIONS") or "{}")

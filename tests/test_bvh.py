@@ -1,5 +1,6 @@
-"""The BVH the GPU backend traverses (src/render/bvh.h), checked on the CPU:
-its hits agree with Embree's, and the integrators give the same image on it."""
+"""The BVH the GPU backend traverses (src/render/bvh.h, and the wide layout
+src/render/cwbvh.h), checked on the CPU: its hits agree with Embree's, and
+the integrators give the same image on it."""
 
 import sys
 from pathlib import Path
@@ -15,11 +16,13 @@ from rtsss.default_scene import default_scene  # noqa: E402
 from rtsss.rendering import check_options  # noqa: E402
 
 
-def agreement(scene, rays=100_000, seed=None, builder="sah"):
+LAYOUTS = ["bvh2", "cwbvh"]
+
+
+def agreement(scene, rays=100_000, seed=None, builder="sah", layout="bvh2"):
     seed = np.random.default_rng().integers(0, 2**62) if seed is None else seed
-    d = _core.compare_tracers(scene.to_core(), check_options("path", 1, 0, 0, {"bvh_builder": builder}), rays,
-                              int(seed))
-    return d
+    opts = check_options("path", 1, 0, 0, {"bvh_builder": builder, "bvh_layout": layout})
+    return _core.compare_tracers(scene.to_core(), opts, rays, int(seed))
 
 
 def check(d):
@@ -40,17 +43,19 @@ def check(d):
     assert d["hits"] > 0.2 * d["rays"], d
 
 
+@pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("builder", ["sah", "embree"])
-def test_bvh_agrees_with_embree_on_default_scene(builder):
-    check(agreement(default_scene(), builder=builder))
+def test_bvh_agrees_with_embree_on_default_scene(builder, layout):
+    check(agreement(default_scene(), builder=builder, layout=layout))
 
 
 @pytest.mark.skipif(not asset_scenes.ASSETS.exists(), reason="shared assets not present")
+@pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("builder", ["sah", "embree"])
 @pytest.mark.parametrize("fn", ["head_scene", "dragon_scene"])
-def test_bvh_agrees_with_embree_on_assets(fn, builder):
+def test_bvh_agrees_with_embree_on_assets(fn, builder, layout):
     d = getattr(asset_scenes, fn)(env=False)
-    check(agreement(Scene.from_dict(d), builder=builder))
+    check(agreement(Scene.from_dict(d), builder=builder, layout=layout))
 
 
 def test_bvh_info_of_both_builders():
@@ -66,9 +71,10 @@ def test_bvh_info_of_both_builders():
         assert d["bytes"] == 64 * d["inner_nodes"] + 52 * d["references"]
 
 
-@pytest.mark.parametrize("n_tris", [1, 2, 3])
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("n_tris", [1, 2, 3, 4, 9])
 @pytest.mark.parametrize("builder", ["sah", "embree"])
-def test_bvh_of_tiny_scenes(n_tris, builder):
+def test_bvh_of_tiny_scenes(n_tris, builder, layout):
     # One to three triangles: the root must still be an inner node (a leaf and an empty sibling for one).
     from rtsss import Scene
     shapes = [{"type": "mesh", "positions": [[i, 0, 0], [i + 1, 0, 0], [i, 1, 0]], "indices": [[0, 1, 2]],
@@ -77,7 +83,7 @@ def test_bvh_of_tiny_scenes(n_tris, builder):
                          "film": {"width": 8, "height": 8, "spp": 1},
                          "materials": {"m": {"type": "diffuse", "color": [0.5, 0.5, 0.5]}},
                          "shapes": shapes, "lights": [{"type": "constant", "radiance": [1, 1, 1]}]})
-    d = agreement(s, rays=20_000, builder=builder)
+    d = agreement(s, rays=20_000, builder=builder, layout=layout)
     assert (d["same_triangle"] + d["same_distance"]) / d["rays"] >= 1 - 1e-3, d
     assert d["all_hits_agree"] / d["rays"] >= 1 - 1e-3, d
 
@@ -94,3 +100,54 @@ def test_integrators_run_on_the_bvh_tracer():
     close = np.all(np.isclose(a.color, b.color, rtol=1e-3, atol=1e-6), axis=2).mean()
     assert close > 0.99, close
     assert np.allclose(a.color.mean(), b.color.mean(), rtol=1e-3)
+
+
+def test_wide_bvh_info():
+    """The wide layout (cwbvh.h): 80-byte nodes, at most eight children each, so far fewer and shallower
+    nodes than the binary tree it is collapsed from; every triangle reference kept."""
+    core = default_scene().to_core()
+    for builder in ("sah", "embree"):
+        two = _core.bvh_info(core, check_options("path", 1, 0, 0, {"bvh_builder": builder}))
+        wide = _core.bvh_info(core, check_options("path", 1, 0, 0, {"bvh_builder": builder, "bvh_layout": "cwbvh"}))
+        assert two["layout"] == "bvh2" and wide["layout"] == "cwbvh"
+        assert wide["bytes"] == 80 * wide["inner_nodes"] + 52 * wide["references"]
+        assert wide["references"] >= wide["triangles"] == two["triangles"]
+        # n leaves of at most 3 triangles need at least n / 8 nodes of eight children.
+        assert wide["references"] / 24 <= wide["inner_nodes"] < two["inner_nodes"] / 1.5, (two, wide)
+        assert wide["depth"] <= (wide["binary_depth"] + 2) // 2, wide
+
+
+def test_wide_bvh_gives_the_binary_bvhs_images():
+    """Both layouts report the same hits (the same triangle test on the same triangles), so every integrator
+    draws the same random numbers along the same paths: the images are equal to the bit."""
+    s = default_scene()
+    s.width = s.height = 40
+    for integrator, opts in [("rtsss", {}), ("randomwalk", {}), ("rtsss", {"diffusion_lookup": "hybrid"})]:
+        for builder in ("sah", "embree"):
+            a = render(s, spp=2, seed=5, integrator=integrator, tracer="bvh", bvh_builder=builder, **opts)
+            b = render(s, spp=2, seed=5, integrator=integrator, tracer="bvh", bvh_builder=builder,
+                       bvh_layout="cwbvh", **opts)
+            for layer in a.aovs:
+                assert np.array_equal(a.aovs[layer], b.aovs[layer]), (integrator, opts, builder, layer)
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_bvh_of_degenerate_geometry(layout):
+    """Boxes with no extent on an axis (a flat grid of triangles), and many triangles sharing one centroid
+    (copies of one triangle): the quantized boxes of the wide layout still hold every triangle."""
+    from rtsss import Scene
+    n = 12
+    grid = [[x, y, 0] for y in range(n + 1) for x in range(n + 1)]
+    quads = [[y * (n + 1) + x, y * (n + 1) + x + 1, (y + 1) * (n + 1) + x] for y in range(n) for x in range(n)]
+    fan = [[[0.5, 0.5, 1], [5.5, 0.5, 1], [0.5, 5.5, 1]] for _ in range(20)]  # one triangle, 20 times
+    shapes = [{"type": "mesh", "positions": grid, "indices": quads, "material": "m"}]
+    shapes += [{"type": "mesh", "positions": f, "indices": [[0, 1, 2]], "material": "m"} for f in fan]
+    s = Scene.from_dict({"camera": {"position": [6, 6, 30], "look_at": [6, 6, 0], "fov": 40},
+                         "film": {"width": 8, "height": 8, "spp": 1},
+                         "materials": {"m": {"type": "diffuse", "color": [0.5, 0.5, 0.5]}},
+                         "shapes": shapes, "lights": [{"type": "constant", "radiance": [1, 1, 1]}]})
+    for builder in ("sah", "embree"):
+        d = agreement(s, rays=20_000, builder=builder, layout=layout)
+        assert d["hits"] > 0.05 * d["rays"], d
+        assert (d["same_triangle"] + d["same_distance"]) / d["rays"] >= 1 - 1e-3, d
+        assert d["occlusion_agree"] / d["rays"] >= 1 - 1e-3, d

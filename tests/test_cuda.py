@@ -57,18 +57,32 @@ def test_gpu_screen_lookups_match_the_cpu():
 
 
 @needs_gpu
-def test_gpu_hits_match_embree():
+@pytest.mark.parametrize("layout", ["bvh2", "cwbvh"])
+def test_gpu_hits_match_embree(layout):
     s = small_scene()
     rng = np.random.default_rng(1)
     o = rng.uniform(-0.2, 0.2, (100_000, 3)).astype(np.float32)
     d = rng.normal(size=(100_000, 3))
     d = (d / np.linalg.norm(d, axis=1, keepdims=True)).astype(np.float32)
     from rtsss.rendering import check_options
-    opts = check_options("path", 1, 0, 0, {})
+    opts = check_options("path", 1, 0, 0, {"bvh_layout": layout})
     tg, ig, _ = _core.trace_rays(s.to_core(), opts, o, d, 1e30, False, 1, "cuda")
     te, ie, _ = _core.trace_rays(s.to_core(), opts, o, d, 1e30, False, 1, "cpu")
     same = (ig == ie) | (np.abs(tg - te) <= 1e-4 * np.maximum(np.abs(te), 1e-30))
     assert same.mean() > 1 - 1e-4
+
+
+@needs_gpu
+def test_gpu_wide_bvh_gives_the_binary_bvhs_images():
+    """bvh_layout "cwbvh" on the GPU: the same hits as "bvh2", so the same image to the bit, for the kernels
+    of each integrator and lookup (the CPU's test_bvh.py checks the same on the CPU)."""
+    s = small_scene(48)
+    for integrator, opts in [("rtsss", {}), ("randomwalk", {}), ("rtsss", {"diffusion_lookup": "hybrid"}),
+                             ("rtsss", {"interface": "dielectric"})]:
+        a = render(s, spp=2, seed=6, integrator=integrator, device="cuda", **opts)
+        b = render(s, spp=2, seed=6, integrator=integrator, device="cuda", bvh_layout="cwbvh", **opts)
+        for layer in a.aovs:
+            assert np.array_equal(a.aovs[layer], b.aovs[layer]), (integrator, opts, layer)
 
 
 @needs_gpu

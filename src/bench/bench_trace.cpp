@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "../render/bvh.h"
+#include "../render/cwbvh.h"
 #include "../render/embree_tracer.h"
 #include "../render/integrator.h"
 
@@ -131,10 +131,12 @@ TraceBenchmark benchmark_tracing(const SceneData& scene, uint64_t primary, int r
     return b;
 }
 
-TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t seed) {
+namespace {
+
+// compare_tracers on one BVH tracer.
+template <class Tracer>
+TracerAgreement agreement(const SceneData& scene, const Tracer& bt, uint64_t rays, uint64_t seed) {
     const EmbreeTracer embree(scene.positions, scene.indices, scene.mesh_first_vertex, scene.mesh_first_triangle);
-    const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
-    const BvhTracer bt{bvh.view()};
     Vec3 lo(1e30f), hi(-1e30f);
     for (size_t i = 0; i < scene.positions.size(); i += 3) {
         const Vec3 p(scene.positions[i], scene.positions[i + 1], scene.positions[i + 2]);
@@ -144,8 +146,6 @@ TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t 
     const Vec3 c = 0.5f * (lo + hi);
     const float R = 0.75f * length(hi - lo);
     TracerAgreement a;
-    a.bvh_nodes = int(bvh.nodes.size());
-    a.bvh_depth = bvh.depth;
     Pcg32 rng(seed, 11);
     for (uint64_t i = 0; i < rays; ++i) {
         // Origins in a ball around the bounds (inside and outside the meshes), uniform directions;
@@ -198,6 +198,16 @@ TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t 
         a.all_hits_agree += same ? 1 : 0;
         a.all_hits_total += uint64_t(na);
     }
+    return a;
+}
+
+}  // namespace
+
+TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t seed) {
+    const SceneBvh bvh(scene.positions, scene.indices, scene.bvh_builder, scene.bvh_layout);
+    TracerAgreement a = bvh.with_tracer([&](const auto& bt) { return agreement(scene, bt, rays, seed); });
+    a.bvh_nodes = bvh.wide ? int(bvh.wide->nodes.size()) : int(bvh.binary.nodes.size());
+    a.bvh_depth = bvh.wide ? bvh.wide->depth : bvh.binary.depth;
     return a;
 }
 

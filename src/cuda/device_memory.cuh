@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "../render/bvh.h"
+#include "../render/cwbvh.h"
 #include "../render/scene_data.h"
 
 namespace rtsss::render {
@@ -45,9 +45,16 @@ struct DeviceArena {
     T* upload(const std::vector<T>& v) { return upload(v.data(), v.size()); }
 };
 
-// Device copies of a BVH's arrays.
+// Device copies of a BVH's arrays (either layout).
 BvhView upload_bvh(DeviceArena& arena, const Bvh& bvh) {
     BvhView bv;
+    bv.nodes = arena.upload(bvh.nodes);
+    bv.tris = arena.upload(bvh.tris);
+    bv.tri_ids = arena.upload(bvh.tri_ids);
+    return bv;
+}
+CwbvhView upload_bvh(DeviceArena& arena, const Cwbvh& bvh) {
+    CwbvhView bv;
     bv.nodes = arena.upload(bvh.nodes);
     bv.tris = arena.upload(bvh.tris);
     bv.tri_ids = arena.upload(bvh.tri_ids);

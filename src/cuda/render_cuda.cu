@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "../render/adaptive.h"
-#include "../render/bvh.h"
+#include "../render/cwbvh.h"
 #include "../render/path.h"
 #include "device_memory.cuh"
 
@@ -31,9 +31,10 @@ struct Accum {
     unsigned long long *lookups = nullptr, *fallbacks = nullptr;
 };
 
-// The BVH tracer with per-thread counts of its queries (the counted pass).
+// A BVH tracer with per-thread counts of its queries (the counted pass).
+template <class Tracer>
 struct CountingTracer {
-    BvhTracer t;
+    Tracer t;
     mutable unsigned closest = 0, shadow = 0, all = 0;
     __host__ __device__ Hit intersect(Vec3 o, Vec3 d, float tmin, float tmax) const {
         ++closest;
@@ -49,16 +50,21 @@ struct CountingTracer {
     }
 };
 
+template <class T>
+struct is_counting : std::false_type {};
+template <class T>
+struct is_counting<CountingTracer<T>> : std::true_type {};
+
 // Screen-space diffusion's pass 1 (screen_space.h), for every pixel: the G-buffer and cached irradiance.
-template <class Policy, class Tracer = BvhTracer>
-__global__ void screen_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass,
+// Tracer: BvhTracer or CwbvhTracer (the layouts, bvh_layout), or a CountingTracer of one.
+template <class Policy, class Tracer>
+__global__ void screen_pass(SceneView s, Tracer tracer, IntegratorOptions opt, uint64_t seed, int pass,
                             ScreenTexel* screen, unsigned long long* counts = nullptr) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
-    const Tracer tracer{BvhTracer{bvh}};
     const Integrator<Tracer, Policy> integ{s, tracer, opt};
     screen[size_t(y) * size_t(s.width) + size_t(x)] = screen_texel(integ, x, y, seed, pass);
-    if constexpr (!std::is_same<Tracer, BvhTracer>::value) {  // the counted pass (CountingTracer)
+    if constexpr (is_counting<Tracer>::value) {  // the counted pass
         atomicAdd(counts + 0, (unsigned long long)tracer.closest);
         atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
         atomicAdd(counts + 2, (unsigned long long)tracer.all);
@@ -68,14 +74,13 @@ __global__ void screen_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uin
 // One sample per pixel. Policy: one of integrator.h's (a kernel each, so the
 // production kernel carries none of the others' code); a Screen policy reads
 // the buffers its screen_pass wrote.
-template <class Policy>
-__global__ void render_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass, Accum acc) {
+template <class Policy, class Tracer>
+__global__ void render_pass(SceneView s, Tracer tracer, IntegratorOptions opt, uint64_t seed, int pass, Accum acc) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
     const size_t pix = size_t(y) * size_t(s.width) + size_t(x);
     if (acc.active && acc.active[pix] == kPixelStopped) return;
-    const BvhTracer tracer{bvh};
-    const Integrator<BvhTracer, Policy> integ{s, tracer, opt, Policy::screen ? acc.screen : nullptr};
+    const Integrator<Tracer, Policy> integ{s, tracer, opt, Policy::screen ? acc.screen : nullptr};
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     if (Policy::screen) {
         acc.lookups[pix] += (unsigned long long)ps.screen_lookups;
@@ -115,13 +120,13 @@ __global__ void adaptive_stops(Accum acc, int W, int H, int n, float threshold, 
 }
 
 // One pass that only counts the queries (its image is discarded); screen: its pass 1's buffers.
-template <class Policy>
-__global__ void count_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint64_t seed, int pass,
+template <class Policy, class Tracer>
+__global__ void count_pass(SceneView s, Tracer bvh, IntegratorOptions opt, uint64_t seed, int pass,
                            unsigned long long* counts, const ScreenTexel* screen) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= s.width || y >= s.height) return;
-    const CountingTracer tracer{BvhTracer{bvh}};
-    const Integrator<CountingTracer, Policy> integ{s, tracer, opt, screen};
+    const CountingTracer<Tracer> tracer{bvh};
+    const Integrator<CountingTracer<Tracer>, Policy> integ{s, tracer, opt, screen};
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     (void)ps;
     atomicAdd(counts + 0, (unsigned long long)tracer.closest);
@@ -129,15 +134,15 @@ __global__ void count_pass(SceneView s, BvhView bvh, IntegratorOptions opt, uint
     atomicAdd(counts + 2, (unsigned long long)tracer.all);
 }
 
-__global__ void trace_kernel(BvhView bvh, const float* org, const float* dir, size_t n, float tmax, bool any_hit,
+template <class Tracer>
+__global__ void trace_kernel(Tracer tr, const float* org, const float* dir, size_t n, float tmax, bool any_hit,
                              float* t_out, int* tri_out) {
     const size_t i = size_t(blockIdx.x) * blockDim.x + threadIdx.x;
     if (i >= n) return;
-    const BvhTracer tr{bvh};
     const Vec3 o(org[3 * i], org[3 * i + 1], org[3 * i + 2]), d(dir[3 * i], dir[3 * i + 1], dir[3 * i + 2]);
     Hit h;
     if (any_hit) {
-        h = tr.traverse<BvhTracer::Mode::any>(o, d, 0.f, tmax);
+        h = tr.template traverse<BvhTracer::Mode::any>(o, d, 0.f, tmax);
     } else {
         h = tr.intersect(o, d, 0.f, tmax);
     }
@@ -215,8 +220,8 @@ unsigned adaptive_check(DeviceArena& arena, const Accum& acc, int W, int H, int 
 
 // The timed passes of one policy's kernel: frame times into st; the passes done.
 // With adaptive sampling, a check follows the passes it is due after (adaptive.h), outside the frame times.
-template <class Policy>
-int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
+template <class Policy, class Tracer>
+int timed_passes(DeviceArena& arena, const SceneView& v, const Tracer& bv, const IntegratorOptions& options,
                  const AdaptiveSchedule& sched, int spp, uint64_t seed, const Accum& acc,
                  const std::function<bool(int, int)>& progress, CudaStats& st, bool& stopped, int first_pass,
                  int* kept_passes) {
@@ -234,11 +239,11 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
     for (int pass = 0; pass < spp; ++pass) {
         check(cudaEventRecord(e0), "event");
         if constexpr (Policy::screen) {
-            screen_pass<Policy><<<grid, block>>>(v, bv, options, seed, first_pass + pass, acc.screen);
+            screen_pass<Policy, Tracer><<<grid, block>>>(v, bv, options, seed, first_pass + pass, acc.screen);
             check(cudaGetLastError(), "screen kernel launch");
             check(cudaEventRecord(es), "event");
         }
-        render_pass<Policy><<<grid, block>>>(v, bv, options, seed, first_pass + pass, acc);
+        render_pass<Policy, Tracer><<<grid, block>>>(v, bv, options, seed, first_pass + pass, acc);
         check(cudaGetLastError(), "kernel launch");
         check(cudaEventRecord(e1), "event");
         check(cudaEventSynchronize(e1), "kernel");
@@ -276,7 +281,7 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
         st.min_screen_pass_ms = min_screen;
     }
     cudaFuncAttributes fa;
-    check(cudaFuncGetAttributes(&fa, render_pass<Policy>), "cudaFuncGetAttributes");
+    check(cudaFuncGetAttributes(&fa, render_pass<Policy, Tracer>), "cudaFuncGetAttributes");
     st.kernel_registers = fa.numRegs;
     st.kernel_local_bytes = int(fa.localSizeBytes);
     st.mean_frame_ms = done > 1 ? sum_ms / double(done - 1) : st.first_frame_ms;
@@ -285,18 +290,19 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const BvhView& bv, cons
 }
 
 // One untimed pass counting the traversal queries (a Screen policy's pass 1 among them).
-template <class Policy>
-void count_queries_pass(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
+template <class Policy, class Tracer>
+void count_queries_pass(DeviceArena& arena, const SceneView& v, const Tracer& bv, const IntegratorOptions& options,
                         uint64_t seed, ScreenTexel* screen, CudaStats& st) {
     unsigned long long* counts = arena.alloc<unsigned long long>(3);
     check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
     const dim3 block(16, 8);
     const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
     if constexpr (Policy::screen) {
-        screen_pass<Policy, CountingTracer><<<grid, block>>>(v, bv, options, seed, 0, screen, counts);
+        screen_pass<Policy, CountingTracer<Tracer>><<<grid, block>>>(v, CountingTracer<Tracer>{bv}, options, seed, 0, screen,
+                                                                    counts);
         check(cudaGetLastError(), "count kernel launch");
     }
-    count_pass<Policy><<<grid, block>>>(v, bv, options, seed, 0, counts, screen);
+    count_pass<Policy, Tracer><<<grid, block>>>(v, bv, options, seed, 0, counts, screen);
     check(cudaGetLastError(), "count kernel launch");
     unsigned long long h[3];
     check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
@@ -363,16 +369,16 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
 
 // spp passes with one policy's kernels (integrator.h) into the accumulators acc (arena: what the passes
 // allocate besides), from pass first_pass on; the passes done.
-template <class Policy>
-int render_with(DeviceArena& arena, const SceneView& v, const BvhView& bv, const IntegratorOptions& options,
+template <class Policy, class Tracer>
+int render_with(DeviceArena& arena, const SceneView& v, const Tracer& bv, const IntegratorOptions& options,
                 const AdaptiveSchedule& sched, int spp, uint64_t seed, const std::function<bool(int, int)>& progress,
                 CudaStats& st, bool count_queries, int first_pass, const Accum& acc, bool& stopped,
                 int* kept_passes = nullptr) {
     check(cudaDeviceSynchronize(), "upload");
     stopped = false;
-    const int done = timed_passes<Policy>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped,
-                                          first_pass, kept_passes);
-    if (count_queries && !stopped) count_queries_pass<Policy>(arena, v, bv, options, seed, acc.screen, st);
+    const int done = timed_passes<Policy, Tracer>(arena, v, bv, options, sched, spp, seed, acc, progress, st, stopped,
+                                                  first_pass, kept_passes);
+    if (count_queries && !stopped) count_queries_pass<Policy, Tracer>(arena, v, bv, options, seed, acc.screen, st);
     return done;
 }
 
@@ -392,7 +398,9 @@ bool cuda_available(std::string* why) {
 struct CudaScene::Impl {
     DeviceArena arena;  // the scene's copy and its BVH, for the session's life
     SceneView v;
-    BvhView bv;
+    BvhView bv;    // the BVH of bvh_layout "bvh2",
+    CwbvhView wv;  // or of "cwbvh"
+    bool wide = false;
     CudaStats st;  // device, build and upload times, sizes
     // A session's film (accumulate), kept on the device between calls: its buffers, their pixels, the passes
     // it holds; made at the first call (with screen-space diffusion's buffers when its options need them).
@@ -400,6 +408,12 @@ struct CudaScene::Impl {
     Accum acc{};
     size_t film_pixels = 0;
     int passes = 0;
+
+    // f(tracer) with the tracer of the device copy's layout.
+    template <class F>
+    auto with_tracer(F&& f) const {
+        return wide ? f(CwbvhTracer{wv}) : f(BvhTracer{bv});
+    }
 
     // The device copy, with the scene's camera of now (SceneView holds it by value; the arrays are the copy's).
     SceneView view(const SceneData& scene) const {
@@ -423,12 +437,14 @@ CudaScene::CudaScene(const SceneData& scene) : impl_(new Impl) {
     check(cudaGetDeviceProperties(&prop, 0), "cudaGetDeviceProperties");
     st.device = prop.name;
     double t0 = now_ms();
-    const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
+    const SceneBvh bvh(scene.positions, scene.indices, scene.bvh_builder, scene.bvh_layout);
     st.build_ms = now_ms() - t0;
-    st.bvh_nodes = int(bvh.nodes.size());
+    st.bvh_nodes = int(bvh.wide ? bvh.wide->nodes.size() : bvh.binary.nodes.size());
     t0 = now_ms();
     impl_->v = upload_scene(impl_->arena, scene);
-    impl_->bv = upload_bvh(impl_->arena, bvh);
+    impl_->wide = bool(bvh.wide);
+    if (bvh.wide) impl_->wv = upload_bvh(impl_->arena, *bvh.wide);
+    else impl_->bv = upload_bvh(impl_->arena, bvh.binary);
     st.scene_bytes = impl_->arena.bytes;
     check(cudaDeviceSynchronize(), "upload");
     st.upload_ms = now_ms() - t0;
@@ -448,8 +464,10 @@ RenderOutput CudaScene::render(const SceneData& scene, const IntegratorOptions& 
     bool stopped = false;
     // The kernel of the options, as render.cpp picks it (integrator.h, with_policy).
     const int done = with_policy(options, [&](auto policy) {
-        return render_with<decltype(policy)>(film, v, impl_->bv, options, sched, spp, seed, progress, st,
-                                             count_queries, first_pass, acc, stopped);
+        return impl_->with_tracer([&](const auto& tracer) {
+            return render_with<decltype(policy)>(film, v, tracer, options, sched, spp, seed, progress, st,
+                                                 count_queries, first_pass, acc, stopped);
+        });
     });
     RenderOutput out = download_film(acc, v.width, v.height, done, stopped, kAllLayers);
     st.device_bytes = st.scene_bytes + film.bytes;
@@ -475,8 +493,10 @@ RenderOutput CudaScene::accumulate(const SceneData& scene, const IntegratorOptio
     bool stopped = false;
     const int first = first_pass + I.passes;
     with_policy(options, [&](auto policy) {
-        return render_with<decltype(policy)>(scratch, v, I.bv, options, AdaptiveSchedule{}, spp, seed, progress, st,
-                                             false, first, I.acc, stopped, &I.passes);
+        return I.with_tracer([&](const auto& tracer) {
+            return render_with<decltype(policy)>(scratch, v, tracer, options, AdaptiveSchedule{}, spp, seed, progress,
+                                                 st, false, first, I.acc, stopped, &I.passes);
+        });
     });
     RenderOutput out = download_film(I.acc, v.width, v.height, I.passes, stopped, layers);
     st.device_bytes = st.scene_bytes + I.film->bytes + scratch.bytes;
@@ -501,9 +521,12 @@ double trace_cuda(const SceneData& scene, const float* origins, const float* dir
                   bool any_hit, int repeats, float* t_out, int* tri_out) {
     std::string why;
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
-    const Bvh bvh(scene.positions, scene.indices, 4, scene.bvh_builder);
+    const SceneBvh bvh(scene.positions, scene.indices, scene.bvh_builder, scene.bvh_layout);
     DeviceArena arena;
-    const BvhView bv = upload_bvh(arena, bvh);
+    BvhView bv;
+    CwbvhView wv;
+    if (bvh.wide) wv = upload_bvh(arena, *bvh.wide);
+    else bv = upload_bvh(arena, bvh.binary);
     const float* o = arena.upload(origins, 3 * n);
     const float* d = arena.upload(directions, 3 * n);
     float* t = arena.alloc<float>(n);
@@ -515,7 +538,8 @@ double trace_cuda(const SceneData& scene, const float* origins, const float* dir
     float best = 1e30f;
     for (int r = 0; r < repeats + 1; ++r) {  // the first launch warms up and is not counted
         check(cudaEventRecord(e0), "event");
-        trace_kernel<<<blocks, threads>>>(bv, o, d, n, tmax, any_hit, t, tri);
+        if (bvh.wide) trace_kernel<<<blocks, threads>>>(CwbvhTracer{wv}, o, d, n, tmax, any_hit, t, tri);
+        else trace_kernel<<<blocks, threads>>>(BvhTracer{bv}, o, d, n, tmax, any_hit, t, tri);
         check(cudaGetLastError(), "trace kernel");
         check(cudaEventRecord(e1), "event");
         check(cudaEventSynchronize(e1), "trace kernel");

@@ -16,6 +16,7 @@
 
 #include "../cuda/render_cuda.h"
 #include "../bench/bench_trace.h"
+#include "../render/cwbvh.h"
 #include "../render/embree_tracer.h"
 #include "../render/option_table.h"
 #include "../render/render.h"
@@ -301,19 +302,30 @@ nb::dict compare_tracers_py(nb::dict core, nb::dict opts, uint64_t rays, uint64_
 
 nb::dict bvh_info_py(nb::dict core, nb::dict opts) {
     std::unique_ptr<SceneData> scene = parse_scene(core, settings(opts));
-    std::unique_ptr<Bvh> bvh;
+    std::unique_ptr<SceneBvh> bvh;
     {
         nb::gil_scoped_release release;
-        bvh = std::make_unique<Bvh>(scene->positions, scene->indices, 4, scene->bvh_builder);
+        bvh = std::make_unique<SceneBvh>(scene->positions, scene->indices, scene->bvh_builder, scene->bvh_layout);
     }
+    const Bvh& b = bvh->binary;
     nb::dict d;
-    d["inner_nodes"] = bvh->nodes.size();
+    d["layout"] = bvh->wide ? "cwbvh" : "bvh2";
     d["triangles"] = scene->indices.size() / 3;
-    d["references"] = bvh->tris.size();
-    d["depth"] = bvh->depth;
-    d["sah_cost"] = bvh->sah_cost;
-    d["build_ms"] = bvh->build_ms;
-    d["bytes"] = bvh->nodes.size() * sizeof(BvhNode) + bvh->tris.size() * (sizeof(BvhTriangle) + sizeof(int));
+    d["references"] = b.tris.size();
+    d["sah_cost"] = b.sah_cost;  // of the binary tree (the wide one's is built from it)
+    if (bvh->wide) {
+        const Cwbvh& w = *bvh->wide;
+        d["inner_nodes"] = w.nodes.size();
+        d["depth"] = w.depth;
+        d["binary_depth"] = b.depth;
+        d["build_ms"] = b.build_ms + w.build_ms;
+        d["bytes"] = w.nodes.size() * sizeof(CwbvhNode) + w.tris.size() * (sizeof(BvhTriangle) + sizeof(int));
+    } else {
+        d["inner_nodes"] = b.nodes.size();
+        d["depth"] = b.depth;
+        d["build_ms"] = b.build_ms;
+        d["bytes"] = b.nodes.size() * sizeof(BvhNode) + b.tris.size() * (sizeof(BvhTriangle) + sizeof(int));
+    }
     return d;
 }
 

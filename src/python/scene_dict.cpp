@@ -190,9 +190,11 @@ std::unique_ptr<SceneData> parse_scene(nb::dict core, const RenderSettings& rs) 
     for (size_t i = 0; i < nb::len(ls); ++i) lights.push_back(light(ls[i], "lights[" + std::to_string(i) + "]", images));
 
     const BvhBuilder builder = rs.backend.bvh_builder;
+    const BvhLayout layout = rs.backend.bvh_layout;
     nb::gil_scoped_release release;
     auto scene = std::make_unique<SceneData>(camera, std::move(materials), meshes, std::move(lights), std::move(images));
     scene->bvh_builder = builder;
+    scene->bvh_layout = layout;
     return scene;
 }
 

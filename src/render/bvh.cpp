@@ -44,6 +44,7 @@ struct Builder {
     std::vector<Prim>& prims;
     std::vector<BuildNode>& nodes;
     int leaf_size;
+    bool strict;  // no leaf above leaf_size (Bvh's strict_leaves)
     int max_depth = 0;
 
     // Object-median split of [begin, end) along the axis of largest centroid extent.
@@ -99,7 +100,7 @@ struct Builder {
             }
             // SAH with traversal cost 1 and intersection cost 1 per triangle.
             const float leaf_cost = b.area() * float(count);
-            if (best >= 0 && may_leaf && best_cost + b.area() >= leaf_cost && count <= 16)
+            if (best >= 0 && may_leaf && best_cost + b.area() >= leaf_cost && count <= (strict ? leaf_size : 16))
                 return make_leaf(node, begin, end);
             if (best >= 0) {
                 mid = int(std::partition(prims.begin() + begin, prims.begin() + end,
@@ -113,7 +114,7 @@ struct Builder {
                 nodes[size_t(node)].right = build_leaf_node(begin, begin, b);  // no triangles
                 return node;
             }
-            if (may_leaf && count <= kMaxLeafSize && (depth >= kSahDepth || !(ext[axis] > 0.f)))
+            if (may_leaf && count <= (strict ? leaf_size : kMaxLeafSize) && (depth >= kSahDepth || !(ext[axis] > 0.f)))
                 return make_leaf(node, begin, end);
             mid = median(begin, end, axis);
         }
@@ -336,7 +337,8 @@ double sah_cost_of(const std::vector<BuildNode>& bn) {
 
 }  // namespace
 
-Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size, BvhBuilder builder) {
+Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size, BvhBuilder builder,
+         bool strict_leaves) {
     const auto t_start = std::chrono::steady_clock::now();
     const size_t n = indices.size() / 3;
     if (n == 0) throw std::invalid_argument("bvh: no triangles");
@@ -358,7 +360,7 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
         depth = build_with_embree(prims, positions, indices, leaf_size, bn, refs);
     } else {
         bn.reserve(2 * n / size_t(leaf_size) + 3);
-        Builder b{prims, bn, leaf_size};
+        Builder b{prims, bn, leaf_size, strict_leaves};
         b.build(0, int(n), 0);
         depth = b.max_depth;
         refs.resize(n);

@@ -63,8 +63,10 @@ struct BvhView {
 class Bvh {
 public:
     // positions: 3 floats per vertex; indices: 3 ints per triangle (global).
+    // strict_leaves: no leaf holds more than leaf_size triangles (else the SAH may keep up to 16 in one, and
+    // coincident centroids up to kMaxLeafSize); the wide layout (cwbvh.h) needs at most 3.
     Bvh(const std::vector<float>& positions, const std::vector<int>& indices, int leaf_size = 4,
-        BvhBuilder builder = BvhBuilder::sah);
+        BvhBuilder builder = BvhBuilder::sah, bool strict_leaves = false);
     BvhView view() const { return {nodes.data(), tris.data(), tri_ids.data()}; }
     std::vector<BvhNode> nodes;  // inner nodes; nodes[0] is the root
     std::vector<BvhTriangle> tris;  // triangle references in leaf order
@@ -161,6 +163,22 @@ struct BvhTracer {
         return t0 <= t1 * 1.0000004f;  // robust against round-off at grazing box faces
     }
 
+    // Mode::all's list: a hit at t of triangle id inserted into the sorted list hits[0, n_hits), the farthest
+    // dropped when max_hits are listed (best: then the farthest listed). A triangle referenced from several
+    // leaves (spatial splits) is listed once.
+    RTSSS_HD static void list_hit(Hit* hits, int& n_hits, int max_hits, float t, int id, float u, float v,
+                                  float& best) {
+        for (int k = 0; k < n_hits; ++k)
+            if (hits[k].tri == id) return;
+        int k = n_hits < max_hits ? n_hits++ : max_hits - 1;
+        while (k > 0 && hits[k - 1].t > t) { hits[k] = hits[k - 1]; --k; }
+        hits[k].t = t;
+        hits[k].tri = id;
+        hits[k].u = u;
+        hits[k].v = v;
+        if (n_hits == max_hits) best = hits[max_hits - 1].t;
+    }
+
     // Closest hit, any hit, or (Mode::all) the nearest `max_hits` hits in
     // (tmin, tmax), sorted by t, into `hits`; returns the count in `count`.
     template <Mode M>
@@ -203,19 +221,7 @@ struct BvhTracer {
                 const float t = hit_triangle(bvh.tris + i, o, d, tmin, best, u, v);
                 if (!(t > 0.f)) continue;
                 if (M == Mode::all) {
-                    // A triangle referenced from several leaves (spatial splits) is listed once.
-                    const int id = bvh.tri_ids[i];
-                    bool listed = false;
-                    for (int k = 0; k < n_hits; ++k) listed = listed || hits[k].tri == id;
-                    if (listed) continue;
-                    // Insert into the sorted list, dropping the farthest when full.
-                    int k = n_hits < max_hits ? n_hits++ : max_hits - 1;
-                    while (k > 0 && hits[k - 1].t > t) { hits[k] = hits[k - 1]; --k; }
-                    hits[k].t = t;
-                    hits[k].tri = id;
-                    hits[k].u = u;
-                    hits[k].v = v;
-                    if (n_hits == max_hits) best = hits[max_hits - 1].t;
+                    list_hit(hits, n_hits, max_hits, t, bvh.tri_ids[i], u, v, best);
                     continue;
                 }
                 best = t;

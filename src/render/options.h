@@ -43,6 +43,8 @@ enum class FarSide : int { automatic = 0, keep = 1, skip = 2 };
 enum class CpuTracer : int { embree = 0, bvh = 1 };
 enum class Device : int { cpu = 0, cuda = 1 };
 enum class BvhBuilder : int { sah = 0, embree = 1 };
+// The node layout of that BVH: two children a node (bvh.h), or eight with quantized boxes (cwbvh.h).
+enum class BvhLayout : int { bvh2 = 0, cwbvh = 1 };
 // How rtsss's diffusion profile finds the surface at its disk samples (screen_space.h): probe rays, the
 // camera's G-buffer (the seed's real-time path), or the G-buffer with probe rays where it cannot see.
 enum class DiffusionLookup : int { trace = 0, screen = 1, hybrid = 2 };
@@ -63,6 +65,7 @@ inline constexpr const char* kProfileFitNames[] = {"perpendicular_mfp", "diffuse
 inline constexpr const char* kTracerNames[] = {"embree", "bvh"};
 inline constexpr const char* kDeviceNames[] = {"cpu", "cuda"};
 inline constexpr const char* kBvhBuilderNames[] = {"sah", "embree"};
+inline constexpr const char* kBvhLayoutNames[] = {"bvh2", "cwbvh"};
 inline constexpr const char* kDiffusionLookupNames[] = {"trace", "screen", "hybrid"};
 inline constexpr const char* kScreenKernelNames[] = {"camera_facing", "normal"};
 inline constexpr const char* kProfileAlbedoNames[] = {"transmission_color", "rtxcr_fit"};  // rtsss::ProfileAlbedo
@@ -127,6 +130,9 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
     E(bvh_builder, BvhBuilder, sah, kBvhBuilderNames, "all (cuda, `tracer=\"bvh\"`)",                              \
       "who builds the GPU BVH: `sah` (our binned SAH builder) or `embree` (Embree's `rtcBuildBVH`, high quality "  \
       "with spatial splits); the same node layout either way")                                                     \
+    E(bvh_layout, BvhLayout, bvh2, kBvhLayoutNames, "all (cuda, `tracer=\"bvh\"`)",                               \
+      "the GPU BVH's nodes: `bvh2` (two children, 64 bytes) or `cwbvh` (eight children with 8-bit quantized "       \
+      "boxes, 80 bytes; Ylitie et al. 2017); the same hits, so the same image, either way")                        \
     B(count_queries, false, "all (cuda)",                                                                          \
       "after the timed passes, one untimed pass that counts the traversal queries (closest-hit, shadow, probe) "   \
       "into the render's stats")                                                                                   \

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "adaptive.h"
-#include "bvh.h"
+#include "cwbvh.h"
 #include "embree_tracer.h"
 #include "path.h"
 
@@ -202,7 +202,7 @@ RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const I
 }  // namespace
 
 struct CpuScene::Impl {
-    std::unique_ptr<Bvh> bvh;  // tracer bvh
+    std::unique_ptr<SceneBvh> bvh;  // tracer bvh
     std::unique_ptr<EmbreeTracer> embree;
     // A session's film (accumulate), and its pass 1 buffers; made at the first call.
     std::unique_ptr<CpuFilm> film;
@@ -212,14 +212,17 @@ struct CpuScene::Impl {
                      uint64_t seed, int threads, const std::function<bool(int, int)>& progress, int first_pass,
                      CpuFilm& f, std::vector<ScreenTexel>& sc, unsigned layers) const {
         if (bvh)
-            return render_policy(scene, BvhTracer{bvh->view()}, options, sched, spp, seed, threads, progress,
-                                 first_pass, f, sc, layers);
+            return bvh->with_tracer([&](const auto& tracer) {
+                return render_policy(scene, tracer, options, sched, spp, seed, threads, progress, first_pass, f, sc,
+                                     layers);
+            });
         return render_policy(scene, *embree, options, sched, spp, seed, threads, progress, first_pass, f, sc, layers);
     }
 };
 
 CpuScene::CpuScene(const SceneData& scene, CpuTracer tracer) : impl_(new Impl) {
-    if (tracer == CpuTracer::bvh) impl_->bvh = std::make_unique<Bvh>(scene.positions, scene.indices, 4, scene.bvh_builder);
+    if (tracer == CpuTracer::bvh)
+        impl_->bvh = std::make_unique<SceneBvh>(scene.positions, scene.indices, scene.bvh_builder, scene.bvh_layout);
     else impl_->embree = std::make_unique<EmbreeTracer>(scene.positions, scene.indices, scene.mesh_first_vertex,
                                                          scene.mesh_first_triangle);
 }

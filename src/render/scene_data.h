@@ -50,6 +50,7 @@ public:
     std::vector<std::vector<float>> env_tables;
     std::vector<SingleScatteringTable> ss_tables;  // per material, referenced by its profiles
     BvhBuilder bvh_builder = BvhBuilder::sah;      // for the BVH of the GPU (and tracer="bvh")
+    BvhLayout bvh_layout = BvhLayout::bvh2;         // its nodes (bvh.h or cwbvh.h)
     CameraInput camera;
 
 private:
