@@ -326,13 +326,12 @@ void flatten_nodes(const std::vector<BuildNode>& bn, std::vector<BvhNode>& nodes
     }
 }
 
-// Surface-area cost (traversal and intersection cost 1).
-double sah_cost_of(const std::vector<BuildNode>& bn) {
-    const float root_area = bn[0].box.area();
-    double cost = 0.0;
-    for (const BuildNode& b : bn)
-        cost += double(b.box.area()) * (b.left >= 0 ? 1.0 : double(b.count));
-    return root_area > 0.f ? cost / double(root_area) : 0.0;
+// Surface-area costs: the inner nodes and the triangles a ray through the root's box meets, expected.
+void sah_costs_of(const std::vector<BuildNode>& bn, double& nodes, double& tris) {
+    const double root_area = double(bn[0].box.area());
+    nodes = tris = 0.0;
+    for (const BuildNode& b : bn) (b.left >= 0 ? nodes : tris) += double(b.box.area()) * (b.left >= 0 ? 1.0 : double(b.count));
+    if (root_area > 0.0) { nodes /= root_area; tris /= root_area; }
 }
 
 }  // namespace
@@ -370,7 +369,8 @@ Bvh::Bvh(const std::vector<float>& positions, const std::vector<int>& indices, i
     if (refs.size() >= (size_t(1) << (31 - kLeafBits)))
         throw std::invalid_argument("bvh: too many triangle references (" + std::to_string(refs.size()) + ")");
     flatten_nodes(bn, nodes);
-    sah_cost = sah_cost_of(bn);
+    sah_costs_of(bn, node_visits, triangle_tests);
+    sah_cost = node_visits + triangle_tests;
     const size_t nr = refs.size();
     tris.resize(nr);
     tri_ids.resize(nr);

@@ -76,6 +76,7 @@ public:
     // node visits plus triangle tests of a ray through the scene's bounds
     // (a measure of tree quality, independent of the machine).
     double sah_cost = 0.0;
+    double node_visits = 0.0, triangle_tests = 0.0;  // its two terms (a node visit tests two boxes)
     double build_ms = 0.0;
 };
 

@@ -15,9 +15,10 @@ namespace {
 struct Child {
     Vec3 lo, hi;
     int ref;
-    float area() const {
+    float area() const { return box_area(lo, hi); }
+    static float box_area(Vec3 lo, Vec3 hi) {
         const Vec3 e = hi - lo;
-        return 2.f * (e.x * e.y + e.y * e.z + e.z * e.x);
+        return e.x < 0.f ? 0.f : 2.f * (e.x * e.y + e.y * e.z + e.z * e.x);
     }
 };
 
@@ -106,6 +107,8 @@ struct Converter {
     }
 
     // Wide node `index` from binary inner node `bi`, then its inner children, depth first.
+    double root_area = 0.0;
+
     void emit(int index, int bi, int depth) {
         out.depth = std::max(out.depth, depth);
         if (depth >= kMaxBvhDepth) throw std::runtime_error("bvh: the wide tree is deeper than its stack");
@@ -118,6 +121,8 @@ struct Converter {
         Vec3 lo(1e30f), hi(-1e30f);
         for (int k = 0; k < n; ++k) { lo = vmin(lo, c[k].lo); hi = vmax(hi, c[k].hi); }
         if (n == 0) lo = hi = Vec3(0.f);
+        out.node_visits += double(Child::box_area(lo, hi));
+        if (index == 0) root_area = out.node_visits;
         // The grid: from the corner lo, a power-of-two step per axis with 255 steps covering the box.
         int exponent[3];
         double step[3];
@@ -149,6 +154,7 @@ struct Converter {
                 inner[n_inner++] = k.ref;
             } else {
                 const int count = tris_below(k.ref);
+                out.triangle_tests += double(k.area()) * double(count);
                 if (count > 3) throw std::runtime_error("bvh: a leaf of " + std::to_string(count) + " triangles");
                 meta[s] = (((1u << count) - 1u) << 5) | (unsigned(out.tris.size()) - first_tri);
                 append_tris(k.ref);
@@ -179,6 +185,10 @@ Cwbvh::Cwbvh(const Bvh& binary) {
     Converter conv{binary, *this, std::vector<int>(binary.nodes.size(), 0)};
     conv.count_below(0);
     conv.emit(0, 0, 0);
+    if (conv.root_area > 0.0) {
+        node_visits /= conv.root_area;
+        triangle_tests /= conv.root_area;
+    }
     build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
 }
 

@@ -58,6 +58,9 @@ public:
     std::vector<BvhTriangle> tris;  // triangle references, each node's together
     std::vector<int> tri_ids;
     int depth = 0;
+    // Expected per ray through the root's box, by surface area (as Bvh's): node visits (eight boxes each)
+    // and triangle tests.
+    double node_visits = 0.0, triangle_tests = 0.0;
     double build_ms = 0.0;  // the conversion (the binary build not included)
 };
 
