@@ -59,11 +59,13 @@ def test_diffuse_refraction_sampler(rng):
     u1, u2 = rng.random(N), rng.random(N)
     s = lib.sample_refraction_diffuse(n, wo, u1, u2)
     # The concentric map sends u = 0 or 1 (in float32: within 2^-25 of them, about 4 in 10^8)
-    # to the horizon, a direction of density 0: those samples are invalid, and only those.
+    # to the horizon, a direction of density 0: only those samples may be invalid. Whether one
+    # is depends on the rounding of cos^2 + sin^2 at its angle (measured: a quarter of them come
+    # out a hair above the horizon, valid, with their pdf), so the test asks no more than that.
     on_edge = np.zeros(N, bool)
     for u in (u1, u2):
         on_edge |= np.abs(np.float32(2) * u.astype(np.float32) - np.float32(1)) == 1
-    assert np.all(s.valid | on_edge) and np.all(~s.valid[on_edge])
+    assert np.all(s.valid | on_edge)
     s = type(s)(*(np.asarray(f)[s.valid] for f in s))
     assert np.all(s.dir @ n <= 1e-6)
     assert np.allclose(s.pdf, lib.pdf_refraction_diffuse(n, s.dir), rtol=1e-4)
