@@ -8,9 +8,15 @@ set -euo pipefail
 TREE="${1:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}"
 NVCC="${NVCC:-$(command -v nvcc || true)}"
 [ -n "$NVCC" ] || { echo "no nvcc (set NVCC)"; exit 2; }
-"$NVCC" -c "$TREE/src/cuda/render_cuda.cu" -o /tmp/nvcc_check.o -std=c++17 --expt-relaxed-constexpr \
-  --use_fast_math -maxrregcount=128 -arch=sm_90 -I"$TREE/include" -I"$TREE/src" -Xptxas -v > /tmp/nvcc_check.log 2>&1 ||
-  { grep -m 20 -i "error" /tmp/nvcc_check.log; echo "nvcc failed (/tmp/nvcc_check.log)"; exit 1; }
+# Each translation unit of the backend (trees before the wide BVH have render_cuda.cu alone), side by side.
+pids=()
+for cu in "$TREE"/src/cuda/*.cu; do
+  "$NVCC" -c "$cu" -o "/tmp/nvcc_check_$(basename "$cu").o" -std=c++17 --expt-relaxed-constexpr --use_fast_math \
+    -maxrregcount=128 -arch=sm_90 -I"$TREE/include" -I"$TREE/src" -Xptxas -v > "/tmp/nvcc_check_$(basename "$cu").log" 2>&1 &
+  pids+=($!)
+done
+for p in "${pids[@]}"; do wait "$p" || { cat /tmp/nvcc_check_*.log | grep -m 20 -i "error"; echo "nvcc failed (/tmp/nvcc_check_*.log)"; exit 1; }; done
+cat /tmp/nvcc_check_*.cu.log > /tmp/nvcc_check.log
 cat /tmp/nvcc_check.log |
   awk '/Compiling entry function/ { match($0, /render_pass[A-Za-z0-9_]*|screen_pass[A-Za-z0-9_]*|count_pass[A-Za-z0-9_]*/);
                                     k = substr($0, RSTART, RLENGTH) }

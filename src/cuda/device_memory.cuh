@@ -1,5 +1,5 @@
 // The CUDA backend's device memory (render_cuda.cu): allocations freed together, and the device copies
-// of a scene and its BVH. Included by render_cuda.cu alone (internal linkage).
+// of a scene and its BVH. Included by render_cuda.cu and passes.cuh (namespace gpu, inline).
 #pragma once
 
 #include <cuda_runtime.h>
@@ -13,9 +13,9 @@
 
 namespace rtsss::render {
 
-namespace {
+namespace gpu {
 
-void check(cudaError_t e, const char* what) {
+inline void check(cudaError_t e, const char* what) {
     if (e != cudaSuccess) throw std::runtime_error(std::string("CUDA: ") + what + ": " + cudaGetErrorString(e));
 }
 
@@ -46,14 +46,14 @@ struct DeviceArena {
 };
 
 // Device copies of a BVH's arrays (either layout).
-BvhView upload_bvh(DeviceArena& arena, const Bvh& bvh) {
+inline BvhView upload_bvh(DeviceArena& arena, const Bvh& bvh) {
     BvhView bv;
     bv.nodes = arena.upload(bvh.nodes);
     bv.tris = arena.upload(bvh.tris);
     bv.tri_ids = arena.upload(bvh.tri_ids);
     return bv;
 }
-CwbvhView upload_bvh(DeviceArena& arena, const Cwbvh& bvh) {
+inline CwbvhView upload_bvh(DeviceArena& arena, const Cwbvh& bvh) {
     CwbvhView bv;
     bv.nodes = arena.upload(bvh.nodes);
     bv.tris = arena.upload(bvh.tris);
@@ -63,7 +63,7 @@ CwbvhView upload_bvh(DeviceArena& arena, const Cwbvh& bvh) {
 
 // Device copies of the scene's arrays; materials and lights re-pointed to the
 // device copies of their images and tables.
-SceneView upload_scene(DeviceArena& arena, const SceneData& scene) {
+inline SceneView upload_scene(DeviceArena& arena, const SceneData& scene) {
     SceneView v = scene.view();
     v.positions = arena.upload(scene.positions);
     v.normals = arena.upload(scene.normals);
@@ -104,6 +104,6 @@ SceneView upload_scene(DeviceArena& arena, const SceneData& scene) {
     return v;
 }
 
-}  // namespace
+}  // namespace gpu
 
 }  // namespace rtsss::render
