@@ -117,9 +117,75 @@ def test_wide_bvh_info():
         assert wide["depth"] <= (wide["binary_depth"] + 2) // 2, wide
 
 
+def grazing_floor_scene():
+    """A closed black floor of 1 mm tiles (z = 0.5) with a thin upright triangle every 8 tiles, under a white
+    sky, seen by a camera 20 um above it looking along it: the floor hides the sky below the horizon, so a
+    lit pixel there is a camera ray that slipped through it. The upright triangles make the BVH's nodes much
+    taller than the floor, so the floor's planes sit inside their boxes' grids (the wide layout's hard case),
+    and the camera's far-from-origin, soon-hitting rays are the binary FMA slab test's hard case."""
+    from rtsss import Scene
+    c, z = 1e-3, 0.5
+    pos, idx = [], []
+    for i in range(24, 40):
+        for j in range(512):
+            b = len(pos)
+            pos += [[i * c, j * c, z], [(i + 1) * c, j * c, z], [i * c, (j + 1) * c, z], [(i + 1) * c, (j + 1) * c, z]]
+            idx += [[b, b + 1, b + 2], [b + 1, b + 3, b + 2]]
+            if i % 8 == 0 and j % 8 == 0:
+                b = len(pos)
+                pos += [[i * c, j * c, 0], [i * c + 1e-4, j * c, 0], [i * c, j * c, 1]]
+                idx += [[b, b + 1, b + 2]]
+    return Scene.from_dict({
+        "camera": {"position": [0.032, 0.002, z + 2e-5], "look_at": [0.032, 1.002, z + 2e-5 - 0.003],
+                   "up": [0, 0, 1], "fov": 0.5},
+        "film": {"width": 96, "height": 96, "spp": 1},
+        "materials": {"m": {"type": "diffuse", "color": [0, 0, 0]}},
+        "shapes": [{"type": "mesh", "positions": pos, "indices": idx, "material": "m"}],
+        "lights": [{"type": "constant", "radiance": [1, 1, 1]}]})
+
+
+def floor_leaks(scene, **opts):
+    """Lit pixels of a render with opts in the rows where every camera ray meets the floor: those whose rays
+    all descend at least 6e-5 rad (from 20 um up, the floor's 0.51 m then ends 1.5x beyond the hit)."""
+    h = scene.height
+    tan_half = np.tan(np.radians(0.25))
+    pitch = 0.003 / np.hypot(1, 0.003)
+    rows = [r for r in range(h) if pitch - (1 - 2 * r / h) * tan_half >= 6e-5]
+    assert len(rows) > h // 2, rows
+    img = render(scene, spp=8, seed=1, integrator="path", **opts).color[..., 0]
+    return int((img[rows] > 0).sum())
+
+
+@pytest.mark.parametrize("opts", [{"tracer": "embree"}, {"tracer": "bvh", "bvh_layout": "bvh2"},
+                                  {"tracer": "bvh", "bvh_layout": "cwbvh"}])
+def test_tracers_are_closed_for_grazing_rays(opts):
+    """No camera ray slips through a closed floor at grazing incidence. Measured before the fixes at 128^2
+    and 16 spp: Embree's default (non-robust) traversal lit pixels in 22 of the 107 floor rows, and the wide
+    layout before its planes were padded lit 79 pixels; the binary layout on the CPU none."""
+    s = grazing_floor_scene()
+    s.width = s.height = 128
+    assert floor_leaks(s, **opts) == 0
+
+
+def test_render_stats_name_the_layout_traversed():
+    """A render with tracer="bvh" reports its BVH's nodes: the wide tree has fewer, so the option reached the
+    tracer (an image test alone cannot tell, the layouts giving the same image)."""
+    s = default_scene()
+    s.width = s.height = 8
+    two = render(s, spp=1, tracer="bvh").stats["bvh_nodes"]
+    wide = render(s, spp=1, tracer="bvh", bvh_layout="cwbvh").stats["bvh_nodes"]
+    core = s.to_core()
+    assert two == _core.bvh_info(core, check_options("path", 1, 0, 0, {}))["inner_nodes"]
+    assert wide == _core.bvh_info(core, check_options("path", 1, 0, 0, {"bvh_layout": "cwbvh"}))["inner_nodes"]
+    assert wide < two
+    assert "bvh_nodes" not in render(s, spp=1).stats  # Embree
+
+
 def test_wide_bvh_gives_the_binary_bvhs_images():
     """Both layouts report the same hits (the same triangle test on the same triangles), so every integrator
-    draws the same random numbers along the same paths: the images are equal to the bit."""
+    draws the same random numbers along the same paths: the images are equal to the bit. (Not guaranteed
+    where two triangles lie at exactly the same distance, coincident copies, where the layouts' different
+    visiting orders may pick different ones; the default scene has none.)"""
     s = default_scene()
     s.width = s.height = 40
     for integrator, opts in [("rtsss", {}), ("randomwalk", {}), ("rtsss", {"diffusion_lookup": "hybrid"})]:

@@ -81,8 +81,18 @@ def test_gpu_wide_bvh_gives_the_binary_bvhs_images():
                              ("rtsss", {"interface": "dielectric"})]:
         a = render(s, spp=2, seed=6, integrator=integrator, device="cuda", **opts)
         b = render(s, spp=2, seed=6, integrator=integrator, device="cuda", bvh_layout="cwbvh", **opts)
+        assert b.stats["bvh_nodes"] < a.stats["bvh_nodes"]  # the wide tree was the one traversed
         for layer in a.aovs:
             assert np.array_equal(a.aovs[layer], b.aovs[layer]), (integrator, opts, layer)
+
+
+@needs_gpu
+@pytest.mark.parametrize("layout", ["bvh2", "cwbvh"])
+def test_gpu_bvh_is_closed_for_grazing_rays(layout):
+    """tests/test_bvh.py's grazing floor on the GPU, whose binary slab test forms planes by FMA from o/d
+    (an error of 2^-24 |o/d|, absolute; the slab test allows for it): no camera ray slips through."""
+    from test_bvh import floor_leaks, grazing_floor_scene
+    assert floor_leaks(grazing_floor_scene(), device="cuda", bvh_layout=layout) == 0
 
 
 @needs_gpu

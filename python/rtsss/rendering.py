@@ -248,10 +248,13 @@ def add_passes(sums: dict, out: dict, passes: int) -> None:
 
 
 def _stats(out: dict) -> dict:
-    """RenderResult.stats: the CUDA backend's (device, frame times, memory), and screen-space diffusion's
-    lookups (diffusion_lookup screen or hybrid): how many disk samples read the screen, and the share of
-    them it rejected (dropped by 'screen', traced by 'hybrid')."""
+    """RenderResult.stats: the CUDA backend's (device, frame times, memory), the nodes of the BVH a CPU render
+    with tracer="bvh" traversed, and screen-space diffusion's lookups (diffusion_lookup screen or hybrid):
+    how many disk samples read the screen, and the share of them it rejected (dropped by 'screen', traced by
+    'hybrid')."""
     stats = dict(out.get("cuda", {}))
+    if "bvh_nodes" in out:
+        stats["bvh_nodes"] = out["bvh_nodes"]
     screen = out.get("screen")
     if screen:
         stats.update(screen)

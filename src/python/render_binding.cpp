@@ -219,6 +219,7 @@ struct Session {
         if (!out.sample_count.empty()) res["sample_count"] = image_out(out.sample_count, H, W, 1);
         res["spp"] = out.spp;
         res["stopped"] = out.stopped;
+        if (out.bvh_nodes > 0) res["bvh_nodes"] = out.bvh_nodes;
         if (out.screen_lookups > 0) {  // screen-space diffusion (screen_space.h)
             nb::dict sc;
             sc["screen_lookups"] = out.screen_lookups;

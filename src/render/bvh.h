@@ -153,15 +153,32 @@ struct BvhTracer {
         return (x - o) * inv;
 #endif
     }
+    // The FMA form's planes carry the rounding of o/d, an error of up to 2^-24 |o/d| whatever t is (large for
+    // a ray that starts far from the origin and meets a box soon, as a grazing ray along a floor does); the
+    // GPU's slab test allows twice the largest of it, once a ray. (The CPU's form errs relative to t alone.)
+    RTSSS_HD static float plane_slack(Vec3 oi) {
+#if defined(__CUDA_ARCH__)
+        return 0x1p-22f * fmaxf(fabsf(oi.x), fmaxf(fabsf(oi.y), fabsf(oi.z)));
+#else
+        (void)oi;
+        return 0.f;
+#endif
+    }
     RTSSS_HD static bool slab(float x0, float x1, float y0, float y1, float z0, float z1, Vec3 o, Vec3 inv,
-                              Vec3 oi, float tmin, float tmax, float& t_enter) {
+                              Vec3 oi, float slack, float tmin, float tmax, float& t_enter) {
         const float ax = plane(x0, o.x, inv.x, oi.x), bx = plane(x1, o.x, inv.x, oi.x);
         const float ay = plane(y0, o.y, inv.y, oi.y), by = plane(y1, o.y, inv.y, oi.y);
         const float az = plane(z0, o.z, inv.z, oi.z), bz = plane(z1, o.z, inv.z, oi.z);
         const float t0 = mx(mx(mn(ax, bx), mn(ay, by)), mx(mn(az, bz), tmin));
         const float t1 = mn(mn(mx(ax, bx), mx(ay, by)), mn(mx(az, bz), tmax));
         t_enter = t0;
-        return t0 <= t1 * 1.0000004f;  // robust against round-off at grazing box faces
+        // Robust against round-off at grazing box faces: relative to t, and (GPU) the planes' absolute error.
+#if defined(__CUDA_ARCH__)
+        return t0 <= fmaf(t1, 1.0000004f, slack);
+#else
+        (void)slack;
+        return t0 <= t1 * 1.0000004f;
+#endif
     }
 
     // Mode::all's list: a hit at t of triangle id inserted into the sorted list hits[0, n_hits), the farthest
@@ -188,6 +205,7 @@ struct BvhTracer {
         Hit h;
         const Vec3 inv(safe_inverse(d.x), safe_inverse(d.y), safe_inverse(d.z));
         const Vec3 oi = o * inv;
+        const float slack = plane_slack(oi);
         int stack[kMaxBvhDepth];
         int sp = 0;
         int node = 0;  // the root is always an inner node
@@ -200,8 +218,8 @@ struct BvhTracer {
                 const BvhF4 a = load(&n->lxy), b = load(&n->rxy), z = load(&n->z);
                 const BvhI4 c = load(&n->child);
                 float tl, tr;
-                const bool hl = slab(a.x, a.y, a.z, a.w, z.x, z.y, o, inv, oi, tmin, best, tl);
-                const bool hr = slab(b.x, b.y, b.z, b.w, z.z, z.w, o, inv, oi, tmin, best, tr);
+                const bool hl = slab(a.x, a.y, a.z, a.w, z.x, z.y, o, inv, oi, slack, tmin, best, tl);
+                const bool hr = slab(b.x, b.y, b.z, b.w, z.z, z.w, o, inv, oi, slack, tmin, best, tr);
                 if (hl && hr) {
                     const bool left_first = tl <= tr;
                     stack[sp++] = left_first ? c.y : c.x;

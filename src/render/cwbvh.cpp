@@ -22,6 +22,12 @@ struct Child {
     }
 };
 
+// The pad of every quantized plane, in grid steps. The traversal computes a plane as q * (step / d) +
+// (p - o) / d in float, whose error is about 2^-23 of the node's 255 steps (3e-5 of a step) where the ray
+// starts inside the node (beyond it, the error is relative to t and the slab test's allowance covers it);
+// 2^-8 of a step leaves a hundredfold margin.
+constexpr double kPad = 0x1p-8;
+
 int leaf_count(int ref) { return (~ref) & kMaxLeafSize; }
 int leaf_first(int ref) { return (~ref) >> kLeafBits; }
 
@@ -123,14 +129,15 @@ struct Converter {
         if (n == 0) lo = hi = Vec3(0.f);
         out.node_visits += double(Child::box_area(lo, hi));
         if (index == 0) root_area = out.node_visits;
-        // The grid: from the corner lo, a power-of-two step per axis with 255 steps covering the box.
+        // The grid: from the corner lo, a power-of-two step per axis with 255 steps covering the box and the
+        // pad below.
         int exponent[3];
         double step[3];
         for (int a = 0; a < 3; ++a) {
             const double ext = double(hi[a]) - double(lo[a]);
             int e = ext > 0.0 ? int(std::ceil(std::log2(ext / 255.0))) : -126;
             e = std::min(std::max(e, -126), 127);
-            while (e < 127 && double(lo[a]) + 255.0 * std::ldexp(1.0, e) < double(hi[a])) ++e;
+            while (e < 127 && double(lo[a]) + (255.0 - kPad) * std::ldexp(1.0, e) < double(hi[a])) ++e;
             exponent[a] = e;
             step[a] = std::ldexp(1.0, e);
         }
@@ -142,9 +149,10 @@ struct Converter {
             if (in_slot[s] < 0) continue;
             const Child& k = c[in_slot[s]];
             for (int a = 0; a < 3; ++a) {
-                // Rounded outwards: the grid's box holds the child's.
-                const double l = std::floor((double(k.lo[a]) - double(lo[a])) / step[a]);
-                const double h = std::ceil((double(k.hi[a]) - double(lo[a])) / step[a]);
+                // Rounded outwards past a pad: the grid's box holds the child's with room for the traversal's
+                // float error (a plane on the grid exactly would otherwise have none).
+                const double l = std::floor((double(k.lo[a]) - double(lo[a])) / step[a] - kPad);
+                const double h = std::ceil((double(k.hi[a]) - double(lo[a])) / step[a] + kPad);
                 q[a][s] = unsigned(std::min(std::max(l, 0.0), 255.0));
                 q[3 + a][s] = unsigned(std::min(std::max(h, 0.0), 255.0));
             }

@@ -14,6 +14,9 @@ EmbreeTracer::EmbreeTracer(const std::vector<float>& positions, const std::vecto
                                            std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     scene_ = rtcNewScene(device_);
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    // Robust traversal: no ray slips between the boxes or triangles of a closed surface at grazing incidence
+    // (in the default mode camera rays slipped through a closed floor seen at 1e-4 rad: tests/test_bvh.py).
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
     const size_t meshes = mesh_first_triangle.size();
     const size_t total_vertices = positions.size() / 3, total_triangles = indices.size() / 3;
     for (size_t m = 0; m < meshes; ++m) {

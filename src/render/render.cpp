@@ -211,11 +211,14 @@ struct CpuScene::Impl {
     RenderOutput run(const SceneData& scene, const IntegratorOptions& options, const AdaptiveSchedule& sched, int spp,
                      uint64_t seed, int threads, const std::function<bool(int, int)>& progress, int first_pass,
                      CpuFilm& f, std::vector<ScreenTexel>& sc, unsigned layers) const {
-        if (bvh)
-            return bvh->with_tracer([&](const auto& tracer) {
+        if (bvh) {
+            RenderOutput out = bvh->with_tracer([&](const auto& tracer) {
                 return render_policy(scene, tracer, options, sched, spp, seed, threads, progress, first_pass, f, sc,
                                      layers);
             });
+            out.bvh_nodes = int(bvh->wide ? bvh->wide->nodes.size() : bvh->binary.nodes.size());
+            return out;
+        }
         return render_policy(scene, *embree, options, sched, spp, seed, threads, progress, first_pass, f, sc, layers);
     }
 };

@@ -22,6 +22,7 @@ struct RenderOutput {
     bool stopped = false;
     // Screen-space diffusion (screen_space.h): disk samples looked up, and those the lookup rejected.
     uint64_t screen_lookups = 0, screen_fallbacks = 0;
+    int bvh_nodes = 0;  // the nodes of the BVH the CPU traversed (tracer "bvh"; 0 with Embree)
 };
 
 // The layers of a RenderOutput, a bit each: what a session's accumulate() averages and returns (a viewer
