@@ -206,8 +206,8 @@ TracerAgreement agreement(const SceneData& scene, const Tracer& bt, uint64_t ray
 TracerAgreement compare_tracers(const SceneData& scene, uint64_t rays, uint64_t seed) {
     const SceneBvh bvh(scene.positions, scene.indices, scene.bvh_builder, scene.bvh_layout);
     TracerAgreement a = bvh.with_tracer([&](const auto& bt) { return agreement(scene, bt, rays, seed); });
-    a.bvh_nodes = bvh.wide ? int(bvh.wide->nodes.size()) : int(bvh.binary.nodes.size());
-    a.bvh_depth = bvh.wide ? bvh.wide->depth : bvh.binary.depth;
+    a.bvh_nodes = int(bvh.nodes());
+    a.bvh_depth = bvh.depth();
     return a;
 }
 

@@ -45,21 +45,33 @@ struct DeviceArena {
     T* upload(const std::vector<T>& v) { return upload(v.data(), v.size()); }
 };
 
-// Device copies of a BVH's arrays (either layout).
-inline BvhView upload_bvh(DeviceArena& arena, const Bvh& bvh) {
-    BvhView bv;
+// Device copies of a BVH's arrays (Bvh or Cwbvh: nodes, triangles, their global indices).
+template <class B>
+auto upload_bvh(DeviceArena& arena, const B& bvh) {
+    decltype(bvh.view()) bv;
     bv.nodes = arena.upload(bvh.nodes);
     bv.tris = arena.upload(bvh.tris);
     bv.tri_ids = arena.upload(bvh.tri_ids);
     return bv;
 }
-inline CwbvhView upload_bvh(DeviceArena& arena, const Cwbvh& bvh) {
-    CwbvhView bv;
-    bv.nodes = arena.upload(bvh.nodes);
-    bv.tris = arena.upload(bvh.tris);
-    bv.tri_ids = arena.upload(bvh.tri_ids);
-    return bv;
-}
+
+// The device copy of a scene's BVH in the layout its options ask for, and its tracer.
+struct DeviceBvh {
+    BvhView bv;    // bvh_layout "bvh2",
+    CwbvhView wv;  // or "cwbvh"
+    bool wide = false;
+
+    DeviceBvh() = default;
+    DeviceBvh(DeviceArena& arena, const SceneBvh& bvh) : wide(bool(bvh.wide)) {
+        if (wide) wv = upload_bvh(arena, *bvh.wide);
+        else bv = upload_bvh(arena, bvh.binary);
+    }
+    // f(tracer) with the tracer of the layout.
+    template <class F>
+    auto with_tracer(F&& f) const {
+        return wide ? f(CwbvhTracer{wv}) : f(BvhTracer{bv});
+    }
+};
 
 // Device copies of the scene's arrays; materials and lights re-pointed to the
 // device copies of their images and tables.

@@ -196,9 +196,7 @@ bool cuda_available(std::string* why) {
 struct CudaScene::Impl {
     DeviceArena arena;  // the scene's copy and its BVH, for the session's life
     SceneView v;
-    BvhView bv;    // the BVH of bvh_layout "bvh2",
-    CwbvhView wv;  // or of "cwbvh"
-    bool wide = false;
+    DeviceBvh bvh;
     CudaStats st;  // device, build and upload times, sizes
     // A session's film (accumulate), kept on the device between calls: its buffers, their pixels, the passes
     // it holds; made at the first call (with screen-space diffusion's buffers when its options need them).
@@ -206,12 +204,6 @@ struct CudaScene::Impl {
     Accum acc{};
     size_t film_pixels = 0;
     int passes = 0;
-
-    // f(tracer) with the tracer of the device copy's layout.
-    template <class F>
-    auto with_tracer(F&& f) const {
-        return wide ? f(CwbvhTracer{wv}) : f(BvhTracer{bv});
-    }
 
     // The device copy, with the scene's camera of now (SceneView holds it by value; the arrays are the copy's).
     SceneView view(const SceneData& scene) const {
@@ -237,12 +229,10 @@ CudaScene::CudaScene(const SceneData& scene) : impl_(new Impl) {
     double t0 = now_ms();
     const SceneBvh bvh(scene.positions, scene.indices, scene.bvh_builder, scene.bvh_layout);
     st.build_ms = now_ms() - t0;
-    st.bvh_nodes = int(bvh.wide ? bvh.wide->nodes.size() : bvh.binary.nodes.size());
+    st.bvh_nodes = int(bvh.nodes());
     t0 = now_ms();
     impl_->v = upload_scene(impl_->arena, scene);
-    impl_->wide = bool(bvh.wide);
-    if (bvh.wide) impl_->wv = upload_bvh(impl_->arena, *bvh.wide);
-    else impl_->bv = upload_bvh(impl_->arena, bvh.binary);
+    impl_->bvh = DeviceBvh(impl_->arena, bvh);
     st.scene_bytes = impl_->arena.bytes;
     check(cudaDeviceSynchronize(), "upload");
     st.upload_ms = now_ms() - t0;
@@ -262,7 +252,7 @@ RenderOutput CudaScene::render(const SceneData& scene, const IntegratorOptions& 
     bool stopped = false;
     // The kernel of the options, as render.cpp picks it (integrator.h, with_policy).
     const int done = with_policy(options, [&](auto policy) {
-        return impl_->with_tracer([&](const auto& tracer) {
+        return impl_->bvh.with_tracer([&](const auto& tracer) {
             return render_with<decltype(policy)>(film, v, tracer, options, sched, spp, seed, progress, st,
                                                  count_queries, first_pass, acc, stopped);
         });
@@ -291,7 +281,7 @@ RenderOutput CudaScene::accumulate(const SceneData& scene, const IntegratorOptio
     bool stopped = false;
     const int first = first_pass + I.passes;
     with_policy(options, [&](auto policy) {
-        return I.with_tracer([&](const auto& tracer) {
+        return I.bvh.with_tracer([&](const auto& tracer) {
             return render_with<decltype(policy)>(scratch, v, tracer, options, AdaptiveSchedule{}, spp, seed, progress,
                                                  st, false, first, I.acc, stopped, &I.passes);
         });
@@ -321,10 +311,7 @@ double trace_cuda(const SceneData& scene, const float* origins, const float* dir
     if (!cuda_available(&why)) throw std::invalid_argument("device = 'cuda': " + why);
     const SceneBvh bvh(scene.positions, scene.indices, scene.bvh_builder, scene.bvh_layout);
     DeviceArena arena;
-    BvhView bv;
-    CwbvhView wv;
-    if (bvh.wide) wv = upload_bvh(arena, *bvh.wide);
-    else bv = upload_bvh(arena, bvh.binary);
+    const DeviceBvh dbvh(arena, bvh);
     const float* o = arena.upload(origins, 3 * n);
     const float* d = arena.upload(directions, 3 * n);
     float* t = arena.alloc<float>(n);
@@ -336,8 +323,7 @@ double trace_cuda(const SceneData& scene, const float* origins, const float* dir
     float best = 1e30f;
     for (int r = 0; r < repeats + 1; ++r) {  // the first launch warms up and is not counted
         check(cudaEventRecord(e0), "event");
-        if (bvh.wide) trace_kernel<<<blocks, threads>>>(CwbvhTracer{wv}, o, d, n, tmax, any_hit, t, tri);
-        else trace_kernel<<<blocks, threads>>>(BvhTracer{bv}, o, d, n, tmax, any_hit, t, tri);
+        dbvh.with_tracer([&](const auto& tr) { trace_kernel<<<blocks, threads>>>(tr, o, d, n, tmax, any_hit, t, tri); });
         check(cudaGetLastError(), "trace kernel");
         check(cudaEventRecord(e1), "event");
         check(cudaEventSynchronize(e1), "trace kernel");

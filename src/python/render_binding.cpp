@@ -314,23 +314,13 @@ nb::dict bvh_info_py(nb::dict core, nb::dict opts) {
     d["triangles"] = scene->indices.size() / 3;
     d["references"] = b.tris.size();
     d["sah_cost"] = b.sah_cost;  // of the binary tree (the wide one's is built from it)
-    if (bvh->wide) {
-        const Cwbvh& w = *bvh->wide;
-        d["node_visits"] = w.node_visits;
-        d["triangle_tests"] = w.triangle_tests;
-        d["inner_nodes"] = w.nodes.size();
-        d["depth"] = w.depth;
-        d["binary_depth"] = b.depth;
-        d["build_ms"] = b.build_ms + w.build_ms;
-        d["bytes"] = w.nodes.size() * sizeof(CwbvhNode) + w.tris.size() * (sizeof(BvhTriangle) + sizeof(int));
-    } else {
-        d["node_visits"] = b.node_visits;
-        d["triangle_tests"] = b.triangle_tests;
-        d["inner_nodes"] = b.nodes.size();
-        d["depth"] = b.depth;
-        d["build_ms"] = b.build_ms;
-        d["bytes"] = b.nodes.size() * sizeof(BvhNode) + b.tris.size() * (sizeof(BvhTriangle) + sizeof(int));
-    }
+    d["node_visits"] = bvh->node_visits();
+    d["triangle_tests"] = bvh->triangle_tests();
+    d["inner_nodes"] = bvh->nodes();
+    d["depth"] = bvh->depth();
+    d["bytes"] = bvh->bytes();
+    d["build_ms"] = b.build_ms + (bvh->wide ? bvh->wide->build_ms : 0.0);
+    if (bvh->wide) d["binary_depth"] = b.depth;
     return d;
 }
 

@@ -85,13 +85,8 @@ struct Converter {
     }
 
     // Slots for the n children: slot s to the child that a ray into octant s meets first (the least
-    // distance from the centre along the octant's diagonal), greedily, the best pair first.
-    static void assign_slots(const Child* c, int n, int* slot_of) {
-        const Vec3 centre = [&] {
-            Vec3 lo(1e30f), hi(-1e30f);
-            for (int k = 0; k < n; ++k) { lo = vmin(lo, c[k].lo); hi = vmax(hi, c[k].hi); }
-            return 0.5f * (lo + hi);
-        }();
+    // distance from the centre of their box along the octant's diagonal), greedily, the best pair first.
+    static void assign_slots(const Child* c, int n, Vec3 centre, int* slot_of) {
         float cost[8][8];
         for (int k = 0; k < n; ++k) {
             const Vec3 off = 0.5f * (c[k].lo + c[k].hi) - centre;
@@ -112,23 +107,24 @@ struct Converter {
         }
     }
 
-    // Wide node `index` from binary inner node `bi`, then its inner children, depth first.
-    double root_area = 0.0;
+    double root_area = 0.0;  // of the root's box (node_visits and triangle_tests are relative to it)
 
+    // Wide node `index` from binary inner node `bi`, then its inner children, depth first.
     void emit(int index, int bi, int depth) {
         out.depth = std::max(out.depth, depth);
         if (depth >= kMaxBvhDepth) throw std::runtime_error("bvh: the wide tree is deeper than its stack");
         Child c[8];
         const int n = collapse(bi, c);
-        int slot_of[8];
-        assign_slots(c, n, slot_of);
-        int in_slot[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
-        for (int k = 0; k < n; ++k) in_slot[slot_of[k]] = k;
         Vec3 lo(1e30f), hi(-1e30f);
         for (int k = 0; k < n; ++k) { lo = vmin(lo, c[k].lo); hi = vmax(hi, c[k].hi); }
         if (n == 0) lo = hi = Vec3(0.f);
-        out.node_visits += double(Child::box_area(lo, hi));
-        if (index == 0) root_area = out.node_visits;
+        int slot_of[8];
+        assign_slots(c, n, 0.5f * (lo + hi), slot_of);
+        int in_slot[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+        for (int k = 0; k < n; ++k) in_slot[slot_of[k]] = k;
+        const double area = double(Child::box_area(lo, hi));
+        out.node_visits += area;
+        if (index == 0) root_area = area;
         // The grid: from the corner lo, a power-of-two step per axis with 255 steps covering the box and the
         // pad below.
         int exponent[3];

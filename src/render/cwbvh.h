@@ -231,6 +231,16 @@ struct SceneBvh {
              BvhLayout layout);
     Bvh binary;
     std::unique_ptr<Cwbvh> wide;  // bvh_layout "cwbvh" only
+    // Of the tree traversed (the wide one where there is one): its nodes, depth and bytes (nodes, triangle
+    // references and their indices), and the surface-area expectations per ray (Bvh's, Cwbvh's).
+    size_t nodes() const { return wide ? wide->nodes.size() : binary.nodes.size(); }
+    int depth() const { return wide ? wide->depth : binary.depth; }
+    size_t bytes() const {
+        const size_t refs = wide ? wide->tris.size() : binary.tris.size();
+        return nodes() * (wide ? sizeof(CwbvhNode) : sizeof(BvhNode)) + refs * (sizeof(BvhTriangle) + sizeof(int));
+    }
+    double node_visits() const { return wide ? wide->node_visits : binary.node_visits; }
+    double triangle_tests() const { return wide ? wide->triangle_tests : binary.triangle_tests; }
     // f(tracer) with the tracer of the layout.
     template <class F>
     auto with_tracer(F&& f) const {

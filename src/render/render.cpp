@@ -216,7 +216,7 @@ struct CpuScene::Impl {
                 return render_policy(scene, tracer, options, sched, spp, seed, threads, progress, first_pass, f, sc,
                                      layers);
             });
-            out.bvh_nodes = int(bvh->wide ? bvh->wide->nodes.size() : bvh->binary.nodes.size());
+            out.bvh_nodes = int(bvh->nodes());
             return out;
         }
         return render_policy(scene, *embree, options, sched, spp, seed, threads, progress, first_pass, f, sc, layers);
