@@ -135,10 +135,10 @@ def lookup(name, path: str = "preset") -> dict:
 
 def resolve(material: dict, path: str) -> dict:
     """A material dict with "preset" (and "units") replaced by the preset's keys, the given keys winning."""
-    if "preset" not in material:
-        if "units" in material:
+    if material.get("preset") is None:   # null: absent, as everywhere in a scene
+        if material.get("units") is not None:
             raise ValueError(f"{path}.units: applies to a preset only (it converts the preset's mean free path)")
-        return material
+        return {k: v for k, v in material.items() if k not in ("preset", "units")}
     given = {k: v for k, v in material.items() if k not in ("preset", "units") and v is not None}   # null: absent
     base = lookup(material["preset"], f"{path}.preset")
     units = material.get("units")

@@ -23,7 +23,7 @@ import numpy as np
 
 from ._messages import _error
 from .files import _concatenate, _pil_to_linear, _trimesh_parts
-from .gltf_materials import MATERIAL_EXTENSIONS, gltf_image, subsurface_from_gltf
+from .gltf_materials import MATERIAL_EXTENSIONS, _number, _vec3, gltf_image, subsurface_from_gltf
 from .schema import DEFAULT_ENVIRONMENT, DEFAULT_FOV, DEFAULT_SUN, MAX_RESOLUTION
 
 
@@ -101,18 +101,27 @@ def _gltf_material(gm: dict, tm_material, where: str = "material", notes: list |
     """A glTF material as an rtsss material dict: its extras' ``rtsss`` block (whose keys win over the rest),
     else the subsurface medium its KHR_materials_volume_scatter & co describe (gltf_materials.py), else
     diffuse; the base colour (factor times texture, decoded to linear) is the transmission colour / colour
-    where nothing else gives one. What the extensions say that is not honoured goes to `notes`."""
-    medium, why = subsurface_from_gltf(gm, where, image)
-    if notes is not None:
-        notes.extend(why)
-    pbr = gm.get("pbrMetallicRoughness", {})
-    factor = np.asarray(pbr.get("baseColorFactor", [1, 1, 1, 1]), dtype=np.float64)[:3]
+    where nothing else gives one. A block with a ``preset`` is the preset (its own keys winning), and a block
+    of another type than subsurface is that material: neither takes the medium or the base colour's
+    transmission colour. What the extensions say that is not honoured goes to `notes`."""
+    extras = gm.get("extras")
+    block = extras.get("rtsss") if isinstance(extras, dict) else None   # glTF's extras may be of any type
+    if block is not None and not isinstance(block, dict):
+        raise ValueError(f"{where}.extras.rtsss = {block!r}: expected an object (an rtsss material)")
+    if block is not None and block.get("preset") is not None:
+        return {"type": "subsurface", **block}
+    kind = "subsurface" if block is None or block.get("type") is None else block["type"]
+    medium = None
+    if block is None or kind == "subsurface":
+        medium, why = subsurface_from_gltf(gm, where, image)
+        if notes is not None:
+            notes.extend(why)
+    pbr, factor = _base_colour(gm, where)
     colour: Any = tuple(factor)
     texture = getattr(tm_material, "baseColorTexture", None) if "baseColorTexture" in pbr else None
     if texture is not None:
         colour = {"texture": _pil_to_linear(texture) * factor.astype(np.float32)}
-    block = (gm.get("extras") or {}).get("rtsss")
-    if not isinstance(block, dict):
+    if block is None:
         return dict(medium) if medium is not None else {"type": "diffuse", "color": colour}
     out = {**(medium or {}), "type": "subsurface", **block}
     key = "transmission_color" if out["type"] == "subsurface" else "color"
@@ -122,10 +131,32 @@ def _gltf_material(gm: dict, tm_material, where: str = "material", notes: list |
     return out
 
 
-def _gltf_emission(gm: dict) -> tuple:
+def _base_colour(gm: dict, where: str) -> tuple[dict, np.ndarray]:
+    """(pbrMetallicRoughness, its baseColorFactor's RGB), checked (also before trimesh reads the file, whose
+    messages name no field)."""
+    pbr = gm.get("pbrMetallicRoughness") or {}
+    if not isinstance(pbr, dict):
+        raise ValueError(f"{where}.pbrMetallicRoughness = {pbr!r}: expected an object")
+    try:
+        factor = np.asarray(pbr.get("baseColorFactor", [1, 1, 1, 1]), dtype=np.float64)
+    except (TypeError, ValueError):
+        factor = None
+    if factor is None or factor.shape != (4,) or not np.all(np.isfinite(factor)):
+        raise ValueError(f"{where}.pbrMetallicRoughness.baseColorFactor = {pbr.get('baseColorFactor')!r}: expected "
+                         f"4 finite numbers (RGBA)")
+    return pbr, factor[:3]
+
+
+def _gltf_emission(gm: dict, where: str) -> tuple:
     """emissiveFactor times KHR_materials_emissive_strength."""
-    strength = gm.get("extensions", {}).get("KHR_materials_emissive_strength", {}).get("emissiveStrength", 1.0)
-    return tuple(float(c) * strength for c in gm.get("emissiveFactor", (0, 0, 0)))
+    ext = gm.get("extensions") or {}
+    strength = _number((ext.get("KHR_materials_emissive_strength") or {}).get("emissiveStrength"), 1.0,
+                       f"{where}.extensions.KHR_materials_emissive_strength.emissiveStrength")
+    if strength < 0:
+        raise ValueError(f"{where}.extensions.KHR_materials_emissive_strength.emissiveStrength = {strength:g}: "
+                         f"expected >= 0")
+    factor = _vec3(gm.get("emissiveFactor"), (0, 0, 0), f"{where}.emissiveFactor")
+    return tuple(float(c) * strength for c in factor)
 
 
 def _node_matrix(node: dict) -> np.ndarray:
@@ -163,42 +194,66 @@ def _gltf_world_matrices(gltf: dict) -> dict[int, np.ndarray]:
 
 def _gltf_camera(gltf: dict, world: dict) -> tuple[dict | None, float | None]:
     """The first perspective camera as (rtsss camera, aspect ratio)."""
+    cameras = gltf.get("cameras") or []
     for i in sorted(world):
         node = gltf["nodes"][i]
         if "camera" not in node:
             continue
-        cam = gltf["cameras"][node["camera"]]
+        ref = node["camera"]
+        if isinstance(ref, bool) or not isinstance(ref, int) or not 0 <= ref < len(cameras):
+            raise ValueError(f"nodes[{i}].camera = {ref!r}: not a camera of this file ({len(cameras)} cameras)")
+        cam = cameras[ref]
         if cam.get("type") != "perspective":
             continue
         m = world[i]
         forward = m[:3, :3] @ (0, 0, -1.0)
         position = m[:3, 3]
-        persp = cam.get("perspective", {})
+        persp = cam.get("perspective") or {}
+        yfov = _number(persp.get("yfov"), math.radians(DEFAULT_FOV), f"cameras[{ref}].perspective.yfov")
+        if not 0 < yfov < math.pi:
+            raise ValueError(f"cameras[{ref}].perspective.yfov = {yfov:g}: expected radians in (0, pi)")
+        aspect = persp.get("aspectRatio")
+        if aspect is not None and not _number(aspect, 1.0, f"cameras[{ref}].perspective.aspectRatio") > 0:
+            raise ValueError(f"cameras[{ref}].perspective.aspectRatio = {aspect:g}: expected > 0")
         camera = {"position": position, "look_at": position + forward / np.linalg.norm(forward),
-                  "up": m[:3, :3] @ (0, 1.0, 0), "fov": math.degrees(persp.get("yfov", math.radians(DEFAULT_FOV)))}
-        return camera, persp.get("aspectRatio")
+                  "up": m[:3, :3] @ (0, 1.0, 0), "fov": math.degrees(yfov)}
+        return camera, aspect
     return None, None
+
+
+_LIGHT_TYPES = ("directional", "point", "spot")
 
 
 def _gltf_lights(gltf: dict, world: dict) -> list[dict]:
     """KHR_lights_punctual lights (photometric numbers are used as they are:
     intensity -> W/sr for point and spot lights, lux -> irradiance)."""
-    defs = gltf.get("extensions", {}).get("KHR_lights_punctual", {}).get("lights", [])
+    defs = (gltf.get("extensions") or {}).get("KHR_lights_punctual", {}).get("lights", [])
     lights = []
     for i in sorted(world):
-        ref = gltf["nodes"][i].get("extensions", {}).get("KHR_lights_punctual")
+        ref = (gltf["nodes"][i].get("extensions") or {}).get("KHR_lights_punctual")
         if not ref:
             continue
-        d, m = defs[ref["light"]], world[i]
-        colour = tuple(float(c) * d.get("intensity", 1.0) for c in d.get("color", (1, 1, 1)))
+        k = ref.get("light") if isinstance(ref, dict) else None
+        if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < len(defs):
+            raise ValueError(f"nodes[{i}].extensions.KHR_lights_punctual.light = {k!r}: not a light of this file "
+                             f"({len(defs)} in extensions.KHR_lights_punctual.lights)")
+        d, m, where = defs[k], world[i], f"extensions.KHR_lights_punctual.lights[{k}]"
+        if d.get("type") not in _LIGHT_TYPES:
+            raise ValueError(f"{where}.type = {d.get('type')!r}: expected one of {', '.join(_LIGHT_TYPES)}")
+        intensity = _number(d.get("intensity"), 1.0, f"{where}.intensity")
+        colour = tuple(float(c) * intensity for c in _vec3(d.get("color"), (1, 1, 1), f"{where}.color"))
         direction = m[:3, :3] @ (0, 0, -1.0)
         if d["type"] == "directional":
             lights.append({"type": "directional", "direction": direction, "irradiance": colour})
         elif d["type"] == "point":
             lights.append({"type": "point", "position": m[:3, 3], "intensity": colour})
-        elif d["type"] == "spot":
-            spot = d.get("spot", {})
-            outer, inner = spot.get("outerConeAngle", math.pi / 4), spot.get("innerConeAngle", 0.0)
+        else:
+            spot = d.get("spot") or {}
+            outer = _number(spot.get("outerConeAngle"), math.pi / 4, f"{where}.spot.outerConeAngle")
+            inner = _number(spot.get("innerConeAngle"), 0.0, f"{where}.spot.innerConeAngle")
+            if not 0 <= inner < outer <= math.pi / 2:
+                raise ValueError(f"{where}.spot: innerConeAngle {inner:g} and outerConeAngle {outer:g}: expected "
+                                 f"0 <= inner < outer <= pi/2 (glTF)")
             lights.append({"type": "spot", "position": m[:3, 3], "direction": direction, "intensity": colour,
                            "cone_angle": math.degrees(outer), "falloff_angle": math.degrees(outer - inner)})
     return lights
@@ -250,7 +305,9 @@ def check_extensions(gltf: dict, file: Path):
     without a word)."""
     def names(key):
         v = gltf.get(key, [])
-        return [str(x) for x in v] if isinstance(v, list) else []
+        if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+            _error(str(file), f"{key} = {v!r}: expected a list of extension names")
+        return v
     required = [x for x in names("extensionsRequired") if x not in SUPPORTED_EXTENSIONS]
     if required:
         _error(str(file), f"the file requires the glTF extension{'s' if len(required) > 1 else ''} "
@@ -279,15 +336,20 @@ def _report_material_notes(gltf: dict, file: Path, name: str, notes: list):
                   f"not honoured", RuntimeWarning, stacklevel=4)
 
 
-def gltf_scene_dict(file: Path) -> dict:
+def gltf_scene_dict(file: Path, material: dict | None = None) -> dict:
     """Converts a glTF/GLB file to an rtsss scene dict (world-space inline
-    meshes, materials, camera and lights), to be read by Scene.from_dict."""
+    meshes, materials, camera and lights), to be read by Scene.from_dict.
+    `material`: every material of the file replaced by this one (the file's own are then not read at all)."""
     gltf, binary = read_gltf_json(file)
     check_uris(gltf, file)
     check_extensions(gltf, file)
+    gl_materials = gltf.get("materials", [])
+    for i, gm in enumerate(gl_materials):
+        if not isinstance(gm, dict):
+            raise ValueError(f"materials[{i}] = {gm!r}: expected an object")
+        _base_colour(gm, f"materials[{i}]")
     tm_scene = _load_gltf_tagged(file, gltf, binary)
     world = _gltf_world_matrices(gltf)
-    gl_materials = gltf.get("materials", [])
     gl_nodes = gltf.get("nodes", [])
     mat_names = _unique_names([m.get("name") for m in gl_materials] + ["default"], "material")
     node_names = _unique_names([n.get("name") for n in gl_nodes], "node")
@@ -295,7 +357,9 @@ def gltf_scene_dict(file: Path) -> dict:
     for node, mesh, matrix in _trimesh_parts(tm_scene):
         mi = _token(getattr(getattr(mesh.visual, "material", None), "name", None), _TOKEN_MATERIAL)
         name = mat_names[mi if mi is not None else -1]
-        if name not in materials:
+        if name not in materials and material is not None:
+            materials[name] = dict(material)
+        elif name not in materials:
             notes = []
             materials[name] = _gltf_material(gl_materials[mi], mesh.visual.material, f"materials[{mi}]", notes,
                                              lambda i: gltf_image(gltf, binary, file.parent, i)) \
@@ -305,7 +369,7 @@ def gltf_scene_dict(file: Path) -> dict:
         g = _concatenate([(mesh, matrix)])
         shapes.append({"type": "mesh", "positions": g.positions, "indices": g.indices, "normals": g.normals,
                        "uvs": g.uvs, "material": name, "object": node_names[ni] if ni is not None else str(node),
-                       "emission": _gltf_emission(gl_materials[mi]) if mi is not None else 0.0})
+                       "emission": _gltf_emission(gl_materials[mi], f"materials[{mi}]") if mi is not None else 0.0})
         # glTF's doubleSided: an emissive double-sided material emits from both faces.
         if mi is not None and gl_materials[mi].get("doubleSided") and np.any(shapes[-1]["emission"]):
             shapes[-1]["two_sided"] = True

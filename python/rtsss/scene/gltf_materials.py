@@ -34,9 +34,9 @@ VOLUME, SCATTER = "KHR_materials_volume", "KHR_materials_volume_scatter"
 DIFFUSE_TRANSMISSION, TRANSMISSION = "KHR_materials_diffuse_transmission", "KHR_materials_transmission"
 IOR, SPECULAR = "KHR_materials_ior", "KHR_materials_specular"
 MATERIAL_EXTENSIONS = (SCATTER, VOLUME, DIFFUSE_TRANSMISSION, TRANSMISSION, IOR, SPECULAR)
-_TEXTURES = {SCATTER: "multiscatterColorTexture", VOLUME: "thicknessTexture",
-             DIFFUSE_TRANSMISSION: "diffuseTransmissionTexture", TRANSMISSION: "transmissionTexture",
-             SPECULAR: "specularTexture"}
+_TEXTURES = ((SCATTER, "multiscatterColorTexture"), (VOLUME, "thicknessTexture"),
+             (DIFFUSE_TRANSMISSION, "diffuseTransmissionTexture"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionColorTexture"),
+             (TRANSMISSION, "transmissionTexture"), (SPECULAR, "specularTexture"), (SPECULAR, "specularColorTexture"))
 
 
 def _vec3(value, default, where):
@@ -81,7 +81,6 @@ def _ior(ext: dict, where: str) -> float:
 def gltf_image(gltf: dict, binary: bytes | None, folder: Path, texture_index) -> np.ndarray:
     """The linear float32 (H, W, 3) image of glTF texture `texture_index` (an sRGB colour texture): from the
     GLB's binary chunk, a data: URI or a file beside the glTF (its URIs checked by check_uris before)."""
-    import base64
     import io
 
     from PIL import Image
@@ -94,16 +93,30 @@ def gltf_image(gltf: dict, binary: bytes | None, folder: Path, texture_index) ->
         raise ValueError(f"texture {texture_index!r}: not a texture of this file (textures[{texture_index}] or its "
                          f"image is missing)") from None
     if "bufferView" in image:
-        view = gltf["bufferViews"][image["bufferView"]]
-        start = view.get("byteOffset", 0)
-        data = (binary or b"")[start:start + view["byteLength"]]
-    elif image.get("uri", "").startswith("data:"):
-        data = base64.b64decode(image["uri"].split(",", 1)[1])
+        try:
+            view = gltf["bufferViews"][image["bufferView"]]
+            start, length = int(view.get("byteOffset", 0)), int(view["byteLength"])
+            data = _uri_or_chunk(gltf["buffers"][int(view.get("buffer", 0))], binary, folder)[start:start + length]
+        except (KeyError, IndexError, TypeError, ValueError):
+            raise ValueError(f"images[{source}].bufferView = {image['bufferView']!r}: not a buffer view of this file "
+                             f"(the view or its buffer is missing)") from None
     else:
-        import urllib.parse
-        data = (Path(folder) / urllib.parse.unquote(image["uri"])).read_bytes()
+        data = _uri_or_chunk(image, None, folder)
     with Image.open(io.BytesIO(data)) as img:
         return _pil_to_linear(img)
+
+
+def _uri_or_chunk(item: dict, binary: bytes | None, folder: Path) -> bytes:
+    """The bytes of a glTF buffer or image: its data: URI, the file its relative URI names beside the glTF, or,
+    without a URI, the GLB's binary chunk."""
+    import base64
+    import urllib.parse
+    uri = item.get("uri")
+    if uri is None:
+        return binary or b""
+    if uri.startswith("data:"):
+        return base64.b64decode(uri.split(",", 1)[1])
+    return (Path(folder) / urllib.parse.unquote(uri)).read_bytes()
 
 
 def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None, list[str]]:
@@ -122,7 +135,7 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
                                             not isinstance(scatter_texture.get("index"), bool)):
         raise ValueError(f"{where}.extensions.{SCATTER}.multiscatterColorTexture = {scatter_texture!r}: expected "
                          f"a texture reference {{\"index\": N}}")
-    notes = [(name, f"{name}.{tex} is not supported (its factor is used)") for name, tex in _TEXTURES.items()
+    notes = [(name, f"{name}.{tex} is not supported (its factor is used)") for name, tex in _TEXTURES
              if tex in ext.get(name, {}) and not (name == SCATTER and scatter_texture is not None)]
     if SCATTER not in ext:
         for name, key in ((TRANSMISSION, "transmissionFactor"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionFactor")):
@@ -133,7 +146,21 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
     volume, scatter = ext.get(VOLUME), ext[SCATTER]
     if volume is None:
         return None, notes + [(SCATTER, f"{SCATTER} without {VOLUME} gives no extinction")]
+    entry, entry_ext, entry_key = _entry(ext, where)
+    if entry == 0:   # glTF: a surface that transmits nothing is opaque, its volume never entered (honoured as such)
+        return None, notes + [(None, f"no light enters its {VOLUME} (neither {DIFFUSE_TRANSMISSION} nor "
+                                     f"{TRANSMISSION} has a factor above 0): opaque in glTF, rendered diffuse")]
+    if entry < 1:
+        notes.append((entry_ext, f"{entry_ext}.{entry_key} {entry:g} is rendered as 1 (a subsurface material lets "
+                                 f"all the light its surface does not reflect into the medium)"))
+    tint = ext.get(DIFFUSE_TRANSMISSION, {}).get("diffuseTransmissionColorFactor")
+    if tint is not None and not np.all(_vec3(tint, None, f"{where}.extensions.{DIFFUSE_TRANSMISSION}."
+                                                         f"diffuseTransmissionColorFactor") == 1):
+        notes.append((DIFFUSE_TRANSMISSION, f"{DIFFUSE_TRANSMISSION}.diffuseTransmissionColorFactor {list(tint)} is "
+                                            f"not supported (the medium's colours alone tint the light)"))
     thickness = _number(volume.get("thicknessFactor"), 0.0, f"{where}.extensions.{VOLUME}.thicknessFactor")
+    if thickness < 0:
+        raise ValueError(f"{where}.extensions.{VOLUME}.thicknessFactor = {thickness:g}: expected >= 0")
     colour = _vec3(volume.get("attenuationColor"), (1, 1, 1), f"{where}.extensions.{VOLUME}.attenuationColor")
     distance = _number(volume.get("attenuationDistance"), math.inf, f"{where}.extensions.{VOLUME}.attenuationDistance")
     if thickness <= 0:
@@ -148,12 +175,18 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
                                        f"channel must be in (0, 1), the distance finite and > 0)")]
     top = float(mfp.max())
     pbr = gm.get("pbrMetallicRoughness") or {}
-    colour = np.clip(_vec3(scatter.get("multiscatterColor"), (0, 0, 0),
-                           f"{where}.extensions.{SCATTER}.multiscatterColor"), 0, 1)
+    colour = _vec3(scatter.get("multiscatterColor"), (0, 0, 0), f"{where}.extensions.{SCATTER}.multiscatterColor")
+    if np.any(colour < 0) or np.any(colour > 1):
+        raise ValueError(f"{where}.extensions.{SCATTER}.multiscatterColor = {colour.tolist()}: expected each channel "
+                         f"in [0, 1]")
     if scatter_texture is not None:   # texture times factor; the factor defaults to 0 (black) in the extension
         if "multiscatterColor" not in scatter:
             colour = np.ones(3)
-        if int(scatter_texture.get("texCoord", 0)) != 0:
+        uv = scatter_texture.get("texCoord", 0)
+        if isinstance(uv, bool) or not isinstance(uv, int) or uv < 0:
+            raise ValueError(f"{where}.extensions.{SCATTER}.multiscatterColorTexture.texCoord = {uv!r}: expected an "
+                             f"integer >= 0")
+        if uv != 0:
             notes.append((SCATTER, f"{SCATTER}.multiscatterColorTexture uses texCoord "
                                    f"{scatter_texture['texCoord']}: rtsss reads TEXCOORD_0"))
         colour = {"texture": np.clip(image(scatter_texture["index"]) * colour.astype(np.float32), 0, 1)}
@@ -165,6 +198,20 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
                               0.0), 1.0),
          "ior": _ior(ext, where)}
     return m, notes
+
+
+def _entry(ext: dict, where: str) -> tuple[float, str | None, str | None]:
+    """(the share of light the surface lets into the volume, the extension and key that say so): the larger of
+    KHR_materials_diffuse_transmission's and KHR_materials_transmission's factors (glTF's default 0; without
+    either extension the surface is opaque)."""
+    best = (0.0, None, None)
+    for name, key in ((DIFFUSE_TRANSMISSION, "diffuseTransmissionFactor"), (TRANSMISSION, "transmissionFactor")):
+        if name in ext:
+            f = _number(ext[name].get(key), 0.0, f"{where}.extensions.{name}.{key}")
+            if not 0 <= f <= 1:
+                raise ValueError(f"{where}.extensions.{name}.{key} = {f:g}: expected a factor in [0, 1]")
+            best = max(best, (f, name, key), key=lambda t: t[0])
+    return best
 
 
 def gltf_material(m: dict, name: str) -> dict:
@@ -282,6 +329,11 @@ def export_gltf(scene, path, extras: bool = True) -> Path:
         gm.update(mine)
         used.update(mine.get("extensions", {}))
     dropped = _export_camera_and_lights(scene, gltf)
+    core_only = sorted(n for n, m in scene.materials.items() if m["type"] in ("conductor", "plastic"))
+    if core_only and not extras:
+        warnings.warn(f"{path}: material(s) {', '.join(core_only)} are written as core glTF PBR only (extras=False): "
+                      f"they read back as diffuse; only extras.rtsss carries conductor and plastic materials",
+                      RuntimeWarning, stacklevel=2)
     textured = sorted(n for n, m in scene.materials.items()
                       if m.get("transmission_texture") is not None or m.get("texture") is not None)
     if textured:

@@ -98,14 +98,20 @@ class Scene:
         self.input_files: list[Path] = []       # every file it was read from (outputs must not overwrite them)
         self._textures: dict[Path, np.ndarray] = {}
         self._checked: set[tuple] = set()         # object groups checked by check_volumes
+        self._framed_fov: float | None = None     # the fov of a camera frame() placed (refitted by set_film)
 
     # ------------------------------------------------------------ loading
     @classmethod
     def from_file(cls, path: str | os.PathLike, material: dict | None = None) -> "Scene":
         """Reads a JSON scene (.json) or a glTF scene (.gltf/.glb); for a glTF, ``material`` (a material
-        dict, e.g. ``{"type": "subsurface", "preset": "skin1"}``) replaces every material of the file."""
+        dict, e.g. ``{"type": "subsurface", "preset": "skin1"}``, or a preset's name) replaces every material of the
+        file."""
         file = Path(path)
         ext = file.suffix.lower()
+        if isinstance(material, str):   # a preset's name, as the CLI's --material takes it
+            material = {"type": "subsurface", "preset": material}
+        if material is not None and not isinstance(material, Mapping):
+            _invalid("material", material, "a material dict or a preset name", wrong_type=True)
         if ext in (".gltf", ".glb"):
             return cls._from_gltf(file, material)
         if material is not None:
@@ -125,9 +131,7 @@ class Scene:
         try:
             with warnings.catch_warnings(record=True) as caught:   # kept in scene.warnings too
                 warnings.simplefilter("always")
-                d = gltf_scene_dict(file)
-            if material is not None:
-                d["materials"] = {name: dict(material) for name in d["materials"]}
+                d = gltf_scene_dict(file, material)
         except SceneError:
             raise
         except Exception as e:  # noqa: BLE001 - malformed glTF of any kind
@@ -187,7 +191,10 @@ class Scene:
             _error("film", f"width x height = {film['width']} x {film['height']} = "
                            f"{film['width'] * film['height']} pixels is an absurd resolution: "
                            f"expected at most 2^27 = {MAX_PIXELS} pixels")
+        refit = self._framed_fov is not None and (film["width"], film["height"]) != (self.width, self.height)
         self.width, self.height, self.spp = film["width"], film["height"], film["spp"]
+        if refit:   # a camera that frame() placed fits the bounds to the new aspect too (a portrait film crops)
+            self.frame(self._framed_fov)
 
     def set_integrator(self, type: str = "rtsss", **options):
         """Integrator ("rtsss", "randomwalk" or "path") and its options
@@ -234,6 +241,7 @@ class Scene:
             _error("camera", f"the scene gives no camera, and one framing its shapes would stand at z = {position[2]:g} "
                              f"m, beyond the world bound +-{MAX_COORDINATE:g} m: give a camera (docs/scene.md, Limits)")
         self.set_camera(position, centre, (0, 1, 0), fov)
+        self._framed_fov = fov
         return self.camera
 
     # ------------------------------------------------------------ readers
@@ -254,6 +262,7 @@ class Scene:
                      "a direction not parallel to the view direction (look_at - position)")
         self.camera = {"position": _tuple(cam["position"]), "look_at": _tuple(cam["look_at"]), "up": _tuple(up),
                        "fov": cam["fov"]}
+        self._framed_fov = None   # a given camera stays where it is when the film changes
 
     def _read_integrator(self, value, path: str):
         """Validates and sets the integrator type and options (rtsss.options.check_options)."""
