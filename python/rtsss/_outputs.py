@@ -21,6 +21,8 @@ def output_paths(output, scene_stem):
     the EXR with every layer and a tone-mapped PNG beside it; .png and .jpg the tone-mapped colour only;
     .hdr the linear colour as Radiance RGBE."""
     out = Path(output) if output else DEFAULT_OUT_DIR / f"{scene_stem}.exr"
+    if out.is_dir():   # not silently beside it as <dir>.exr
+        raise CliError(f"{out}: is a directory; name the output file, such as {out / (scene_stem + '.exr')}")
     if out.suffix == "":
         out = out.with_suffix(".exr")
     kind = out.suffix.lower()
@@ -40,7 +42,7 @@ def check_outputs(paths, inputs=()):
         if path.is_dir():
             raise CliError(f"{path}: is a directory; name the output file")
         if path.resolve() in inputs:
-            raise CliError(f"{path}: the output would overwrite an input of the scene; choose another name")
+            raise CliError(f"{path}: the output would overwrite an input (of the scene, or an image compared); choose another name")
         folder = path.parent
         try:
             folder.mkdir(parents=True, exist_ok=True)

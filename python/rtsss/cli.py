@@ -34,7 +34,6 @@ from pathlib import Path
 
 EXIT_ERROR = 2
 EXIT_STOPPED = 130  # 128 + SIGINT, as a shell reports a process stopped by Ctrl-C
-DEFAULT_SCENE_STEM = "default"
 
 
 # CliError, the output paths and their checks: rtsss._outputs (re-exported: cli.CliError, cli.output_paths, ...)
@@ -270,7 +269,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--side-by-side", metavar="PNG",
                      help="write labelled panels (test | reference | relative error, tone-mapped as render does, "
                           "with a colour bar and the metrics) as a PNG")
-    cmp.add_argument("--vmax", type=_finite_float, default=0.5, help="relative error shown as white (default 0.5)")
+    cmp.add_argument("--vmax", type=_positive_float, default=0.5, help="relative error shown as white (default 0.5)")
     cmp.add_argument("--exposure", type=_exposure, default=0.0, help="exposure of the side-by-side, stops")
     cmp.add_argument("--no-flip", action="store_true", help="skip HDR-FLIP")
     cmp.set_defaults(run=cmd_compare)
@@ -310,52 +309,9 @@ from ._signals import Interrupts, StopOnCtrlC  # noqa: E402,F401 (cli.StopOnCtrl
 
 
 # --------------------------------------------------------------------------------------------------------------------
-# Scenes and outputs
-
-
-# A bare mesh given as the scene: this material (skin-like, mean free paths of 1 / 0.35 / 0.2 mm: a mesh in
-# metres; --material replaces it), framed from +Z and lit by the default rig of files without lights.
-MESH_MATERIAL = {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45], "scattering_color": [1.0, 0.35, 0.2],
-                 "scale": 0.001, "roughness": 0.4, "ior": 1.4}
-
-
-def open_scene(path, material=None):
-    """The scene a command names: a scene file (JSON, glTF), a bare mesh (.obj, .ply: framed, lit by the
-    default rig, in ``material`` or MESH_MATERIAL), or the bundled default scene for None (a CLI helper, not
-    ``rtsss.load_scene``, which takes a scene file only)."""
-    if path is None:
-        from .default_scene import default_scene
-
-        return default_scene()
-    if not Path(path).is_file():
-        raise CliError(f"{path}: no such scene file")
-    from .scene import Scene
-
-    if Path(path).suffix.lower() in (".obj", ".ply"):
-        from .scene.schema import DEFAULT_ENVIRONMENT, DEFAULT_SUN
-        file = Path(path).resolve()
-        scene = Scene.from_dict({"materials": {"material": material or MESH_MATERIAL},
-                                 "shapes": [{"type": "mesh", "file": str(file), "material": "material"}],
-                                 "lights": [{"type": "constant", "radiance": DEFAULT_ENVIRONMENT},
-                                            {"type": "directional", **DEFAULT_SUN}]}, base_dir=file.parent)
-        scene.source = str(path)
-        scene.input_files.insert(0, file)
-        return scene
-    if material is not None and Path(path).suffix.lower() not in (".gltf", ".glb"):
-        raise CliError("--material applies to a bare mesh (.obj, .ply) or a glTF (replacing its materials); a JSON "
-                       "scene names its own materials")
-    return Scene.from_file(path, material)
-
-
-def scene_stem(path) -> str:
-    """The name outputs are named after: the scene file's stem, or "default"."""
-    return DEFAULT_SCENE_STEM if path is None else Path(path).stem
-
-
-def override_film(scene, width=None, height=None):
-    """Replaces the film width and/or height of ``scene`` (None: keep)."""
-    if width is not None or height is not None:
-        scene.set_film(width or scene.width, height or scene.height, scene.spp)
+# Scenes (rtsss._command_scene, re-exported: cli.open_scene, cli.MESH_MATERIAL, ...) and outputs
+from ._command_scene import (DEFAULT_SCENE_STEM, MESH_MATERIAL, checked_material, open_scene,  # noqa: E402,F401
+                             override_film, scene_stem)
 
 
 def _renderer():
@@ -392,8 +348,6 @@ def cmd_render(args) -> int:
     if args.adaptive is not None:
         options["adaptive_threshold"] = args.adaptive
     if args.min_spp is not None:
-        if options.get("adaptive_threshold", 0) <= 0:
-            raise CliError("--min-spp: applies to adaptive sampling only; give --adaptive THRESHOLD too")
         options["adaptive_min_spp"] = args.min_spp
     batch = parse_batch(args.batch) if args.batch else None
     if (args.resume or args.checkpoint_every != 1) and not args.checkpoint:
@@ -407,6 +361,10 @@ def cmd_render(args) -> int:
     render = _renderer()
     imageio.check_writers()
     scene = open_scene(args.scene, args.material)
+    if args.min_spp is not None and options.get("adaptive_threshold",
+                                                scene.integrator_options.get("adaptive_threshold", 0)) <= 0:
+        raise CliError("--min-spp: applies to adaptive sampling only; give --adaptive THRESHOLD too (or an "
+                       "adaptive_threshold in the scene's integrator)")
     Interrupts.check()
     override_film(scene, args.width, args.height)
     check_outputs([p for p in (exr_path, png_path) if p is not None], getattr(scene, "input_files", ()))
@@ -563,7 +521,7 @@ def _main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        parser.error("choose a command: render, info, export, compare, options or selfcheck")
+        parser.error("choose a command: render, info, export, compare, merge, farm, presets, options or selfcheck")
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = _show_warning

@@ -57,8 +57,10 @@ def _as_rgb(img: np.ndarray, name: str) -> np.ndarray:
     a = np.asarray(img, dtype=np.float64)
     if a.ndim == 2:
         a = a[..., None]
+    if a.ndim == 3 and a.shape[2] == 4:   # RGBA (other renderers' EXRs): the colour, alpha dropped
+        a = a[..., :3]
     if a.ndim != 3 or a.shape[2] not in (1, 3):
-        raise ValueError(f"{name}: expected an image of shape (H, W, 3) or (H, W), got {a.shape}")
+        raise ValueError(f"{name}: expected an image of shape (H, W, 3), (H, W, 4) or (H, W), got {a.shape}")
     if a.shape[2] == 1:
         a = np.repeat(a, 3, axis=2)
     if not np.all(np.isfinite(a)):
@@ -165,8 +167,13 @@ def run_command(args) -> int:
     """``rtsss compare`` (its arguments parsed by rtsss.cli): prints the metrics, writes the PNGs asked for."""
     from pathlib import Path
 
+    from ._outputs import check_outputs
     from .imageio import read_exr, read_image, write_png_srgb8
 
+    outputs = [p for p in (args.heatmap, args.side_by_side) if p]
+    if len(outputs) == 2 and Path(outputs[0]).resolve() == Path(outputs[1]).resolve():
+        raise ValueError(f"{outputs[0]}: --heatmap and --side-by-side name the same file")
+    check_outputs(outputs, (args.test, args.reference))   # never over an input, before any work
     images = []
     for path in (args.test, args.reference):
         if not Path(path).exists():

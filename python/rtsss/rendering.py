@@ -97,6 +97,27 @@ def _warn_blind_delta_lights(core, opts):
                       "use 'rough_dielectric' (or 'index_matched') for delta lights", RuntimeWarning, stacklevel=3)
 
 
+def _warn_idle_adaptive(opts):
+    """Adaptive sampling that cannot stop a pixel before spp (src/render/adaptive.h's schedule: the first check
+    after adaptive_min_spp passes, 0 meaning spp / 8 but at least 16, rounded up to even; a pixel stops at the
+    second check at the earliest), and adaptive_min_spp without a threshold: each named, not silently ignored."""
+    threshold, given, spp = opts["adaptive_threshold"], int(opts["adaptive_min_spp"]), int(opts["spp"])
+    if threshold <= 0:
+        if given > 0:
+            warnings.warn(f"adaptive_min_spp = {given} has no effect: adaptive sampling is off "
+                          f"(adaptive_threshold 0)", RuntimeWarning, stacklevel=3)
+        return
+    first = given if given > 0 else max(spp // 8, 16)
+    first += first & 1
+    second = first + (first + 3) // 4
+    second += second & 1
+    if second >= spp:
+        auto = "" if given else " (adaptive_min_spp 0: spp / 8, at least 16)"
+        warnings.warn(f"adaptive_threshold = {threshold:g} has no effect at spp {spp}: every pixel gets all {spp} "
+                      f"passes (its first check is after {first} passes{auto}, and a pixel stops at the second, "
+                      f"after {second}); give more spp or a smaller adaptive_min_spp", RuntimeWarning, stacklevel=3)
+
+
 # Peak host memory of a render per pixel: 300 bytes measured at 2048 x 2048 on the CPU for every integrator,
 # in Python and through the CLI with its EXR and PNG (bench/RESULTS.md, "Memory"); 320 with a margin.
 BYTES_PER_PIXEL = 320
@@ -213,6 +234,7 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     check_memory(core["camera"]["width"], core["camera"]["height"], adaptive=opts["adaptive_threshold"] > 0,
                  screen=opts["diffusion_lookup"] != "trace")
     _warn_blind_delta_lights(core, opts)
+    _warn_idle_adaptive(opts)
     bar = None
     if progress is True:   # a progress bar: tqdm.auto (Jupyter's widget, else text on stderr)
         progress, bar = _tqdm_progress(core["camera"]["width"] * core["camera"]["height"] * opts["spp"])

@@ -35,8 +35,9 @@ DIFFUSE_TRANSMISSION, TRANSMISSION = "KHR_materials_diffuse_transmission", "KHR_
 IOR, SPECULAR = "KHR_materials_ior", "KHR_materials_specular"
 MATERIAL_EXTENSIONS = (SCATTER, VOLUME, DIFFUSE_TRANSMISSION, TRANSMISSION, IOR, SPECULAR)
 _TEXTURES = ((SCATTER, "multiscatterColorTexture"), (VOLUME, "thicknessTexture"),
-             (DIFFUSE_TRANSMISSION, "diffuseTransmissionTexture"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionColorTexture"),
-             (TRANSMISSION, "transmissionTexture"), (SPECULAR, "specularTexture"), (SPECULAR, "specularColorTexture"))
+             (DIFFUSE_TRANSMISSION, "diffuseTransmissionTexture"),
+             (DIFFUSE_TRANSMISSION, "diffuseTransmissionColorTexture"), (TRANSMISSION, "transmissionTexture"),
+             (SPECULAR, "specularTexture"), (SPECULAR, "specularColorTexture"))
 
 
 def _vec3(value, default, where):
