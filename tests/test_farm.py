@@ -165,3 +165,40 @@ def test_farm_overwrites_nothing(tmp_path):
     r = subprocess.run([sys.executable, "-m", "rtsss.cli", "farm", str(ROOT / "examples" / "scene.json"), "--spp",
                         "2", "--batches", "2", "-o", str(tmp_path / "keep.exr")], capture_output=True, text=True)
     assert r.returncode == 2 and "keep.png: exists" in r.stderr and (tmp_path / "keep.png").read_text() == "mine"
+
+
+def test_a_batch_lost_past_its_retries_is_one_error(local_ray, tmp_path):
+    """Review finding: a worker killed more often than --retries allowed gave a raw WorkerCrashedError
+    traceback (only the worker's own errors, RayTaskError, were caught)."""
+    from rtsss.farm import farm
+    (local_ray / "kill-1").write_text("")
+    with pytest.raises(ValueError, match=r"farm: batch 1 was lost with its worker 1 time\(s\) \(--retries 0\)"):
+        farm(scene(tmp_path, 8), 2, 2, retries=0)
+
+
+def test_sweep_entries_may_not_set_what_the_farm_sets():
+    """Review finding: a sweep's first_pass was silently ignored, and its threads ran more threads per task
+    than Ray reserved."""
+    from rtsss.farm import job_sweep
+    for key in ("first_pass", "spp", "threads"):
+        with pytest.raises(ValueError, match=rf"sweep\[1\]\.{key}: set by the farm"):
+            job_sweep([{}, {key: 2}])
+    assert job_sweep([{"device": "cpu"}, {"max_depth": 1}])   # per-entry options stay allowed
+
+
+def test_an_address_that_does_not_answer_is_refused_at_once(tmp_path):
+    """Review finding: --address HOST:PORT with no cluster there hung (ray.init waits for it), and --workers
+    with --address was ignored."""
+    pytest.importorskip("ray")
+    import socket
+    with socket.socket() as free:   # a port nobody listens on
+        free.bind(("127.0.0.1", 0))
+        port = free.getsockname()[1]
+    f = example_scene_file(tmp_path, 8)
+    base = [sys.executable, "-m", "rtsss.cli", "farm", str(f), "--spp", "2", "--batches", "1", "-o",
+            str(tmp_path / "a.exr")]
+    r = subprocess.run(base + ["--address", f"127.0.0.1:{port}"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and f"--address 127.0.0.1:{port}: no Ray cluster answers there" in r.stderr, r.stderr
+    r = subprocess.run(base + ["--address", "auto", "--workers", "2"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "--workers 2: sizes the local Ray instance" in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "a.exr").exists()

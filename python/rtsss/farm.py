@@ -117,10 +117,17 @@ def job_cameras(scene, cameras) -> list:
     return jobs
 
 
+# Options a sweep entry may not set: the farm sets them per task (its batches' passes, the threads Ray reserves).
+_FARM_SET = {"first_pass": "each batch's first pass", "spp": "--spp", "threads": "--threads-per-task"}
+
+
 def job_sweep(sweep) -> list:
     """The jobs of a sweep: one per option dict (render options, as --opt gives them)."""
     if not isinstance(sweep, list) or not sweep or not all(isinstance(o, dict) for o in sweep):
         raise ValueError("sweep: expected a non-empty list of option objects, e.g. [{\"max_depth\": 1}, {}]")
+    for i, o in enumerate(sweep):
+        for key in sorted(set(o) & set(_FARM_SET)):
+            raise ValueError(f"sweep[{i}].{key}: set by the farm for every task ({_FARM_SET[key]}), not per entry")
     return [{"options": dict(o)} for o in sweep]
 
 
@@ -151,18 +158,24 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     # add its remote traceback to stderr.
     os.environ.setdefault("RAY_IGNORE_UNHANDLED_ERRORS", "1")
     if not ray.is_initialized():
-        ray.init(address=address, num_cpus=workers if address is None else None, include_dashboard=False,
-                 log_to_driver=False, runtime_env={"env_vars": {k: os.environ[k] for k in (FAULT_ENV,)
-                                                                if k in os.environ}})
+        if address is not None and workers is not None:
+            raise ValueError(f"--workers {workers}: sizes the local Ray instance; a cluster given by --address "
+                             f"{address} has its own workers")
+        _check_reachable(address)
+        # address None: a local instance of its own, never a cluster that RAY_ADDRESS or `ray start` left behind
+        ray.init(address="local" if address is None else address, num_cpus=workers if address is None else None,
+                 include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": {k: os.environ[k] for k in (FAULT_ENV,) if k in os.environ}})
     gpu = device == "cuda" or any(o.get("device") == "cuda" for o in job_opts)
     resources = {"num_gpus": 1, "num_cpus": 1} if gpu else {"num_cpus": threads_per_task}
     _check_cluster(ray, resources)
     task = ray.remote(max_retries=retries, **resources)(render_batch)
     core_ref = ray.put(core)
     scene_key = fingerprint(core)
-    pending = [task.remote(core_ref, getattr(scene, "spp", 16), integ_opts, k, batches, spp, job_kw[j],
-                           jobs[j].get("camera"), j, scene_key)
-               for j in range(len(jobs)) for k in range(batches)]
+    which = {task.remote(core_ref, getattr(scene, "spp", 16), integ_opts, k, batches, spp, job_kw[j],
+                         jobs[j].get("camera"), j, scene_key): (j, k)
+             for j in range(len(jobs)) for k in range(batches)}
+    pending = list(which)
     results, t0, total = {}, time.perf_counter(), len(pending)
     pixels = int(core["camera"]["width"]) * int(core["camera"]["height"])
     while pending:
@@ -176,6 +189,13 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
             if isinstance(cause, (ValueError, OSError, MemoryError, ImportError)):
                 raise type(cause)(f"farm: {cause}") from None
             raise ValueError(f"farm: a batch failed in its worker: {type(cause).__name__}: {cause}") from None
+        except ray.exceptions.RayError as e:   # the worker itself lost (killed, out of memory) past its retries
+            for ref in pending:
+                ray.cancel(ref)
+            j, k = which[ready[0]]
+            first = (str(e).strip().splitlines() or [""])[0]
+            raise ValueError(f"farm: batch {k}{f' of job {j}' if len(jobs) > 1 else ''} was lost with its worker "
+                             f"{retries + 1} time(s) (--retries {retries}): {type(e).__name__}: {first}") from None
         results.setdefault((j, k), (layers, passes, seconds, dev))   # each batch once
         if progress is not None:
             done_passes = sum(r[1] for r in results.values())
@@ -196,6 +216,21 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
                   "rtsss:devices": ",".join(sorted({r[3] for r in mine.values()}))}
         out.append((layers, header))
     return out
+
+
+def _check_reachable(address):
+    """A cluster given as HOST:PORT answers there within 5 s (ray.init would wait for it for ever)."""
+    import socket
+    if address is None or address in ("auto", "local") or "://" in address:
+        return
+    host, _, port = address.rpartition(":")
+    if not host or not port.isdigit():
+        raise ValueError(f"--address {address!r}: expected auto, HOST:PORT or ray://HOST:PORT")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=5).close()
+    except OSError as e:
+        raise ValueError(f"--address {address}: no Ray cluster answers there ({e.strerror or e}); start one with "
+                         f"`ray start --head`, or leave out --address for a local instance") from None
 
 
 def _check_cluster(ray, resources: dict):
