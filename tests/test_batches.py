@@ -111,3 +111,29 @@ def test_bad_batch_is_one_error(text, tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     r = run_cli("render", small(tmp_path), "--spp", 2, "--batch", "0/3", "-o", tmp_path / "y.exr")
     assert r.returncode == 2 and "at most 2 batches" in r.stderr
+
+
+def test_merge_names_what_differs_warns_of_short_batches_and_checks_versions(tmp_path):
+    """Review findings: a mismatch showed two option hashes, never the field; a batch stopped early (Ctrl-C,
+    --time-limit) merged without a word; batches of another rtsss version merged."""
+    from rtsss import cli
+    scene = load_scene(small(tmp_path))
+
+    def write(name, k, seed=0, stopped=False, software=None):
+        first, count = batch_range(k, 2, 8)
+        r = render(scene, spp=1 if stopped else count, seed=seed, first_pass=first)
+        meta = batch_metadata(r, k, 2, 8, scene.to_core())
+        meta.update({"rtsss:stopped": 1} if stopped else {}, **({"software": software} if software else {}))
+        imageio.write_exr(tmp_path / name, r.aovs, metadata=meta)
+        return tmp_path / name
+
+    a = write("a.exr", 0)
+    with pytest.raises(ValueError, match=r"different options, spp or seed \(seed: \S+a\.exr '0', \S+s\.exr '1'\)"):
+        merge([a, write("s.exr", 1, seed=1)])
+    with pytest.raises(ValueError, match="different rtsss versions"):
+        merge([a, write("v.exr", 1, software="rtsss 0.0.1")])
+    with pytest.warns(RuntimeWarning, match=r"stopped before their passes were done: \S+short\.exr \(1/2: 1 of 4 "
+                                            r"passes\)"):
+        merge([a, write("short.exr", 1, stopped=True)])
+    out = tmp_path / "new" / "folder" / "m.exr"   # made before the batches are read, as render makes its own
+    assert cli.main(["merge", str(a), str(write("b.exr", 1)), "-o", str(out)]) == 0 and out.is_file()

@@ -129,3 +129,19 @@ def test_a_damaged_checkpoint_is_one_error(tmp_path):
     g.write_text(json.dumps(adaptive))
     r = subprocess.run(command(g, tmp_path / "o.exr", tmp_path / "ck2"), capture_output=True, text=True)
     assert r.returncode == 2 and "adaptive sampling is not checkpointed" in r.stderr, r.stderr
+
+
+def test_a_checkpoint_named_as_an_output_or_refused_leaves_nothing(tmp_path, capsys):
+    """Review findings: --checkpoint naming the output rendered everything, then failed on a temporary's
+    name, leaving a folder of the output's name; a refused adaptive render left its checkpoint folder."""
+    from rtsss import cli
+    f = example_scene_file(tmp_path, 8)
+    out = tmp_path / "same.exr"
+    for ck in (out, out.with_suffix(".png")):
+        assert cli.main(["render", str(f), "--spp", "2", "-o", str(out), "--checkpoint", str(ck)]) == 2
+        assert "is an output of the render" in capsys.readouterr().err
+        assert not out.exists() and not out.with_suffix(".png").exists()
+    ck = tmp_path / "ck"
+    assert cli.main(["render", str(f), "--spp", "4", "-o", str(out), "--checkpoint", str(ck), "--adaptive",
+                     "0.1"]) == 2
+    assert "adaptive sampling is not checkpointed" in capsys.readouterr().err and not ck.exists()

@@ -287,7 +287,19 @@ def test_a_failed_write_leaves_no_temporary(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         imageio.write_exr(tmp_path / "a.exr", {"color": np.zeros((2, 2, 3), np.float32)})
     assert list(tmp_path.iterdir()) == []
-    assert re.fullmatch(rf"\.a\.exr\.{os.getpid()}\.[A-Za-z0-9_]{{8}}\.tmp", names[0]), names
+    assert re.fullmatch(rf"\.a\.exr\.{os.getpid()}@{imageio._host()}\.[A-Za-z0-9_]{{8}}\.tmp", names[0]), names
+
+
+def test_temporaries_of_other_machines_are_left_alone(tmp_path):
+    """Review finding: in a folder shared between machines (batches, checkpoints on NFS), a write removed
+    another machine's write in progress, its PID being no process here."""
+    pid = dead_pid()
+    here = tmp_path / f".b0.exr.{pid}@{imageio._host()}.abcd1234.tmp"
+    there = tmp_path / f".b1.exr.{pid}@other-node-7.abcd1234.tmp"
+    for f in (here, there):
+        f.write_bytes(b"x")
+    imageio.write_exr(tmp_path / "b2.exr", {"color": np.zeros((2, 2, 3), np.float32)})
+    assert not here.exists() and there.exists()
 
 
 # ------------------------------------------------------------------------------------------------ interrupts

@@ -87,11 +87,36 @@ def batch_metadata(result, k: int, n: int, total_spp: int, scene_core: dict) -> 
     return meta
 
 
-def _check_same(batches, key, what):
+def _check_same(batches, key, what, describe=None):
     values = {b[1].get(key) for b in batches}
     if len(values) > 1:
-        shown = "; ".join(f"{b[0]}: {b[1].get(key)}" for b in batches)
+        shown = (describe(batches) if describe else "") or "; ".join(f"{b[0]}: {b[1].get(key)}" for b in batches)
         raise ValueError(f"merge: the batches are of different {what} ({shown})")
+
+
+def _settings(meta: dict) -> dict:
+    """What a batch header says its image depends on, besides the scene: seed, integrator, total spp and the
+    options (those of RUN_ONLY left out)."""
+    try:
+        options = json.loads(meta.get("rtsss:options", "{}"))
+    except ValueError:
+        options = {}
+    options = {k: v for k, v in (options if isinstance(options, dict) else {}).items() if k not in RUN_ONLY}
+    return {"seed": meta.get("rtsss:seed"), "integrator": meta.get("rtsss:integrator"),
+            "spp": meta.get("rtsss:total_spp"), **options}
+
+
+def _differences(batches) -> str:
+    """The settings in which the batches differ from the first, each named with its values:
+    ``seed: b0.exr 0, s1.exr 1``."""
+    first = _settings(batches[0][1])
+    out = []
+    for b in batches[1:]:
+        mine = _settings(b[1])
+        for key in sorted(set(first) | set(mine)):
+            if first.get(key) != mine.get(key):
+                out.append(f"{key}: {batches[0][0]} {first.get(key)!r}, {b[0]} {mine.get(key)!r}")
+    return "; ".join(dict.fromkeys(out))
 
 
 def merge(paths) -> tuple[dict, dict]:
@@ -120,8 +145,9 @@ def merge(paths) -> tuple[dict, dict]:
     if len(counts) > 1:
         raise ValueError("merge: the batches split the render differently: " +
                          "; ".join(f"{b[0]}: {b[2]}/{b[3]}" for b in batches))
+    _check_same(batches, "software", "rtsss versions (the image of one version is not another's)")
     _check_same(batches, "rtsss:scene_hash", "scenes (scene fingerprints)")
-    _check_same(batches, "rtsss:options_hash", "options, spp or seed (option fingerprints)")
+    _check_same(batches, "rtsss:options_hash", "options, spp or seed", _differences)
     seen = {}
     for b in batches:
         if b[2] in seen:
@@ -131,6 +157,12 @@ def merge(paths) -> tuple[dict, dict]:
     batches.sort(key=lambda b: b[2])
     n = batches[0][3]
     missing = sorted(set(range(n)) - set(seen))
+    short = [f"{b[0]} ({b[2]}/{n}: {b[1]['rtsss:spp']} of {batch_range(b[2], n, b[1]['rtsss:total_spp'])[1]} "
+             f"passes)" for b in batches if int(b[1].get("rtsss:stopped", 0)) and
+             isinstance(b[1].get("rtsss:total_spp"), int)]
+    if short:   # a batch stopped early (Ctrl-C, --time-limit): merged with the passes it holds
+        warnings.warn(f"merge: batch(es) stopped before their passes were done: {', '.join(short)}", RuntimeWarning,
+                      stacklevel=2)
     if missing:
         warnings.warn(f"merge: {len(batches)} of {n} batches; missing {', '.join(f'{k}/{n}' for k in missing)}",
                       RuntimeWarning, stacklevel=2)
@@ -210,6 +242,8 @@ def run_merge(args) -> int:
         raise ValueError(f"{out}: exists (--force overwrites it)")
     if any(Path(p).resolve() == out.resolve() for p in args.batches):
         raise ValueError(f"{out}: is one of the batches; write the merge elsewhere")
+    from ._outputs import check_outputs
+    check_outputs([out], args.batches)   # its folder made and writable before the batches are read
     layers, meta = merge(args.batches)
     if args.denoise:
         from .denoiser import denoise

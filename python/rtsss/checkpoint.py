@@ -77,7 +77,6 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"--checkpoint {folder}: is a file, not a folder")
-    folder.mkdir(parents=True, exist_ok=True)
     path = folder / FILE
     prepared = CoreScene.of(scene)   # one conversion for all the chunks
     total = int(spp if spp is not None else prepared.spp)
@@ -87,6 +86,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     if opts["adaptive_threshold"] > 0:   # given on the command line or in the scene's integrator block
         raise ValueError("--checkpoint: adaptive sampling is not checkpointed yet (its state is the pixels' "
                          "history): render without --checkpoint, or with adaptive_threshold 0")
+    folder.mkdir(parents=True, exist_ok=True)   # once the render is known to be checkpointable
     ident = _state_id(prepared.to_core(), opts, total, every)
     done, sums, seconds = 0, {}, 0.0
     if path.exists() and not resume:

@@ -357,6 +357,9 @@ def cmd_render(args) -> int:
         raise CliError("--checkpoint: a batch is checkpointed as a render of its own; give one of the two")
     exr_path, png_path = output_paths(args.output, scene_stem(args.scene) + (
         f"-batch{batch[0]}of{batch[1]}" if batch else ""))
+    if args.checkpoint and Path(args.checkpoint).resolve() in {p.resolve() for p in (exr_path, png_path) if p}:
+        raise CliError(f"--checkpoint {args.checkpoint}: is an output of the render; give the checkpoint a folder of "
+                       f"its own")
     if batch and exr_path is None:
         raise CliError(f"--batch: a batch file is an EXR (every layer, for rtsss merge), not {png_path.suffix}")
     render = _renderer()

@@ -92,8 +92,16 @@ def check_writers() -> None:
 # Atomic writes
 
 
-# A temporary file of a write in progress: ".<name>.<writer's PID>.<random>.tmp", beside its target.
-_TMP_NAME = re.compile(r"^\..+\.(?P<pid>[0-9]+)\.[A-Za-z0-9_]{8}\.tmp$")
+# A temporary file of a write in progress: ".<name>.<writer's PID>@<its host>.<random>.tmp", beside its target
+# (the host: a folder shared between machines, as batch and checkpoint folders on NFS are, holds other machines'
+# writes in progress, whose PIDs mean nothing here). A name without a host is an older rtsss's, of this machine.
+_TMP_NAME = re.compile(r"^\..+\.(?P<pid>[0-9]+)(@(?P<host>[A-Za-z0-9-]+))?\.[A-Za-z0-9_]{8}\.tmp$")
+
+
+def _host() -> str:
+    """This machine's name as a temporary's name carries it (letters, digits and '-', at most 40)."""
+    import socket
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
 
 
 def _alive(pid: int) -> bool:
@@ -110,16 +118,17 @@ def _alive(pid: int) -> bool:
 
 
 def remove_stale_temporaries(folder) -> list:
-    """Removes the temporary files that writers left in `folder` when they died (SIGKILL, a power cut):
-    those whose PID is not a running process. Returns the paths removed. Called before every write."""
-    removed = []
+    """Removes the temporary files that writers of this machine left in `folder` when they died (SIGKILL, a
+    power cut): those whose PID is not a running process here. Another machine's are left alone. Returns the
+    paths removed. Called before every write."""
+    removed, host = [], _host()
     try:
         names = os.listdir(folder)
     except OSError:
         return removed
     for name in names:
         m = _TMP_NAME.match(name)
-        if m and not _alive(int(m.group("pid"))):
+        if m and m.group("host") in (None, host) and not _alive(int(m.group("pid"))):
             with contextlib.suppress(OSError):
                 os.unlink(os.path.join(folder, name))
                 removed.append(os.path.join(folder, name))
@@ -133,7 +142,7 @@ def _atomic_target(path):
     included) it is removed. Temporaries of dead writers in that folder are removed first."""
     path = Path(path)
     remove_stale_temporaries(path.parent)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}@{_host()}.", suffix=".tmp")
     os.close(fd)
     try:
         yield tmp
