@@ -337,19 +337,23 @@ PRESETS = {
 }
 
 
-def cmd_render(args) -> int:
-    from . import imageio
-
-    from .batches import batch_metadata, batch_range, parse_batch
-
+def _render_options(args) -> dict:
+    """`render`'s integrator options: --settings, then every --opt, --adaptive and --min-spp."""
     if args.old_preset:   # renamed: `rtsss presets` lists materials, which --material takes
         warnings.warn("--preset is now --settings (named materials are --material NAME, listed by rtsss presets)",
-                      FutureWarning, stacklevel=2)
+                      FutureWarning, stacklevel=3)
     options = dict(PRESETS.get(args.settings or args.old_preset or "", {}), **parse_options(args.opt))
     if args.adaptive is not None:
         options["adaptive_threshold"] = args.adaptive
     if args.min_spp is not None:
         options["adaptive_min_spp"] = args.min_spp
+    return options
+
+
+def _render_outputs(args) -> tuple:
+    """(batch (K, N) or None, EXR path or None, image path) of `render`, with its batch and checkpoint flags
+    checked against each other and the outputs."""
+    from .batches import parse_batch
     batch = parse_batch(args.batch) if args.batch else None
     if (args.resume or args.checkpoint_every != 1) and not args.checkpoint:
         raise CliError("--resume and --checkpoint-every go with --checkpoint DIR")
@@ -362,6 +366,16 @@ def cmd_render(args) -> int:
                        f"its own")
     if batch and exr_path is None:
         raise CliError(f"--batch: a batch file is an EXR (every layer, for rtsss merge), not {png_path.suffix}")
+    return batch, exr_path, png_path
+
+
+def cmd_render(args) -> int:
+    from . import imageio
+
+    from .batches import batch_metadata, batch_range
+
+    options = _render_options(args)
+    batch, exr_path, png_path = _render_outputs(args)
     render = _renderer()
     imageio.check_writers()
     scene = open_scene(args.scene, args.material)

@@ -157,15 +157,7 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     # A failed batch is reported as one line below; Ray's own "Unhandled error" dumps of the refs left would
     # add its remote traceback to stderr.
     os.environ.setdefault("RAY_IGNORE_UNHANDLED_ERRORS", "1")
-    if not ray.is_initialized():
-        if address is not None and workers is not None:
-            raise ValueError(f"--workers {workers}: sizes the local Ray instance; a cluster given by --address "
-                             f"{address} has its own workers")
-        _check_reachable(address)
-        # address None: a local instance of its own, never a cluster that RAY_ADDRESS or `ray start` left behind
-        ray.init(address="local" if address is None else address, num_cpus=workers if address is None else None,
-                 include_dashboard=False, log_to_driver=False,
-                 runtime_env={"env_vars": {k: os.environ[k] for k in (FAULT_ENV,) if k in os.environ}})
+    _start_ray(ray, address, workers)
     gpu = device == "cuda" or any(o.get("device") == "cuda" for o in job_opts)
     resources = {"num_gpus": 1, "num_cpus": 1} if gpu else {"num_cpus": threads_per_task}
     _check_cluster(ray, resources)
@@ -216,6 +208,20 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
                   "rtsss:devices": ",".join(sorted({r[3] for r in mine.values()}))}
         out.append((layers, header))
     return out
+
+
+def _start_ray(ray, address, workers):
+    """Ray, started unless it already is: a local instance of its own for address None (never a cluster that
+    RAY_ADDRESS or `ray start` left behind), else the cluster at `address`, checked to answer first."""
+    if ray.is_initialized():
+        return
+    if address is not None and workers is not None:
+        raise ValueError(f"--workers {workers}: sizes the local Ray instance; a cluster given by --address "
+                         f"{address} has its own workers")
+    _check_reachable(address)
+    ray.init(address="local" if address is None else address, num_cpus=workers if address is None else None,
+             include_dashboard=False, log_to_driver=False,
+             runtime_env={"env_vars": {k: os.environ[k] for k in (FAULT_ENV,) if k in os.environ}})
 
 
 def _check_reachable(address):
