@@ -177,32 +177,45 @@ def _average(batches, imageio) -> dict:
 def merge_layers(items) -> dict:
     """The pass-weighted mean of batches given as (name, layers, passes), in the order given (the batch order):
     every layer in float64, weighted by the passes or by the per-pixel ``sample_count`` layer."""
-    sums, weights, shape, seen_names = {}, None, None, None
+    sums = LayerSums()
     for path, layers, spp in items:
+        sums.add(path, layers, spp)
+    return sums.mean()
+
+
+class LayerSums:
+    """merge_layers's float64 sums, batch by batch (add, in batch order), so that a caller that receives the
+    batches one at a time (the farm) holds one image of sums, not every batch."""
+
+    def __init__(self):
+        self.sums, self.weights, self.shape, self.names = {}, None, None, None
+
+    def add(self, path, layers: dict, spp):
         size = next(iter(layers.values())).shape[:2]
-        if shape is not None and size != shape:
-            raise ValueError(f"merge: {path} is {size[1]}x{size[0]}, the others {shape[1]}x{shape[0]}")
-        shape = size
+        if self.shape is not None and size != self.shape:
+            raise ValueError(f"merge: {path} is {size[1]}x{size[0]}, the others {self.shape[1]}x{self.shape[0]}")
+        self.shape = size
         w = layers["sample_count"].astype(np.float64) if "sample_count" in layers else np.full(size + (1,), spp)
-        weights = w if weights is None else weights + w
+        self.weights = w if self.weights is None else self.weights + w
         for name, a in layers.items():
             if name in NOT_MERGED:
                 continue
             part = a.astype(np.float64) if name == "sample_count" else a.astype(np.float64) * w
-            if name in sums and sums[name].shape != part.shape:
+            if name in self.sums and self.sums[name].shape != part.shape:
                 raise ValueError(f"merge: {path}: layer {name!r} has {a.shape[2]} channels, the others "
-                                 f"{sums[name].shape[2]}")
-            sums[name] = part if name not in sums else sums[name] + part
+                                 f"{self.sums[name].shape[2]}")
+            self.sums[name] = part if name not in self.sums else self.sums[name] + part
         names = {n for n in layers if n not in NOT_MERGED}
-        if seen_names is not None and names != seen_names:
+        if self.names is not None and names != self.names:
             raise ValueError(f"merge: {path} has the layers {', '.join(sorted(names))}, the others "
-                             f"{', '.join(sorted(seen_names))}")
-        seen_names = names
-    out = {}
-    for name, total in sums.items():
-        out[name] = (total if name == "sample_count" else
-                     np.divide(total, weights, out=np.zeros_like(total), where=weights > 0)).astype(np.float32)
-    return out
+                             f"{', '.join(sorted(self.names))}")
+        self.names = names
+
+    def mean(self) -> dict:
+        w = self.weights
+        return {name: (total if name == "sample_count" else
+                       np.divide(total, w, out=np.zeros_like(total), where=w > 0)).astype(np.float32)
+                for name, total in self.sums.items()}
 
 
 def _merged_header(batches, n: int, missing) -> dict:

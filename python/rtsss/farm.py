@@ -136,7 +136,7 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     """Renders each job (a frame's camera, or a sweep's options, or {} for the scene as it is) as `batches`
     Ray tasks, all scheduled at once, and merges each job's batches; returns [(layers, header)] in job order.
     kwargs: as rtsss.render (integrator, seed, options). progress(tasks done, tasks, pixel samples per second)."""
-    from .batches import fingerprint, merge_layers, options_fingerprint
+    from .batches import LayerSums, fingerprint
     from .rendering import render_options
     ray = _ray()
     if batches > spp:   # every batch holds a pass
@@ -169,6 +169,9 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
              for j in range(len(jobs)) for k in range(batches)}
     pending = list(which)
     results, t0, total = {}, time.perf_counter(), len(pending)
+    # Per job: the sums of its batches 0 .. merged - 1, and the batches that came before their turn (the driver
+    # holds one image of sums per job, not every batch: 64 batches at 4K are ~57 GB of layers).
+    sums, merged, waiting = [LayerSums() for _ in jobs], [0] * len(jobs), [{} for _ in jobs]
     pixels = int(core["camera"]["width"]) * int(core["camera"]["height"])
     while pending:
         ready, pending = ray.wait(pending, num_returns=1)
@@ -188,26 +191,33 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
             first = (str(e).strip().splitlines() or [""])[0]
             raise ValueError(f"farm: batch {k}{f' of job {j}' if len(jobs) > 1 else ''} was lost with its worker "
                              f"{retries + 1} time(s) (--retries {retries}): {type(e).__name__}: {first}") from None
-        results.setdefault((j, k), (layers, passes, seconds, dev))   # each batch once
+        if (j, k) in results:   # each batch once
+            continue
+        results[(j, k)] = (passes, seconds, dev)
+        waiting[j][k] = layers   # added to the sums in batch order, as soon as the batches before it are
+        while merged[j] in waiting[j]:
+            sums[j].add(f"batch {merged[j]}", waiting[j].pop(merged[j]), results[(j, merged[j])][0])
+            merged[j] += 1
         if progress is not None:
-            done_passes = sum(r[1] for r in results.values())
+            done_passes = sum(r[0] for r in results.values())
             progress(len(results), total, done_passes * pixels / max(time.perf_counter() - t0, 1e-9))
-    out = []
-    for j, job in enumerate(jobs):
-        mine = {k: results[(j, k)] for k in range(batches)}
-        layers = merge_layers((f"batch {k}", mine[k][0], mine[k][1]) for k in sorted(mine))
-        camera_core = {**core, "camera": job["camera"]} if "camera" in job else core
-        header = {"software": f"rtsss {_version()}", "rtsss:spp": sum(r[1] for r in mine.values()),
-                  "rtsss:total_spp": spp, "rtsss:batches": batches, "rtsss:scene_hash": fingerprint(camera_core),
-                  "rtsss:options_hash": options_fingerprint(job_opts[j], spp, batches),
-                  "rtsss:seed": str(job_opts[j]["seed"]), "rtsss:integrator": job_opts[j]["integrator"],
-                  "rtsss:options": json.dumps({k: v for k, v in job_opts[j].items() if k not in RUN_ONLY},
-                                              sort_keys=True, default=str),
-                  "rtsss:farm_seconds": time.perf_counter() - t0,
-                  "rtsss:seconds_total": float(sum(r[2] for r in mine.values())),
-                  "rtsss:devices": ",".join(sorted({r[3] for r in mine.values()}))}
-        out.append((layers, header))
-    return out
+    return [(sums[j].mean(), _job_header(core, job, job_opts[j], spp, batches,
+                                         [results[(j, k)] for k in range(batches)], time.perf_counter() - t0))
+            for j, job in enumerate(jobs)]
+
+
+def _job_header(core, job: dict, opts: dict, spp: int, batches: int, done: list, seconds: float) -> dict:
+    """The EXR header of a job's merged image; done: its batches' (passes, seconds, device)."""
+    from .batches import fingerprint, options_fingerprint
+    camera_core = {**core, "camera": job["camera"]} if "camera" in job else core
+    return {"software": f"rtsss {_version()}", "rtsss:spp": sum(r[0] for r in done), "rtsss:total_spp": spp,
+            "rtsss:batches": batches, "rtsss:scene_hash": fingerprint(camera_core),
+            "rtsss:options_hash": options_fingerprint(opts, spp, batches), "rtsss:seed": str(opts["seed"]),
+            "rtsss:integrator": opts["integrator"],
+            "rtsss:options": json.dumps({k: v for k, v in opts.items() if k not in RUN_ONLY}, sort_keys=True,
+                                        default=str),
+            "rtsss:farm_seconds": seconds, "rtsss:seconds_total": float(sum(r[1] for r in done)),
+            "rtsss:devices": ",".join(sorted({r[2] for r in done}))}
 
 
 def _start_ray(ray, address, workers):
