@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtsss import load_scene, render
+from rtsss import imageio, load_scene, render
 from rtsss.batches import batch_range, merge_layers
 
 from cli_util import block_imports, example_scene_file
@@ -202,3 +202,29 @@ def test_an_address_that_does_not_answer_is_refused_at_once(tmp_path):
     r = subprocess.run(base + ["--address", "auto", "--workers", "2"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "--workers 2: sizes the local Ray instance" in r.stderr, r.stderr
     assert "Traceback" not in r.stderr and not (tmp_path / "a.exr").exists()
+
+
+def test_ctrl_c_keeps_the_batches_done(tmp_path):
+    """Review finding: Ctrl-C on `rtsss farm` threw every finished batch away. Now the tasks left are
+    cancelled and the image holds the batches done, the header naming the missing ones; exit status 130."""
+    pytest.importorskip("ray")
+    import os
+    import signal
+    f = example_scene_file(tmp_path, 32)
+    out = tmp_path / "a.exr"
+    p = subprocess.Popen([sys.executable, "-m", "rtsss.cli", "farm", str(f), "--spp", "4000", "--batches", "40",
+                          "--workers", "1", "-o", str(out)], stderr=subprocess.PIPE, text=True,
+                         env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    lines = []
+    for line in p.stderr:   # the first batch done, then Ctrl-C
+        lines.append(line)
+        if "rtsss farm: 1/40 batches" in line:
+            p.send_signal(signal.SIGINT)
+            break
+    rest = p.communicate(timeout=120)[1]
+    assert p.returncode == 130, "".join(lines) + rest
+    meta = imageio.read_exr_metadata(out)
+    missing = json.loads(meta["rtsss:batches_missing"])
+    assert meta["rtsss:stopped"] == 1 and 0 < len(missing) < 40
+    assert meta["rtsss:spp"] == sum(batch_range(k, 40, 4000)[1] for k in range(40) if f"{k}/40" not in missing)
+    assert np.all(np.isfinite(imageio.read_exr(out)["color"]))

@@ -14,8 +14,8 @@ class StopOnCtrlC:
     process at once. The previous handler is restored on exit. Outside the
     main thread (where signals can't be handled) it does nothing."""
 
-    def __init__(self, stream=None):
-        self.stream, self.requested, self.previous = stream or sys.stderr, False, None
+    def __init__(self, stream=None, action: str = "stopping after the pass in progress"):
+        self.stream, self.requested, self.previous, self.action = stream or sys.stderr, False, None, action
 
     def __enter__(self):
         with contextlib.suppress(ValueError):  # not the main thread
@@ -26,7 +26,7 @@ class StopOnCtrlC:
         self.requested = True
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         newline = "\n" if getattr(self.stream, "isatty", lambda: False)() else ""  # end the progress bar's line
-        self.stream.write(f"{newline}rtsss: stopping after the pass in progress (Ctrl-C again to abort)\n")
+        self.stream.write(f"{newline}rtsss: {self.action} (Ctrl-C again to abort)\n")
         self.stream.flush()
 
     def __exit__(self, *exc):

@@ -132,10 +132,12 @@ def job_sweep(sweep) -> list:
 
 
 def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, workers=None, device: str = "cpu",
-              threads_per_task: int = 1, retries: int = 3, progress=None, **kwargs) -> list:
+              threads_per_task: int = 1, retries: int = 3, progress=None, stop=None, **kwargs) -> list:
     """Renders each job (a frame's camera, or a sweep's options, or {} for the scene as it is) as `batches`
     Ray tasks, all scheduled at once, and merges each job's batches; returns [(layers, header)] in job order.
-    kwargs: as rtsss.render (integrator, seed, options). progress(tasks done, tasks, pixel samples per second)."""
+    kwargs: as rtsss.render (integrator, seed, options). progress(tasks done, tasks, pixel samples per second).
+    stop(): polled while waiting; once True the tasks left are cancelled and each job is the merge of its
+    batches done (in batch order; the header's rtsss:batches_missing names the others; no layers if none)."""
     from .batches import LayerSums, fingerprint
     from .rendering import render_options
     ray = _ray()
@@ -174,23 +176,19 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     sums, merged, waiting = [LayerSums() for _ in jobs], [0] * len(jobs), [{} for _ in jobs]
     pixels = int(core["camera"]["width"]) * int(core["camera"]["height"])
     while pending:
-        ready, pending = ray.wait(pending, num_returns=1)
+        ready, pending = ray.wait(pending, num_returns=1, timeout=None if stop is None else 0.2)
+        if stop is not None and stop():
+            for ref in pending:
+                ray.cancel(ref)
+            break
+        if not ready:
+            continue
         try:
             j, k, layers, passes, seconds, dev = ray.get(ready[0])
-        except ray.exceptions.RayTaskError as e:   # the worker's own error, as one line
+        except ray.exceptions.RayError as e:
             for ref in pending:
                 ray.cancel(ref)
-            cause = getattr(e, "cause", None)
-            if isinstance(cause, (ValueError, OSError, MemoryError, ImportError)):
-                raise type(cause)(f"farm: {cause}") from None
-            raise ValueError(f"farm: a batch failed in its worker: {type(cause).__name__}: {cause}") from None
-        except ray.exceptions.RayError as e:   # the worker itself lost (killed, out of memory) past its retries
-            for ref in pending:
-                ray.cancel(ref)
-            j, k = which[ready[0]]
-            first = (str(e).strip().splitlines() or [""])[0]
-            raise ValueError(f"farm: batch {k}{f' of job {j}' if len(jobs) > 1 else ''} was lost with its worker "
-                             f"{retries + 1} time(s) (--retries {retries}): {type(e).__name__}: {first}") from None
+            _raise_failed(ray, e, *which[ready[0]], len(jobs), retries)
         if (j, k) in results:   # each batch once
             continue
         results[(j, k)] = (passes, seconds, dev)
@@ -201,16 +199,34 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
         if progress is not None:
             done_passes = sum(r[0] for r in results.values())
             progress(len(results), total, done_passes * pixels / max(time.perf_counter() - t0, 1e-9))
+    for j in range(len(jobs)):   # stopped: the batches that came after a gap, still in batch order
+        for k in sorted(waiting[j]):
+            sums[j].add(f"batch {k}", waiting[j].pop(k), results[(j, k)][0])
     return [(sums[j].mean(), _job_header(core, job, job_opts[j], spp, batches,
-                                         [results[(j, k)] for k in range(batches)], time.perf_counter() - t0))
+                                         {k: results[(j, k)] for k in range(batches) if (j, k) in results},
+                                         time.perf_counter() - t0))
             for j, job in enumerate(jobs)]
 
 
-def _job_header(core, job: dict, opts: dict, spp: int, batches: int, done: list, seconds: float) -> dict:
-    """The EXR header of a job's merged image; done: its batches' (passes, seconds, device)."""
+def _raise_failed(ray, e, j: int, k: int, jobs: int, retries: int):
+    """A batch that failed, as one error: the worker's own error (RayTaskError), or the worker lost (killed,
+    out of memory) more often than --retries allowed."""
+    if isinstance(e, ray.exceptions.RayTaskError):
+        cause = getattr(e, "cause", None)
+        if isinstance(cause, (ValueError, OSError, MemoryError, ImportError)):
+            raise type(cause)(f"farm: {cause}") from None
+        raise ValueError(f"farm: a batch failed in its worker: {type(cause).__name__}: {cause}") from None
+    first = (str(e).strip().splitlines() or [""])[0]
+    raise ValueError(f"farm: batch {k}{f' of job {j}' if jobs > 1 else ''} was lost with its worker "
+                     f"{retries + 1} time(s) (--retries {retries}): {type(e).__name__}: {first}") from None
+
+
+def _job_header(core, job: dict, opts: dict, spp: int, batches: int, finished: dict, seconds: float) -> dict:
+    """The EXR header of a job's merged image; finished: {batch index: (passes, seconds, device)}."""
     from .batches import fingerprint, options_fingerprint
     camera_core = {**core, "camera": job["camera"]} if "camera" in job else core
-    return {"software": f"rtsss {_version()}", "rtsss:spp": sum(r[0] for r in done), "rtsss:total_spp": spp,
+    done, missing = list(finished.values()), [f"{k}/{batches}" for k in range(batches) if k not in finished]
+    return {"rtsss:stopped": int(bool(missing)), "rtsss:batches_missing": json.dumps(missing), "software": f"rtsss {_version()}", "rtsss:spp": sum(r[0] for r in done), "rtsss:total_spp": spp,
             "rtsss:batches": batches, "rtsss:scene_hash": fingerprint(camera_core),
             "rtsss:options_hash": options_fingerprint(opts, spp, batches), "rtsss:seed": str(opts["seed"]),
             "rtsss:integrator": opts["integrator"],
@@ -301,12 +317,23 @@ def run_command(args) -> int:
             if q.exists() and not args.force:
                 raise ValueError(f"{q}: exists (--force overwrites it)")
     check_outputs([q for p in paths for q in (p, p.with_suffix(".png"))], getattr(scene, "input_files", ()))
-    results = farm_jobs(scene, spp, args.batches, jobs, address=args.address, workers=args.workers,
-                        device=args.device, threads_per_task=args.threads_per_task, retries=args.retries,
-                        progress=report, seed=args.seed,
-                        **({"integrator": args.integrator} if args.integrator else {}))
-    for p, (layers, header) in zip(paths, results):
-        imageio.write_exr(p, layers, metadata=header)
-        imageio.write_png(p.with_suffix(".png"), layers["color"])
-        print(f"wrote {p} ({args.batches} batches, {header['rtsss:spp']} spp)")
+    from ._signals import Interrupts, StopOnCtrlC
+    with StopOnCtrlC(action="stopping: the batches done are merged, the others cancelled") as ctrl_c:
+        results = farm_jobs(scene, spp, args.batches, jobs, address=args.address, workers=args.workers,
+                            device=args.device, threads_per_task=args.threads_per_task, retries=args.retries,
+                            progress=report, seed=args.seed, stop=lambda: ctrl_c.requested,
+                            **({"integrator": args.integrator} if args.integrator else {}))
+    with Interrupts.writing():
+        for p, (layers, header) in zip(paths, results):
+            missing = json.loads(header["rtsss:batches_missing"])
+            if not layers:
+                print(f"rtsss farm: {p} not written: no batch of it finished", file=sys.stderr)
+                continue
+            imageio.write_exr(p, layers, metadata=header)
+            imageio.write_png(p.with_suffix(".png"), layers["color"])
+            print(f"wrote {p} ({args.batches - len(missing)} of {args.batches} batches, {header['rtsss:spp']} spp"
+                  + (f"; missing {', '.join(missing)})" if missing else ")"))
+    if ctrl_c.requested or Interrupts.requested:
+        print("rtsss farm: stopped; the images hold the batches done", file=sys.stderr)
+        return 130
     return 0
