@@ -65,3 +65,17 @@ def test_rejects_bad_anisotropy():
     for g in (1.0, -1.0, np.nan, 2.0):
         with pytest.raises(ValueError, match="g"):
             lib.eval_hg(0.5, g)
+
+
+@pytest.mark.parametrize("g", [-0.999, -0.995, -0.99, -0.9, 0.9, 0.99, 0.999])
+def test_cos_theta_sampler_is_the_exact_inverse_cdf_at_both_ends(g):
+    """The float inversion against the textbook one in float64, on every float u near 0 and near 1 (one in
+    ~50 of them). Found in review: for g < 0 the multiplied-out form cancelled as u -> 1 (cos error 0.4 at
+    g = -0.999, so the sampler no longer matched eval_hg). The bound: a few float roundings of cos."""
+    near0 = np.arange(0, 2 ** 17, 49, dtype=np.float32) * np.float32(2 ** -24)
+    near1 = np.float32(1) - np.arange(1, 2 ** 17, 49, dtype=np.float32) * np.float32(2 ** -24)
+    u = np.concatenate([near0, near1]).astype(np.float64)
+    g = float(np.float32(g))   # the g the float code sees
+    s = (1 - g * g) / (1 - g + 2 * g * u)
+    exact = (1 + g * g - s * s) / (2 * g)
+    assert np.max(np.abs(lib.sample_hg_cos_theta(u, g) - exact)) < 2e-6
