@@ -176,6 +176,17 @@ def test_two_sided_distance_sampler_matches_pdf(rng, L):
     assert_chi2(np.histogram(s.t, edges)[0], prob, N, f"two-sided distance sampling L={L}")
 
 
+def test_two_sided_distance_sampler_without_a_far_side_is_the_one_sided_one(rng):
+    """L = inf (no far side found: docs/library.md 5.c leaves thickness INFINITY). Found in review: the
+    mirrored half returned t = inf with a NaN pdf, and the other half a halved pdf."""
+    weights = np.array([0.2, 0.5, 0.3])
+    u = rng.random((N, 3))
+    s = lib.sample_distance_two_sided(SIGMA_T, np.inf, weights, u[:, 0], u[:, 1], u[:, 2])
+    one = lib.sample_distance(SIGMA_T, np.inf, weights, u[:, 0], u[:, 2])
+    assert np.array_equal(s.t, one.t) and np.array_equal(s.pdf, one.pdf) and np.all(np.isfinite(s.pdf))
+    assert np.array_equal(lib.pdf_distance_two_sided(SIGMA_T, np.inf, weights, s.t), one.pdf)
+
+
 @pytest.mark.parametrize("T", [0.2, 1.5, 5.0])
 def test_two_sided_single_scattering_is_unbiased_on_slab(rng, T):
     sigma_s = SIGMA_T * np.array([0.9, 0.7, 0.5])

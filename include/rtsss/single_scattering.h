@@ -58,12 +58,16 @@ RTSSS_FN DistanceSample sample_distance(Spectrum sigma_t, float L, Spectrum chan
 // wastes most samples near the entry). The pdf is the mixture of the two
 // (one-sample MIS), each itself the channel mixture of pdf_distance.
 RTSSS_FN float pdf_distance_two_sided(Spectrum sigma_t, float L, Spectrum channel_weights, float t) {
+    if (!is_finite(L)) return pdf_distance(sigma_t, L, channel_weights, t);   // no far side (above)
     return 0.5f * (pdf_distance(sigma_t, L, channel_weights, t) + pdf_distance(sigma_t, L, channel_weights, L - t));
 }
 
+// Without a far side (L not finite: no second boundary found, as a walk-through's `thickness = INFINITY`
+// leaves it) there is no second end to mirror from: the one-sided sample and its pdf, never t = inf.
 RTSSS_FN DistanceSample sample_distance_two_sided(Spectrum sigma_t, float L, Spectrum channel_weights,
                                                   float u_channel, float u_side, float u) {
     DistanceSample s = sample_distance(sigma_t, L, channel_weights, u_channel, u);
+    if (!is_finite(L)) return s;
     if (u_side >= 0.5f) s.t = fmaxf(L - s.t, 0.f);
     s.pdf = pdf_distance_two_sided(sigma_t, L, channel_weights, s.t);
     return s;

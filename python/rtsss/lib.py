@@ -277,10 +277,12 @@ _def("sample_distance", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("
      "Truncated-exponential distance along the ray, channel picked by weight, mixture pdf.", ints=("channel",))
 _def("pdf_distance", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("channel_weights", nonnegative),
                       _s("t")], [("pdf", 1)], "Mixture density of sample_distance.")
-_def("sample_distance_two_sided", [_v("sigma_t", positive), _s("L", positive), _v("channel_weights", nonnegative),
-                                   _u("u_channel"), _u("u_side"), _u("u")], [("t", 1), ("pdf", 1), ("channel", 1)],
-     "Half from the start, half from the end of [0, L] (t = L - x); mixture pdf.", ints=("channel",))
-_def("pdf_distance_two_sided", [_v("sigma_t", positive), _s("L", positive), _v("channel_weights", nonnegative),
+_def("sample_distance_two_sided", [_v("sigma_t", positive), _s("L", positive_or_inf),
+                                   _v("channel_weights", nonnegative), _u("u_channel"), _u("u_side"), _u("u")],
+     [("t", 1), ("pdf", 1), ("channel", 1)],
+     "Half from the start, half from the end of [0, L] (t = L - x); mixture pdf. L = inf: one-sided.",
+     ints=("channel",))
+_def("pdf_distance_two_sided", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("channel_weights", nonnegative),
                                 _s("t")], [("pdf", 1)], "Mixture density of sample_distance_two_sided.")
 _def("single_scattering_weight", [_v("sigma_s", nonnegative), _v("sigma_t", nonnegative), _s("t", nonnegative),
                                   _s("h", nonnegative), _s("pdf_t", nonnegative),
