@@ -43,6 +43,15 @@ def test_kappa_limits():
         assert abs(float(rb) - 1.0) < 0.02 and float(tb) < 0.01
 
 
+def test_kappa_at_huge_finite_thickness_is_the_half_space():
+    """Found in review: a finite tau near FLT_MAX (an engine's "no hit" distance times sigma_t) overflowed the
+    slant depth to inf, and int(NaN) indexed far outside the table (a segfault under ASan)."""
+    for tau in (2.9e38, 2.5e38, 1.7e38, 1e30):
+        for a, g, mu in [(0.9, -0.5, 0.0), (0.9, -0.9, 0.8), (0.5, 0.0, 0.1), (0.9, 0.8, 0.5)]:
+            r, t = lib.thin_slab_kappa(a, g, tau, 1.0, mu=mu)
+            assert float(r) == pytest.approx(1.0, abs=0.02) and 0.0 <= float(t) < 1e-6, (tau, g, mu, r, t)
+
+
 def test_no_slab_reflects_more_than_the_half_space_without_an_interface():
     # Without an interface (ior 1) R_ms grows with thickness (medium below only adds light), so kappa_R <= 1
     # for every albedo, g, thickness and entry; the table's Monte Carlo noise read up to 1.07 before it was

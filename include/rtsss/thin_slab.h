@@ -117,9 +117,11 @@ RTSSS_FN ThinSlabKappa thin_slab_kappa(const ThinSlabTable& t, float alpha, floa
         for (int s = 0; s < (iu == 0 ? 1 : 2); ++s) {
             const int u = iu + s;
             const float mu_node = t.mu_c + span * (1.f - 0.45f * float(u - 1));  // kThinEntry[u]
-            const float tp = one_minus_ga * tau * (iu == 0 ? 1.f : mu_node / mu_e);
+            // tp is capped: a finite tau near FLT_MAX (an engine's "no hit" distance times sigma_t) made it
+            // inf, v = sqrt(inf / inf) NaN and int(NaN) an index far out of the table. 1e30 is the half-space.
+            const float tp = fminf(one_minus_ga * tau * (iu == 0 ? 1.f : mu_node / mu_e), 1e30f);
             const float v = sqrtf(tp / (tp + ell)) * float(kThinVs - 1);
-            const int iv = v >= float(kThinVs - 1) ? kThinVs - 2 : int(v);
+            const int iv = !(v < float(kThinVs - 1)) ? kThinVs - 2 : int(v);
             const float tv = fminf(v - float(iv), 1.f);
             const float wu = iu == 0 ? 1.f : (s == 0 ? 1.f - tu : tu);
             out[0] += wn * wu * ((1.f - tv) * t.kappa[iy + n][u][iv][0] + tv * t.kappa[iy + n][u][iv + 1][0]);
