@@ -87,6 +87,11 @@ def test_specular_refraction_sampler():
     assert np.all(s.valid)
     assert np.allclose(np.sin(th), 1.4 * np.sqrt(1 - s.dir[:, 2] ** 2), atol=1e-5)
     assert np.allclose(s.weight[:, 0], 1 - lib.fresnel_dielectric(np.cos(th), 1.4), atol=1e-6)
+    # wo below the surface (a shading normal): no entry, as for the rough sampler. Found in review: refract
+    # flipped sides and returned, as valid, a direction out of the volume (dot(dir, n) > 0).
+    below = lib.sample_refraction_specular(n, wo * [1, 1, -1], 1.4)
+    assert not np.any(below.valid) and np.all(below.weight == 0)
+    assert np.all(s.dir[:, 2] < 0)
 
 
 @pytest.mark.parametrize("fresnel", [False, True])

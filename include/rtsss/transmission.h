@@ -53,7 +53,9 @@ RTSSS_FN float pdf_refraction_diffuse(Vec3 n, Vec3 dir) { return pdf_cosine_hemi
 RTSSS_FN RefractionSample sample_refraction_specular(Vec3 n, Vec3 wo, float eta) {
     RefractionSample s;
     Vec3 wt;
-    s.valid = refract(wo, n, eta, wt);
+    // wo below the surface (shading normals): no entry, as sample_refraction_rough has it; refract() would
+    // flip sides and return a direction out of the volume.
+    s.valid = dot(n, wo) > 0.f && refract(wo, n, eta, wt);
     s.dir = s.valid ? wt : -n;
     s.pdf = 1.f;
     s.weight = Spectrum(s.valid ? 1.f - fresnel_dielectric(dot(n, wo), eta) : 0.f);
