@@ -203,10 +203,10 @@ def write_header(table, err):
         f"constexpr int kAlbedoMapNodes = {NODES};",
         f"constexpr int kAlbedoMapIorCount = {len(IORS)};",
         f"constexpr int kAlbedoMapGCount = {len(GS)};",
-        "constexpr float kAlbedoMapIors[kAlbedoMapIorCount] = {" + ", ".join(f"{v:.2f}f" for v in IORS) + "};",
-        "constexpr float kAlbedoMapGs[kAlbedoMapGCount] = {" + ", ".join(f"{v:.2f}f" for v in GS) + "};",
+        "inline constexpr float kAlbedoMapIors[kAlbedoMapIorCount] = {" + ", ".join(f"{v:.2f}f" for v in IORS) + "};",
+        "inline constexpr float kAlbedoMapGs[kAlbedoMapGCount] = {" + ", ".join(f"{v:.2f}f" for v in GS) + "};",
         "// [ior][g][node]",
-        "constexpr float kAlbedoMapTable[kAlbedoMapIorCount][kAlbedoMapGCount][kAlbedoMapNodes] = {",
+        "inline constexpr float kAlbedoMapTable[kAlbedoMapIorCount][kAlbedoMapGCount][kAlbedoMapNodes] = {",
     ]
     for i, n in enumerate(IORS):
         lines.append(f"    {{  // ior {n:g}")

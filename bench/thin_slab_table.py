@@ -250,12 +250,12 @@ def write_header(kap, paths, worst):
 namespace rtsss {{
 
 constexpr int kThinIors = {len(IORS)}, kThinGs = {len(GS)}, kThinYs = {len(YS)}, kThinMus = {len(MUS)}, kThinVs = {NV + 2};
-constexpr float kThinIor[kThinIors] = {{{fmt(IORS)}}};
-constexpr float kThinG[kThinGs] = {{{fmt(GS)}}};
-constexpr float kThinY[kThinYs] = {{{fmt(YS)}}};
-constexpr float kThinEntry[kThinMus] = {{{fmt(MUS)}}};  // [0]: diffuse light
+inline constexpr float kThinIor[kThinIors] = {{{fmt(IORS)}}};
+inline constexpr float kThinG[kThinGs] = {{{fmt(GS)}}};
+inline constexpr float kThinY[kThinYs] = {{{fmt(YS)}}};
+inline constexpr float kThinEntry[kThinMus] = {{{fmt(MUS)}}};  // [0]: diffuse light
 // v nodes are k / (kThinVs - 1), k = 0 .. kThinVs - 1.
-constexpr float kThinKappa[kThinIors * kThinGs * kThinYs * kThinMus * kThinVs * 2] = {{
+inline constexpr float kThinKappa[kThinIors * kThinGs * kThinYs * kThinMus * kThinVs * 2] = {{
 {body}}};
 
 }}  // namespace rtsss

@@ -51,3 +51,29 @@ def test_nvcc_compiles_headers_for_device(tmp_path):
                         "--Werror", "all-warnings", "-Xcompiler", "-Wall,-Wextra,-Werror",
                         f"-I{ROOT / 'include'}", str(SRC), "-o", str(obj)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_the_data_tables_are_one_copy_however_many_units_use_them(tmp_path):
+    """albedo_map_data.h and thin_slab_data.h hold ~430 KB of tables. Found in review: as namespace-scope
+    constexpr arrays (internal linkage) every translation unit that built a map kept its own copy; as inline
+    constexpr variables the linker keeps one. Four units against one: the binary may grow by the code only."""
+    cxx = shutil.which("g++")
+    if cxx is None:
+        pytest.skip("g++ not found")
+    units = []
+    for i in range(4):
+        units.append(tmp_path / f"tu{i}.cpp")
+        units[-1].write_text(f"#include <rtsss/rtsss.h>\nfloat f{i}(float x) {{ return rtsss::make_albedo_map(1.4f, "
+                             f"x).y[3] + rtsss::make_thin_slab_table(1.4f, x).kappa[1][1][1][1]; }}\n")
+    calls = " + ".join(f"f{i}(0.{i + 1}f)" for i in range(4))
+    (tmp_path / "main4.cpp").write_text("#include <cstdio>\n" + "".join(f"float f{i}(float);" for i in range(4)) +
+                                        f"\nint main() {{ std::printf(\"%g\\n\", double({calls})); }}\n")
+    (tmp_path / "main1.cpp").write_text("#include <cstdio>\nfloat f0(float);\nint main() { std::printf(\"%g\\n\", "
+                                        "double(f0(0.1f))); }\n")
+    sizes = {}
+    for name, files in (("one", ["main1.cpp", "tu0.cpp"]), ("four", ["main4.cpp"] + [u.name for u in units])):
+        r = subprocess.run([cxx, "-std=c++17", "-O2", f"-I{ROOT / 'include'}", *files, "-o", name], cwd=tmp_path,
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        sizes[name] = (tmp_path / name).stat().st_size
+    assert sizes["four"] < sizes["one"] + 100_000, sizes   # one more copy of the tables would add ~430 KB

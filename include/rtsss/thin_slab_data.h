@@ -15,12 +15,12 @@
 namespace rtsss {
 
 constexpr int kThinIors = 8, kThinGs = 7, kThinYs = 10, kThinMus = 4, kThinVs = 18;
-constexpr float kThinIor[kThinIors] = {1.0f, 1.2f, 1.33f, 1.4f, 1.5f, 1.7f, 2.0f, 2.5f};
-constexpr float kThinG[kThinGs] = {-0.5f, 0.0f, 0.3f, 0.5f, 0.7f, 0.8f, 0.9f};
-constexpr float kThinY[kThinYs] = {0.03f, 0.06f, 0.1f, 0.15f, 0.22f, 0.3f, 0.4f, 0.52f, 0.66f, 0.85f};
-constexpr float kThinEntry[kThinMus] = {0.0f, 1.0f, 0.55f, 0.1f};  // [0]: diffuse light
+inline constexpr float kThinIor[kThinIors] = {1.0f, 1.2f, 1.33f, 1.4f, 1.5f, 1.7f, 2.0f, 2.5f};
+inline constexpr float kThinG[kThinGs] = {-0.5f, 0.0f, 0.3f, 0.5f, 0.7f, 0.8f, 0.9f};
+inline constexpr float kThinY[kThinYs] = {0.03f, 0.06f, 0.1f, 0.15f, 0.22f, 0.3f, 0.4f, 0.52f, 0.66f, 0.85f};
+inline constexpr float kThinEntry[kThinMus] = {0.0f, 1.0f, 0.55f, 0.1f};  // [0]: diffuse light
 // v nodes are k / (kThinVs - 1), k = 0 .. kThinVs - 1.
-constexpr float kThinKappa[kThinIors * kThinGs * kThinYs * kThinMus * kThinVs * 2] = {
+inline constexpr float kThinKappa[kThinIors * kThinGs * kThinYs * kThinMus * kThinVs * 2] = {
     0.0f, 0.0f, 0.0044205f, 0.0063543f, 0.053158f, 0.058134f, 0.15801f, 0.16259f, 0.29948f, 0.28718f, 0.45837f, 0.34603f,
     0.60593f, 0.36184f, 0.69305f, 0.35454f, 0.80636f, 0.27994f, 0.85725f, 0.23143f, 0.90815f, 0.16423f, 0.94881f, 0.1264f,
     0.97272f, 0.082042f, 0.99577f, 0.047056f, 1.0061f, 0.025216f, 0.99723f, 0.006463f, 1.0132f, 9.7532e-05f, 1.0f, 0.0f,
