@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # bench/device_ab.sh - on the device machine, from the repository root: the working tree and the
 # landed commit (unpacked in .baseline) built with CUDA side by side, the GPU tests, both timed
-# alternately (bench_gpu.py --frames-only), then bench/speed_vs_mitsuba.py (SKIP_MITSUBA=1 skips it; ROUNDS=1 times each build once, SKIP_DIELECTRIC=1 skips the dielectric frames, SKIP_THINSLAB=1 the thin_slab-off frames, SKIP_SPLIT=1 the per-pass split, SKIP_LAYOUTS=1 the two BVH layouts' frames and rays). Carry: .dev (devdeb.tar.xz:
+# alternately (bench_gpu.py --frames-only), then bench/speed_vs_mitsuba.py (SKIP_MITSUBA=1 skips it; ROUNDS=1 times each build once, SKIP_DIELECTRIC=1 skips the dielectric frames, SKIP_THINSLAB=1 the thin_slab-off frames, SKIP_SPLIT=1 the per-pass split, SKIP_LAYOUTS=1 the two BVH layouts' frames and rays; TESTS the GPU test files, default test_cuda, test_bvh, test_compile). Carry: .dev (devdeb.tar.xz:
 # the Debian Embree/TBB packages unpacked and xz-packed; mitsuba-wheels/: cp312 mitsuba + drjit
 # stripped by bench/strip_mitsuba_wheel.py), .whl, .devassets, .baseline (the landed commit of bench/LANDED, unpacked: git archive $(cut -c1-7 bench/LANDED) | tar -x -C .baseline).
 set -eo pipefail; R=$PWD; . bench/device_env.sh; B=/tmp/rtsss-base; mkdir -p $B
@@ -13,7 +13,7 @@ dev_build_tree
 wait
 export LD_LIBRARY_PATH=$L PYTHONPATH=$S
 (cd /tmp && python3 -c "import rtsss, rtsss._core as c; print('rtsss', rtsss.__version__, 'cuda', c.cuda_available())")
-timeout ${TEST_TIMEOUT:-200} python3 -m pytest -q -p no:cacheprovider tests/test_cuda.py tests/test_bvh.py tests/test_compile.py > $OUT/tests.log 2>&1 || true; tail -4 $OUT/tests.log
+timeout ${TEST_TIMEOUT:-200} python3 -m pytest -q -p no:cacheprovider ${TESTS:-tests/test_cuda.py tests/test_bvh.py tests/test_compile.py} > $OUT/tests.log 2>&1 || true; tail -4 $OUT/tests.log
 # Both builds' frames, alternately; the ratio of every configuration, unexplained slowdowns > 3 % flagged.
 python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-2} --logs $OUT || true
 # The split of HEAD's cost by its switches (RTSSS_BENCH_OPTIONS: extra render options for the frames).
