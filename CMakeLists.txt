@@ -17,6 +17,15 @@ target_include_directories(rtsss INTERFACE
   $<INSTALL_INTERFACE:include>)
 target_compile_features(rtsss INTERFACE cxx_std_17)
 
+# Added by another project with add_subdirectory(): the header-only SDK alone (rtsss::rtsss), with nothing
+# to find or build, unless RTSSS_FULL asks for the renderer, its Python extension and the tools as well.
+if(NOT CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  option(RTSSS_FULL "Also configure the renderer, the Python extension and the tools under add_subdirectory()" OFF)
+  if(NOT RTSSS_FULL)
+    return()
+  endif()
+endif()
+
 set(RTSSS_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wdouble-promotion)
 
 # AddressSanitizer and UndefinedBehaviorSanitizer over the renderer core, the validation tools and the

@@ -77,3 +77,28 @@ def test_the_data_tables_are_one_copy_however_many_units_use_them(tmp_path):
         assert r.returncode == 0, r.stderr
         sizes[name] = (tmp_path / name).stat().st_size
     assert sizes["four"] < sizes["one"] + 100_000, sizes   # one more copy of the tables would add ~430 KB
+
+
+def test_add_subdirectory_configures_the_sdk_alone(tmp_path):
+    """docs/library.md's CMake integration, as written. Found in review: add_subdirectory failed to configure
+    (RTSSS_PYTHON on, nanobind missing) and, with it off, still built the renderer, bench and CUDA targets."""
+    cmake, cxx = shutil.which("cmake"), shutil.which("g++")
+    if cmake is None or cxx is None:
+        pytest.skip("cmake or g++ not found")
+    (tmp_path / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.18)\nproject(consumer CXX)\n"
+        f"add_subdirectory(\"{ROOT}\" rtsss)\n"
+        "add_executable(my_renderer main.cpp)\ntarget_link_libraries(my_renderer PRIVATE rtsss::rtsss)\n")
+    (tmp_path / "main.cpp").write_text("#include <rtsss/rtsss.h>\n#include <cstdio>\n"
+                                       "int main() { std::printf(\"%g\\n\", double(rtsss::eval_hg(1.f, 0.f))); }\n")
+    build = tmp_path / "build"
+    r = subprocess.run([cmake, "-S", str(tmp_path), "-B", str(build), f"-DCMAKE_CXX_COMPILER={cxx}",
+                        "-DCMAKE_PREFIX_PATH=/nonexistent"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    r = subprocess.run([cmake, "--build", str(build), "--target", "help"], capture_output=True, text=True, timeout=300)
+    targets = {ln.split()[-1].split(":")[0] for ln in r.stdout.splitlines() if ln.startswith("...")}
+    assert not {t for t in targets if t.startswith("rtsss_") or t.startswith("bench")}, sorted(targets)
+    r = subprocess.run([cmake, "--build", str(build)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    out = subprocess.run([str(build / "my_renderer")], capture_output=True, text=True).stdout
+    assert abs(float(out) - 1 / (4 * 3.141592653589793)) < 1e-6
