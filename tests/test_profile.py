@@ -202,3 +202,11 @@ def test_single_scattering_incidence_and_diffuse_scale():
         tot = gauss_legendre(lambda x: lib.single_scattering_profile(x, 1.0, 1.0, g) * 2 * np.pi * x,
                              radial_edges(45.0, 120)).sum()
         assert tot == pytest.approx(float(lib.single_scattering_at_incidence(1.0, g)), rel=2e-3)
+
+
+def test_burley_cdf_keeps_its_digits_at_small_radii():
+    """Found in review: 1 - e^-x/4 - 3e^(-x/3)/4 cancelled for small x = r / d (4.6 % off at 1e-6, 19 % at
+    1e-7), so pdf_burley_truncated disagreed with its sampler for a small r_max."""
+    x = np.geomspace(1e-9, 1e-2, 50)
+    exact = -0.25 * np.expm1(-x) - 0.75 * np.expm1(-x / 3)
+    assert np.max(np.abs(lib.burley_cdf(x, 1.0) / exact - 1)) < 1e-5

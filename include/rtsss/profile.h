@@ -63,7 +63,9 @@ RTSSS_FN float pdf_burley(float r, float d) {
 }
 RTSSS_FN float burley_cdf(float r, float d) {
     if (r <= 0.f) return 0.f;
-    return 1.f - 0.25f * expf(-r / d) - 0.75f * expf(-r / (3.f * d));
+    // 1 - e^-x / 4 - 3 e^(-x/3) / 4 through expm1: the plain form cancels for small r / d (19 % off at 1e-7),
+    // where sample_burley (expm1f) and pdf_burley_truncated must agree.
+    return -0.25f * expm1f(-r / d) - 0.75f * expm1f(-r / (3.f * d));
 }
 // Exact sample of p(r): the component is chosen with the first 1/4 of u, and
 // u is rescaled and reused for that exponential.
