@@ -210,3 +210,28 @@ def test_burley_cdf_keeps_its_digits_at_small_radii():
     x = np.geomspace(1e-9, 1e-2, 50)
     exact = -0.25 * np.expm1(-x) - 0.75 * np.expm1(-x / 3)
     assert np.max(np.abs(lib.burley_cdf(x, 1.0) / exact - 1)) < 1e-5
+
+
+@pytest.mark.parametrize("g", [-0.999, -0.99, -0.95, -0.9, 0.95, 0.99])
+def test_single_scattering_at_incidence_resolves_sharp_lobes(g):
+    """Against adaptive quadrature of the defining integral in the exit angle, with the lobe's point given to
+    quad. Found in review: a 16 x 16 rule in mu_o and phi missed the backward lobe (T(1) 0.085 against 0.497
+    at g = -0.99), zeroing the subtracted diffusion profile through subtracted_profile_scale."""
+    def hg(c):
+        return (1 - g * g) / (4 * np.pi * (1 + g * g - 2 * g * c) ** 1.5)
+
+    def T(mi):
+        ti, si = np.arccos(mi), np.sqrt(1 - mi * mi)
+
+        def over_theta(t):
+            mo, so = np.cos(t), np.sin(t)
+            inner = integrate.quad(lambda p: hg(-mi * mo + si * so * np.cos(p)), 0, np.pi, limit=200,
+                                   epsabs=0, epsrel=1e-10)[0]
+            return 2 * inner * mo / (mi + mo) * so
+        peak = min(ti if g < 0 else np.pi - ti, np.pi / 2)
+        return integrate.quad(over_theta, 0, np.pi / 2, points=[peak] if 0 < peak < np.pi / 2 else None,
+                              limit=400, epsabs=0, epsrel=1e-9)[0]
+    for mi in (1.0, 0.5, 0.05):
+        assert float(lib.single_scattering_at_incidence(mi, g)) == pytest.approx(T(mi), rel=2e-5), mi
+    scale = float(lib.single_scattering_diffuse_scale(g))
+    assert 0.98 < scale < 1.0 if g < 0 else scale > 4 / 3

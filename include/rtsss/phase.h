@@ -54,4 +54,30 @@ RTSSS_FN Vec3 sample_hg(Vec3 dir_in, float g, float u1, float u2, float* pdf = n
 
 RTSSS_FN float pdf_hg(Vec3 dir_in, Vec3 dir_out, float g) { return eval_hg(dot(dir_in, dir_out), g); }
 
+// The complete elliptic integral of the second kind E(m) of the complementary parameter m1 = 1 - m in [0, 1],
+// by the arithmetic-geometric mean (Abramowitz & Stegun 17.6): E = K (1 - sum_n 2^(n-1) c_n^2), K = pi / (2 a_N).
+// Taking m1 keeps its digits where m -> 1 (a sharp phase lobe).
+RTSSS_FN float elliptic_e_complementary(float m1) {
+    m1 = clampf(m1, 0.f, 1.f);
+    float a = 1.f, b = sqrtf(m1), sum = 0.5f * (1.f - m1), weight = 0.5f;
+    for (int i = 0; i < 12 && a - b > 1e-7f * a; ++i) {
+        const float c = 0.5f * (a - b);
+        const float next = 0.5f * (a + b);
+        b = sqrtf(a * b);
+        a = next;
+        weight *= 2.f;
+        sum += weight * c * c;
+    }
+    return kPi / (2.f * a) * (1.f - sum);
+}
+
+// HG integrated over the azimuth of one direction about another: int_0^2pi p(c0 + c1 cos phi; g) dphi, the
+// directions' cosine c = c0 + c1 cos phi. Given as D = min over phi of 1 + g^2 - 2 g c (> 0; the caller
+// forms it without cancellation, e.g. (1 - |g|)^2 + 4 |g| sin^2(...)) and S = 4 |g c1|, so that
+// 1 + g^2 - 2 g c = D + S (1 - cos phi') / 2. In closed form: (1 - g^2) E(m) / (pi D sqrt(D + S)),
+// m = S / (D + S) (Gradshteyn & Ryzhik 2.575); exact where a 16-point rule in phi missed the lobe of g -> -1.
+RTSSS_FN float hg_azimuthal_integral(float g, float D, float S) {
+    return (1.f - g * g) * elliptic_e_complementary(D / (D + S)) / (kPi * D * sqrtf(D + S));
+}
+
 }  // namespace rtsss

@@ -186,20 +186,37 @@ RTSSS_FN float single_scattering_profile(float r, float sigma_t, float alpha, co
 // to the outside) the integrand also carries the smooth interface's
 // transmittance 1 - F(mu_o) from inside: what leaves after one scattering
 // (total internal reflection keeps the rest in; docs/theory.md §7.1).
+//
+// Computed in the exit angle theta_o, the azimuth in closed form (hg_azimuthal_integral). The integrand peaks
+// where the lobe points: backward (g < 0) at theta_o = theta_i, forward (g > 0) at theta_o = pi - theta_i (the
+// grazing edge, for grazing entry), with a width ~ 1 - |g|; 16-point panels graded geometrically towards that
+// point keep it resolved for every g. (A 16 x 16 rule in mu_o and phi missed the lobe for g <= -0.9: T(1) 0.085
+// against 0.497 at g = -0.99; review finding.) About 200-500 phase evaluations: once per material.
 RTSSS_FN float single_scattering_at_incidence(float mu_i, float g, float eta = 1.f) {
-    const float si = safe_sqrt(1.f - mu_i * mu_i);
-    auto over_mu_o = [&](float mu_o) {
-        const float so = safe_sqrt(1.f - mu_o * mu_o);
-        auto over_phi = [&](float phi) { return eval_hg(-mu_i * mu_o + si * so * cosf(phi), g); };
+    mu_i = clampf(mu_i, 0.f, 1.f);
+    const float theta_i = acosf(mu_i), si = safe_sqrt(1.f - mu_i * mu_i), ag = fabsf(g);
+    // Nothing leaves below the critical cosine: exit angles up to it only.
+    const float theta_max = eta > 1.f ? asinf(1.f / eta) : 0.5f * kPi;
+    auto at = [&](float theta_o) {
+        const float mu_o = cosf(theta_o), so = sinf(theta_o);
+        const float s = g < 0.f ? sinf(0.5f * (theta_i - theta_o)) : cosf(0.5f * (theta_i + theta_o));
+        const float D = (1.f - ag) * (1.f - ag) + 4.f * ag * s * s;
         const float out = eta != 1.f ? 1.f - fresnel_dielectric(-mu_o, eta) : 1.f;
-        // The integrand is even in phi: integrate [0, pi] and double.
-        return 2.f * integrate_gauss_legendre16(over_phi, 0.f, kPi) * mu_o / (mu_i + mu_o) * out;
+        return hg_azimuthal_integral(g, D, 4.f * ag * si * so) * mu_o / fmaxf(mu_i + mu_o, 1e-30f) * out * so;
     };
-    if (eta > 1.f) {  // nothing leaves below the critical cosine: integrate above it only
-        const float mu_c = safe_sqrt(1.f - 1.f / (eta * eta));
-        return integrate_gauss_legendre16(over_mu_o, mu_c, 1.f);
+    const float peak = clampf(g < 0.f ? theta_i : kPi - theta_i, 0.f, theta_max);
+    const float w = fmaxf(1.f - ag, 1e-4f);
+    float total = 0.f;
+    for (int side = 0; side < 2; ++side) {   // panels from the peak, each twice as wide, down to 0 and up to the end
+        const float end = side == 0 ? 0.f : theta_max;
+        float from = peak;
+        for (float width = w; side == 0 ? from > end : from < end; width *= 2.f) {
+            const float to = side == 0 ? fmaxf(peak - width, end) : fminf(peak + width, end);
+            total += integrate_gauss_legendre16(at, fminf(from, to), fmaxf(from, to));
+            from = to;
+        }
     }
-    return integrate_gauss_legendre16(over_mu_o, 0.f, 1.f);
+    return total;
 }
 
 // Ratio of single scattering under diffuse (cosine-distributed) entry to
