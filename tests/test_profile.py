@@ -99,7 +99,14 @@ def test_profile_sample_matches_pdf_and_is_unbiased(rng, subtract):
     # phi = 2 pi u_phi for u_phi in [0, 1]: a float64 u within 2^-25 of 1 becomes 1.0f when packed (1 in
     # ~2e7 draws; 400,000 per run made this fail now and then with "< 2 pi"), and then phi = float32(2 pi).
     assert np.all((s.phi >= 0) & (s.phi <= np.float32(2 * np.pi)))
-    assert np.allclose(s.pdf_area, lib.pdf_profile_area(**kw, r=s.r), rtol=1e-5)
+    floor = 1e-4 * float(np.min(p.d))   # profile_radius_floor: R and the density evaluated there below it
+    assert np.allclose(s.pdf_area, lib.pdf_profile_area(**kw, r=np.maximum(s.r, floor)), rtol=1e-5)
+    # At the smallest radii the weight tends to its limit. Found in review: R's and the density's own floors
+    # differed, and the weight spiked to 150x at u_radius = 0.
+    # (The subtracted profile is 0 there: R1 exceeds R near the entry point.)
+    tiny = lib.sample_profile(**kw, u_channel=0.5, u_radius=np.array([0.0, 1e-7, 1e-6]), u_phi=0.3)
+    near = lib.sample_profile(**kw, u_channel=0.5, u_radius=1e-5, u_phi=0.3)
+    assert np.allclose(tiny.weight, near.weight, rtol=0.02) and (subtract or np.all(near.weight > 0))
     # Radii follow the channel-mixture density.
     edges = np.concatenate([[0], np.geomspace(1e-4 * p.r_max, p.r_max, 40)])
     prob = [gauss_legendre(lambda r: lib.pdf_profile_radius(**kw, r=r), radial_edges(b - a, 20) + a).sum()

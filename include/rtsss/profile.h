@@ -354,8 +354,11 @@ RTSSS_FN ProfileSample sample_profile(const DiffusionProfile& p, float u_channel
     ProfileSample s;
     s.r = sample_profile_radius(p, u_channel, u_radius, &s.channel);
     s.phi = kTwoPi * u_phi;
-    s.pdf_area = pdf_profile_area(p, s.r);
-    s.weight = s.pdf_area > 0.f ? eval_profile(p, s.r) / s.pdf_area : Spectrum(0.f);
+    // R and the density at one floor, as probe_hit_weight has them: their own floors differ, and a radius
+    // below both gave up to r_max / d times the weight (150x at u_radius = 0; review finding).
+    const float r = fmaxf(s.r, profile_radius_floor(p));
+    s.pdf_area = pdf_profile_area(p, r);
+    s.weight = s.pdf_area > 0.f ? eval_profile(p, r) / s.pdf_area : Spectrum(0.f);
     return s;
 }
 
