@@ -102,3 +102,18 @@ def test_add_subdirectory_configures_the_sdk_alone(tmp_path):
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     out = subprocess.run([str(build / "my_renderer")], capture_output=True, text=True).stdout
     assert abs(float(out) - 1 / (4 * 3.141592653589793)) < 1e-6
+
+
+def test_one_version_everywhere():
+    """config.h's RTSSS_VERSION_*, CMake's project version and the Python package's agree (review finding: the
+    headers said 0.1.0 while docs and deprecated.h spoke of the names of 0.2)."""
+    import re
+    import tomllib
+    config = (ROOT / "include" / "rtsss" / "config.h").read_text()
+    parts = [re.search(rf"#define RTSSS_VERSION_{k} (\d+)", config).group(1) for k in ("MAJOR", "MINOR", "PATCH")]
+    string = re.search(r'#define RTSSS_VERSION_STRING "([^"]+)"', config).group(1)
+    cmake = re.search(r"project\(rtsss VERSION ([0-9.]+)", (ROOT / "CMakeLists.txt").read_text()).group(1)
+    package = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert ".".join(parts) == string == cmake == package, (parts, string, cmake, package)
+    import rtsss
+    assert rtsss.__version__ == package

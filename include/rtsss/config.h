@@ -19,9 +19,9 @@
 #define RTSSS_FN RTSSS_HD inline
 
 #define RTSSS_VERSION_MAJOR 0
-#define RTSSS_VERSION_MINOR 1
+#define RTSSS_VERSION_MINOR 2
 #define RTSSS_VERSION_PATCH 0
-#define RTSSS_VERSION_STRING "0.1.0"
+#define RTSSS_VERSION_STRING "0.2.0"
 
 namespace rtsss {
 
