@@ -97,7 +97,6 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
         done, sums, meta = _load(path, ident, (int(cam["height"]), int(cam["width"])))
         seconds = float(meta.get("seconds", 0.0))
     stats = {}
-    stopped = False
     pixels = int(cam["width"]) * int(cam["height"])   # the core's progress counts pixel samples
     session = None
     if done < total:   # the scene prepared once for every chunk, with render's checks
@@ -118,14 +117,14 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
             _save(path, done, sums, ident, {"seconds": seconds})
         stats = _stats(out)
         # Stopped in the chunk, or asked to stop at its end (a one-pass chunk always ends complete):
+        # (A stop that came as the last pass finished leaves a complete render: stopped is done < total.)
         if out["stopped"] or (progress is not None and done < total and progress(done * pixels, total * pixels) is False):
-            stopped = True
             break
     if done == 0:
         return RenderResult(color=np.zeros((1, 1, 3), np.float32), spp=0, stopped=True)
     aovs = {k: (v / done).astype(np.float32) for k, v in sums.items()}
     return RenderResult(color=aovs["color"], aovs=aovs, spp=done, seconds=seconds, integrator=opts["integrator"],
-                        stopped=stopped or done < total, device=opts["device"], stats=stats, seed=opts["seed"],
+                        stopped=done < total, device=opts["device"], stats=stats, seed=opts["seed"],
                         options=opts)
 
 
