@@ -181,15 +181,21 @@ def test_two_sided_distance_sampler_matches_pdf(rng, L):
     assert_chi2(np.histogram(s.t, edges)[0], prob, N, f"two-sided distance sampling L={L}")
 
 
-def test_two_sided_distance_sampler_without_a_far_side_is_the_one_sided_one(rng):
+def test_segment_distance_sampler_without_a_far_side_is_the_one_sided_one(rng):
     """L = inf (no far side found: docs/library.md 5.c leaves thickness INFINITY). Found in review: the
-    mirrored half returned t = inf with a NaN pdf, and the other half a halved pdf."""
+    two-sided sampler's mirrored half returned t = inf with a NaN pdf there, and the other half a halved pdf;
+    sample_distance_segment picks the one-sided sampler for an infinite L and the two-sided one otherwise."""
     weights = np.array([0.2, 0.5, 0.3])
     u = rng.random((N, 3))
-    s = lib.sample_distance_two_sided(SIGMA_T, np.inf, weights, u[:, 0], u[:, 1], u[:, 2])
+    s = lib.sample_distance_segment(SIGMA_T, np.inf, weights, u[:, 0], u[:, 1], u[:, 2])
     one = lib.sample_distance(SIGMA_T, np.inf, weights, u[:, 0], u[:, 2])
     assert np.array_equal(s.t, one.t) and np.array_equal(s.pdf, one.pdf) and np.all(np.isfinite(s.pdf))
-    assert np.array_equal(lib.pdf_distance_two_sided(SIGMA_T, np.inf, weights, s.t), one.pdf)
+    assert np.array_equal(lib.pdf_distance_segment(SIGMA_T, np.inf, weights, s.t), one.pdf)
+    both = lib.sample_distance_segment(SIGMA_T, 2.0, weights, u[:, 0], u[:, 1], u[:, 2])
+    two = lib.sample_distance_two_sided(SIGMA_T, 2.0, weights, u[:, 0], u[:, 1], u[:, 2])
+    assert np.array_equal(both.t, two.t) and np.array_equal(both.pdf, two.pdf)
+    with pytest.raises(ValueError, match="L = inf is out of range"):   # the two-sided one wants a finite L
+        lib.sample_distance_two_sided(SIGMA_T, np.inf, weights, 0.5, 0.5, 0.5)
 
 
 @pytest.mark.parametrize("T", [0.2, 1.5, 5.0])

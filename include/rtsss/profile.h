@@ -63,9 +63,12 @@ RTSSS_FN float pdf_burley(float r, float d) {
 }
 RTSSS_FN float burley_cdf(float r, float d) {
     if (r <= 0.f) return 0.f;
-    // 1 - e^-x / 4 - 3 e^(-x/3) / 4 through expm1: the plain form cancels for small r / d (19 % off at 1e-7),
-    // where sample_burley (expm1f) and pdf_burley_truncated must agree.
-    return -0.25f * expm1f(-r / d) - 0.75f * expm1f(-r / (3.f * d));
+    // 1 - e^-x / 4 - 3 e^(-x/3) / 4, x = r / d, cancels for small x (19 % off at 1e-7), where sample_burley
+    // (expm1f) and pdf_burley_truncated must agree: there its series x/2 - x^2/6 + 5 x^3/108 (error ~x^4/50).
+    // (Not expm1f throughout: it has no fast-math intrinsic, and the kernels call this at every probe.)
+    const float x = r / d;
+    if (x < 1e-2f) return x * (0.5f - x * (1.f / 6.f - x * (5.f / 108.f)));
+    return 1.f - 0.25f * expf(-x) - 0.75f * expf(-x * (1.f / 3.f));
 }
 // Exact sample of p(r): the component is chosen with the first 1/4 of u, and
 // u is rescaled and reused for that exponential.

@@ -57,20 +57,32 @@ RTSSS_FN DistanceSample sample_distance(Spectrum sigma_t, float L, Spectrum chan
 // parts, where the integrand is nearly flat in t and one-sided sampling
 // wastes most samples near the entry). The pdf is the mixture of the two
 // (one-sample MIS), each itself the channel mixture of pdf_distance.
+// L must be finite here (an infinite one gives t = inf and a NaN pdf): where the far side may be missing,
+// sample_distance_segment below picks the sampler.
 RTSSS_FN float pdf_distance_two_sided(Spectrum sigma_t, float L, Spectrum channel_weights, float t) {
-    if (!is_finite(L)) return pdf_distance(sigma_t, L, channel_weights, t);   // no far side (above)
     return 0.5f * (pdf_distance(sigma_t, L, channel_weights, t) + pdf_distance(sigma_t, L, channel_weights, L - t));
 }
 
-// Without a far side (L not finite: no second boundary found, as a walk-through's `thickness = INFINITY`
-// leaves it) there is no second end to mirror from: the one-sided sample and its pdf, never t = inf.
 RTSSS_FN DistanceSample sample_distance_two_sided(Spectrum sigma_t, float L, Spectrum channel_weights,
                                                   float u_channel, float u_side, float u) {
     DistanceSample s = sample_distance(sigma_t, L, channel_weights, u_channel, u);
-    if (!is_finite(L)) return s;
     if (u_side >= 0.5f) s.t = fmaxf(L - s.t, 0.f);
     s.pdf = pdf_distance_two_sided(sigma_t, L, channel_weights, s.t);
     return s;
+}
+
+// A distance along a refraction ray whose far side may be missing: two-sided on the segment [0, L] when L is
+// finite, one-sided along the ray when it is not (no second boundary found, as docs/library.md 5.c leaves
+// thickness INFINITY), so never t = inf. (The two-sided functions themselves stay free of the test, which the
+// renderer's kernels, always knowing L, never need.)
+RTSSS_FN DistanceSample sample_distance_segment(Spectrum sigma_t, float L, Spectrum channel_weights,
+                                                float u_channel, float u_side, float u) {
+    return is_finite(L) ? sample_distance_two_sided(sigma_t, L, channel_weights, u_channel, u_side, u)
+                        : sample_distance(sigma_t, L, channel_weights, u_channel, u);
+}
+RTSSS_FN float pdf_distance_segment(Spectrum sigma_t, float L, Spectrum channel_weights, float t) {
+    return is_finite(L) ? pdf_distance_two_sided(sigma_t, L, channel_weights, t)
+                        : pdf_distance(sigma_t, L, channel_weights, t);
 }
 
 // Path weight of one single-scattering sample, before the light at p_e:

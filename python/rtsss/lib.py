@@ -277,13 +277,17 @@ _def("sample_distance", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("
      "Truncated-exponential distance along the ray, channel picked by weight, mixture pdf.", ints=("channel",))
 _def("pdf_distance", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("channel_weights", nonnegative),
                       _s("t")], [("pdf", 1)], "Mixture density of sample_distance.")
-_def("sample_distance_two_sided", [_v("sigma_t", positive), _s("L", positive_or_inf),
-                                   _v("channel_weights", nonnegative), _u("u_channel"), _u("u_side"), _u("u")],
-     [("t", 1), ("pdf", 1), ("channel", 1)],
-     "Half from the start, half from the end of [0, L] (t = L - x); mixture pdf. L = inf: one-sided.",
-     ints=("channel",))
-_def("pdf_distance_two_sided", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("channel_weights", nonnegative),
+_def("sample_distance_two_sided", [_v("sigma_t", positive), _s("L", positive), _v("channel_weights", nonnegative),
+                                   _u("u_channel"), _u("u_side"), _u("u")], [("t", 1), ("pdf", 1), ("channel", 1)],
+     "Half from the start, half from the end of [0, L] (t = L - x); mixture pdf.", ints=("channel",))
+_def("pdf_distance_two_sided", [_v("sigma_t", positive), _s("L", positive), _v("channel_weights", nonnegative),
                                 _s("t")], [("pdf", 1)], "Mixture density of sample_distance_two_sided.")
+_def("sample_distance_segment", [_v("sigma_t", positive), _s("L", positive_or_inf),
+                                 _v("channel_weights", nonnegative), _u("u_channel"), _u("u_side"), _u("u")],
+     [("t", 1), ("pdf", 1), ("channel", 1)],
+     "Two-sided on [0, L] for a finite L, one-sided along the ray for L = inf (no far side).", ints=("channel",))
+_def("pdf_distance_segment", [_v("sigma_t", positive), _s("L", positive_or_inf), _v("channel_weights", nonnegative),
+                              _s("t")], [("pdf", 1)], "Density of sample_distance_segment.")
 _def("single_scattering_weight", [_v("sigma_s", nonnegative), _v("sigma_t", nonnegative), _s("t", nonnegative),
                                   _s("h", nonnegative), _s("pdf_t", nonnegative),
                                   Arg("phase_over_pdf", 1, nonnegative, default=1.0)], [("w", 3)],
