@@ -98,19 +98,18 @@ def _warn_blind_delta_lights(core, opts):
 
 
 def _warn_idle_adaptive(opts):
-    """Adaptive sampling that cannot stop a pixel before spp (src/render/adaptive.h's schedule: the first check
-    after adaptive_min_spp passes, 0 meaning spp / 8 but at least 16, rounded up to even; a pixel stops at the
-    second check at the earliest), and adaptive_min_spp without a threshold: each named, not silently ignored."""
+    """Adaptive sampling that cannot stop a pixel before spp (the core's schedule, src/render/adaptive.h: the
+    first check after adaptive_min_spp passes, 0 meaning spp / 8 but at least 16, rounded up to even; a pixel
+    stops at the second check at the earliest), and adaptive_min_spp without a threshold: each named, not
+    silently ignored."""
+    from . import _core
     threshold, given, spp = opts["adaptive_threshold"], int(opts["adaptive_min_spp"]), int(opts["spp"])
     if threshold <= 0:
         if given > 0:
             warnings.warn(f"adaptive_min_spp = {given} has no effect: adaptive sampling is off "
                           f"(adaptive_threshold 0)", RuntimeWarning, stacklevel=3)
         return
-    first = given if given > 0 else max(spp // 8, 16)
-    first += first & 1
-    second = first + (first + 3) // 4
-    second += second & 1
+    first, second = _core.adaptive_checks(float(threshold), given, spp)
     if second >= spp:
         auto = "" if given else " (adaptive_min_spp 0: spp / 8, at least 16)"
         warnings.warn(f"adaptive_threshold = {threshold:g} has no effect at spp {spp}: every pixel gets all {spp} "

@@ -474,6 +474,14 @@ void bind_render(nb::module_& m) {
     m.def("limits", &limits_py, "Resolution, pixel, spp and thread limits shared by every front end.");
     m.def("material_defaults", &material_defaults_py, "The default of every material field, by material type.");
     m.def("cuda_available", &cuda_available_py, "(available, reason) of the CUDA backend in this build.");
+    m.def("adaptive_checks",
+          [](float threshold, int min_spp, int spp) {
+              const AdaptiveSchedule s = adaptive_schedule(threshold, min_spp, spp);
+              return nb::make_tuple(s.min_spp, s.next_check(s.min_spp));
+          },
+          nb::arg("threshold"), nb::arg("min_spp"), nb::arg("spp"),
+          "(first, second) check of adaptive sampling's schedule (src/render/adaptive.h): a pixel stops at the "
+          "second at the earliest.");
     m.def("trace_rays", &trace_rays_py, nb::arg("core"), nb::arg("options"), nb::arg("origins"),
           nb::arg("directions"), nb::arg("tmax"), nb::arg("any_hit"), nb::arg("repeats"), nb::arg("device"),
           "Traces rays with the GPU BVH (device 'cuda') or Embree ('cpu'): (t, tri, best kernel ms).");
