@@ -30,15 +30,17 @@ RTSSS_FN float eval_hg(float cos_theta, float g) {
 // In float it is accurate for g >= 0, but for g < 0 its numerator cancels as
 // u -> 1 (cos error 5e-5 at g = -0.9, 0.4 at g = -0.999). HG is symmetric,
 // p(cos; -g) = p(-cos; g), so g < 0 uses cos(u; g) = -cos(1 - u; -g): 1 - u is
-// exact there, and the error stays ~1e-7 for every g (tests/test_sampling.py).
-RTSSS_FN float sample_hg_cos_theta_nonnegative_g(float u, float g) {
+// exact there, and the error stays below 3.5e-7 for every g (tests/test_phase.py).
+namespace detail {
+RTSSS_FN float hg_cos_theta_forward(float u, float g) {  // the form above, for g >= 0
     const float d = 1.f - g + 2.f * g * u;
     const float num = 2.f * u * (1.f + g * g) * (1.f - g + g * u) - (1.f - g) * (1.f - g);
     return clampf(num / (d * d), -1.f, 1.f);
 }
+}  // namespace detail
 
 RTSSS_FN float sample_hg_cos_theta(float u, float g) {
-    return g < 0.f ? -sample_hg_cos_theta_nonnegative_g(1.f - u, -g) : sample_hg_cos_theta_nonnegative_g(u, g);
+    return g < 0.f ? -detail::hg_cos_theta_forward(1.f - u, -g) : detail::hg_cos_theta_forward(u, g);
 }
 
 // Samples a scattered propagation direction around `dir_in`; `pdf` (optional)

@@ -227,8 +227,9 @@ RTSSS_FN float single_scattering_at_incidence(float mu_i, float g, float eta = 1
 // Exactly 4/3 for isotropic scattering. single_scattering_profile models a
 // normal pencil beam; rtsss's single-scattering estimator, like its boundary
 // model, couples light diffusely, so the part of the diffusion profile it
-// replaces is this much larger. Costs 16^3 phase evaluations: compute it once
-// per material, not per shading point.
+// replaces is this much larger. Costs 17 single_scattering_at_incidence calls
+// (a few thousand phase evaluations): compute it once per material, not per
+// shading point.
 RTSSS_FN float single_scattering_diffuse_scale(float g) {
     auto weighted = [&](float mu) { return 2.f * mu * single_scattering_at_incidence(mu, g); };
     return integrate_gauss_legendre16(weighted, 0.f, 1.f) / single_scattering_at_incidence(1.f, g);

@@ -31,9 +31,13 @@ def open_scene(path, material=None):
         raise CliError(f"{path}: no such scene file")
     from .scene import Scene
 
+    kind = Path(path).suffix.lower()
+    if material is not None and kind not in (".obj", ".ply", ".gltf", ".glb"):
+        raise CliError("--material applies to a bare mesh (.obj, .ply) or a glTF (replacing its materials); a JSON "
+                       "scene names its own materials")
     if material is not None:
         material = checked_material(material)
-    if Path(path).suffix.lower() in (".obj", ".ply"):
+    if kind in (".obj", ".ply"):
         from .scene.schema import DEFAULT_ENVIRONMENT, DEFAULT_SUN
         file = Path(path).resolve()
         scene = Scene.from_dict({"materials": {"material": material or MESH_MATERIAL},
@@ -43,9 +47,6 @@ def open_scene(path, material=None):
         scene.source = str(path)
         scene.input_files.insert(0, file)
         return scene
-    if material is not None and Path(path).suffix.lower() not in (".gltf", ".glb"):
-        raise CliError("--material applies to a bare mesh (.obj, .ply) or a glTF (replacing its materials); a JSON "
-                       "scene names its own materials")
     return Scene.from_file(path, material)
 
 

@@ -42,7 +42,8 @@ def check_outputs(paths, inputs=()):
         if path.is_dir():
             raise CliError(f"{path}: is a directory; name the output file")
         if path.resolve() in inputs:
-            raise CliError(f"{path}: the output would overwrite an input (of the scene, or an image compared); choose another name")
+            raise CliError(f"{path}: the output would overwrite an input (of the scene, or an image compared); "
+                           f"choose another name")
         folder = path.parent
         try:
             folder.mkdir(parents=True, exist_ok=True)

@@ -234,8 +234,9 @@ def build_parser() -> argparse.ArgumentParser:
     farm.add_argument("scene", metavar="SCENE", help="scene file (JSON, glTF) or a bare mesh")
     farm.add_argument("--spp", type=_positive_int, metavar="N", help="samples per pixel (default: the scene's)")
     farm.add_argument("--batches", type=_positive_int, required=True, metavar="B", help="number of batches (tasks)")
-    farm.add_argument("--address", metavar="ADDR", help="Ray cluster: auto, HOST:PORT, or ray://HOST:PORT (Ray Client: pip install "
-                                                          "'ray[client]') (default: a local instance of its own)")
+    farm.add_argument("--address", metavar="ADDR",
+                      help="Ray cluster: auto, HOST:PORT, or ray://HOST:PORT (Ray Client: pip install 'ray[client]') "
+                           "(default: a local instance of its own)")
     farm.add_argument("--workers", type=_positive_int, metavar="W", help="CPUs of the local Ray instance")
     farm.add_argument("--threads-per-task", type=_positive_int, default=1, metavar="T", help="CPU threads per task")
     farm.add_argument("--device", choices=("cpu", "cuda"), default="cpu", help="cuda: one GPU per task")

@@ -174,6 +174,9 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
     # Per job: the sums of its batches 0 .. merged - 1, and the batches that came before their turn (the driver
     # holds one image of sums per job, not every batch: 64 batches at 4K are ~57 GB of layers).
     sums, merged, waiting = [LayerSums() for _ in jobs], [0] * len(jobs), [{} for _ in jobs]
+
+    def fold(j, k):   # batch k of job j into the job's sums
+        sums[j].add(f"batch {k}", waiting[j].pop(k), results[(j, k)][0])
     pixels = int(core["camera"]["width"]) * int(core["camera"]["height"])
     while pending:
         ready, pending = ray.wait(pending, num_returns=1, timeout=None if stop is None else 0.2)
@@ -194,14 +197,14 @@ def farm_jobs(scene, spp: int, batches: int, jobs: list, *, address=None, worker
         results[(j, k)] = (passes, seconds, dev)
         waiting[j][k] = layers   # added to the sums in batch order, as soon as the batches before it are
         while merged[j] in waiting[j]:
-            sums[j].add(f"batch {merged[j]}", waiting[j].pop(merged[j]), results[(j, merged[j])][0])
+            fold(j, merged[j])
             merged[j] += 1
         if progress is not None:
             done_passes = sum(r[0] for r in results.values())
             progress(len(results), total, done_passes * pixels / max(time.perf_counter() - t0, 1e-9))
     for j in range(len(jobs)):   # stopped: the batches that came after a gap, still in batch order
         for k in sorted(waiting[j]):
-            sums[j].add(f"batch {k}", waiting[j].pop(k), results[(j, k)][0])
+            fold(j, k)
     return [(sums[j].mean(), _job_header(core, job, job_opts[j], spp, batches,
                                          {k: results[(j, k)] for k in range(batches) if (j, k) in results},
                                          time.perf_counter() - t0))
@@ -226,8 +229,9 @@ def _job_header(core, job: dict, opts: dict, spp: int, batches: int, finished: d
     from .batches import fingerprint, options_fingerprint
     camera_core = {**core, "camera": job["camera"]} if "camera" in job else core
     done, missing = list(finished.values()), [f"{k}/{batches}" for k in range(batches) if k not in finished]
-    return {"rtsss:stopped": int(bool(missing)), "rtsss:batches_missing": json.dumps(missing), "software": f"rtsss {_version()}", "rtsss:spp": sum(r[0] for r in done), "rtsss:total_spp": spp,
-            "rtsss:batches": batches, "rtsss:scene_hash": fingerprint(camera_core),
+    return {"software": f"rtsss {_version()}", "rtsss:spp": sum(r[0] for r in done), "rtsss:total_spp": spp,
+            "rtsss:batches": batches, "rtsss:batches_missing": json.dumps(missing),
+            "rtsss:stopped": int(bool(missing)), "rtsss:scene_hash": fingerprint(camera_core),
             "rtsss:options_hash": options_fingerprint(opts, spp, batches), "rtsss:seed": str(opts["seed"]),
             "rtsss:integrator": opts["integrator"],
             "rtsss:options": json.dumps({k: v for k, v in opts.items() if k not in RUN_ONLY}, sort_keys=True,

@@ -170,7 +170,8 @@ _def("sample_ggx_dielectric", _ax + [_eta, _v("wo"), _u("u1"), _u("u2"), _u("u_l
 _g = Arg("g", 1, anisotropy)
 _def("eval_hg", [_s("cos_theta", cosine), _g], [("p", 1)],
      "Henyey-Greenstein phase function; theta between propagation directions, g > 0 forward.")
-_def("sample_hg_cos_theta", [_u("u"), _g], [("cos_theta", 1)], "Inverse-CDF sample of cos theta (accurate to ~3e-7 for every g).")
+_def("sample_hg_cos_theta", [_u("u"), _g], [("cos_theta", 1)],
+     "Inverse-CDF sample of cos theta (accurate to ~3e-7 for every g).")
 _def("sample_hg", [_v("dir_in"), _g, _u("u1"), _u("u2")], [("dir_out", 3), ("pdf", 1)],
      "Samples a scattered propagation direction around dir_in; pdf = eval_hg.")
 _def("pdf_hg", [_v("dir_in"), _v("dir_out"), _g], [("pdf", 1)], "eval_hg(dot(dir_in, dir_out), g).")

@@ -330,7 +330,10 @@ void flatten_nodes(const std::vector<BuildNode>& bn, std::vector<BvhNode>& nodes
 void sah_costs_of(const std::vector<BuildNode>& bn, double& nodes, double& tris) {
     const double root_area = double(bn[0].box.area());
     nodes = tris = 0.0;
-    for (const BuildNode& b : bn) (b.left >= 0 ? nodes : tris) += double(b.box.area()) * (b.left >= 0 ? 1.0 : double(b.count));
+    for (const BuildNode& b : bn) {
+        if (b.left >= 0) nodes += double(b.box.area());
+        else tris += double(b.box.area()) * double(b.count);
+    }
     if (root_area > 0.0) { nodes /= root_area; tris /= root_area; }
 }
 

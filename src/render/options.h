@@ -131,8 +131,9 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
       "who builds the GPU BVH: `sah` (our binned SAH builder) or `embree` (Embree's `rtcBuildBVH`, high quality "  \
       "with spatial splits); the same node layout either way")                                                     \
     E(bvh_layout, BvhLayout, bvh2, kBvhLayoutNames, "all (cuda, `tracer=\"bvh\"`)",                               \
-      "the GPU BVH's nodes: `bvh2` (two children, 64 bytes) or `cwbvh` (eight children with 8-bit quantized "       \
-      "boxes, 80 bytes; Ylitie et al. 2017); the same hits, so the same image, either way (save exact ties)")                        \
+      "the GPU BVH's nodes: `bvh2` (two children, 64 bytes) or `cwbvh` (eight children with 8-bit quantized "      \
+      "boxes, 80 bytes; Ylitie et al. 2017); the same hits, so the same image, either way (save exact "            \
+      "ties)")                                                                                                     \
     B(count_queries, false, "all (cuda)",                                                                          \
       "after the timed passes, one untimed pass that counts the traversal queries (closest-hit, shadow, probe) "   \
       "into the render's stats")                                                                                   \
