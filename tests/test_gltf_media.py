@@ -180,7 +180,7 @@ def test_multiscatter_color_texture_is_the_transmission_texture(tmp_path):
 
 @pytest.mark.parametrize("edit,field", [
     ({"KHR_materials_volume": [1, 2]}, "extensions.KHR_materials_volume = [1, 2]: expected an object"),
-    ({"KHR_materials_ior": {"ior": 10}}, "ior = 10 is out of range"),
+    ({"KHR_materials_ior": {"ior": 0.5}}, "ior = 0.5 is out of range"),
     ({"KHR_materials_volume": {"thicknessFactor": 1, "attenuationColor": [[0.5, 0.5, 0.5]],
                                "attenuationDistance": 0.01}}, "attenuationColor"),
     ({"KHR_materials_volume_scatter": {"multiscatterColorTexture": {"index": 99}}}, "texture 99"),

@@ -235,3 +235,20 @@ def test_export_without_extras_warns_that_conductors_read_back_as_diffuse(tmp_pa
         warnings.simplefilter("error")
         export_gltf(s, tmp_path / "y.glb")
     assert load(tmp_path / "y.glb")[0].materials["metal"]["type"] == "conductor"
+
+
+def test_an_ior_above_rtsss_range_renders_as_3_with_a_warning(tmp_path):
+    """Found in review: glTF allows any ior >= 1 (KHR_materials_ior's schema has no maximum), but a valid file
+    with ior 3.5 was refused. It now renders as 3 and says so; a required extension still refuses it, and an
+    ior below 1 (invalid glTF) is an error naming the field."""
+    s, warned = load(trimesh_glb(tmp_path, {**SKIN, "KHR_materials_ior": {"ior": 3.5}}))
+    assert s.materials["m"]["ior"] == 3.0
+    assert any("KHR_materials_ior.ior 3.5 is rendered as 3" in w for w in warned), warned
+    with pytest.raises(SceneError, match="KHR_materials_ior"):
+        Scene.from_file(trimesh_glb(tmp_path, {**SKIN, "KHR_materials_ior": {"ior": 3.5}}, name="r.glb",
+                                    required=["KHR_materials_ior"]))
+    spec = {k: v for k, v in SKIN.items() if k != "KHR_materials_ior"}
+    spec["KHR_materials_specular"] = {"specularFactor": 40.0}   # F0 = 40 * 0.04 = 1.6, above ior 3's 0.25
+    s, warned = load(trimesh_glb(tmp_path, spec, name="s.glb"))
+    assert s.materials["m"]["ior"] == pytest.approx(3.0)
+    assert any("specular reflectance 1.6 at normal incidence is rendered as 0.25" in w for w in warned), warned

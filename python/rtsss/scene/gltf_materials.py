@@ -62,11 +62,16 @@ def _number(value, default, where):
     return float(value)
 
 
-def _ior(ext: dict, where: str) -> float:
-    """KHR_materials_ior's ior (glTF's default 1.5), with KHR_materials_specular folded in when ior is not given."""
+def _ior(ext: dict, where: str, notes: list) -> float:
+    """KHR_materials_ior's ior (glTF's default 1.5), with KHR_materials_specular folded in when ior is not given.
+    glTF allows any ior >= 1; rtsss's interface takes [1, 3] (docs/scene.md), so a larger one renders as 3, with
+    a note (refused where the extension is required)."""
     n = _number(ext.get(IOR, {}).get("ior"), 1.5, f"{where}.extensions.{IOR}.ior")
-    if not 1.0 <= n <= 3.0:
-        raise ValueError(f"{where}.extensions.{IOR}.ior = {n:g} is out of range: rtsss takes an ior in [1, 3]")
+    if n < 1.0:
+        raise ValueError(f"{where}.extensions.{IOR}.ior = {n:g} is out of range: glTF's ior is >= 1")
+    if n > 3.0:
+        notes.append((IOR, f"{IOR}.ior {n:g} is rendered as 3 (rtsss takes an ior in [1, 3])"))
+        n = 3.0
     spec = ext.get(SPECULAR)
     if spec is None or IOR in ext:
         return n
@@ -74,7 +79,11 @@ def _ior(ext: dict, where: str) -> float:
     if factor < 0:
         raise ValueError(f"{where}.extensions.{SPECULAR}.specularFactor = {factor:g}: expected >= 0")
     colour = _vec3(spec.get("specularColorFactor"), (1, 1, 1), f"{where}.extensions.{SPECULAR}.specularColorFactor")
-    f0 = min(((n - 1) / (n + 1)) ** 2 * factor * float(colour.max()), 0.25)   # ior <= 3, rtsss's bound
+    f0 = ((n - 1) / (n + 1)) ** 2 * factor * float(colour.max())
+    if f0 > 0.25:   # the F0 of ior 3, rtsss's bound
+        notes.append((SPECULAR, f"{SPECULAR}: the specular reflectance {f0:g} at normal incidence is rendered as "
+                                f"0.25 (ior 3, rtsss's largest)"))
+        f0 = 0.25
     r = math.sqrt(max(f0, 0.0))
     return max(1.0, (1 + r) / (1 - r))
 
@@ -197,7 +206,7 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
          "anisotropy": _number(scatter.get("scatterAnisotropy"), 0.0, f"{where}.extensions.{SCATTER}.scatterAnisotropy"),
          "roughness": min(max(_number(pbr.get("roughnessFactor"), 1.0, f"{where}.pbrMetallicRoughness.roughnessFactor"),
                               0.0), 1.0),
-         "ior": _ior(ext, where)}
+         "ior": _ior(ext, where, notes)}
     return m, notes
 
 
