@@ -137,3 +137,18 @@ def test_merge_names_what_differs_warns_of_short_batches_and_checks_versions(tmp
         merge([a, write("short.exr", 1, stopped=True)])
     out = tmp_path / "new" / "folder" / "m.exr"   # made before the batches are read, as render makes its own
     assert cli.main(["merge", str(a), str(write("b.exr", 1)), "-o", str(out)]) == 0 and out.is_file()
+
+
+def test_a_merge_of_batches_from_different_devices_names_them_all(tmp_path):
+    """Found in review: the merged header kept the first batch's rtsss:device, so a merge of CPU and GPU
+    batches claimed to be all CPU. It now names every device (rtsss:devices) and no single one."""
+    scene = load_scene(small(tmp_path))
+    files = []
+    for k, device in enumerate(("cuda (NVIDIA H100)", "cpu", "cpu")):
+        first, count = batch_range(k, 3, 6)
+        res = render(scene, spp=count, seed=2, first_pass=first)
+        meta = {**batch_metadata(res, k, 3, 6, scene.to_core()), "rtsss:device": device}
+        imageio.write_exr(tmp_path / f"d{k}.exr", res.aovs, metadata=meta)
+        files.append(tmp_path / f"d{k}.exr")
+    _, header = merge(files)
+    assert header["rtsss:devices"] == "cpu,cuda (NVIDIA H100)" and "rtsss:device" not in header

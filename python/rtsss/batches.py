@@ -222,7 +222,8 @@ def _merged_header(batches, n: int, missing) -> dict:
     first = batches[0][1]
     spp = sum(int(b[1].get("rtsss:spp", 0)) for b in batches)
     meta = {k: v for k, v in first.items() if k.startswith("rtsss:") or k == "software"}
-    for key in ("rtsss:batch", "rtsss:first_pass", "rtsss:seconds", "rtsss:denoiser", "rtsss:mean_spp"):
+    for key in ("rtsss:batch", "rtsss:first_pass", "rtsss:seconds", "rtsss:denoiser", "rtsss:mean_spp",
+                "rtsss:device"):
         meta.pop(key, None)
     try:
         options = {k: v for k, v in json.loads(first.get("rtsss:options", "{}")).items() if k not in RUN_ONLY}
@@ -232,6 +233,7 @@ def _merged_header(batches, n: int, missing) -> dict:
     meta.update({"rtsss:spp": spp, "rtsss:merged": json.dumps([f"{b[2]}/{n}" for b in batches]),
                  "rtsss:batches_missing": json.dumps([f"{k}/{n}" for k in missing]),
                  "rtsss:seconds_total": float(sum(float(b[1].get("rtsss:seconds", 0.0)) for b in batches)),
+                 "rtsss:devices": ",".join(sorted({str(b[1].get("rtsss:device", "unknown")) for b in batches})),
                  "rtsss:stopped": int(any(int(b[1].get("rtsss:stopped", 0)) for b in batches) or bool(missing))})
     if not math.isfinite(meta["rtsss:seconds_total"]):
         meta["rtsss:seconds_total"] = 0.0
