@@ -1,5 +1,6 @@
 """The cost of --checkpoint per chunk (issue 14; docs/farm.md): one plain render of 16 passes of the
-default scene against render_checkpointed with 16 one-pass chunks, twice each.
+default scene against render_checkpointed with 16 one-pass chunks, written after every chunk
+(--checkpoint-interval 0) and on the default schedule (writing at most 5 % of the time), twice each.
 
     python bench/checkpoint_cost.py [--size 256]
 """
@@ -25,14 +26,15 @@ def main():
         t = time.perf_counter()
         rtsss.render(s, spp=16, seed=1)
         plain = time.perf_counter() - t
-        folder = tempfile.mkdtemp()
-        t = time.perf_counter()
-        render_checkpointed(s, folder, False, every=1, spp=16, seed=1)
-        chunked = time.perf_counter() - t
-        shutil.rmtree(folder)
-        print(f"plain {plain:.2f} s, checkpointed every pass {chunked:.2f} s: "
-              f"{(chunked - plain) / 16 * 1e3:.0f} ms per chunk")
-
+        line = f"plain {plain:.2f} s"
+        for interval, name in ((0.0, "written every chunk"), (None, "default schedule")):
+            folder = tempfile.mkdtemp()
+            t = time.perf_counter()
+            render_checkpointed(s, folder, False, every=1, spp=16, seed=1, interval=interval)
+            chunked = time.perf_counter() - t
+            shutil.rmtree(folder)
+            line += f"; {name} {chunked:.2f} s ({(chunked - plain) / 16 * 1e3:.0f} ms per chunk)"
+        print(line)
 
 if __name__ == "__main__":
     main()

@@ -37,7 +37,8 @@ def test_sigkill_at_random_moments_then_resume_is_bit_identical(tmp_path, rng):
     killed_with_checkpoint = 0
     for trial in range(20):
         ck, out = tmp_path / f"ck{trial}", tmp_path / f"out{trial}.exr"
-        p = subprocess.Popen(command(f, out, ck), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        every_chunk = ["--checkpoint-interval", "0"] if trial % 2 else []   # both write schedules
+        p = subprocess.Popen(command(f, out, ck, *every_chunk), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         time.sleep(float(rng.uniform(0.1, 1.1)) * run_time)
         p.send_signal(signal.SIGKILL)
         p.wait()
@@ -145,3 +146,36 @@ def test_a_checkpoint_named_as_an_output_or_refused_leaves_nothing(tmp_path, cap
     assert cli.main(["render", str(f), "--spp", "4", "-o", str(out), "--checkpoint", str(ck), "--adaptive",
                      "0.1"]) == 2
     assert "adaptive sampling is not checkpointed" in capsys.readouterr().err and not ck.exists()
+
+
+def test_checkpoint_writes_cost_a_bounded_share_of_the_render(tmp_path, monkeypatch):
+    """Found in review: a checkpoint was written after every pass whatever it cost (1.7 GB at 4K, 37-48 ms at
+    256² against a 56 ms pass). By default the writes after the first now take at most 1/OVERHEAD_RATIO of
+    the render's time; --checkpoint-interval 0 writes after every chunk; a stop writes what is done."""
+    from rtsss import checkpoint, load_scene
+    scene = load_scene(scene_file(tmp_path, 16))
+    real, writes = checkpoint._save, []
+
+    def slow_save(path, done, *rest):   # a write as slow as a large image's
+        t0 = time.perf_counter()
+        time.sleep(0.02)
+        real(path, done, *rest)
+        writes.append((done, time.perf_counter() - t0))
+
+    monkeypatch.setattr(checkpoint, "_save", slow_save)
+    t0 = time.perf_counter()
+    res = checkpoint.render_checkpointed(scene, tmp_path / "a", False, spp=40, seed=1)
+    wall = time.perf_counter() - t0
+    assert res.spp == 40 and writes[0][0] == 1
+    assert sum(t for _, t in writes[1:]) <= wall / checkpoint.OVERHEAD_RATIO, (writes, wall)
+    writes.clear()
+    checkpoint.render_checkpointed(scene, tmp_path / "b", False, spp=12, seed=1, interval=0)
+    assert [d for d, _ in writes] == list(range(1, 12))   # every chunk but the last (the outputs hold it)
+    writes.clear()
+    stop = lambda done, total: done < 5 * 16 * 16   # noqa: E731 - stop once 5 passes' pixel samples are done
+    res = checkpoint.render_checkpointed(scene, tmp_path / "c", False, spp=40, seed=1, progress=stop)
+    assert res.stopped and writes[-1][0] == res.spp >= 1   # the stop wrote the passes done
+    with np.load(tmp_path / "c" / "checkpoint.npz") as z:
+        assert json.loads(bytes(z["meta"]).decode())["done"] == res.spp
+    with pytest.raises(ValueError, match="--checkpoint-interval -1"):
+        checkpoint.render_checkpointed(scene, tmp_path / "d", False, spp=2, interval=-1)

@@ -1,11 +1,15 @@
 """Checkpoint and resume of one render (docs/farm.md): ``rtsss render ... --checkpoint DIR [--resume]``.
 
 The render runs as consecutive chunks of ``every`` passes (default 1), each a call of the core with its
-``first_pass`` (rtsss.batches: each pass its own random stream). After each chunk, the float64 sums of every
+``first_pass`` (rtsss.batches: each pass its own random stream). After a chunk, the float64 sums of every
 layer over the passes done are written to ``DIR/checkpoint.npz``, atomically (a temporary file, fsynced,
-renamed over the old one), with the pass count and the fingerprints of the scene and options. A render killed
-at any moment (SIGKILL included) resumes with ``--resume`` from the last checkpoint: at most the chunk in
-progress is lost, and the result is bit-identical to an uninterrupted run of the same command. With one pass
+renamed over the old one), with the pass count and the fingerprints of the scene and options. A write is due
+after the first chunk, then once ``interval`` seconds have passed since the last one ended; by default
+(interval None) once the render has run OVERHEAD_RATIO times as long as the last write took, so that writing
+costs at most 1/OVERHEAD_RATIO of the render (a 4K checkpoint is 1.7 GB: written after every pass, it would
+cost more than the pass). A stop (Ctrl-C) writes what is done. A render killed at any moment (SIGKILL
+included) resumes with ``--resume`` from the last checkpoint: at most the passes since it are lost, and the
+result is bit-identical to an uninterrupted run of the same command. With one pass
 per chunk it is also bit-identical to a plain render (each chunk's mean is then its one sample, exact in
 float32, and the sums add them in pass order in float64, as the core does). The checkpoint is removed once
 the outputs are written. A checkpoint of another scene, other options or another spp is refused, and a
@@ -23,6 +27,7 @@ import numpy as np
 
 FILE = "checkpoint.npz"
 VERSION = 1
+OVERHEAD_RATIO = 20   # the default write schedule's render seconds per second of writing (at most 5 % overhead)
 
 
 def _state_id(core, options: dict, spp: int, every: int) -> dict:
@@ -64,16 +69,40 @@ def _save(path: Path, done: int, sums: dict, ident: dict, extra: dict):
             np.savez(f, meta=np.frombuffer(meta, dtype=np.uint8), **{f"sum_{k}": v for k, v in sums.items()})
 
 
+class _Schedule:
+    """When a checkpoint write is due (module docstring): after the first chunk, then after `interval` seconds
+    since the last write ended, or by default after OVERHEAD_RATIO times the last write's duration."""
+
+    def __init__(self, interval):
+        if interval is not None and (isinstance(interval, bool) or not isinstance(interval, (int, float)) or
+                                     not interval >= 0 or interval == float("inf")):
+            raise ValueError(f"--checkpoint-interval {interval!r}: expected a finite number of seconds >= 0")
+        self.interval, self.last_end, self.took, self.saved = interval, None, 0.0, -1
+
+    def due(self) -> bool:
+        if self.last_end is None:
+            return True
+        wait = self.interval if self.interval is not None else OVERHEAD_RATIO * self.took
+        return time.perf_counter() - self.last_end >= wait
+
+    def save(self, path, done, sums, ident, extra):
+        t0 = time.perf_counter()
+        _save(path, done, sums, ident, extra)
+        self.last_end = time.perf_counter()
+        self.took, self.saved = self.last_end - t0, done
+
+
 def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | None = None, progress=None,
-                        **kwargs):
-    """rtsss.render in chunks of `every` passes with a checkpoint after each (module docstring); returns the
-    RenderResult of all the passes done (stopped=True if the render was stopped before spp)."""
+                        interval: float | None = None, **kwargs):
+    """rtsss.render in chunks of `every` passes, checkpointed on the schedule of `interval` (module docstring);
+    returns the RenderResult of all the passes done (stopped=True if the render was stopped before spp)."""
     from . import _core
     from .rendering import (CoreScene, RenderResult, _stats, _stop_on_interrupt, _warn_blind_delta_lights,
                             add_passes, check_memory, render_options)
     if kwargs.get("denoise") or kwargs.get("time_limit"):
         raise ValueError("--checkpoint: --denoise and --time-limit are not checkpointed yet (denoise the output "
                          "afterwards, or render without --checkpoint)")
+    schedule = _Schedule(interval)
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"--checkpoint {folder}: is a file, not a folder")
@@ -114,12 +143,15 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
         if passes == n:   # whole chunks only, so that the chunks of a resumed render are those of an uninterrupted one
             add_passes(sums, out, passes)
             done += passes
-            _save(path, done, sums, ident, {"seconds": seconds})
+            if done < total and schedule.due():   # (a finished render writes its outputs instead)
+                schedule.save(path, done, sums, ident, {"seconds": seconds})
         stats = _stats(out)
         # Stopped in the chunk, or asked to stop at its end (a one-pass chunk always ends complete):
         # (A stop that came as the last pass finished leaves a complete render: stopped is done < total.)
         if out["stopped"] or (progress is not None and done < total and progress(done * pixels, total * pixels) is False):
             break
+    if 0 < done < total and schedule.saved != done:   # stopped: what is done is kept for --resume
+        schedule.save(path, done, sums, ident, {"seconds": seconds})
     if done == 0:
         return RenderResult(color=np.zeros((1, 1, 3), np.float32), spp=0, stopped=True)
     aovs = {k: (v / done).astype(np.float32) for k, v in sums.items()}

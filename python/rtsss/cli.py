@@ -87,6 +87,13 @@ def _positive_float(text):
     return value
 
 
+def _non_negative_float(text):
+    value = _finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text} is out of range: expected a number >= 0")
+    return value
+
+
 def _material_arg(text):
     """--material: a preset name (rtsss presets), or a material as a JSON object."""
     if not text.lstrip().startswith("{"):
@@ -175,10 +182,14 @@ def _add_render_parser(sub):
     render.add_argument("--batch", metavar="K/N",
                         help="render batch K (0 to N-1) of N of the --spp render into an EXR batch file, for "
                              "rtsss merge (docs/farm.md)")
-    render.add_argument("--checkpoint", metavar="DIR", help="write a checkpoint to DIR after every pass (or every "
-                        "--checkpoint-every passes); a killed render resumes with --resume (docs/farm.md)")
+    render.add_argument("--checkpoint", metavar="DIR", help="write checkpoints of the render to DIR (see "
+                        "--checkpoint-interval); a killed render resumes with --resume (docs/farm.md)")
     render.add_argument("--resume", action="store_true", help="continue the render checkpointed in --checkpoint DIR")
-    render.add_argument("--checkpoint-every", type=_positive_int, default=1, metavar="N", help="passes per checkpoint")
+    render.add_argument("--checkpoint-every", type=_positive_int, default=1, metavar="N", help="passes per chunk "
+                        "(a checkpoint is written at a chunk's end)")
+    render.add_argument("--checkpoint-interval", type=_non_negative_float, default=None, metavar="SECONDS",
+                        help="seconds between checkpoint writes (0: after every chunk; default: as often as keeps "
+                        "writing under 5%% of the render time)")
     render.add_argument("--denoise", action="store_true",
                         help="denoise with Intel Open Image Denoise (pyoidn) into the layer 'denoised' (the raw "
                              "colour is kept); the PNG, JPEG and HDR show the denoised image")
@@ -356,8 +367,8 @@ def _render_outputs(args) -> tuple:
     checked against each other and the outputs."""
     from .batches import parse_batch
     batch = parse_batch(args.batch) if args.batch else None
-    if (args.resume or args.checkpoint_every != 1) and not args.checkpoint:
-        raise CliError("--resume and --checkpoint-every go with --checkpoint DIR")
+    if (args.resume or args.checkpoint_every != 1 or args.checkpoint_interval is not None) and not args.checkpoint:
+        raise CliError("--resume, --checkpoint-every and --checkpoint-interval go with --checkpoint DIR")
     if args.checkpoint and batch:
         raise CliError("--checkpoint: a batch is checkpointed as a render of its own; give one of the two")
     exr_path, png_path = output_paths(args.output, scene_stem(args.scene) + (
@@ -399,7 +410,7 @@ def cmd_render(args) -> int:
             if args.checkpoint:   # rtsss.checkpoint: chunks of passes, a checkpoint after each
                 from .checkpoint import render_checkpointed as render
                 render = functools.partial(render, folder=args.checkpoint, resume=args.resume,
-                                           every=args.checkpoint_every)
+                                           every=args.checkpoint_every, interval=args.checkpoint_interval)
             result = render(scene, spp=spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
                             progress=progress, **({"denoise": True} if args.denoise else {}),
                             **({"time_limit": args.time_limit} if args.time_limit else {}),
