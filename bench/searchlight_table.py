@@ -73,8 +73,11 @@ def intro(photons, elapsed):
     w("A pencil beam (or, for the `diffuse` boundary, light entering with a cosine-distributed direction) "
       "enters a homogeneous semi-infinite slab; photons are traced with the HG phase function and analog "
       "absorption and tallied by exit radius per unit area (src/validation/searchlight.cpp). Lengths are in "
-      "mean free paths (sigma_t = 1). The single-scattering albedo of each row is the one rtsss maps the "
-      "artist's colour `c` to (Kulla-Conty, `single_scattering_albedo(c, g)`).\n")
+      "mean free paths (sigma_t = 1). The single-scattering albedo of each row is the one the Kulla-Conty "
+      "inversion `single_scattering_albedo(c, g)` maps the artist's colour `c` to: the map rtsss uses "
+      "without an interface. Behind a dielectric rtsss now maps the colour through the boundary-aware "
+      "table (`make_albedo_map(ior, g)`, docs/library.md), so the `dielectric` rows show what that "
+      "inversion alone would give, the gap the table closes (docs/validation.md, section 2).\n")
     w("Boundaries: `diffuse` = diffuse transmission at entry, every photon reaching the surface leaves "
       "(the boundary model of the rtsss transmission path); `index_matched` = normal incidence, no "
       "interface; `dielectric` = normal incidence through a smooth interface of ior 1.4 (Fresnel loss at "

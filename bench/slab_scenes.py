@@ -1,5 +1,5 @@
 """The exact-slab set-up, shared by tests/test_exact_slabs.py and
-bench/exact_slabs.py: a slab as a box far wider (2000 mfp) than light spreads
+bench/exact_slabs.py: a slab as a box far wider (4000 mfp) than light spreads
 in it, at millimetre scale (mfp 1 mm, the scale of skin), under an
 upper-hemisphere sky of radiance 1. By reciprocity a camera looking along the
 normal sees UR1 from above ("R") and UT1 from below ("T"): collimated normal
