@@ -252,3 +252,28 @@ def test_an_ior_above_rtsss_range_renders_as_3_with_a_warning(tmp_path):
     s, warned = load(trimesh_glb(tmp_path, spec, name="s.glb"))
     assert s.materials["m"]["ior"] == pytest.approx(3.0)
     assert any("specular reflectance 1.6 at normal incidence is rendered as 0.25" in w for w in warned), warned
+
+
+def test_render_never_overwrites_the_files_a_gltf_names(tmp_path, capsys):
+    """Found in review: a .gltf's images and buffers were not inputs of the scene, so `rtsss render
+    model.gltf -o tex.png` replaced the scene's own texture with the render."""
+    from rtsss import cli
+    f = scatter_texture_gltf(tmp_path, in_buffer_view=False)
+    gltf = json.loads(f.read_text())
+    (tmp_path / "tex.png").write_bytes(base64.b64decode(gltf["images"][0]["uri"].split(",", 1)[1]))
+    (tmp_path / "geo.bin").write_bytes(base64.b64decode(gltf["buffers"][0]["uri"].split(",", 1)[1]))
+    gltf["images"][0]["uri"], gltf["buffers"][0]["uri"] = "tex.png", "geo.bin"
+    f.write_text(json.dumps(gltf))
+    s, _ = load(f)
+    assert {p.name for p in s.input_files} >= {f.name, "tex.png", "geo.bin"}
+    before = (tmp_path / "tex.png").read_bytes()
+    for out in ("tex.png", "tex.exr"):   # -o tex.exr writes tex.png beside it
+        assert cli.main(["render", str(f), "--spp", "1", "--width", "8", "--height", "8", "-o",
+                         str(tmp_path / out)]) == 2
+        assert "would overwrite an input" in capsys.readouterr().err
+    assert (tmp_path / "tex.png").read_bytes() == before
+    scene = tmp_path / "s.json"   # a JSON scene's glTF mesh file: its buffers are inputs too
+    scene.write_text(json.dumps({"shapes": [{"type": "mesh", "file": f.name, "material": "m"}],
+                                 "lights": [{"type": "constant", "radiance": 1}],
+                                 "materials": {"m": {"type": "diffuse"}}}))
+    assert (tmp_path / "geo.bin").resolve() in Scene.from_file(scene).input_files

@@ -169,16 +169,19 @@ def _concatenate(parts: list) -> _Geometry:
     return _Geometry(np.concatenate(pos), np.concatenate(idx), join(nrm), join(uvs))
 
 
-def read_mesh_file(file: Path, path: str = "file") -> _Geometry:
+def read_mesh_file(file: Path, path: str = "file", inputs: list | None = None) -> _Geometry:
     """Reads an OBJ, PLY or glTF/GLB file with trimesh into one mesh
-    (glTF node transforms baked in; materials ignored)."""
+    (glTF node transforms baked in; materials ignored). `inputs`: a list the files a glTF's URIs name are
+    appended to (inputs no output may overwrite)."""
     file = Path(file)
     _require_file(file, path, MESH_EXTENSIONS, "mesh file")
     trimesh = _import_trimesh(path, file)
     try:
         if file.suffix.lower() in (".gltf", ".glb"):   # its URIs stay inside its folder (gltf.check_uris)
             from .gltf import check_uris, read_gltf_json
-            check_uris(read_gltf_json(file)[0], file)
+            named = check_uris(read_gltf_json(file)[0], file)
+            if inputs is not None:
+                inputs.extend(named)
         scene = trimesh.load(str(file), force="scene", process=False)
         parts = [(mesh, matrix) for _, mesh, matrix in _trimesh_parts(scene)]
     except Exception as e:  # noqa: BLE001 - any parser failure is a bad file

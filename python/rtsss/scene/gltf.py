@@ -259,12 +259,14 @@ def _gltf_lights(gltf: dict, world: dict) -> list[dict]:
     return lights
 
 
-def check_uris(gltf: dict, file: Path):
+def check_uris(gltf: dict, file: Path) -> list[Path]:
     """The rule of browser loaders for a downloaded file (docs/scene.md, glTF scenes): every buffer and
     image URI is a ``data:`` URI or a relative path that stays inside the file's own folder. Refused, as a
     ValueError naming the URI: a scheme (``file://``, ``http(s)://``, any other), an absolute path, and a
-    relative path that leaves the folder by ``..`` or through a symlink."""
+    relative path that leaves the folder by ``..`` or through a symlink. Returns the files the URIs name
+    (the scene's inputs, which no output may overwrite)."""
     folder = Path(file).resolve().parent
+    named = []
     for kind in ("buffers", "images"):
         items = gltf.get(kind, [])
         for i, item in enumerate(items if isinstance(items, list) else []):
@@ -291,6 +293,8 @@ def check_uris(gltf: dict, file: Path):
             if target != folder and folder not in target.parents:
                 raise ValueError(f"{where} = {shown!r} leaves the file's folder ({folder}): refused (by '..' or a "
                                  f"symlink)")
+            named.append(target)
+    return named
 
 
 # The extensions whose meaning the conversion honours (docs/scene.md, glTF scenes); the material ones where a
@@ -336,12 +340,15 @@ def _report_material_notes(gltf: dict, file: Path, name: str, notes: list):
                   f"not honoured", RuntimeWarning, stacklevel=4)
 
 
-def gltf_scene_dict(file: Path, material: dict | None = None) -> dict:
+def gltf_scene_dict(file: Path, material: dict | None = None, inputs: list | None = None) -> dict:
     """Converts a glTF/GLB file to an rtsss scene dict (world-space inline
     meshes, materials, camera and lights), to be read by Scene.from_dict.
-    `material`: every material of the file replaced by this one (the file's own are then not read at all)."""
+    `material`: every material of the file replaced by this one (the file's own are then not read at all).
+    `inputs`: a list the files that the file's URIs name (buffers, images) are appended to."""
     gltf, binary = read_gltf_json(file)
-    check_uris(gltf, file)
+    named = check_uris(gltf, file)
+    if inputs is not None:
+        inputs.extend(named)
     check_extensions(gltf, file)
     gl_materials = gltf.get("materials", [])
     for i, gm in enumerate(gl_materials):

@@ -131,7 +131,8 @@ class Scene:
         try:
             with warnings.catch_warnings(record=True) as caught:   # kept in scene.warnings too
                 warnings.simplefilter("always")
-                d = gltf_scene_dict(file, material)
+                named = []   # the buffers and images its URIs name: inputs too
+                d = gltf_scene_dict(file, material, named)
         except SceneError:
             raise
         except Exception as e:  # noqa: BLE001 - malformed glTF of any kind
@@ -141,7 +142,7 @@ class Scene:
         except SceneError as e:
             raise SceneError(f"{file}: {e}", e.path) from None
         scene.source = str(file)
-        scene.input_files.insert(0, file.resolve())
+        scene.input_files[:0] = [file.resolve(), *dict.fromkeys(named)]
         for w in caught:
             scene._warn(str(w.message))
         return scene
@@ -368,7 +369,7 @@ class Scene:
                 _error(path, f"give either 'file' or inline arrays, not both (found 'file' and {inline[0]!r})")
             file = _resolve(self.base_dir, s["file"], _join(path, "file"))
             self.input_files.append(file)
-            return self._usable(read_mesh_file(file, _join(path, "file")), label), "mesh file"
+            return self._usable(read_mesh_file(file, _join(path, "file"), self.input_files), label), "mesh file"
         for key in ("positions", "indices"):
             if s[key] is None:
                 _error(path, f"missing required key {key!r} (a mesh needs 'file', or 'positions' and 'indices')")
