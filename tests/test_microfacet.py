@@ -183,3 +183,21 @@ def test_ggx_dielectric_albedo_smooth_limit():
         for mu in (0.1, 0.5, 1.0):
             assert float(np.asarray(lib.ggx_dielectric_albedo(1e-4, 1e-4, eta, mu, 16)).ravel()[0]) == \
                 pytest.approx(1.0, abs=2e-3)
+
+
+def test_eta_one_passes_straight_through(rng):
+    """An interface of eta 1 is none: every sample goes straight on (wi = -wo, weight 1, a delta), the
+    densities are 0 (a delta lobe has none), and the albedo is 1. Before, every sample was invalid there
+    and the albedo 0, which the renderer hid by taking ior 1 as 1.001."""
+    n = 200
+    wo = rng.normal(size=(n, 3))
+    wo /= np.linalg.norm(wo, axis=1, keepdims=True)
+    u = rng.random((n, 3))
+    s = lib.sample_ggx_dielectric(0.3, 0.3, 1.0, wo, u[:, 0], u[:, 1], u[:, 2])
+    assert np.all(s.valid == 1) and np.all(s.delta == 1) and np.all(s.reflected == 0)
+    assert np.allclose(s.wi, -wo, atol=1e-6) and np.all(s.weight == 1)
+    assert np.all(lib.eval_ggx_dielectric(0.3, 0.3, 1.0, wo, -wo) == 0)
+    assert np.all(lib.pdf_ggx_dielectric(0.3, 0.3, 1.0, wo, -wo) == 0)
+    assert np.allclose(lib.ggx_dielectric_albedo(0.3, 0.3, 1.0, np.linspace(0.05, 1, 8)), 1.0)
+    other = lib.sample_ggx_dielectric(0.3, 0.3, 1.4, wo, u[:, 0], u[:, 1], u[:, 2])
+    assert not np.any(other.delta)

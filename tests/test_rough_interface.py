@@ -41,11 +41,15 @@ def test_smooth_limit_is_adding_doubling(b, side, rng):
     assert np.all(np.abs(mean - want) <= np.maximum(Z_MAX * se, REL_MIN * want)), (mean, se, want)
 
 
-def furnace(roughness, seed):
-    core = {"camera": camera((0, 0, 3.0), (0, 0, 0), 16, 16, fov=12),
-            "materials": [subsurface(tc=(1, 1, 1), sc=(1, 1, 1), scale=0.25, roughness=roughness)],
+def furnace_core(roughness, ior=1.4, tc=(1, 1, 1)):
+    return {"camera": camera((0, 0, 3.0), (0, 0, 0), 16, 16, fov=12),
+            "materials": [subsurface(tc=tc, sc=(1, 1, 1), scale=0.25, roughness=roughness, ior=ior)],
             "meshes": [sphere_mesh(radius=1.0)], "lights": [{"type": "constant", "radiance": [1, 1, 1]}]}
-    return pixels(run(core, "randomwalk", 64, seed=seed, interface="rough_dielectric", max_depth=200))
+
+
+def furnace(roughness, seed):
+    return pixels(run(furnace_core(roughness), "randomwalk", 64, seed=seed, interface="rough_dielectric",
+                      max_depth=200))
 
 
 @pytest.mark.parametrize("roughness", [0.1, 0.4, 0.8])
@@ -71,11 +75,58 @@ def test_delta_lights_are_seen_through_it():
 
 
 def test_ior_one_is_no_interface(rng):
-    """ior 1 behind the rough interface is (almost) no interface: the index-matched half-space's
-    exact UR1 within 3% (the rough microfacets still bend light a little) plus 4 standard errors.
-    Taken literally, ior 1 has no refraction half vector: the image came out 15x too bright."""
+    """ior 1 behind a dielectric is no interface at all: the walk takes it as index_matched, image for image
+    (directional light included, which a dielectric would hide), and meets the index-matched half-space's
+    exact UR1 within the certified walk's bound (4 standard errors or 0.5%). Found in review: the walk took
+    ior 1 as 1.001 (3% off the exact value, and a smooth interface of ior 1 hid the sun), and rtsss's
+    dielectric lost 85% of its single scattering at ior 1 (its GGX sampler returned nothing there)."""
     want = exact.half_space_reflectance(albedo(0.0, 1.0))
-    r = run(slab_scene(math.inf, 0.0, 1.0, "R", roughness=0.4), "randomwalk", 512, seed=int(rng.integers(2**62)),
+    seed = int(rng.integers(2**62))
+    r = run(slab_scene(math.inf, 0.0, 1.0, "R", roughness=0.4), "randomwalk", 512, seed=seed,
             interface="rough_dielectric", max_depth=64)
     mean, se = pixels(r)
-    assert np.all(np.abs(mean - want) <= 0.03 * want + 4 * se), (mean, se, want)
+    assert np.all(np.abs(mean - want) <= np.maximum(4 * se, 0.005 * want)), (mean, se, want)
+    core = furnace_core(0.4, ior=1.0)
+    core["lights"].append({"type": "directional", "direction": [0.3, -1.0, -0.5], "irradiance": [2, 2, 2]})
+    matched = run(core, "randomwalk", 8, seed=seed, interface="index_matched").color
+    for interface in ("rough_dielectric", "smooth_dielectric"):
+        assert np.array_equal(run(core, "randomwalk", 8, seed=seed, interface=interface).color, matched), interface
+
+
+def test_rtsss_dielectric_is_continuous_at_ior_one(rng):
+    """rtsss's dielectric interface at ior 1 renders what it renders at ior 1.000001 (the same interface,
+    to float precision), single scattering and transmission included: their per-pixel means within 4
+    standard errors. Before, ior 1 lost 85% of the single scattering (0.026 against 0.163)."""
+    seeds = [int(x) for x in rng.integers(2**62, size=2)]
+    out = []
+    for ior, seed in zip((1.0, 1.000001), seeds):
+        a = run(furnace_core(0.4, ior=ior, tc=(0.9, 0.6, 0.4)), "rtsss", 48, seed=seed, interface="dielectric").aovs
+        out.append({k: pixels_of(a[k]) for k in ("color", "single_scattering")})
+    for k in ("color", "single_scattering"):
+        (m0, s0), (m1, s1) = out[0][k], out[1][k]
+        assert np.all(np.abs(m0 - m1) <= 4 * np.hypot(s0, s1) + 1e-6), (k, m0, m1, s0, s1)
+
+
+def pixels_of(image):
+    """(mean, standard error) per channel of the central 8 x 8 pixels."""
+    c = image[4:12, 4:12].reshape(-1, image.shape[-1]).astype(np.float64)
+    return c.mean(0), c.std(0, ddof=1) / math.sqrt(len(c))
+
+
+@pytest.mark.parametrize("integrator,interface,ior,warned", [
+    ("randomwalk", "rough_dielectric", 1.1, True), ("randomwalk", "rough_dielectric", 1.3, False),
+    ("randomwalk", "rough_dielectric", 1.0, False), ("randomwalk", "smooth_dielectric", 1.0, False),
+    ("randomwalk", "smooth_dielectric", 1.4, True), ("rtsss", "dielectric", 1.0, True),
+    ("rtsss", "dielectric", 1.1, True), ("rtsss", "dielectric", 1.4, False), ("rtsss", "diffuse", 1.1, False)])
+def test_delta_lights_through_a_narrow_lobe_are_named(integrator, interface, ior, warned):
+    """Found in review: at ior 1.0001-1.05 the walk's image under a directional light came out 0 to 0.33
+    where a sphere light gave 0.14-0.21, with no word (the rough lobe narrows to a delta as ior -> 1)."""
+    import warnings
+    core = furnace_core(0.4, ior=ior)
+    core["camera"] = camera((0, 0, 3.0), (0, 0, 0), 2, 2, fov=12)
+    core["lights"] = [{"type": "directional", "direction": [0, 0, -1], "irradiance": [1, 1, 1]}]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        run(core, integrator, 1, interface=interface)
+    said = [str(w.message) for w in caught if "light(s)" in str(w.message)]
+    assert bool(said) == warned, said

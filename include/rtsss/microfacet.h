@@ -123,10 +123,13 @@ RTSSS_FN bool ggx_dielectric_half_vector(float eta, Vec3 wo, Vec3 wi, Vec3& wm, 
     return !(dot(wm, wi) * wi.z < 0.f || dot(wm, wo) * wo.z < 0.f);
 }
 
+// An interface of eta = 1 has no optical effect: it reflects nothing, and its transmission is a delta
+// straight through (wi = -wo, whatever the microfacet), which sample_ggx_dielectric returns as such and
+// eval / pdf, being densities, give as 0 (pbrt-v4's dielectric has the same special case).
 RTSSS_FN float eval_ggx_dielectric(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
     Vec3 wm;
     float etap;
-    if (!ggx_dielectric_half_vector(eta, wo, wi, wm, etap)) return 0.f;
+    if (eta == 1.f || !ggx_dielectric_half_vector(eta, wo, wi, wm, etap)) return 0.f;
     const float F = fresnel_dielectric(dot(wo, wm), eta);
     if (wo.z * wi.z > 0.f) return m.D(wm) * m.G(wo, wi) * F / fabsf(4.f * wo.z * wi.z);
     const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap) * wo.z * wi.z;
@@ -138,7 +141,7 @@ RTSSS_FN float eval_ggx_dielectric(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
 RTSSS_FN float pdf_ggx_dielectric(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
     Vec3 wm;
     float etap;
-    if (!ggx_dielectric_half_vector(eta, wo, wi, wm, etap)) return 0.f;
+    if (eta == 1.f || !ggx_dielectric_half_vector(eta, wo, wi, wm, etap)) return 0.f;
     const Vec3 wv = wo.z < 0.f ? -wo : wo;  // visible normals are sampled from wo's mirror above
     const float F = fresnel_dielectric(dot(wo, wm), eta);
     const float dv = m.D_visible(wv, wm);
@@ -148,17 +151,25 @@ RTSSS_FN float pdf_ggx_dielectric(const GGX& m, float eta, Vec3 wo, Vec3 wi) {
 
 struct DielectricSample {
     Vec3 wi;
-    float pdf = 0.f;     // pdf_ggx_dielectric(wo, wi)
+    float pdf = 0.f;     // pdf_ggx_dielectric(wo, wi); 1 for a delta
     float weight = 0.f;  // eval |cos wi| / pdf = G(wo, wi) / G1(wo)
     float F = 0.f;       // Fresnel reflectance at the sampled microfacet normal (the lobe choice's probability)
     bool reflected = false;
     bool valid = false;  // false where the sampled direction leaves its hemisphere
+    bool delta = false;  // eta = 1: straight through, a direction no density describes
 };
 
 RTSSS_FN DielectricSample sample_ggx_dielectric(const GGX& m, float eta, Vec3 wo, float u1, float u2, float u_lobe) {
     DielectricSample s;
     s.wi = Vec3(0.f, 0.f, 1.f);
     if (wo.z == 0.f) return s;
+    if (eta == 1.f) {  // no interface (see eval_ggx_dielectric): the light goes on unchanged
+        s.wi = -wo;
+        s.pdf = 1.f;
+        s.weight = 1.f;
+        s.valid = s.delta = true;
+        return s;
+    }
     const Vec3 wv = wo.z < 0.f ? -wo : wo;
     const Vec3 wm = m.sample_visible_normal(wv, u1, u2);
     const float F = fresnel_dielectric(dot(wo, wm), eta);

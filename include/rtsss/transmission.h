@@ -83,6 +83,7 @@ RTSSS_FN RefractionSample sample_refraction_rough(Vec3 n, Vec3 wo, const GGX& gg
     const DielectricSample d = sample_ggx_dielectric(ggx, eta, wl, u1, u2, kOneMinusEpsilon);
     const float F = d.F;
     if (!d.valid || d.reflected || !(F < 1.f)) return s;
+    s.delta = d.delta;  // eta = 1: straight through
     s.dir = f.to_world(d.wi);
     s.pdf = d.pdf / (1.f - F);  // the density of the refracted direction alone
     s.weight = Spectrum((1.f - F) * d.weight);

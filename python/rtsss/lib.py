@@ -163,8 +163,9 @@ _def("ggx_dielectric_albedo", _ax + [_eta, _s("cos_o", cosine), Arg("n", 1, posi
      "Directional albedo (reflection + refraction) of the GGX dielectric from cos_o > 0, by n x n midpoint "
      "quadrature over visible normals: 1 when smooth, less where single scattering drops light.")
 _def("sample_ggx_dielectric", _ax + [_eta, _v("wo"), _u("u1"), _u("u2"), _u("u_lobe")],
-     [("wi", 3), ("pdf", 1), ("weight", 1), ("reflected", 1), ("valid", 1)],
-     "A visible normal from wo, then reflection with probability F, else refraction; weight = f |cos| / pdf.")
+     [("wi", 3), ("pdf", 1), ("weight", 1), ("reflected", 1), ("valid", 1), ("delta", 1)],
+     "A visible normal from wo, then reflection with probability F, else refraction; weight = f |cos| / pdf; "
+     "eta = 1 passes straight through (delta).")
 
 # ------------------------------------------------------------------ phase
 _g = Arg("g", 1, anisotropy)

@@ -82,19 +82,44 @@ class RenderResult:
 _DELTA_LIGHTS = ("directional", "point", "spot")
 
 
+NARROW_LOBE_IOR = 1.2   # below it a rough interface's transmission lobe is too narrow for delta lights (measured)
+
+
 def _warn_blind_delta_lights(core, opts):
-    """randomwalk through a smooth dielectric interface: light enters and leaves
-    the medium only along delta (Snell) directions, so a delta light (a point
-    in direction or position) can never be connected to a vertex inside;
-    that light is missing from the subsurface objects (docs/theory.md §8).
-    Mitsuba's volpath has the same blind spot."""
-    if opts.get("integrator") != "randomwalk" or opts.get("interface") != "smooth_dielectric":
-        return
+    """Delta lights (a point in direction or position) that the estimators cannot connect through the
+    interface (docs/theory.md §8), named in a warning instead of a silently darker image:
+
+    * randomwalk through a smooth dielectric: light enters and leaves the medium only along Snell
+      directions, so a delta light never reaches a vertex inside (Mitsuba's volpath has the same blind spot);
+    * a rough dielectric (randomwalk's rough_dielectric, rtsss's dielectric) of ior in (1, 1.2): its
+      transmission lobe narrows to a delta as ior goes to 1 (a microfacet barely bends the light), so a delta
+      light is met only by rare, huge samples (tenth session: the walk's image of a sphere under a
+      directional light came out 0.02-0.33 at ior 1.02-1.05 where a sphere light gave 0.14-0.21, and agreed
+      from ior 1.2 on).
+
+    An interface of ior exactly 1 is none: the walk takes it as index_matched, which sees delta lights; rtsss's
+    dielectric of ior 1 passes light straight through, a delta lobe no delta light is found through."""
     kinds = sorted({str(l.get("type")) for l in core.get("lights", []) if l.get("type") in _DELTA_LIGHTS})
-    if kinds and any(m.get("type") == "subsurface" for m in core.get("materials", [])):
+    iors = sorted({float(m.get("ior", 1.4)) for m in core.get("materials", []) if m.get("type") == "subsurface"})
+    interface, integrator = opts.get("interface"), opts.get("integrator")
+    if not kinds or not iors:
+        return
+    if integrator == "randomwalk" and interface == "smooth_dielectric" and any(n != 1.0 for n in iors):
         warnings.warn(f"interface = 'smooth_dielectric': the random walk cannot see the {', '.join(kinds)} "
                       "light(s) through a smooth interface, so their light into subsurface objects is missing; "
                       "use 'rough_dielectric' (or 'index_matched') for delta lights", RuntimeWarning, stacklevel=3)
+        return
+    rough = (integrator == "randomwalk" and interface == "rough_dielectric") or \
+            (integrator in (None, "rtsss") and interface == "dielectric")
+    walk = integrator == "randomwalk"   # (the walk takes ior 1 as index_matched; rtsss has no such fallback)
+    narrow = [n for n in iors if (1.0 < n if walk else n >= 1.0) and n < NARROW_LOBE_IOR]
+    if rough and narrow:
+        what = "the random walk" if walk else "transmission and single scattering"
+        warnings.warn(f"interface = {interface!r} with subsurface ior {', '.join(f'{n:g}' for n in narrow)}: below "
+                      f"ior {NARROW_LOBE_IOR:g} the rough interface barely bends light, and {what} rarely meets "
+                      f"the {', '.join(kinds)} light(s) through it (their light is noisy and slow to converge); "
+                      f"use " + ("ior 1 (no interface) or " if walk else "the 'diffuse' interface, or ior ") +
+                      f"at least {NARROW_LOBE_IOR:g}, or area lights", RuntimeWarning, stacklevel=3)
 
 
 def _warn_idle_adaptive(opts):

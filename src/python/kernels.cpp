@@ -108,9 +108,10 @@ const std::map<std::string, Kernel> kTable = {
     K(eval_ggx_dielectric, 9, 1, o[0] = eval_ggx_dielectric(GGX(a[0], a[1]), a[2], V(a + 3), V(a + 6))),
     K(pdf_ggx_dielectric, 9, 1, o[0] = pdf_ggx_dielectric(GGX(a[0], a[1]), a[2], V(a + 3), V(a + 6))),
     K(ggx_dielectric_albedo, 5, 1, o[0] = ggx_dielectric_albedo(GGX(a[0], a[1]), a[2], a[3], int(a[4]))),
-    K(sample_ggx_dielectric, 9, 7, const DielectricSample ds = sample_ggx_dielectric(GGX(a[0], a[1]), a[2], V(a + 3),
+    K(sample_ggx_dielectric, 9, 8, const DielectricSample ds = sample_ggx_dielectric(GGX(a[0], a[1]), a[2], V(a + 3),
                                                                                     a[6], a[7], a[8]);
-      W(o, ds.wi); o[3] = ds.pdf; o[4] = ds.weight; o[5] = ds.reflected ? 1.f : 0.f; o[6] = ds.valid ? 1.f : 0.f),
+      W(o, ds.wi); o[3] = ds.pdf; o[4] = ds.weight; o[5] = ds.reflected ? 1.f : 0.f; o[6] = ds.valid ? 1.f : 0.f;
+      o[7] = ds.delta ? 1.f : 0.f),
     // -------------------------------------------------------------- phase
     K(eval_hg, 2, 1, o[0] = eval_hg(a[0], a[1])),
     K(sample_hg_cos_theta, 2, 1, o[0] = sample_hg_cos_theta(a[0], a[1])),

@@ -158,6 +158,15 @@ struct Integrator {
     RTSSS_HD bool rtxcr_center_light() const { return Policy::study && opt.rtxcr_center_light; }
     RTSSS_HD bool rtxcr_no_fresnel() const { return Policy::study && opt.rtxcr_no_fresnel; }
 
+    // randomwalk's interface for material m: a dielectric of ior 1 is no interface at all, so it is walked
+    // as index_matched (which also lights the medium by the delta lights, medium_delta_light; through a
+    // dielectric of ior 1 they would meet a delta lobe and be lost).
+    RTSSS_HD InterfaceModel walk_interface(const Material& m) const {
+        const bool dielectric =
+            opt.interface == InterfaceModel::smooth_dielectric || opt.interface == InterfaceModel::rough_dielectric;
+        return dielectric && m.ior == 1.f ? InterfaceModel::index_matched : opt.interface;
+    }
+
     // The light-crossing model of a subsurface material's surface.
     RTSSS_HD SubsurfaceBoundary boundary(const Material& m) const {
         return ((opt.interface == InterfaceModel::dielectric || opt.interface == InterfaceModel::rough_dielectric) &&

@@ -132,11 +132,8 @@ Material prepare_material(const MaterialDesc& d, const RenderSettings& rs, const
     for (int i = 0; i < 3; ++i) check_finite(d.color[i], path + ".color");
     if (d.type == MaterialType::subsurface) {
         m.sss = d.sss;
-        // A rough interface of ior exactly 1 is degenerate (every microfacet
-        // refraction has no half vector, so its sampler returns nothing and its
-        // albedo is 0): it is taken at ior 1.001, which refracts and reflects
-        // like no interface at all (albedo 0.9993 at roughness 0.4).
-        if (rs.integrator.interface == InterfaceModel::rough_dielectric) m.ior = fmaxf(m.ior, 1.001f);
+        // (A dielectric of ior exactly 1 is no interface: the GGX sampler passes light straight through,
+        // microfacet.h, and the walk takes it as index_matched, Integrator::walk_interface.)
         prepare_subsurface(m, rs.material, rs.integrator.interface, path);
     }
     return m;

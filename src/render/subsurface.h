@@ -100,7 +100,7 @@ RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T
     ExitVertex out = make_exit(e.q, e.ng, fe.n, T, component);
     out.straight = true;
     out.dir = wi;
-    out.dir_pdf = s.pdf;
+    out.dir_pdf = s.delta ? 0.f : s.pdf;  // (0: a delta, path.h)
     emit(out);
     return false;
 }

@@ -14,8 +14,9 @@ template <class Tracer, class Policy, class Emit>
 RTSSS_HD bool random_walk_entry(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
                                 const SubsurfaceBoundary& b, Vec3 wo, Sampler& rng, const Emit& emit,
                                 RefractionSample& rs) {
-    const bool matched = it.opt.interface == InterfaceModel::index_matched;
-    const bool smooth = it.opt.interface == InterfaceModel::smooth_dielectric;
+    const InterfaceModel interface = it.walk_interface(m);
+    const bool matched = interface == InterfaceModel::index_matched;
+    const bool smooth = interface == InterfaceModel::smooth_dielectric;
     const float u1 = rng.next();  // (one statement each: see continue_path in path.h)
     const float u0 = rng.next();
     rs = sample_refraction_diffuse(sh.ng, wo, u0, u1, b);
@@ -36,7 +37,7 @@ RTSSS_HD bool random_walk_entry(const Integrator<Tracer, Policy>& it, const Surf
         rs.valid = refract(wo, sh.ng, m.ior, rs.dir);
         rs.weight = Spectrum(1.f);
     }
-    if (it.opt.interface == InterfaceModel::rough_dielectric) rs = rough_entry(sh, m, wo, rng);
+    if (interface == InterfaceModel::rough_dielectric) rs = rough_entry(sh, m, wo, rng);
     return rs.valid;
 }
 
@@ -74,9 +75,10 @@ RTSSS_HD Spectrum medium_delta_light(const Integrator<Tracer, Policy>& it, Vec3 
 template <class Tracer, class Policy, class Emit>
 RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
                               const SubsurfaceBoundary& b, const SubsurfaceCoefficients& k, Vec3 wo, Sampler& rng, const Emit& emit) {
-    const bool matched = it.opt.interface == InterfaceModel::index_matched;
-    const bool smooth = it.opt.interface == InterfaceModel::smooth_dielectric;
-    const bool rough = it.opt.interface == InterfaceModel::rough_dielectric;
+    const InterfaceModel interface = it.walk_interface(m);
+    const bool matched = interface == InterfaceModel::index_matched;
+    const bool smooth = interface == InterfaceModel::smooth_dielectric;
+    const bool rough = interface == InterfaceModel::rough_dielectric;
     RefractionSample rs;
     if (!random_walk_entry(it, sh, m, b, wo, rng, emit, rs)) return;
     Spectrum T = rs.weight;

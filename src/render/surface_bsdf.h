@@ -124,12 +124,13 @@ RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const M
     const bool subsurface = m.type == MaterialType::subsurface;
     // randomwalk's delta interfaces are the whole surface: a smooth dielectric
     // reflects by itself, and an index-matched one has no surface to reflect.
+    const InterfaceModel walked = it.walk_interface(m);
     const bool delta_interface = it.opt.type == IntegratorType::randomwalk && sss_here &&
-                                 (it.opt.interface == InterfaceModel::smooth_dielectric ||
-                                  it.opt.interface == InterfaceModel::index_matched);
+                                 (walked == InterfaceModel::smooth_dielectric ||
+                                  walked == InterfaceModel::index_matched);
     // randomwalk's rough dielectric: the GGX layer is its reflection, always there.
     const bool rough_interface = it.opt.type == IntegratorType::randomwalk && sss_here &&
-                                 it.opt.interface == InterfaceModel::rough_dielectric;
+                                 walked == InterfaceModel::rough_dielectric;
     const bool has_spec = (subsurface && (it.opt.specular || rough_interface) && !delta_interface) ||
                           m.type == MaterialType::plastic || m.type == MaterialType::conductor;
     const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
