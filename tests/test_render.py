@@ -312,3 +312,19 @@ def trimesh_sphere_uv():
     idx = idx[area > 1e-9]
     return {"positions": pos.astype(np.float32), "indices": idx, "normals": pos.astype(np.float32),
             "uvs": uv.astype(np.float32), "material": 0, "object": 0, "emission": [0.0, 0.0, 0.0]}
+
+
+def test_a_large_max_radius_renders_what_the_profile_holds(rng):
+    """Found in review: max_radius far beyond the profile's extent (a unit sphere, mean free path 0.01) made
+    the image 6% dark at 1e3 and 5-20x too bright at 1e5-1e6: the density's 1/r floor (1e-7 r_max) and the
+    subtracted profile's quadrature nodes lay beyond the profile's core, and probes starting that far away
+    lost the precision it needs. A radius beyond the support (64 d) is now taken at the support: every
+    such radius renders the same image, and that image is the default's within 5 standard errors."""
+    core = {"camera": camera((0, 0, 4.0), (0, 0, 0), 16, 16, fov=30),
+            "materials": [subsurface(tc=(0.8, 0.5, 0.3), sc=(1, 1, 1), scale=0.01)],
+            "meshes": [sphere_mesh(radius=1.0)], "lights": [{"type": "constant", "radiance": [1, 1, 1]}]}
+    seed = int(rng.integers(2**62))
+    wide = [run(core, "rtsss", 16, seed=seed, specular=False, max_radius=r).color for r in (1.0, 1e3, 1e6, 1e8)]
+    assert all(np.array_equal(w, wide[0]) for w in wide[1:])
+    default = run(core, "rtsss", 16, seed=seed + 1, specular=False).color
+    assert_close(mean_and_se(wide[0]), mean_and_se(default), "max_radius 1e6 against the default")

@@ -267,9 +267,16 @@ struct DiffusionProfile {
     const SingleScatteringTable* ss_table = nullptr;
 };
 
+// The radius beyond which no channel of a profile of shape parameters up to d_widest holds more than
+// 5e-10 of its integral (1 - burley_cdf(64 d, d) = 0.25 e^-64 + 0.75 e^-21.3).
+constexpr float kProfileSupport = 64.f;
+
 // Builds the profile of a material. r_max is the radius that holds fraction
 // `quantile` of the widest channel's radial distribution, unless
-// `r_max_override` > 0 is given. `subtract_single_scattering` selects the
+// `r_max_override` > 0 is given; an override beyond the profile's support (kProfileSupport times the
+// widest d) is taken at the support: a larger disk and probe ball hold nothing more, and probes that
+// start that far away lose the float precision the profile's core needs (a unit sphere of mean free path
+// 0.01 came out 6% dark at r_max 1e3 and 18% bright at 1e6). `subtract_single_scattering` selects the
 // corrected profile for use together with the single-scattering estimator,
 // with R1 scaled by `single_scattering_scale` (pass
 // single_scattering_diffuse_scale(g) when single scattering is estimated
@@ -287,7 +294,8 @@ RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k
         widest = fmaxf(widest, p.d[i]);
     }
     p.channel_prob = discrete3_probabilities(p.A);
-    p.r_max = r_max_override > 0.f ? r_max_override : burley_quantile(quantile, widest);
+    p.r_max = r_max_override > 0.f ? fminf(r_max_override, kProfileSupport * widest)
+                                   : burley_quantile(quantile, widest);
     p.subtract_single_scattering = subtract_single_scattering;
     p.single_scattering_scale = single_scattering_scale;
     p.sigma_t = k.sigma_t;
@@ -320,11 +328,6 @@ RTSSS_FN float pdf_profile_radius(const DiffusionProfile& p, float r) {
         if (p.channel_prob[i] > 0.f) pdf += p.channel_prob[i] * pdf_burley_truncated(r, p.d[i], p.r_max);
     return pdf;
 }
-// The same density per unit area of the disk: p(r) / (2 pi r).
-RTSSS_FN float pdf_profile_area(const DiffusionProfile& p, float r) {
-    return pdf_profile_radius(p, r) / (kTwoPi * fmaxf(r, 1e-7f * p.r_max));
-}
-
 // The radius below which a hit's weight R / pdf is evaluated at this radius, for R and the density alike:
 // 1e-4 of the shortest shape parameter. Both are singular as 1/r, so their ratio has a finite limit at 0,
 // which one common floor keeps; burley_profile's and pdf_profile_area's own floors (1e-7 d and 1e-7 r_max)
@@ -333,6 +336,14 @@ RTSSS_FN float pdf_profile_area(const DiffusionProfile& p, float r) {
 // are 1e-4 / 2 of all, and their ratio is within 1e-4 of the limit.
 RTSSS_FN float profile_radius_floor(const DiffusionProfile& p) {
     return 1e-4f * fminf(p.d[0], fminf(p.d[1], p.d[2]));
+}
+
+// The same density per unit area of the disk: p(r) / (2 pi r), its 1/r held below 1e-7 r_max or the radius
+// floor, whichever is smaller. (1e-7 r_max alone, with a large max_radius, lay beyond the profile's core: at
+// r_max 1e6 d nearly every sample's density was divided by a radius 0.1 d too large, the image 5-20x too
+// bright.)
+RTSSS_FN float pdf_profile_area(const DiffusionProfile& p, float r) {
+    return pdf_profile_radius(p, r) / (kTwoPi * fmaxf(r, fminf(1e-7f * p.r_max, profile_radius_floor(p))));
 }
 
 // Samples a radius: u_channel picks the channel, u_radius the radius.
@@ -383,10 +394,14 @@ RTSSS_FN Spectrum subtracted_profile_scale(const DiffusionProfile& p) {
     const float t1 = single_scattering_at_incidence(1.f, p.g);
     Spectrum integral(0.f);
     const int n = 96;
+    // Beyond the support (kProfileSupport d of the widest channel) the profile holds under 1e-9 of its
+    // integral, so a larger r_max is integrated to there: over the whole of a huge r_max, the nodes missed
+    // the profile's core (at r_max 1e8 d the first node lies at 10 d) and the image came out 20x too bright.
+    const float R = fminf(p.r_max, kProfileSupport * fmaxf(p.d[0], fmaxf(p.d[1], p.d[2])));
     for (int k = 0; k < n; ++k) {
         const float x = (float(k) + 0.5f) / float(n);
-        const float r = p.r_max * x * x * x;
-        const float dr = p.r_max * 3.f * x * x / float(n);
+        const float r = R * x * x * x;
+        const float dr = R * 3.f * x * x / float(n);
         integral += eval_profile(q, r) * (kTwoPi * r * dr);
     }
     for (int i = 0; i < 3; ++i) {

@@ -118,7 +118,8 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
 
 // Options read when the scene's materials are prepared (prepare_material).
 #define RTSSS_MATERIAL_OPTIONS(B, I, F, E)                                                                         \
-    F(max_radius, 0.0, 0.0, "rtsss", "probe radius in scene units (0: the profile's own r_max)")                   \
+    F(max_radius, 0.0, 0.0, "rtsss",                                                                              \
+      "probe radius in scene units (0: the profile's own r_max; beyond 64 d, the profile's support, taken there)") \
     E(profile_fit, ProfileFit, diffuse_transmission_mfp, kProfileFitNames, "rtsss",                                \
       "the Christensen-Burley scaling fit: `diffuse_transmission_mfp`, `perpendicular_mfp` or `searchlight_dmfp`")
 
