@@ -241,3 +241,41 @@ def test_frame_fits_the_bounding_sphere():
 def test_scene_without_camera_is_framed():
     s = load(mutated(lambda d: d.pop("camera")))
     assert s.camera is not None and s.camera["fov"] == 40
+
+
+def test_inside_closed_mesh_is_the_sphere_test(rng):
+    """The parity test against the analytic inside of a finely tessellated unit sphere; points within 1%
+    of the surface (where the tessellation and the sphere disagree) are left out."""
+    import trimesh
+    from rtsss.scene.geometry import inside_closed_mesh
+    s = trimesh.creation.icosphere(5)
+    pts = rng.uniform(-1.3, 1.3, (300, 3))
+    r = np.linalg.norm(pts, axis=1)
+    keep = np.abs(r - 1) > 0.01
+    got = inside_closed_mesh(s.vertices, s.faces, pts[keep])
+    assert np.array_equal(got, r[keep] < 1)
+
+
+def test_lights_and_a_camera_inside_a_medium_are_named():
+    """Found in review: a lamp inside wax, an emissive shape inside it, or a camera inside it rendered black
+    with both integrators and no word. Each is now named; outside ones are not."""
+    import rtsss
+    s = Scene()
+    s.add_material("wax", "subsurface", transmission_color=0.9, scattering_color=1, scale=0.1)
+    s.add_material("lamp", "diffuse")
+    s.add_shape("sphere", radius=1, material="wax")
+    s.add_shape("sphere", radius=0.2, material="lamp", emission=5)
+    s.add_light("point", position=(0, 0, 0), intensity=10)
+    s.add_light("sphere", center=(0, 0.5, 0), radius=0.1, radiance=1)
+    s.add_light("point", position=(0, 0, 3), intensity=10)
+    s.set_camera((0, 0, 4), (0, 0, 0))
+    s.set_film(4, 4, 1)
+    for camera_inside in (False, True):
+        if camera_inside:
+            s.set_camera((0, 0, 0.5), (0, 0, -1))
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            rtsss.render(s, integrator="randomwalk")
+        said = [str(w.message) for w in caught if "is inside subsurface object shapes[0]" in str(w.message)]
+        want = ["lights[0] (point)", "lights[1] (sphere)", "emissive mesh 1"] + (["the camera"] if camera_inside else [])
+        assert sorted(x.split(" is inside")[0] for x in said) == sorted(want), said

@@ -98,7 +98,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     returns the RenderResult of all the passes done (stopped=True if the render was stopped before spp)."""
     from . import _core
     from .rendering import (CoreScene, RenderResult, _stats, _stop_on_interrupt, _warn_blind_delta_lights,
-                            add_passes, check_memory, render_options)
+                            _warn_inside_media, add_passes, check_memory, render_options)
     if kwargs.get("denoise") or kwargs.get("time_limit"):
         raise ValueError("--checkpoint: --denoise and --time-limit are not checkpointed yet (denoise the output "
                          "afterwards, or render without --checkpoint)")
@@ -131,6 +131,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     if done < total:   # the scene prepared once for every chunk, with render's checks
         check_memory(int(cam["width"]), int(cam["height"]), screen=opts["diffusion_lookup"] != "trace")
         _warn_blind_delta_lights(prepared.to_core(), opts)
+        _warn_inside_media(prepared.to_core())
         session = _core.Session(prepared.to_core(), opts)
     while done < total:
         n = min(every, total - done)

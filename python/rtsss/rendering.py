@@ -122,6 +122,47 @@ def _warn_blind_delta_lights(core, opts):
                       f"at least {NARROW_LOBE_IOR:g}, or area lights", RuntimeWarning, stacklevel=3)
 
 
+def _warn_inside_media(core, shapes=None):
+    """Lights, emissive shapes and the camera inside a closed subsurface object, named in a warning: both
+    integrators light a medium through its surface from outside and shade surfaces seen from outside, so a
+    lamp inside wax lights nothing and a camera inside sees its medium black (found in review; docs/scene.md).
+    A malformed core dict is left to the core, which names what is wrong."""
+    try:
+        _inside_media(core, shapes)
+    except (IndexError, KeyError, TypeError, ValueError, AttributeError):
+        return
+
+
+def _inside_media(core, shapes):
+    from .scene.geometry import inside_closed_mesh
+    materials = core.get("materials", [])
+    volumes: dict = {}
+    for mesh in core.get("meshes", []):
+        if materials[int(mesh["material"])].get("type") == "subsurface":
+            volumes.setdefault(int(mesh.get("object", 0)), []).append(mesh)
+    if not volumes:
+        return
+    what = [(f"lights[{i}] ({light['type']})", light["position" if "position" in light else "center"])
+            for i, light in enumerate(core.get("lights", [])) if light.get("type") in ("point", "spot", "sphere")]
+    what += [(f"emissive mesh {i}", np.asarray(m["positions"], np.float64).mean(0))
+             for i, m in enumerate(core.get("meshes", [])) if np.any(np.asarray(m.get("emission", 0)) > 0)
+             and materials[int(m["material"])].get("type") != "subsurface"]
+    what.append(("the camera", core["camera"]["position"]))
+    labels = [getattr(x, "label", None) for x in shapes] if shapes is not None else None
+    for oid, meshes in volumes.items():
+        named = [labels[i] for i, m in enumerate(core["meshes"]) if any(m is x for x in meshes)] if labels else []
+        who = f"subsurface object {', '.join(map(str, named))}" if named and all(named) else f"subsurface object {oid}"
+        offsets = np.cumsum([0] + [len(m["positions"]) for m in meshes[:-1]])
+        positions = np.concatenate([np.asarray(m["positions"]) for m in meshes])
+        indices = np.concatenate([np.asarray(m["indices"]) + o for m, o in zip(meshes, offsets)])
+        inside = inside_closed_mesh(positions, indices, np.array([p for _, p in what], dtype=np.float64))
+        for (name, _), hit in zip(what, inside):
+            if hit:
+                effect = "sees its medium black (surfaces are shaded as seen from outside)" if name == "the camera" \
+                    else "lights nothing (a subsurface medium is lit through its surface, from outside)"
+                warnings.warn(f"{name} is inside {who}: it {effect}", RuntimeWarning, stacklevel=3)
+
+
 def _warn_idle_adaptive(opts):
     """Adaptive sampling that cannot stop a pixel before spp (the core's schedule, src/render/adaptive.h: the
     first check after adaptive_min_spp passes, 0 meaning spp / 8 but at least 16, rounded up to even; a pixel
@@ -258,6 +299,7 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     check_memory(core["camera"]["width"], core["camera"]["height"], adaptive=opts["adaptive_threshold"] > 0,
                  screen=opts["diffusion_lookup"] != "trace")
     _warn_blind_delta_lights(core, opts)
+    _warn_inside_media(core, getattr(scene, "shapes", None))
     _warn_idle_adaptive(opts)
     bar = None
     if progress is True:   # a progress bar: tqdm.auto (Jupyter's widget, else text on stderr)

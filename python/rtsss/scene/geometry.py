@@ -204,3 +204,38 @@ def mean_free_path_note(material: dict, positions: np.ndarray) -> str | None:
                 f"of the object ({size:.3g} m across), so its subsurface light stays within a spot: is scale in "
                 f"metres? (docs/scene.md, Subsurface materials)")
     return None
+
+
+# Two ray directions of no special alignment with a mesh's axes, for the parity test of inside_closed_mesh.
+_PARITY_DIRECTIONS = np.array([[0.5773, 0.5774, 0.5775], [-0.6123, 0.3536, 0.7071]])
+
+
+def inside_closed_mesh(positions: np.ndarray, indices: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Which of `points` (N x 3) lie inside the closed triangle mesh (positions, indices): an odd count of
+    crossings along each of two rays (Moller-Trumbore, in float64, chunked over the triangles). A point on
+    the surface, or whose rays graze an edge, may come out either way."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    tri = np.asarray(positions, dtype=np.float64)[np.asarray(indices, dtype=np.int64)]
+    lo, hi = tri.reshape(-1, 3).min(0), tri.reshape(-1, 3).max(0)
+    inside = np.all((points >= lo) & (points <= hi), axis=1)   # the bounding box first
+    for i in np.flatnonzero(inside):
+        for d in _PARITY_DIRECTIONS:
+            d = d / np.linalg.norm(d)
+            crossings = 0
+            for start in range(0, len(tri), 1 << 16):
+                t = tri[start:start + (1 << 16)]
+                e1, e2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+                p = np.cross(d, e2)
+                det = np.einsum("ij,ij->i", e1, p)
+                ok = np.abs(det) > 1e-300
+                inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+                s = points[i] - t[:, 0]
+                u = np.einsum("ij,ij->i", s, p) * inv
+                q = np.cross(s, e1)
+                v = (q @ d) * inv
+                dist = np.einsum("ij,ij->i", e2, q) * inv
+                crossings += int(np.count_nonzero(ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (dist > 0)))
+            if crossings % 2 == 0:
+                inside[i] = False
+                break
+    return inside
