@@ -279,3 +279,18 @@ def test_lights_and_a_camera_inside_a_medium_are_named():
         said = [str(w.message) for w in caught if "is inside subsurface object shapes[0]" in str(w.message)]
         want = ["lights[0] (point)", "lights[1] (sphere)", "emissive mesh 1"] + (["the camera"] if camera_inside else [])
         assert sorted(x.split(" is inside")[0] for x in said) == sorted(want), said
+
+
+@pytest.mark.parametrize("g,scale,warned", [(0.9, 0.1, True), (0.5, 0.5, True), (0.9, 0.01, False),
+                                            (0.0, 1.0, False), (0.4, 0.6, False)])
+def test_forward_scattering_wider_than_the_object_is_named(g, scale, warned):
+    """Found in review: at anisotropy 0.9 and a transport mean free path of 1 on a unit sphere, rtsss came
+    out 39% darker than the walk (docs/validation.md section 4) with no word: the units check compared only
+    the mean free path itself with the object."""
+    s = Scene()
+    s.add_material("m", "subsurface", transmission_color=1.0, scattering_color=1.0, scale=scale, anisotropy=g)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        s.add_shape("sphere", radius=1, material="m")
+    said = [str(w.message) for w in caught if "transport mean free path" in str(w.message)]
+    assert bool(said) == warned, said

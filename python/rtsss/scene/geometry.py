@@ -186,11 +186,17 @@ def _check_world(label: str, positions: np.ndarray):
                       f"within +-{MAX_COORDINATE:g} m (float32 ray tracing; docs/scene.md, Limits)")
 
 
+FORWARD_G = 0.5   # mean_free_path_note: from this anisotropy on, a wide profile loses light on a curved object
+
+
 def mean_free_path_note(material: dict, positions: np.ndarray) -> str | None:
     """A units check of a subsurface material on its object: None, or why its mean free path
     (scale x scattering_color) is out of all proportion to the object's size (the diagonal of its
     bounding box): larger than the object (millimetres typed as metres: light goes through nearly
-    unscattered), or every channel under a thousandth of it (the subsurface light stays in a spot)."""
+    unscattered), or every channel under a thousandth of it (the subsurface light stays in a spot); or, with
+    forward scattering, a transport mean free path over a tenth of it, where rtsss loses light (measured:
+    tenth session, a unit sphere in a white furnace against the walk, -2%, -16% and -39% at anisotropy 0,
+    0.5 and 0.9 for a transport mfp of 1; -7% at 0.9 for 0.3)."""
     size = float(np.linalg.norm(positions.max(axis=0) - positions.min(axis=0)))
     mfp = material["scale"] * np.asarray(material["scattering_color"], np.float64)
     if not size > 0:
@@ -203,6 +209,14 @@ def mean_free_path_note(material: dict, positions: np.ndarray) -> str | None:
         return (f"its mean free path (scale x scattering_color, at most {mfp.max():.3g} m) is under a thousandth "
                 f"of the object ({size:.3g} m across), so its subsurface light stays within a spot: is scale in "
                 f"metres? (docs/scene.md, Subsurface materials)")
+    g = float(material.get("anisotropy", 0.0))
+    transport = mfp.max() / (1.0 - g)
+    if g >= FORWARD_G and transport > size / 10:
+        return (f"its transport mean free path (scale x scattering_color / (1 - anisotropy), up to {transport:.3g} m) "
+                f"is over a tenth of the object ({size:.3g} m across) with forward scattering (anisotropy {g:g}): "
+                f"the rtsss integrator's diffusion profile then spreads past the object's curvature and renders it "
+                f"darker than the random walk (measured on a sphere: 16% at anisotropy 0.5, 39% at 0.9, for a "
+                f"transport mean free path of 0.29 of its size; docs/validation.md)")
     return None
 
 
