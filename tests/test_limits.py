@@ -157,3 +157,34 @@ def test_a_scene_at_the_bound_renders_as_at_unit_scale(integrator):
     assert np.all(np.abs(mb / ma - 1) < 0.02), (ma, mb)
     far = np.abs(b.color - a.color) > 0.1 * np.maximum(a.color, 0.05)
     assert far.mean() < 0.05, far.mean()
+
+
+@pytest.mark.parametrize("make,field", [
+    (lambda s: s.set_camera((0, 0, 4), (0, 0, 0), up=(0, 1e-300, 0)), "camera.up"),
+    (lambda s: s.set_camera((0, 0, 4), (0, 0, 4 - 1e-12)), "camera.look_at"),
+    (lambda s: s.add_light("directional", direction=(1e-300, 0, 0), irradiance=1), "lights[0].direction"),
+    (lambda s: s.add_light("spot", position=(0, 0, 3), direction=(0, 0, -1e-300), intensity=1),
+     "lights[0].direction"),
+])
+def test_vectors_zero_in_float32_are_refused_when_read(make, field):
+    """Found in review: these passed the scene (info printed numpy warnings and NaN), then the core refused
+    them at render time ('camera.up: not finite'), naming no value. They are zero as the renderer reads
+    them (float32), so the scene refuses them, naming the field and the value."""
+    from rtsss.scene import Scene, SceneError
+    s = Scene()
+    with pytest.raises(SceneError, match=re.escape(field) + r" = .*in float32"):
+        make(s)
+
+
+def test_huge_and_tiny_directions_are_normalised_exactly():
+    """Found in review: a spot direction of 1e300 overflowed its norm ('overflow encountered'), and inline
+    normals of length 1e160 (finite) became zero and were dropped, those of 1e-170 refused as zero."""
+    from rtsss.scene import Scene
+    s = Scene()
+    s.add_material("d", "diffuse")
+    s.add_light("spot", position=(0, 0, 3), direction=(0, 0, -1e300), intensity=1)
+    assert np.allclose(s.lights[0]["direction"], (0, 0, -1))
+    p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    for length in (1e160, 1e-170):
+        s.add_shape("mesh", positions=p, indices=[[0, 1, 2]], normals=np.tile([0, 0, length], (3, 1)), material="d")
+        assert np.allclose(s.shapes[-1].normals, [[0, 0, 1]] * 3), length

@@ -58,11 +58,29 @@ def _transform_geometry(m: np.ndarray, positions, normals, indices):
         # past float64 the positions become inf, which _check_world then reports (one error, no warnings)
         positions = positions @ a.T + m[:3, 3]
         if normals is not None:
-            normals = normals @ np.linalg.inv(a)
-            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+            normals = unit_rows(normals @ np.linalg.inv(a))
         if np.linalg.det(a) < 0:
             indices = indices[:, ::-1].copy()
     return positions, normals, indices
+
+
+def unit_rows(v) -> np.ndarray:
+    """Rows of v scaled to unit length without overflow or underflow: each divided by its largest component
+    first (a norm of 1e160-long or 1e-170-short vectors is inf or 0 in float64). Rows that are zero, or
+    not finite, come back as NaN."""
+    v = np.asarray(v, dtype=np.float64)
+    rows = np.atleast_2d(v)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        big = np.max(np.abs(rows), axis=1, keepdims=True)
+        w = rows / np.where(big > 0, big, np.nan)
+        w = w / np.linalg.norm(w, axis=1, keepdims=True)
+    return w.reshape(v.shape)
+
+
+def float32_zero(v) -> bool:
+    """Whether the vector v is zero as the renderer reads it (float32): 1e-300 is."""
+    with np.errstate(under="ignore", over="ignore"):
+        return not np.any(np.asarray(v, dtype=np.float32))
 
 
 # =================================================================== mesh processing
@@ -74,12 +92,13 @@ def _check_indices(path: str, indices: np.ndarray, n_vertices: int):
 
 
 def _check_unit_normals(path: str, normals: np.ndarray):
-    """Inline normals normalised; a zero one is an error."""
-    length = np.linalg.norm(normals, axis=1)
-    if np.any(length == 0):
-        i = int(np.argmax(length == 0))
+    """Inline normals normalised (unit_rows: 1e160-long and 1e-170-short ones too); a zero one is an error."""
+    unit = unit_rows(normals)
+    bad = ~np.all(np.isfinite(unit), axis=1)
+    if np.any(bad):
+        i = int(np.argmax(bad))
         _invalid(f"{path}[{i}]", normals[i], "a non-zero vector")
-    return normals / length[:, None]
+    return unit
 
 
 def _drop_degenerate(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:

@@ -25,7 +25,8 @@ from ._messages import SceneError, _error, _invalid, _join, _unknown_name
 from .files import (_check_image, _import_trimesh, _reason, _require_file, _resolve, read_json, read_mesh_file,
                     read_texture)
 from .geometry import (_Geometry, _check_indices, _check_unit_normals, _check_world, _compact, _drop_degenerate,
-                       _transform_geometry, closure, icosphere, mean_free_path_note, quad, signed_volume)
+                       _transform_geometry, closure, float32_zero, icosphere, mean_free_path_note, quad, signed_volume,
+                       unit_rows)
 from .gltf import gltf_scene_dict
 from .schema import (_check_envmap_peak, _check_mean_free_path, _renamed_envmap_key, _CAMERA, _FILM, _LIGHTS,
                      _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys,
@@ -254,11 +255,16 @@ class Scene:
     def _read_camera(self, value, path: str):
         """Validates and sets the camera (path: its JSON path)."""
         cam = _read_object(value, path, _CAMERA)
-        view = cam["look_at"] - cam["position"]
+        # As the renderer reads them (float32): a look_at 1e-12 from the position is the position there.
+        view = cam["look_at"].astype(np.float32).astype(np.float64) - cam["position"].astype(np.float32)
         if not np.any(view):
-            _invalid(_join(path, "look_at"), value["look_at"], f"a point different from {path}.position")
-        up = cam["up"] / np.linalg.norm(cam["up"])
-        if np.linalg.norm(np.cross(up, view / np.linalg.norm(view))) < 1e-6:
+            _invalid(_join(path, "look_at"), value["look_at"], f"a point different from {path}.position (in "
+                     f"float32, as the renderer reads it)")
+        if float32_zero(cam["up"]):
+            _invalid(_join(path, "up"), value.get("up", cam["up"]), "a non-zero direction (in float32, as the "
+                     "renderer reads it)")
+        up = unit_rows(cam["up"])
+        if np.linalg.norm(np.cross(up, unit_rows(view))) < 1e-6:
             _invalid(_join(path, "up"), value.get("up", cam["up"]),
                      "a direction not parallel to the view direction (look_at - position)")
         self.camera = {"position": _tuple(cam["position"]), "look_at": _tuple(cam["look_at"]), "up": _tuple(up),
@@ -385,7 +391,7 @@ class Scene:
             self._warn(f"{label}: the file has non-finite texture coordinates; ignoring its UVs")
             g = g._replace(uvs=None)
         if g.normals is not None:
-            g = g._replace(normals=g.normals / np.linalg.norm(g.normals, axis=1, keepdims=True))
+            g = g._replace(normals=unit_rows(g.normals))
         return g
 
     @staticmethod
@@ -459,7 +465,10 @@ class Scene:
         light = _read_typed(value, path, _LIGHTS)
         kind = light["type"]
         if kind == "directional":
-            light["direction"] = light["direction"] / np.linalg.norm(light["direction"])
+            if float32_zero(light["direction"]):
+                _invalid(_join(path, "direction"), value.get("direction"), "a non-zero direction (in float32, as "
+                         "the renderer reads it)")
+            light["direction"] = unit_rows(light["direction"])
         elif kind == "spot":
             self._spot_direction(light, value, path)
         elif kind == "envmap":
@@ -477,10 +486,13 @@ class Scene:
             _error(path, "a spot light needs exactly one of 'look_at' and 'direction'")
         direction = light["direction"]
         if light["look_at"] is not None:
-            direction = light.pop("look_at") - light["position"]
+            direction = light.pop("look_at").astype(np.float32).astype(np.float64) - light["position"].astype(np.float32)
             if not np.any(direction):
                 _invalid(_join(path, "look_at"), written["look_at"], f"a point different from {path}.position")
-        light["direction"] = direction / np.linalg.norm(direction)
+        elif float32_zero(direction):
+            _invalid(_join(path, "direction"), written.get("direction"), "a non-zero direction (in float32, as "
+                     "the renderer reads it)")
+        light["direction"] = unit_rows(direction)
         if light["falloff_angle"] > light["cone_angle"]:
             _invalid(_join(path, "falloff_angle"), written["falloff_angle"],
                      _Range(0, light["cone_angle"]).text() + " (at most cone_angle)")
