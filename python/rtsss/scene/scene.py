@@ -258,8 +258,8 @@ class Scene:
         # As the renderer reads them (float32): a look_at 1e-12 from the position is the position there.
         view = cam["look_at"].astype(np.float32).astype(np.float64) - cam["position"].astype(np.float32)
         if not np.any(view):
-            _invalid(_join(path, "look_at"), value["look_at"], f"a point different from {path}.position (in "
-                     f"float32, as the renderer reads it)")
+            f32 = " (in float32, as the renderer reads it)" if np.any(cam["look_at"] != cam["position"]) else ""
+            _invalid(_join(path, "look_at"), value["look_at"], f"a point different from {path}.position{f32}")
         if float32_zero(cam["up"]):
             _invalid(_join(path, "up"), value.get("up", cam["up"]), "a non-zero direction (in float32, as the "
                      "renderer reads it)")
