@@ -153,3 +153,25 @@ def test_missing_trimesh_and_pillow_are_clear_errors(tmp_path, monkeypatch):
     with pytest.raises(SceneError, match=r"^materials\.floor\.color\.texture: cannot read image '/.*a\.png': "
                                          r"reading \.png files needs Pillow \(pip install pillow\)$"):
         load(mutated(("materials.floor.color", {"texture": "a.png"})), base_dir=tmp_path)
+
+
+PLY_HEADER = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+              "element face {faces}\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n")
+
+
+@pytest.mark.parametrize("name,text,message", [
+    ("t.ply", PLY_HEADER.format(faces=3) + "3 0 1 2\n", "its header declares 3 face elements and the file holds 1"),
+    ("h.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n", "its header is malformed"),
+    ("i.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "a face refers to a vertex the file does not have"),
+])
+def test_truncated_and_broken_mesh_files_are_named(tmp_path, name, text, message):
+    """Found in review: a truncated ASCII PLY rendered the faces it still held without a word; an OBJ face
+    index past its vertices and a cut PLY header gave bare IndexErrors."""
+    from rtsss.scene import read_mesh_file
+    f = tmp_path / name
+    f.write_text(text)
+    with pytest.raises(SceneError, match=re.escape(message)):
+        read_mesh_file(f)
+    if name == "t.ply":   # the whole file reads
+        f.write_text(PLY_HEADER.format(faces=1) + "3 0 1 2\n")
+        assert len(read_mesh_file(f).indices) == 1

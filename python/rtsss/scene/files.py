@@ -169,6 +169,32 @@ def _concatenate(parts: list) -> _Geometry:
     return _Geometry(np.concatenate(pos), np.concatenate(idx), join(nrm), join(uvs))
 
 
+def _ply_declared(file: Path) -> dict:
+    """The element counts a PLY header declares ({"vertex": n, "face": m, ...}); {} if it has none to read."""
+    counts = {}
+    with open(file, "rb") as f:
+        for _ in range(1000):   # a header is a few dozen lines
+            line = f.readline()
+            if not line or line.strip() == b"end_header":
+                break
+            words = line.split()
+            if len(words) == 3 and words[0] == b"element" and words[2].isdigit():
+                counts[words[1].decode(errors="replace")] = int(words[2])
+    return counts
+
+
+def _check_ply_counts(file: Path, parts, path: str):
+    """A PLY whose body holds fewer vertices or faces than its header declares is truncated: refused (trimesh
+    reads a truncated ASCII body without a word; found in review)."""
+    declared = _ply_declared(file)
+    vertices = sum(len(mesh.vertices) for mesh, _ in parts)
+    faces = sum(len(mesh.faces) for mesh, _ in parts)   # (polygons become several triangles: at least as many)
+    for name, have in (("vertex", vertices), ("face", faces)):
+        if name in declared and have < declared[name]:
+            _error(path, f"cannot read mesh '{file}': its header declares {declared[name]} {name} elements and "
+                         f"the file holds {have} (truncated?)")
+
+
 def read_mesh_file(file: Path, path: str = "file", inputs: list | None = None) -> _Geometry:
     """Reads an OBJ, PLY or glTF/GLB file with trimesh into one mesh
     (glTF node transforms baked in; materials ignored). `inputs`: a list the files a glTF's URIs name are
@@ -185,9 +211,15 @@ def read_mesh_file(file: Path, path: str = "file", inputs: list | None = None) -
         scene = trimesh.load(str(file), force="scene", process=False)
         parts = [(mesh, matrix) for _, mesh, matrix in _trimesh_parts(scene)]
     except Exception as e:  # noqa: BLE001 - any parser failure is a bad file
-        _error(path, f"cannot read mesh '{file}': {_reason(e)}")
+        suffix = file.suffix.lower()
+        hint = ("a face refers to a vertex the file does not have (OBJ indices count from 1): "
+                if suffix == ".obj" and isinstance(e, IndexError) else
+                "its header is malformed or incomplete: " if suffix == ".ply" and isinstance(e, IndexError) else "")
+        _error(path, f"cannot read mesh '{file}': {hint}{_reason(e)}")
     if not parts:
         _error(path, f"cannot read mesh '{file}': the file holds no triangles")
+    if file.suffix.lower() == ".ply":
+        _check_ply_counts(file, parts, path)
     try:
         geometry = _concatenate(parts)
     except ValueError as e:
