@@ -294,3 +294,27 @@ def test_forward_scattering_wider_than_the_object_is_named(g, scale, warned):
         s.add_shape("sphere", radius=1, material="m")
     said = [str(w.message) for w in caught if "transport mean free path" in str(w.message)]
     assert bool(said) == warned, said
+
+
+def test_a_medium_too_dense_to_resolve_is_its_diffuse_colour():
+    """Found in review: a mean free path far below the ray offset rendered black (0.046 at scale 1e-9 on a unit
+    sphere, 0 at 1e-12) with only the units note. It now renders as the diffuse surface of its
+    transmission_color, image for image, named in a warning; a resolvable medium stays a medium."""
+    import rtsss
+
+    def sphere(kind, **material):
+        s = Scene()
+        s.add_material("m", kind, **material)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            s.add_shape("sphere", radius=1, material="m")
+        s.add_light("constant", radiance=1)
+        s.set_camera((0, 0, 4), (0, 0, 0))
+        s.set_film(8, 8, 4)
+        return s, [str(w.message) for w in caught if "too dense for the ray tracer" in str(w.message)]
+
+    for scale, dense in ((1e-9, True), (1e-7, True), (1e-4, False)):
+        s, said = sphere("subsurface", transmission_color=(0.8, 0.5, 0.3), scattering_color=1.0, scale=scale)
+        assert bool(said) == dense and (s.shapes[0].material == "m (diffuse fallback)") == dense, said
+        if scale == 1e-9:
+            assert np.array_equal(rtsss.render(s).color, rtsss.render(sphere("diffuse", color=(0.8, 0.5, 0.3))[0]).color)

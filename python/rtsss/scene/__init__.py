@@ -31,6 +31,7 @@ The package is split by what each part knows; every name is importable from
 - ``geometry``: transforms, mesh clean-up, closure and volume, primitives;
 - ``files``: file names, JSON scene files, images and mesh files;
 - ``gltf``: glTF/GLB files as scene dicts;
+- ``volumes``: the closed-volume rule and the diffuse stand-ins of media that cannot be rendered as media;
 - ``scene``: Scene, Mesh, the core dict, ``info()`` and ``load_scene``.
 """
 

@@ -25,9 +25,9 @@ from ._messages import SceneError, _error, _invalid, _join, _unknown_name
 from .files import (_check_image, _import_trimesh, _reason, _require_file, _resolve, read_json, read_mesh_file,
                     read_texture)
 from .geometry import (_Geometry, _check_indices, _check_unit_normals, _check_world, _compact, _drop_degenerate,
-                       _transform_geometry, closure, float32_zero, icosphere, mean_free_path_note, quad, signed_volume,
-                       unit_rows)
+                       _transform_geometry, float32_zero, icosphere, quad, unit_rows)
 from .gltf import gltf_scene_dict
+from .volumes import VolumeChecks
 from .schema import (_check_envmap_peak, _check_mean_free_path, _renamed_envmap_key, _CAMERA, _FILM, _LIGHTS,
                      _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys,
                      _check_range, _choice, _expect_list, _expect_object, _Range, _read_object, _read_typed,
@@ -77,7 +77,7 @@ def _tuple(a) -> tuple:
     return tuple(float(x) for x in a)
 
 
-class Scene:
+class Scene(VolumeChecks):
     """A validated scene: camera, film, integrator settings, materials,
     world-space triangle meshes and lights.
 
@@ -404,60 +404,6 @@ class Scene:
                 _invalid(_join(path, key), s[key], f"{n} rows, one per vertex", wrong_type=True)
         normals = None if s["normals"] is None else _check_unit_normals(_join(path, "normals"), s["normals"])
         return _Geometry(s["positions"], s["indices"], normals, s["uvs"])
-
-    def check_volumes(self):
-        """Applies the closed-volume rule: the subsurface shapes of each object
-        (one shape, or all shapes sharing an ``object`` name) must together
-        form a closed surface, or they cannot hold a volume. Those of an open
-        object fall back to a diffuse material of their transmission colour,
-        with one warning per object. Called when a scene is read, when an
-        unnamed shape is added and by ``to_core()``; objects already checked
-        in their present form are skipped."""
-        groups: dict[int, list[Mesh]] = {}
-        for mesh, oid in zip(self.shapes, self.object_ids()):
-            groups.setdefault(oid, []).append(mesh)
-        for members in groups.values():
-            key = tuple(id(m) for m in members)
-            if key in self._checked:
-                continue
-            self._checked.add(key)
-            volume = [m for m in members if self.materials[m.material]["type"] == "subsurface"]
-            if volume:
-                self._check_volume(volume)
-
-    def _check_volume(self, meshes: list[Mesh]):
-        """The closed-volume rule for the subsurface shapes of one object."""
-        offsets = np.cumsum([0] + [m.num_vertices for m in meshes[:-1]])
-        positions = np.concatenate([m.positions for m in meshes])
-        indices = np.concatenate([m.indices + o for m, o in zip(meshes, offsets)])
-        boundary, nonmanifold = closure(positions, indices)
-        names = ", ".join(dict.fromkeys(repr(m.material) for m in meshes))
-        who = ", ".join(m.label for m in meshes)
-        if len(meshes) > 1:
-            who += f" (object {meshes[0].object!r})"
-        if boundary == 0 and nonmanifold == 0:
-            if signed_volume(positions, indices) < 0:
-                self._warn(f"{who}: the faces of this closed mesh point inward (negative volume), "
-                           f"so subsurface material {names} sees it inside out")
-            for name in dict.fromkeys(m.material for m in meshes):   # units: the medium against the object
-                note = mean_free_path_note(self.materials[name], positions)
-                if note:
-                    self._warn(f"{who}: subsurface material {name!r}: {note}")
-            return
-        for m in meshes:
-            m.material = self._fallback_material(m.material)
-        what = f"{boundary} boundary edges" + (f", {nonmanifold} non-manifold edges" if nonmanifold else "")
-        self._warn(f"{who}: the mesh is not closed ({what}), so it cannot hold the volume of subsurface "
-                   f"material {names}; rendering it with a diffuse material of its transmission_color")
-
-    def _fallback_material(self, name: str) -> str:
-        """The diffuse stand-in of subsurface material `name` (created once)."""
-        fallback = f"{name} (diffuse fallback)"
-        if fallback not in self.materials:
-            m = self.materials[name]
-            self.materials[fallback] = {"type": "diffuse", "color": m["transmission_color"],
-                                        "texture": m["transmission_texture"]}
-        return fallback
 
     def _read_light(self, value, path: str) -> dict:
         """Validates a light dict and adds it in core form."""
