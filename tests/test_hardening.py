@@ -451,8 +451,8 @@ def test_gltf_face_index_out_of_range_is_refused(tmp_path):
 
 
 # ------------------------------------------------------------------------------------------------ units
-@pytest.mark.parametrize("scale, warned", [(4.0, "larger than the object"), (1e-7, "under a thousandth"),
-                                           (0.05, None), (0.4, None)])
+@pytest.mark.parametrize("scale, warned", [(4.0, "larger than the object"), (1e-4, "under a thousandth"),
+                                           (1e-7, "too dense for the ray tracer"), (0.05, None), (0.4, None)])
 def test_a_mean_free_path_out_of_proportion_is_warned(scale, warned):
     """Issue 12: scale 4.0 (millimetres typed as metres) on a 1 m sphere rendered see-through, silently.
     Mutation check: with mean_free_path_note returning None the two warned cases fail."""

@@ -188,3 +188,32 @@ def test_huge_and_tiny_directions_are_normalised_exactly():
     for length in (1e160, 1e-170):
         s.add_shape("mesh", positions=p, indices=[[0, 1, 2]], normals=np.tile([0, 0, length], (3, 1)), material="d")
         assert np.allclose(s.shapes[-1].normals, [[0, 0, 1]] * 3), length
+
+
+def test_values_are_shown_as_written():
+    """Found in review: indices of 2**63 (uint64) were reported as index -9223372036854775808, a scale of
+    1e-300 as 'scale = 0' (its float32 value), and positions [[true, 0, 0], ...] were read as 1.0."""
+    from rtsss.scene import Scene, SceneError
+    p = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    s = Scene()
+    s.add_material("d", "diffuse")
+    with pytest.raises(SceneError, match=r"index 9223372036854775808 out of range"):
+        s.add_shape("mesh", positions=p, indices=np.full((1, 3), 2**63, dtype=np.uint64), material="d")
+    with pytest.raises(SceneError, match=r"positions = .*expected an N x 3 array of numbers"):
+        s.add_shape("mesh", positions=[[True, 0, 0], [1, 0, 0], [0, 1, 0]], indices=[[0, 1, 2]], material="d")
+    with pytest.raises(SceneError, match=re.escape("scale = 1e-300 is out of range: expected finite, > 0 (0 in "
+                                                   "float32, as the renderer reads it)")):
+        s.add_material("m", "subsurface", scale=1e-300)
+
+
+def test_triangles_too_small_for_float32_normals_are_degenerate():
+    """Found in review: a sphere of radius 1e-11 m rendered black without a word (its normals square the
+    doubled area, 1e-44 m², which underflows float32). Such triangles are dropped as degenerate: a mesh of
+    only those is one error; at radius 1e-7 m the sphere still renders."""
+    from rtsss.scene import Scene, SceneError
+    s = Scene()
+    s.add_material("d", "diffuse")
+    with pytest.raises(SceneError, match="the mesh has no triangles"):
+        s.add_shape("sphere", radius=1e-11, material="d")
+    s.add_shape("sphere", radius=1e-7, material="d")
+    assert s.shapes[-1].num_triangles > 0

@@ -72,7 +72,14 @@ def validate_material(transmission_color, scattering_color, scale, anisotropy):
         field, channel, value = int(y[bad[0], 0]), int(y[bad[0], 1]), y[bad[0], 2]
         name = _FIELD_NAMES[field] + (f"[{channel}]" if channel >= 0 else "")
         where = f" (element {np.unravel_index(bad[0], batch)})" if batch else ""
-        raise ValueError(f"{name} = {_fmt(value)} is out of range{where}: expected {_FIELD_EXPECTED[field]}")
+        given = [transmission_color, scattering_color, scale, anisotropy][field - 1] if field >= 1 else None
+        shown, note = _fmt(value), ""
+        if not batch and given is not None:   # the value as given; the C++ check sees it in float32
+            g = np.asarray(given, dtype=np.float64).reshape(-1)
+            g = g[channel if channel >= 0 and g.size > 1 else 0]
+            if g != np.float64(value) and not (np.isnan(g) and np.isnan(value)):
+                shown, note = repr(float(g)), f" ({_fmt(value)} in float32, as the renderer reads it)"
+        raise ValueError(f"{name} = {shown} is out of range{where}: expected {_FIELD_EXPECTED[field]}{note}")
 
 
 __all__.append("validate_material")

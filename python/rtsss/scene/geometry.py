@@ -101,13 +101,18 @@ def _check_unit_normals(path: str, normals: np.ndarray):
     return unit
 
 
+MIN_TWICE_AREA = 1e-18   # m²: a triangle's normal squares its doubled area, which float32 must hold (FLT_MIN 1.2e-38)
+
+
 def _drop_degenerate(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
-    """The triangles with non-zero area at float32 precision."""
+    """The triangles with non-zero area at float32 precision: relatively (not a sliver thinner than 1e-9 of its
+    longest edge) and absolutely (a doubled area of at least MIN_TWICE_AREA, whose square the renderer's
+    float32 normal needs: a sphere of radius 1e-11 m rendered black, its normals NaN; found in review)."""
     p = positions.astype(np.float32).astype(np.float64)[indices]
     e1, e2, e3 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 2] - p[:, 1]
     twice_area = np.linalg.norm(np.cross(e1, e2), axis=1)
     longest = np.max([np.einsum("ij,ij->i", e, e) for e in (e1, e2, e3)], axis=0)
-    return indices[twice_area > 1e-9 * longest]
+    return indices[(twice_area > 1e-9 * longest) & (twice_area >= MIN_TWICE_AREA)]
 
 
 def _compact(positions, normals, uvs, indices):

@@ -191,6 +191,18 @@ def _string(v, path):
     return str(v)
 
 
+def _holds_bool(v) -> bool:
+    """Whether a nested list of an inline array holds a bool anywhere (JSON true/false are not numbers)."""
+    stack = [v]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, (bool, np.bool_)):
+            return True
+        if isinstance(x, (list, tuple)):
+            stack.extend(x)
+    return False
+
+
 def _array(cols: int, integer: bool = False, rows: str = "N") -> Callable:
     """Reader of an (rows x cols) array of numbers (integers: also a flat list
     of rows*cols); the result is float64 or int64."""
@@ -206,8 +218,11 @@ def _array(cols: int, integer: bool = False, rows: str = "N") -> Callable:
             _invalid(path, v, expected, wrong_type=True)
         if a.size == 0:
             a = a.reshape(0, cols).astype(np.int64 if integer else np.float64)
-        if a.dtype.kind not in kinds:
-            _invalid(path, v, expected, wrong_type=True)
+        if a.dtype.kind not in kinds or (not isinstance(v, np.ndarray) and _holds_bool(v)):
+            _invalid(path, v, expected, wrong_type=True)   # (numpy reads [true, 0, 0] as [1, 0, 0])
+        if a.dtype.kind == "u" and a.size and int(a.max()) > np.iinfo(np.int64).max:
+            big = int(a.max())   # shown as written, not wrapped to a negative int64
+            _error(path, f"index {big} out of range")
         if integer and a.ndim == 1 and a.size % cols == 0:
             a = a.reshape(-1, cols)
         if a.ndim != 2 or a.shape[1] != cols:
