@@ -53,6 +53,7 @@ def test_gpu_screen_lookups_match_the_cpu():
     b = render(s, spp=4, seed=3, device="cuda", diffusion_lookup="hybrid").stats
     assert b["screen_lookups"] > 0 and abs(a["screen_lookups"] - b["screen_lookups"]) <= 1e-3 * b["screen_lookups"]
     assert abs(a["screen_fallback_fraction"] - b["screen_fallback_fraction"]) < 0.01
+    assert abs(a["screen_traced_fraction"] - b["screen_traced_fraction"]) < 0.01
     assert b["mean_screen_pass_ms"] > 0
 
 

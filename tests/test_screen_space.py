@@ -4,6 +4,7 @@ lookups it must reject are rejected, `hybrid` traces what `screen` loses, and ba
 Thresholds are the comparisons' own standard errors (independent seeds)."""
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -135,3 +136,19 @@ def test_bad_lookup_options_are_one_clear_error(opts, message):
     sc = scene([slab()], SUN, size=8)
     with pytest.raises(ValueError, match=message):
         rtsss.render(sc, spp=1, **opts)
+
+
+def test_the_traced_share_counts_every_chord_hybrid_traces():
+    """Found in review: screen_fallback_fraction was hybrid's only count, yet with the thin-slab correction it
+    also traces the camera chord of accepted samples on thin parts (a backlit shell: 9% rejected, nearly
+    trace's time). screen_traced counts both: hybrid's rejected samples without the correction, every
+    sample here with it (every visible pixel of the shell is thin), none for screen."""
+    s = rtsss.load_scene(str(Path(__file__).resolve().parents[1] / "examples" / "backlit.json"))
+    s.set_film(24, 24, 2)
+    stats = {(lk, ts): rtsss.render(s, diffusion_lookup=lk, thin_slab=ts).stats
+             for lk in ("screen", "hybrid") for ts in (True, False)}
+    for ts in (True, False):
+        assert stats["screen", ts]["screen_traced"] == 0
+    assert stats["hybrid", False]["screen_traced"] == stats["hybrid", False]["screen_fallbacks"] > 0
+    on = stats["hybrid", True]
+    assert on["screen_traced"] > on["screen_fallbacks"] and on["screen_traced_fraction"] > 0.5, on

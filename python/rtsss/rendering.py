@@ -338,8 +338,9 @@ def add_passes(sums: dict, out: dict, passes: int) -> None:
 def _stats(out: dict) -> dict:
     """RenderResult.stats: the CUDA backend's (device, frame times, memory), the nodes of the BVH a CPU render
     with tracer="bvh" traversed, and screen-space diffusion's lookups (diffusion_lookup screen or hybrid):
-    how many disk samples read the screen, and the share of them it rejected (dropped by 'screen', traced by
-    'hybrid')."""
+    how many disk samples read the screen, the share of them it rejected (dropped by 'screen', traced by
+    'hybrid'), and the share whose camera chord was traced (hybrid's rejected ones, and with the thin-slab
+    correction accepted ones on thin parts too, for their far side: what hybrid's cost follows)."""
     stats = dict(out.get("cuda", {}))
     if "bvh_nodes" in out:
         stats["bvh_nodes"] = out["bvh_nodes"]
@@ -347,6 +348,7 @@ def _stats(out: dict) -> dict:
     if screen:
         stats.update(screen)
         stats["screen_fallback_fraction"] = screen["screen_fallbacks"] / max(screen["screen_lookups"], 1)
+        stats["screen_traced_fraction"] = screen.get("screen_traced", 0) / max(screen["screen_lookups"], 1)
     return stats
 
 

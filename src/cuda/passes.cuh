@@ -28,9 +28,9 @@ struct Accum {
     float* err = nullptr;
     int* samples = nullptr;
     // Screen-space diffusion only (else null): its buffers (screen_space.h) and, per pixel, the disk samples
-    // looked up and those the lookup rejected.
+    // looked up, those the lookup rejected and those whose camera chord was traced.
     ScreenTexel* screen = nullptr;
-    unsigned long long *lookups = nullptr, *fallbacks = nullptr;
+    unsigned long long *lookups = nullptr, *fallbacks = nullptr, *traced = nullptr;
 };
 
 // A BVH tracer with per-thread counts of its queries (the counted pass).
@@ -87,6 +87,7 @@ __global__ void render_pass(SceneView s, Tracer tracer, IntegratorOptions opt, u
     if (Policy::screen) {
         acc.lookups[pix] += (unsigned long long)ps.screen_lookups;
         acc.fallbacks[pix] += (unsigned long long)ps.screen_fallbacks;
+        acc.traced[pix] += (unsigned long long)ps.screen_traced;
     }
     for (int c = 0; c < 3; ++c) {
         if (acc.even && (pass & 1) == 0) acc.even[3 * pix + c] += ps.color[c];

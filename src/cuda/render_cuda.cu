@@ -62,6 +62,7 @@ void zero_accum(const Accum& acc, size_t N) {
     check(cudaMemset(acc.depth, 0, N * sizeof(float)), "cudaMemset");
     if (acc.lookups) check(cudaMemset(acc.lookups, 0, N * sizeof(unsigned long long)), "cudaMemset");
     if (acc.fallbacks) check(cudaMemset(acc.fallbacks, 0, N * sizeof(unsigned long long)), "cudaMemset");
+    if (acc.traced) check(cudaMemset(acc.traced, 0, N * sizeof(unsigned long long)), "cudaMemset");
 }
 
 // The film's accumulators on the device, zeroed; screen: with screen-space diffusion's buffers.
@@ -77,6 +78,7 @@ Accum alloc_accum(DeviceArena& arena, size_t N, bool screen) {
         acc.screen = arena.alloc<ScreenTexel>(N);
         acc.lookups = arena.alloc<unsigned long long>(N);
         acc.fallbacks = arena.alloc<unsigned long long>(N);
+        acc.traced = arena.alloc<unsigned long long>(N);
     }
     zero_accum(acc, N);
     return acc;
@@ -164,12 +166,14 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
             out.component[k].assign(comp.begin() + long(3 * N * size_t(k)), comp.begin() + long(3 * N * size_t(k + 1)));
     }
     if (acc.lookups) {
-        std::vector<unsigned long long> l(N), f(N);
+        std::vector<unsigned long long> l(N), f(N), t(N);
         check(cudaMemcpy(l.data(), acc.lookups, N * sizeof(l[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
         check(cudaMemcpy(f.data(), acc.fallbacks, N * sizeof(f[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        check(cudaMemcpy(t.data(), acc.traced, N * sizeof(t[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
         for (size_t p = 0; p < N; ++p) {
             out.screen_lookups += l[p];
             out.screen_fallbacks += f[p];
+            out.screen_traced += t[p];
         }
     }
     return out;

@@ -224,6 +224,7 @@ struct Session {
             nb::dict sc;
             sc["screen_lookups"] = out.screen_lookups;
             sc["screen_fallbacks"] = out.screen_fallbacks;
+            sc["screen_traced"] = out.screen_traced;
             res["screen"] = sc;
         }
         if (use_cuda) {

@@ -35,9 +35,14 @@ struct PixelSample {
     Spectrum color, albedo, normal, emission;
     float depth = 0.f;
     Spectrum component[4];
-    // Screen-space diffusion (screen_space.h): disk samples looked up in the G-buffer, and those of them the
-    // lookup rejected (dropped by `screen`, traced by `hybrid`).
-    int screen_lookups = 0, screen_fallbacks = 0;
+    // Screen-space diffusion (screen_space.h): disk samples looked up in the G-buffer, those of them the
+    // lookup rejected (dropped by `screen`, traced by `hybrid`), and those whose camera chord was traced
+    // (hybrid's rejected ones, and with the thin-slab correction accepted ones on thin parts, for their
+    // far side).
+    // (16 bits for the two shares: at most probe_samples <= 1024 a sample; the struct keeps two ints' size,
+    // as every kernel carries it)
+    int screen_lookups = 0;
+    unsigned short screen_fallbacks = 0, screen_traced = 0;
 };
 
 // One pixel of screen-space diffusion's buffers (screen_space.h), written by the first pass of each sample

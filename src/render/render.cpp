@@ -22,19 +22,20 @@ struct CpuFilm {
     size_t N;
     int passes = 0;
     std::vector<double> color, albedo, normal, emission, depth, comp[4], even;
-    std::vector<uint64_t> lookups, fallbacks;  // per pixel, Screen policies only (screen_space.h)
+    std::vector<uint64_t> lookups, fallbacks, traced;  // per pixel, Screen policies only (screen_space.h)
     explicit CpuFilm(size_t n, bool adaptive) : N(n) {
         for (auto* v : {&color, &albedo, &normal, &emission, &comp[0], &comp[1], &comp[2], &comp[3]})
             v->assign(3 * N, 0.0);
         depth.assign(N, 0.0);
         if (adaptive) even.assign(3 * N, 0.0);
     }
-    void count_screen() { lookups.assign(N, 0); fallbacks.assign(N, 0); }
+    void count_screen() { lookups.assign(N, 0); fallbacks.assign(N, 0); traced.assign(N, 0); }
     void clear() {
         for (auto* v : {&color, &albedo, &normal, &emission, &depth, &comp[0], &comp[1], &comp[2], &comp[3], &even})
             std::fill(v->begin(), v->end(), 0.0);
         std::fill(lookups.begin(), lookups.end(), uint64_t(0));
         std::fill(fallbacks.begin(), fallbacks.end(), uint64_t(0));
+        std::fill(traced.begin(), traced.end(), uint64_t(0));
         passes = 0;
     }
     void add(size_t pix, const PixelSample& ps, int pass) {
@@ -51,6 +52,7 @@ struct CpuFilm {
         if (!lookups.empty()) {
             lookups[pix] += uint64_t(ps.screen_lookups);
             fallbacks[pix] += uint64_t(ps.screen_fallbacks);
+            traced[pix] += uint64_t(ps.screen_traced);
         }
     }
     // The means into out, of the layers asked for (RenderLayer bits): pixel p over samples[p] passes (or
@@ -75,6 +77,7 @@ struct CpuFilm {
         for (size_t p = 0; p < lookups.size(); ++p) {
             out.screen_lookups += lookups[p];
             out.screen_fallbacks += fallbacks[p];
+            out.screen_traced += traced[p];
         }
     }
 };

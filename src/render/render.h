@@ -20,8 +20,9 @@ struct RenderOutput {
     std::vector<int> sample_count;  // passes per pixel, with adaptive sampling only (adaptive.h)
     int spp = 0;                    // passes done (with adaptive sampling: the most any pixel got)
     bool stopped = false;
-    // Screen-space diffusion (screen_space.h): disk samples looked up, and those the lookup rejected.
-    uint64_t screen_lookups = 0, screen_fallbacks = 0;
+    // Screen-space diffusion (screen_space.h): disk samples looked up, those the lookup rejected, and those
+    // whose camera chord was traced (PixelSample).
+    uint64_t screen_lookups = 0, screen_fallbacks = 0, screen_traced = 0;
     int bvh_nodes = 0;  // the nodes of the BVH the CPU traversed (tracer "bvh"; 0 with Embree)
 };
 

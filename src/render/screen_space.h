@@ -192,7 +192,8 @@ RTSSS_HD inline bool camera_chord(const SceneView& s, Vec3 p, float r_max, Vec3 
 // at its texel, lit by the texel's cached irradiance (emit_lit(exit, E)). Returns whether the camera ray
 // through the sample must be traced (camera_chord; probe_exits traces it): `hybrid` for a rejected sample,
 // and, with trace_far (a thin part), for an accepted one too, then for its far-side hits alone (far_only).
-// `screen` drops rejected samples. The counts: out.screen_lookups, out.screen_fallbacks (rejected).
+// `screen` drops rejected samples. The counts: out.screen_lookups, out.screen_fallbacks (rejected),
+// out.screen_traced (the samples whose chord is traced, either way).
 template <class Tracer, class Policy, class EmitLit>
 RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const ProbeFrame& f,
                             const DiffusionProfile& prof, const ProbeRay& pr, bool thin_slab, bool skip_far_side,
@@ -203,7 +204,9 @@ RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceH
     const ScreenLookup L = screen_lookup(s, it.screen, sh.p, f.r_max, sh.object, sh.material, pr.disk_point);
     if (!L.accepted) {
         ++out.screen_fallbacks;
-        return it.opt.diffusion_lookup == DiffusionLookup::hybrid;
+        const bool traced = it.opt.diffusion_lookup == DiffusionLookup::hybrid;
+        out.screen_traced += traced ? 1 : 0;
+        return traced;
     }
     const ScreenTexel& t = it.screen[L.texel];
     const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
@@ -213,6 +216,7 @@ RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceH
         if (!is_black(pw)) emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);
     }
     far_only = true;
+    out.screen_traced += trace_far ? 1 : 0;
     return trace_far;
 }
 
