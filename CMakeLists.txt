@@ -47,7 +47,8 @@ target_compile_options(rtsss_validation PRIVATE -Wall -Wextra)
 # ---------------------------------------------------------------- renderer core (CPU)
 # Needs Embree 3 and TBB. Without them only the SDK (and the validation
 # tools) are configured, unless the Python extension is asked for.
-option(RTSSS_PYTHON "Build the Python extension" ON)
+# (OFF by default, so that a C++-only build needs no Python or nanobind; pip's build turns it on, pyproject.toml)
+option(RTSSS_PYTHON "Build the Python extension" OFF)
 option(RTSSS_EXAMPLES "Build the C++ examples (examples/)" OFF)
 find_package(embree 3 CONFIG QUIET)
 find_package(TBB CONFIG QUIET)
@@ -55,8 +56,8 @@ if(embree_FOUND AND TBB_FOUND)
   set(RTSSS_HAVE_RENDERER ON)
 elseif(RTSSS_PYTHON OR RTSSS_EXAMPLES)
   message(FATAL_ERROR "the rtsss renderer needs Embree 3 and TBB (Debian: apt-get install libembree-dev libtbb-dev; "
-                      "./rtsss.sh setup installs them). For the header-only SDK alone, configure with "
-                      "-DRTSSS_PYTHON=OFF.")
+                      "./rtsss.sh setup installs them). For the header-only SDK alone, configure without "
+                      "RTSSS_PYTHON and RTSSS_EXAMPLES.")
 else()
   set(RTSSS_HAVE_RENDERER OFF)
   message(STATUS "rtsss: Embree 3 / TBB not found: the header SDK only (no renderer core)")

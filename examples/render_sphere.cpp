@@ -9,9 +9,11 @@
 //
 // Built with -DRTSSS_EXAMPLES=ON (it links the target rtsss_render); the
 // option names are those of docs/renderer.md.
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -68,41 +70,90 @@ OptionValue parse_value(const std::string& s) {
     return OptionValue::of(s);
 }
 
-void write_pfm(const std::string& path, const RenderOutput& out) {
+// The output file, opened before the render (a bad path fails at once, not after the work): a new .pfm, or
+// an existing one with force=true; never another kind of file (the first argument is the output).
+FILE* open_output(const std::string& path, bool force) {
+    if (path.size() < 5 || path.compare(path.size() - 4, 4, ".pfm") != 0)
+        throw std::invalid_argument(path + ": the output must be a .pfm file (the first argument is the output)");
+    if (!force) {
+        if (FILE* existing = std::fopen(path.c_str(), "rb")) {
+            std::fclose(existing);
+            throw std::invalid_argument(path + ": exists; give force=true to overwrite it");
+        }
+    }
     FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) throw std::runtime_error(path + ": cannot open for writing");
-    std::fprintf(f, "PF\n%d %d\n-1.0\n", out.width, out.height);
-    for (int y = out.height - 1; y >= 0; --y)  // PFM rows run bottom to top
-        std::fwrite(out.color.data() + size_t(y) * size_t(out.width) * 3, sizeof(float), size_t(out.width) * 3, f);
-    std::fclose(f);
+    if (!f) throw std::runtime_error(path + ": cannot open for writing (" + std::strerror(errno) + ")");
+    return f;
+}
+
+// Writes the image; a failed write (a full disk) is an error, and the partial file is removed.
+void write_pfm(FILE* f, const std::string& path, const RenderOutput& out) {
+    bool ok = std::fprintf(f, "PF\n%d %d\n-1.0\n", out.width, out.height) > 0;
+    for (int y = out.height - 1; ok && y >= 0; --y) {  // PFM rows run bottom to top
+        const size_t n = size_t(out.width) * 3;
+        ok = std::fwrite(out.color.data() + size_t(y) * n, sizeof(float), n, f) == n;
+    }
+    const int err = ok ? 0 : errno;
+    if (std::fclose(f) != 0 && ok) ok = false;
+    if (!ok) {
+        std::remove(path.c_str());
+        throw std::runtime_error(path + ": write failed (" + std::strerror(err ? err : errno) + ")");
+    }
+}
+
+// frames=N: the whole text an integer in [1, 2^31).
+int parse_frames(const std::string& text) {
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || errno == ERANGE || v < 1 || v > 2147483647LL)
+        throw std::invalid_argument("frames = " + text + ": expected an integer >= 1");
+    return int(v);
+}
+
+// The name=value arguments after the output: the renderer's options into rs, and frames and force.
+void read_arguments(int argc, char** argv, RenderSettings& rs, int& frames, bool& force) {
+    for (int i = 2; i < argc; ++i) {
+        const std::string a = argv[i];
+        const size_t eq = a.find('=');
+        if (eq == std::string::npos) throw std::invalid_argument(a + ": expected name=value");
+        const std::string name = a.substr(0, eq), value = a.substr(eq + 1);
+        if (name == "frames") {
+            frames = parse_frames(value);
+        } else if (name == "force") {
+            if (value != "true" && value != "false")
+                throw std::invalid_argument("force = " + value + ": expected true or false");
+            force = value == "true";
+        } else {
+            set_option(rs, name, parse_value(value));
+        }
+    }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc < 2) {
-        std::fprintf(stderr, "usage: %s OUT.pfm [name=value ...]\n", argv[0]);
-        return 2;
+    const std::string first = argc >= 2 ? argv[1] : "";
+    if (argc < 2 || first == "-h" || first == "--help") {
+        std::fprintf(argc < 2 ? stderr : stdout,
+                     "usage: %s OUT.pfm [name=value ...]\n"
+                     "Renders a built-in scene (a skin sphere on a floor) to OUT.pfm, a new file (force=true\n"
+                     "overwrites one). Options: the renderer's (docs/renderer.md), frames=N (accumulate N frames),\n"
+                     "force=true.\n", argv[0]);
+        return argc < 2 ? 2 : 0;
     }
+    FILE* output = nullptr;  // open from before the render until written (removed if the render fails)
     try {
         RenderSettings rs;
         rs.spp = 8;
         int frames = 0;  // 0: one render
-        for (int i = 2; i < argc; ++i) {
-            const std::string a = argv[i];
-            const size_t eq = a.find('=');
-            if (eq == std::string::npos) throw std::invalid_argument(a + ": expected name=value");
-            if (a.substr(0, eq) == "frames") {
-                frames = std::atoi(a.c_str() + eq + 1);
-                if (frames < 1) throw std::invalid_argument(a + ": expected an integer >= 1");
-                continue;
-            }
-            set_option(rs, a.substr(0, eq), parse_value(a.substr(eq + 1)));
-        }
+        bool force = false;
+        read_arguments(argc, argv, rs, frames, force);
         if (frames > 0 && rs.spp % frames != 0)
             throw std::invalid_argument("frames = " + std::to_string(frames) + " does not divide spp = " +
                                         std::to_string(rs.spp));
         check_settings(rs);
+        output = open_output(first, force);
 
         MaterialDesc skin = default_material(MaterialType::subsurface);  // the SDK's skin
         skin.sss.scale = 0.05f;
@@ -135,11 +186,17 @@ int main(int argc, char** argv) {
                 out = session.accumulate(scene, rs.integrator, rs.spp / frames, rs.seed, rs.threads, nullptr, 0,
                                          kLayerColor);
         }
-        write_pfm(argv[1], out);
+        FILE* f = output;
+        output = nullptr;  // (write_pfm closes it, or removes the partial file)
+        write_pfm(f, first, out);
         double sum = 0.0;
         for (float v : out.color) sum += double(v);
         std::printf("%d x %d, %d spp, mean %.6f\n", out.width, out.height, out.spp, sum / double(out.color.size()));
     } catch (const std::exception& e) {
+        if (output) {  // opened, never written: no empty file left behind
+            std::fclose(output);
+            std::remove(first.c_str());
+        }
         std::fprintf(stderr, "render_sphere: %s\n", e.what());
         return 1;
     }

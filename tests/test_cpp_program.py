@@ -30,8 +30,16 @@ def test_header_sdk_configures_without_embree(tmp_path):
     cmake("--build", str(tmp_path), "-j", "2")
     # ...but the renderer, which needs them, says so in one line instead of failing obscurely.
     r = subprocess.run([CMAKE, "-S", str(ROOT), "-B", str(tmp_path / "py"), *GEN, "-DRTSSS_CUDA=OFF",
-                        "-DCMAKE_DISABLE_FIND_PACKAGE_embree=ON"], capture_output=True, text=True)
+                        "-DRTSSS_EXAMPLES=ON", "-DCMAKE_DISABLE_FIND_PACKAGE_embree=ON"], capture_output=True,
+                       text=True)
     assert r.returncode != 0 and "needs Embree 3 and TBB" in r.stdout + r.stderr
+
+
+def test_the_cpp_program_builds_without_python_options(tmp_path):
+    """Found in review: the README's -DRTSSS_EXAMPLES=ON failed on a machine without nanobind, because the
+    Python extension was on by default; it is off unless pip's build (pyproject.toml) asks for it."""
+    cmake("-S", str(ROOT), "-B", str(tmp_path), *GEN, "-DRTSSS_EXAMPLES=ON", "-DRTSSS_CUDA=OFF",
+          "-DPython_EXECUTABLE=/nonexistent/python3")   # (no Python at all: it configures, nothing asks for one)
 
 
 @pytest.fixture(scope="module")
@@ -88,3 +96,33 @@ def test_cpp_program_names_a_bad_option(render_sphere, tmp_path):
     assert r.returncode == 1
     assert r.stderr.strip() == ("render_sphere: probe_kernel = 'sideways' is not one of 'normal', 'camera_facing', "
                                 "'three_axis'")
+
+
+def test_cpp_program_never_overwrites_what_it_should_not(render_sphere, tmp_path):
+    """Found in review: the first argument, whatever it named (a scene file, '--help'), was overwritten with a
+    PFM; a failed write (a full disk) exited 0 with a truncated image; frames=2x was read as 2."""
+    import resource
+    import signal
+    scene = tmp_path / "scene.json"
+    scene.write_text("{}")
+    run = lambda *a, **kw: subprocess.run([str(render_sphere), *map(str, a)], capture_output=True,  # noqa: E731
+                                          text=True, **kw)
+    r = run(scene, "spp=1")
+    assert r.returncode == 1 and "must be a .pfm file" in r.stderr and scene.read_text() == "{}"
+    r = run("--help")
+    assert r.returncode == 0 and "usage:" in r.stdout and not (Path.cwd() / "--help").exists()
+    out = tmp_path / "o.pfm"
+    assert run(out, "spp=1").returncode == 0
+    first = out.read_bytes()
+    r = run(out, "spp=2")
+    assert r.returncode == 1 and "exists; give force=true" in r.stderr and out.read_bytes() == first
+    assert run(out, "spp=2", "force=true").returncode == 0 and out.read_bytes() != first
+    for bad in ("frames=2x", "frames=99999999999", "force=yes"):
+        r = run(tmp_path / "b.pfm", "spp=8", bad)
+        assert r.returncode == 1 and bad.split("=")[0] in r.stderr and not (tmp_path / "b.pfm").exists(), bad
+
+    def small_files():   # a file-size limit of 10 KB: the write fails (EFBIG) as on a full disk
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (10240, 10240))
+    r = run(tmp_path / "big.pfm", "spp=1", preexec_fn=small_files)
+    assert r.returncode == 1 and "write failed" in r.stderr and not (tmp_path / "big.pfm").exists(), r.stderr

@@ -78,7 +78,6 @@ struct Engine {
     bool trace_same_object(Ray, int, Hit&) { return false; }
     LightSample sample_light(Vec3, Vec3, Pcg32&) { return {Vec3(0.f, 0.f, 1.f), Spectrum(1.f), 1.f, true}; }
 };
-constexpr int kMaxProbeHits = 8;
 inline Vec3 offset_below(Vec3 p, Vec3 ng) { return p - ng * 1e-4f; }
 """
 
@@ -103,8 +102,9 @@ def test_library_walkthrough_compiles(tmp_path):
            "Vec3(0.f, 0.f, 1.f), Vec3(0.f, 0.f, 1.f), 0, 0, rng); return is_finite(L) ? 0 : 1; }\n")
     f = tmp_path / "walkthrough.cpp"
     f.write_text(src)
-    r = subprocess.run([cxx, "-std=c++17", "-Wall", "-Wno-unused-variable", "-Wno-unused-but-set-variable",
-                        f"-I{ROOT / 'include'}", str(f), "-o", str(tmp_path / "w")], capture_output=True, text=True)
+    # (kMaxProbeHits is the SDK's own, rtsss/probe.h: a review found the walk-through used it undeclared)
+    r = subprocess.run([cxx, "-std=c++17", "-Wall", "-Wextra", "-Werror", f"-I{ROOT / 'include'}", str(f), "-o",
+                        str(tmp_path / "w")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-4000:]
     assert subprocess.run([str(tmp_path / "w")]).returncode == 0
 

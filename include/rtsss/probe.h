@@ -30,6 +30,10 @@
 
 namespace rtsss {
 
+// The surfaces one probe query keeps (intersect_all's capacity): the renderer's, and a good size for the
+// hit array an engine passes its trace_all (docs/library.md, section 5.a).
+constexpr int kMaxProbeHits = 16;
+
 enum class ProbeKernel : int { normal = 0, camera_facing = 1, three_axis = 2 };
 
 struct ProbeFrame {

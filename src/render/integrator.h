@@ -26,7 +26,7 @@
 
 namespace rtsss::render {
 
-constexpr int kMaxProbeHits = 16;  // surfaces one probe (or same-object) query may pass
+// (kMaxProbeHits, the surfaces one probe or same-object query may pass: rtsss/probe.h)
 
 // Components of the subsurface material's response (AOVs).
 enum Component : int { kSpecular = 0, kDiffusion = 1, kTransmission = 2, kSingleScattering = 3, kNone = 4 };
