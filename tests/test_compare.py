@@ -94,3 +94,34 @@ def test_side_by_side_tone_maps_as_render_and_labels_its_panels(rng):
     assert len(np.unique(img[-14:].reshape(-1, 3), axis=0)) > 2           # metrics caption
     bar = img[head + 40 + 2:head + 40 + 10, 132:196]
     assert bar[:, 0].max() < 10 and bar[:, -1].min() > 245                # black (0) to white (vmax)
+
+
+def test_compare_refuses_and_warns_as_a_user_needs(tmp_path):
+    """Found in review: --heatmap hm.exr wrote PNG bytes under .exr; comparing rtsss's tone-mapped PNG with its
+    own EXR reported a 38% error without a word; error_heatmap(vmax=0) gave a white image with a
+    divide-by-zero warning; a black reference gave a mean relative error of 1e12 (a floor) for any error."""
+    import subprocess
+    import sys
+
+    from rtsss.imageio import write_exr, write_png
+    a = np.full((8, 8, 3), 0.5, np.float32)
+    write_exr(tmp_path / "a.exr", {"color": a})
+    write_png(tmp_path / "a.png", a)
+    cli = [sys.executable, "-m", "rtsss.cli", "compare"]
+    r = subprocess.run(cli + [str(tmp_path / "a.exr"), str(tmp_path / "a.exr"), "--no-flip", "--heatmap",
+                              str(tmp_path / "h.exr")], capture_output=True, text=True)
+    assert r.returncode == 2 and "--heatmap" in r.stderr and "name it .png" in r.stderr
+    assert not (tmp_path / "h.exr").exists()
+    r = subprocess.run(cli + [str(tmp_path / "a.png"), str(tmp_path / "a.exr"), "--no-flip"], capture_output=True,
+                       text=True)
+    assert r.returncode == 0 and "is a display image" in r.stderr, r.stderr
+    r = subprocess.run(cli + [str(tmp_path / "a.exr"), str(tmp_path / "a.exr"), "--no-flip"], capture_output=True,
+                       text=True)
+    assert r.returncode == 0 and "display image" not in r.stderr
+    for vmax in (0, -1, float("nan"), True):
+        with pytest.raises(ValueError, match="vmax"):
+            error_heatmap(a, a, vmax=vmax)
+    black = np.zeros_like(a)
+    c = compare_images(a, black, with_flip=False)
+    assert c.mean_relative_error_all == float("inf") and json.loads(c.to_json())["mean_relative_error_all"] is None
+    assert compare_images(black, black, with_flip=False).mean_relative_error_all == 0

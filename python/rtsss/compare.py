@@ -19,6 +19,7 @@ metrics.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -38,7 +39,13 @@ class Comparison:
     flip_note: str = ""            # why flip is None, or how it was computed
 
     def to_json(self) -> str:
-        return json.dumps(asdict(self), indent=2)
+        """The fields as JSON; a metric that is undefined or infinite (a mean relative error against a black
+        reference channel) is null."""
+        def finite(v):
+            if isinstance(v, float) and not math.isfinite(v):
+                return None
+            return [finite(x) for x in v] if isinstance(v, list) else v
+        return json.dumps({k: finite(v) for k, v in asdict(self).items()}, indent=2)
 
     def summary(self) -> str:
         ch = "RGB"
@@ -75,7 +82,11 @@ def compare_images(test, reference, with_flip: bool = True) -> Comparison:
     d = t - r
     rel2 = d ** 2 / (r ** 2 + EPS)
     rrmse = np.sqrt(rel2.mean(axis=(0, 1)))
-    mre = np.abs(d).mean(axis=(0, 1)) / np.maximum(np.abs(r).mean(axis=(0, 1)), 1e-12)
+    with np.errstate(divide="ignore", invalid="ignore"):   # a black reference: inf (nan where t is black too)
+        mre = np.abs(d).mean(axis=(0, 1)) / np.abs(r).mean(axis=(0, 1))
+        mre_all = float(np.abs(d).mean() / np.abs(r).mean())
+    mre = np.where(np.abs(d).mean(axis=(0, 1)) == 0, 0.0, mre)
+    mre_all = 0.0 if np.abs(d).mean() == 0 else mre_all
     rmse = np.sqrt((d ** 2).mean(axis=(0, 1)))
     flip, note = None, "not computed (--no-flip, or with_flip=False)"
     if with_flip:
@@ -94,7 +105,7 @@ def compare_images(test, reference, with_flip: bool = True) -> Comparison:
                                                  parameters=params)
             flip = float(flip)
     return Comparison(rrmse.tolist(), mre.tolist(), rmse.tolist(), float(np.sqrt(rel2.mean())),
-                      float(np.abs(d).mean() / max(np.abs(r).mean(), 1e-12)), flip, list(t.shape), note)
+                      mre_all, flip, list(t.shape), note)
 
 
 def _flip_exposures(flip_evaluator, ref32):
@@ -113,10 +124,17 @@ def _flip_exposures(flip_evaluator, ref32):
                     f"({params['startExposure']:.2f} to {params['stopExposure']:.2f} stops) from its lit pixels")
 
 
+def _check_vmax(vmax):
+    if isinstance(vmax, bool) or not isinstance(vmax, (int, float, np.integer, np.floating)) or \
+            not (math.isfinite(vmax) and vmax > 0):
+        raise ValueError(f"vmax = {vmax!r} is out of range: expected a finite number > 0")
+
+
 def error_heatmap(test, reference, vmax: float = 0.5) -> np.ndarray:
     """Per-pixel relative error |t - r| / (|r| + eps), averaged over channels,
     mapped to an 8-bit colour ramp (black -> red -> yellow -> white) with vmax
     at white."""
+    _check_vmax(vmax)
     t, r = _as_rgb(test, "test"), _as_rgb(reference, "reference")
     e = (np.abs(t - r) / (np.abs(r) + EPS)).mean(axis=2)
     return (_ramp(np.clip(e / vmax, 0, 1)) * 255 + 0.5).astype(np.uint8)
@@ -173,6 +191,9 @@ def run_command(args) -> int:
     outputs = [p for p in (args.heatmap, args.side_by_side) if p]
     if len(outputs) == 2 and Path(outputs[0]).resolve() == Path(outputs[1]).resolve():
         raise ValueError(f"{outputs[0]}: --heatmap and --side-by-side name the same file")
+    for flag, p in (("--heatmap", args.heatmap), ("--side-by-side", args.side_by_side)):
+        if p and Path(p).suffix.lower() != ".png":   # (PNG bytes under another name misled every reader)
+            raise ValueError(f"{flag} {p}: writes a PNG; name it .png")
     check_outputs(outputs, (args.test, args.reference))   # never over an input, before any work
     images = []
     for path in (args.test, args.reference):
@@ -187,6 +208,13 @@ def run_command(args) -> int:
         if args.layer not in layers:
             raise ValueError(f"{path}: no layer '{args.layer}' (has: {', '.join(sorted(layers))})")
         images.append(layers[args.layer])
+    display = [Path(p).suffix.lower() in (".png", ".jpg", ".jpeg") for p in (args.test, args.reference)]
+    if display[0] != display[1]:   # rtsss render's PNG is tone-mapped (ACES by default): not the EXR's values
+        import warnings
+        shown = args.test if display[0] else args.reference
+        warnings.warn(f"{shown} is a display image (tone-mapped, sRGB) and the other a linear one: the metrics "
+                      f"measure the tone mapping too (compare the EXR beside it, or two images of one kind)",
+                      RuntimeWarning, stacklevel=2)
     c = compare_images(images[0], images[1], with_flip=not args.no_flip)
     print(c.to_json() if args.json else c.summary())
     if args.heatmap:
