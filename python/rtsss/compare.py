@@ -191,10 +191,10 @@ def run_command(args) -> int:
     outputs = [p for p in (args.heatmap, args.side_by_side) if p]
     if len(outputs) == 2 and Path(outputs[0]).resolve() == Path(outputs[1]).resolve():
         raise ValueError(f"{outputs[0]}: --heatmap and --side-by-side name the same file")
+    check_outputs(outputs, (args.test, args.reference))   # never over an input, before any work
     for flag, p in (("--heatmap", args.heatmap), ("--side-by-side", args.side_by_side)):
         if p and Path(p).suffix.lower() != ".png":   # (PNG bytes under another name misled every reader)
             raise ValueError(f"{flag} {p}: writes a PNG; name it .png")
-    check_outputs(outputs, (args.test, args.reference))   # never over an input, before any work
     images = []
     for path in (args.test, args.reference):
         if not Path(path).exists():
