@@ -414,3 +414,19 @@ def test_exr_files_of_the_old_names_still_read(tmp_path):
     back = imageio.read_exr(tmp_path / "old.exr")
     np.testing.assert_array_equal(back["normal"], n)
     np.testing.assert_array_equal(back["depth"][..., 0], d)
+
+
+def test_exr_metadata_round_trips_as_documented(tmp_path):
+    """Found in review: numpy scalars came back as JSON strings ('"7"'), keys without the rtsss: prefix were
+    written but not read back, and OpenEXR's own attribute names raised a raw RuntimeError."""
+    import numpy as np
+
+    from rtsss import imageio
+    f = tmp_path / "m.exr"
+    imageio.write_exr(f, {"color": np.ones((2, 2, 3))},
+                      {"rtsss:n": np.int64(7), "rtsss:x": np.float32(0.5), "author": "me", "software": "x"})
+    meta = imageio.read_exr_metadata(f)
+    assert meta == {"rtsss:n": 7, "rtsss:x": 0.5, "author": "me", "software": "x"}
+    for key in ("lineOrder", "channels", "pixelAspectRatio"):
+        with pytest.raises(ValueError, match=f"metadata key '{key}'"):
+            imageio.write_exr(tmp_path / "r.exr", {"color": np.ones((2, 2, 3))}, {key: 1})

@@ -253,8 +253,11 @@ def write_exr(path, aovs: dict, metadata: dict | None = None) -> None:
     _check_writable_folder(path)
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
     for key, value in (metadata or {}).items():
-        if not isinstance(key, str) or not key or key in header:
-            raise ValueError(f"metadata key {key!r}: expected a non-empty string other than {', '.join(header)}")
+        if not isinstance(key, str) or not key or key in EXR_STANDARD_ATTRIBUTES:
+            raise ValueError(f"metadata key {key!r}: expected a non-empty string other than OpenEXR's own "
+                             f"attributes ({', '.join(EXR_STANDARD_ATTRIBUTES)})")
+        if isinstance(value, (np.integer, np.floating)) and not isinstance(value, np.bool_):
+            value = value.item()   # numpy scalars as the Python numbers they are (they came back as JSON text)
         header[key] = value if isinstance(value, (str, float)) or (isinstance(value, int) and not isinstance(
             value, bool) and abs(value) < 2**31) else json.dumps(value, default=str)
     with _atomic_target(path) as tmp:
@@ -326,9 +329,16 @@ def _captured_stdout():
             printed.text = python_side.getvalue()[:4096] + sink.read(4096).decode("utf-8", errors="replace")
 
 
+# The attributes OpenEXR itself defines (the file's layout): not metadata, and not to be overwritten by it.
+EXR_STANDARD_ATTRIBUTES = ("channels", "chunkCount", "compression", "dataWindow", "displayWindow", "lineOrder",
+                           "maxSamplesPerPixel", "name", "pixelAspectRatio", "screenWindowCenter",
+                           "screenWindowWidth", "tiles", "type", "version")
+
+
 def read_exr_metadata(path) -> dict:
-    """The header attributes of an OpenEXR file that ``write_exr``'s ``metadata`` wrote (names with a
-    ``rtsss:`` prefix, and ``software``), values as written (JSON text is not decoded)."""
+    """The header attributes of an OpenEXR file other than OpenEXR's own layout (EXR_STANDARD_ATTRIBUTES):
+    what ``write_exr``'s ``metadata`` wrote (rtsss's ``rtsss:`` keys, ``software``, and any other), values as
+    written (JSON text is not decoded)."""
     OpenEXR = _openexr()
     _check_readable(path)
     try:
@@ -336,7 +346,7 @@ def read_exr_metadata(path) -> dict:
             header = dict(f.header())
     except Exception as e:  # noqa: BLE001 - a corrupt file
         raise ValueError(f"{path}: not a readable OpenEXR file ({e})") from None
-    return {k: v for k, v in header.items() if k.startswith("rtsss:") or k == "software"}
+    return {k: v for k, v in header.items() if k not in EXR_STANDARD_ATTRIBUTES}
 
 
 def read_exr(path) -> dict:
