@@ -120,7 +120,7 @@ def test_layers_follow_the_integrator():
 @pytest.mark.parametrize("make, message", [
     (lambda sc: rtsss.Session(sc, passes_per_frame=0), "passes_per_frame = 0: expected an integer >= 1"),
     (lambda sc: rtsss.Session(sc, adaptive_threshold=0.05), "adaptive_threshold = 0.05: adaptive sampling"),
-    (lambda sc: rtsss.Session(sc).frame(-1), "passes = -1: expected an integer >= 1"),
+    (lambda sc: rtsss.Session(sc).frame(-1), r"passes = -1: expected an integer in \[1, "),
     (lambda sc: rtsss.Session(sc).set_camera([0, 0, 3], [0, 0, 0], fov=500), "fov"),
     (lambda sc: rtsss.Session(sc, diffusion_lookup="screne"), "diffusion_lookup = 'screne'"),
 ])
@@ -142,3 +142,27 @@ def test_the_core_session_checks_what_it_is_given():
         s.set_camera(dict(core["camera"], width=32))
     with pytest.raises(ValueError, match="spp = 0 is out of range"):
         s.render(None, 0, 0)
+
+
+def test_frame_checks_its_arguments_as_render_does(monkeypatch):
+    """Found in review: frame(denoise="no") denoised; frame(denoise=True) without pyoidn rendered its passes
+    into the film, then failed, losing that image; frame(passes=np.int64(2)) was refused and passes=2**40
+    gave nanobind's raw TypeError."""
+    import builtins
+    s = rtsss.Session(Scene.from_dict(SCENE), seed=1)
+    assert s.frame(passes=np.int64(2)).spp == 2
+    for bad in (2**40, 0, 1.5, True):
+        with pytest.raises(ValueError, match=r"passes = .*expected an integer in \[1, "):
+            s.frame(passes=bad)
+    with pytest.raises(ValueError, match="denoise = 'no': expected True or False"):
+        s.frame(denoise="no")
+    real_import = builtins.__import__
+
+    def no_pyoidn(name, *args, **kw):
+        if name == "pyoidn":
+            raise ImportError("No module named 'pyoidn'")
+        return real_import(name, *args, **kw)
+    monkeypatch.setattr(builtins, "__import__", no_pyoidn)
+    with pytest.raises(ImportError, match="pyoidn"):
+        s.frame(denoise=True)
+    assert s.frame().spp == 3   # (passes_per_frame 1: the failed frame added none)
