@@ -109,3 +109,17 @@ def test_cli_denoise_writes_the_layer_and_a_denoised_png(tmp_path):
     assert np.array_equal(png, imageio.to_srgb8(layers["denoised"]))   # the PNG shows the denoised image
     assert "denoiser" in " ".join(imageio.read_exr_metadata(out))
 
+
+
+def test_an_image_too_small_for_oidn_warns():
+    """Found in review: rtsss.denoise returned a constant 1.0 as 0.185 at 1x1 without a word (OIDN's filters
+    need context). Under denoiser.MIN_SIDE pixels a side it now warns; at 16x16 it does not."""
+    pytest.importorskip("pyoidn")
+    import warnings
+
+    from rtsss import denoiser
+    with pytest.warns(RuntimeWarning, match="too small for Open Image Denoise"):
+        denoiser.denoise(np.ones((4, 4, 3), np.float32))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        denoiser.denoise(np.ones((16, 16, 3), np.float32))

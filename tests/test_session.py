@@ -166,3 +166,15 @@ def test_frame_checks_its_arguments_as_render_does(monkeypatch):
     with pytest.raises(ImportError, match="pyoidn"):
         s.frame(denoise=True)
     assert s.frame().spp == 3   # (passes_per_frame 1: the failed frame added none)
+
+
+def test_the_realtime_settings_are_in_the_python_api():
+    """Found in review: the real-time option set existed only as rtsss.cli.PRESETS; a viewer loop had to copy
+    it by hand. rtsss.settings gives it (a copy), the one the command line uses."""
+    from rtsss import cli
+    opts = rtsss.settings("realtime")
+    assert opts == cli.PRESETS["realtime"] and opts is not cli.PRESETS["realtime"]
+    s = rtsss.Session(Scene.from_dict(SCENE), **opts)
+    assert s.frame().stats["screen_lookups"] > 0   # hybrid lookups, as the settings ask
+    with pytest.raises(ValueError, match="settings = 'fast'"):
+        rtsss.settings("fast")

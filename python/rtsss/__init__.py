@@ -16,7 +16,8 @@
 # command line installs its Ctrl-C handling within milliseconds of starting, before numpy and the rest
 # load (a Ctrl-C during those imports gave a traceback: issue 11).
 _LAZY = {"__version__": "_core", "lib": "lib", "validation": "validation", "RenderResult": "rendering",
-         "render": "rendering", "Session": "session", "Scene": "scene", "SceneError": "scene", "load_scene": "scene", "denoise": "denoiser"}
+         "render": "rendering", "Session": "session", "Scene": "scene", "SceneError": "scene", "load_scene": "scene", "denoise": "denoiser",
+         "settings": "options"}
 __all__ = list(_LAZY)
 
 

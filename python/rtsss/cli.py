@@ -343,10 +343,7 @@ def _renderer():
 # Named integrator settings for `render --settings`. realtime's lookup: `hybrid`, the one screen-space
 # variant within 3 % of `trace` on every scene of docs/validation.md §5 (`screen` is on the head, but loses
 # 6-8 % on the default scene's thin part).
-PRESETS = {
-    "realtime": {"probe_samples": 4, "transmission_samples": 1, "scattering_samples": 4, "max_depth": 1,
-                 "sss_indirect": False, "diffusion_lookup": "hybrid"},
-}
+from ._settings import SETTINGS as PRESETS  # noqa: E402 - (the named option sets, rtsss.settings)
 
 
 def _render_options(args) -> dict:

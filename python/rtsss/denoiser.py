@@ -25,6 +25,7 @@ import warnings
 import numpy as np
 
 QUALITIES = ("high", "balanced", "fast")
+MIN_SIDE = 8   # denoise: images narrower than this warn (OIDN's output measured 25-95% off below it)
 DEVICES = ("cpu", "cuda")
 
 
@@ -117,6 +118,11 @@ def denoise(color, albedo=None, normal=None, *, device: str = "cpu", quality: st
         images["albedo"] = np.clip(_image("albedo", albedo, images["color"].shape), 0.0, 1.0)
     if normal is not None:
         images["normal"] = np.clip(_image("normal", normal, images["color"].shape), -1.0, 1.0)
+    h, w = images["color"].shape[:2]
+    if min(h, w) < MIN_SIDE:   # (found in review: a constant 1 came back 0.19 at 1x1, 0.6-0.7 at 2x2 to 4x4)
+        warnings.warn(f"denoise: a {w}x{h} image is too small for Open Image Denoise, whose filters need "
+                      f"context: under {MIN_SIDE} pixels a side a constant image came back 25-95% off (measured); "
+                      f"the result is unreliable", RuntimeWarning, stacklevel=2)
     t0 = time.perf_counter()
     out, used = None, "cpu"
     if device == "cuda":

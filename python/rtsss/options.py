@@ -42,6 +42,16 @@ RTXCR_SWITCHES: tuple = tuple(n for n in DEFAULT_OPTIONS if n.startswith("rtxcr_
 # boundary, and clashed with the seed's "boundary term", the transmission
 # estimator; "profile_samples" counted probe rays).
 DEPRECATED_ALIASES: dict = {"boundary": "interface", "profile_samples": "probe_samples"}
+
+from ._settings import SETTINGS  # noqa: E402 - the named option sets (light: the command line reads them too)
+
+
+def settings(name: str) -> dict:
+    """A copy of the named option set (SETTINGS), for rtsss.render(scene, **rtsss.settings("realtime")) or
+    rtsss.Session(scene, **rtsss.settings("realtime"))."""
+    if not isinstance(name, str) or name not in SETTINGS:
+        raise ValueError(f"settings = {name!r} is not one of {', '.join(map(repr, SETTINGS))}")
+    return dict(SETTINGS[name])
 KNOWN_KEYS: tuple = tuple(DEFAULT_OPTIONS) + tuple(DEPRECATED_ALIASES)
 
 
