@@ -63,8 +63,9 @@ MeshInput ground(float y, float half, int material, int object) {
 OptionValue parse_value(const std::string& s) {
     if (s == "true" || s == "false") return OptionValue::of(s == "true");
     char* end = nullptr;
+    errno = 0;
     const long long i = std::strtoll(s.c_str(), &end, 10);
-    if (end && *end == '\0' && !s.empty()) return OptionValue::of(i);
+    if (end && *end == '\0' && !s.empty() && errno != ERANGE) return OptionValue::of(i);  // (else: a number)
     const double f = std::strtod(s.c_str(), &end);
     if (end && *end == '\0' && !s.empty()) return OptionValue::of(f);
     return OptionValue::of(s);

@@ -117,6 +117,10 @@ def test_cpp_program_never_overwrites_what_it_should_not(render_sphere, tmp_path
     r = run(out, "spp=2")
     assert r.returncode == 1 and "exists; give force=true" in r.stderr and out.read_bytes() == first
     assert run(out, "spp=2", "force=true").returncode == 0 and out.read_bytes() != first
+    for bad, said in (("spp=8.0", "spp = 8.0: expected an integer"), ("spp=1000000.5", "spp = 1000000.5:"),
+                      ("spp=99999999999999999999", "spp = 1e+20: expected an integer")):
+        r = run(tmp_path / "b.pfm", bad)   # the value as written (8.0 was 'spp = 8 is out of range')
+        assert r.returncode == 1 and said in r.stderr, r.stderr
     for bad in ("frames=2x", "frames=99999999999", "force=yes"):
         r = run(tmp_path / "b.pfm", "spp=8", bad)
         assert r.returncode == 1 and bad.split("=")[0] in r.stderr and not (tmp_path / "b.pfm").exists(), bad

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -17,10 +18,15 @@ std::string show(const OptionValue& v) {
     switch (v.type) {
         case OptionValue::Type::boolean: return v.b ? "true" : "false";
         case OptionValue::Type::integer: return std::to_string(v.i);
-        case OptionValue::Type::number: {
-            char buf[32];
-            std::snprintf(buf, sizeof buf, "%g", v.f);
-            return buf;
+        case OptionValue::Type::number: {  // the shortest text that reads back as the value, "8.0" not "8"
+            char buf[40];
+            for (int p = 1; p <= 17; ++p) {
+                std::snprintf(buf, sizeof buf, "%.*g", p, v.f);
+                if (std::strtod(buf, nullptr) == v.f) break;
+            }
+            std::string t = buf;
+            if (std::isfinite(v.f) && t.find_first_of(".eE") == std::string::npos) t += ".0";
+            return t;
         }
         default: return "'" + (v.s.size() > 40 ? v.s.substr(0, 40) + "..." : v.s) + "'";
     }
@@ -32,7 +38,10 @@ bool as_bool(const std::string& name, const OptionValue& v) {
 }
 
 long long as_int(const std::string& name, const OptionValue& v, long long lo, long long hi) {
-    if (v.type != OptionValue::Type::integer || v.i < lo || v.i > hi)
+    if (v.type != OptionValue::Type::integer)
+        fail(name, "= " + show(v) + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                       "]");
+    if (v.i < lo || v.i > hi)
         fail(name, "= " + show(v) + " is out of range: expected an integer in [" + std::to_string(lo) + ", " +
                        std::to_string(hi) + "]");
     return v.i;
