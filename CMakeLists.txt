@@ -139,4 +139,27 @@ if(RTSSS_PYTHON)
   install(TARGETS _core LIBRARY DESTINATION rtsss COMPONENT python)
 endif()
 
+# ---------------------------------------------------------------- the SDK's tests and its install
+# ctest: every header compiles and every public function runs (tests/cpp/all_headers.cpp; pytest runs the
+# same file with more flag sets, and under nvcc, in tests/test_compile.py).
+option(RTSSS_TESTS "Build the SDK's C++ test for ctest" ON)
+if(RTSSS_TESTS)
+  enable_testing()
+  add_executable(rtsss_sdk_test tests/cpp/all_headers.cpp)
+  target_link_libraries(rtsss_sdk_test PRIVATE rtsss)
+  target_compile_options(rtsss_sdk_test PRIVATE ${RTSSS_WARNINGS})
+  add_test(NAME rtsss_sdk COMMAND rtsss_sdk_test)
+endif()
+
+# `cmake --install BUILD --component sdk`: the headers and a package for find_package(rtsss), whose target
+# is rtsss::rtsss, as with add_subdirectory.
 install(DIRECTORY include/rtsss DESTINATION include COMPONENT sdk)
+install(TARGETS rtsss EXPORT rtsssTargets COMPONENT sdk)
+install(EXPORT rtsssTargets NAMESPACE rtsss:: DESTINATION lib/cmake/rtsss COMPONENT sdk)
+include(CMakePackageConfigHelpers)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rtsssConfigVersion.cmake VERSION ${PROJECT_VERSION}
+                                 COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rtsssConfig.cmake
+     "include(\"\${CMAKE_CURRENT_LIST_DIR}/rtsssTargets.cmake\")\n")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rtsssConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/rtsssConfigVersion.cmake
+        DESTINATION lib/cmake/rtsss COMPONENT sdk)

@@ -28,6 +28,20 @@ def test_header_sdk_configures_without_embree(tmp_path):
                 "-DCMAKE_DISABLE_FIND_PACKAGE_embree=ON", "-DCMAKE_DISABLE_FIND_PACKAGE_TBB=ON")
     assert "header SDK only" in out
     cmake("--build", str(tmp_path), "-j", "2")
+    ctest = subprocess.run([shutil.which("ctest") or "ctest"], cwd=tmp_path, capture_output=True, text=True)
+    assert ctest.returncode == 0 and "100% tests passed" in ctest.stdout, ctest.stdout + ctest.stderr
+    # Installed, the SDK is a package: find_package(rtsss) gives rtsss::rtsss (found in review: no export).
+    prefix, consumer = tmp_path / "prefix", tmp_path / "consumer"
+    cmake("--install", str(tmp_path), "--component", "sdk", "--prefix", str(prefix))
+    consumer.mkdir()
+    (consumer / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.18)\nproject(consumer CXX)\nfind_package(rtsss 0.2 CONFIG REQUIRED)\n"
+        "add_executable(c main.cpp)\ntarget_link_libraries(c PRIVATE rtsss::rtsss)\n")
+    (consumer / "main.cpp").write_text("#include <rtsss/rtsss.h>\nint main() { rtsss::SubsurfaceMaterial m; return "
+                                       "rtsss::validate(m).field == rtsss::MaterialField::none ? 0 : 1; }\n")
+    cmake("-S", str(consumer), "-B", str(consumer / "b"), *GEN, f"-DCMAKE_PREFIX_PATH={prefix}")
+    cmake("--build", str(consumer / "b"))
+    assert subprocess.run([str(consumer / "b" / "c")]).returncode == 0
     # ...but the renderer, which needs them, says so in one line instead of failing obscurely.
     r = subprocess.run([CMAKE, "-S", str(ROOT), "-B", str(tmp_path / "py"), *GEN, "-DRTSSS_CUDA=OFF",
                         "-DRTSSS_EXAMPLES=ON", "-DCMAKE_DISABLE_FIND_PACKAGE_embree=ON"], capture_output=True,
