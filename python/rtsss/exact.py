@@ -71,15 +71,20 @@ def slab(albedo: float, g: float, optical_thickness: float, ior: float = 1.0, qu
     between two media of index 1, its own index ``ior``, single-scattering
     albedo ``albedo`` and Henyey-Greenstein ``g``, by adding-doubling
     (iadpython). The interfaces are smooth (Fresnel) unless ``ior`` is 1.
-    ``UR1``/``UT1`` are for collimated light at direction cosine ``mu0``
-    (outside); by reciprocity, what a camera at that angle sees under a
-    uniform sky."""
+    ``UR1``/``UT1`` are for collimated light at normal incidence (``mu0`` 1,
+    outside); by reciprocity, what a camera along the normal sees under a
+    uniform sky. iadpython 0.5.3 computes normal incidence only: another
+    ``mu0`` is refused (it raised an AttributeError inside iadpython; found in
+    review). The oblique half-space is ``half_space_reflectance`` and the H-function."""
+    if mu0 != 1.0:
+        raise ValueError(f"mu0 = {mu0!r}: rtsss.exact.slab computes normal incidence only (iadpython 0.5.3 has no "
+                         f"oblique incidence); for the index-matched half-space at any angle use the H-function "
+                         f"(rtsss.exact)")
     try:
         import iadpython
     except ImportError as e:  # pragma: no cover - the test extra installs it
         raise ImportError("rtsss.exact.slab needs iadpython (pip install 'rtsss[test]')") from e
     s = iadpython.Sample(a=float(albedo), b=float(optical_thickness), g=float(g), n=float(ior), n_above=1.0,
                          n_below=1.0, quad_pts=quad_pts)
-    s.nu_0 = float(mu0)
     ur1, ut1, uru, utu = s.rt()
     return SlabResult(float(ur1), float(ut1), float(uru), float(utu))
