@@ -131,7 +131,7 @@ def render_checkpointed(scene, folder, resume: bool, every: int = 1, spp: int | 
     if done < total:   # the scene prepared once for every chunk, with render's checks
         check_memory(int(cam["width"]), int(cam["height"]), screen=opts["diffusion_lookup"] != "trace")
         _warn_blind_delta_lights(prepared.to_core(), opts)
-        _warn_inside_media(prepared.to_core())
+        _warn_inside_media(prepared.to_core(), getattr(scene, "shapes", None))
         session = _core.Session(prepared.to_core(), opts)
     while done < total:
         n = min(every, total - done)

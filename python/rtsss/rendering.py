@@ -149,13 +149,18 @@ def _inside_media(core, shapes):
              and materials[int(m["material"])].get("type") != "subsurface"]
     what.append(("the camera", core["camera"]["position"]))
     labels = [getattr(x, "label", None) for x in shapes] if shapes is not None else None
+    points = np.array([p for _, p in what], dtype=np.float64)
     for oid, meshes in volumes.items():
+        lo = np.min([np.asarray(m["positions"]).min(0) for m in meshes], axis=0)
+        hi = np.max([np.asarray(m["positions"]).max(0) for m in meshes], axis=0)
+        if not np.any(np.all((points >= lo) & (points <= hi), axis=1)):
+            continue   # (no point within the object's box: nothing to gather or trace)
         named = [labels[i] for i, m in enumerate(core["meshes"]) if any(m is x for x in meshes)] if labels else []
         who = f"subsurface object {', '.join(map(str, named))}" if named and all(named) else f"subsurface object {oid}"
         offsets = np.cumsum([0] + [len(m["positions"]) for m in meshes[:-1]])
         positions = np.concatenate([np.asarray(m["positions"]) for m in meshes])
         indices = np.concatenate([np.asarray(m["indices"]) + o for m, o in zip(meshes, offsets)])
-        inside = inside_closed_mesh(positions, indices, np.array([p for _, p in what], dtype=np.float64))
+        inside = inside_closed_mesh(positions, indices, points)
         for (name, _), hit in zip(what, inside):
             if hit:
                 effect = "sees its medium black (surfaces are shaded as seen from outside)" if name == "the camera" \

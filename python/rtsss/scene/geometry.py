@@ -251,29 +251,31 @@ _PARITY_DIRECTIONS = np.array([[0.5773, 0.5774, 0.5775], [-0.6123, 0.3536, 0.707
 def inside_closed_mesh(positions: np.ndarray, indices: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Which of `points` (N x 3) lie inside the closed triangle mesh (positions, indices): an odd count of
     crossings along each of two rays (Moller-Trumbore, in float64, chunked over the triangles). A point on
-    the surface, or whose rays graze an edge, may come out either way."""
+    the surface, or whose rays graze an edge, may come out either way. Points outside the vertices' bounding
+    box are outside without a ray; the triangles are gathered only when a point is within it."""
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    tri = np.asarray(positions, dtype=np.float64)[np.asarray(indices, dtype=np.int64)]
-    lo, hi = tri.reshape(-1, 3).min(0), tri.reshape(-1, 3).max(0)
-    inside = np.all((points >= lo) & (points <= hi), axis=1)   # the bounding box first
-    for i in np.flatnonzero(inside):
-        for d in _PARITY_DIRECTIONS:
-            d = d / np.linalg.norm(d)
-            crossings = 0
-            for start in range(0, len(tri), 1 << 16):
-                t = tri[start:start + (1 << 16)]
-                e1, e2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
-                p = np.cross(d, e2)
-                det = np.einsum("ij,ij->i", e1, p)
-                ok = np.abs(det) > 1e-300
-                inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    positions = np.asarray(positions, dtype=np.float64)
+    inside = np.all((points >= positions.min(0)) & (points <= positions.max(0)), axis=1)
+    if not inside.any():
+        return inside
+    tri = positions[np.asarray(indices, dtype=np.int64)]
+    for d in _PARITY_DIRECTIONS:
+        d = d / np.linalg.norm(d)
+        candidates = np.flatnonzero(inside)
+        crossings = np.zeros(len(candidates), dtype=np.int64)
+        for start in range(0, len(tri), 1 << 16):   # per chunk, what depends on the ray's direction alone
+            t = tri[start:start + (1 << 16)]
+            e1, e2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+            p = np.cross(d, e2)
+            det = np.einsum("ij,ij->i", e1, p)
+            ok = np.abs(det) > 1e-300
+            inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+            for k, i in enumerate(candidates):
                 s = points[i] - t[:, 0]
                 u = np.einsum("ij,ij->i", s, p) * inv
                 q = np.cross(s, e1)
                 v = (q @ d) * inv
                 dist = np.einsum("ij,ij->i", e2, q) * inv
-                crossings += int(np.count_nonzero(ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (dist > 0)))
-            if crossings % 2 == 0:
-                inside[i] = False
-                break
+                crossings[k] += int(np.count_nonzero(ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (dist > 0)))
+        inside[candidates[crossings % 2 == 0]] = False
     return inside
