@@ -82,11 +82,10 @@ def compare_images(test, reference, with_flip: bool = True) -> Comparison:
     d = t - r
     rel2 = d ** 2 / (r ** 2 + EPS)
     rrmse = np.sqrt(rel2.mean(axis=(0, 1)))
-    with np.errstate(divide="ignore", invalid="ignore"):   # a black reference: inf (nan where t is black too)
-        mre = np.abs(d).mean(axis=(0, 1)) / np.abs(r).mean(axis=(0, 1))
-        mre_all = float(np.abs(d).mean() / np.abs(r).mean())
-    mre = np.where(np.abs(d).mean(axis=(0, 1)) == 0, 0.0, mre)
-    mre_all = 0.0 if np.abs(d).mean() == 0 else mre_all
+    ad, ar = np.abs(d).mean(axis=(0, 1)), np.abs(r).mean(axis=(0, 1))
+    with np.errstate(divide="ignore", invalid="ignore"):   # a black reference: inf (0 where t is black too)
+        mre = np.where(ad == 0, 0.0, ad / ar)
+        mre_all = 0.0 if ad.mean() == 0 else float(ad.mean() / ar.mean())
     rmse = np.sqrt((d ** 2).mean(axis=(0, 1)))
     flip, note = None, "not computed (--no-flip, or with_flip=False)"
     if with_flip:

@@ -168,6 +168,16 @@ def _inside_media(core, shapes):
                 warnings.warn(f"{name} is inside {who}: it {effect}", RuntimeWarning, stacklevel=3)
 
 
+def check_denoise(denoise):
+    """A render's (or a Session frame's) denoise argument: a bool, and where True, pyoidn importable, checked
+    before any pass is rendered (a missing pyoidn would otherwise lose the passes)."""
+    if not isinstance(denoise, bool):
+        raise ValueError(f"denoise = {denoise!r}: expected True or False")
+    if denoise:
+        from .denoiser import _pyoidn
+        _pyoidn()
+
+
 def _warn_idle_adaptive(opts):
     """Adaptive sampling that cannot stop a pixel before spp (the core's schedule, src/render/adaptive.h: the
     first check after adaptive_min_spp passes, 0 meaning spp / 8 but at least 16, rounded up to even; a pixel
@@ -295,11 +305,7 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     if time_limit is not None and not (isinstance(time_limit, (int, float)) and not isinstance(time_limit, bool)
                                        and math.isfinite(time_limit) and time_limit > 0):
         raise ValueError(f"time_limit = {time_limit!r} is out of range: expected seconds, finite, > 0")
-    if not isinstance(denoise, bool):
-        raise ValueError(f"denoise = {denoise!r}: expected True or False")
-    if denoise:
-        from .denoiser import _pyoidn
-        _pyoidn()   # before the render, not after it
+    check_denoise(denoise)
     core = scene.to_core()
     check_memory(core["camera"]["width"], core["camera"]["height"], adaptive=opts["adaptive_threshold"] > 0,
                  screen=opts["diffusion_lookup"] != "trace")

@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from .options import MAX_SPP
-from .rendering import RenderResult, _stats, _stop_on_interrupt, check_memory, render_options
+from .rendering import RenderResult, _stats, _stop_on_interrupt, check_denoise, check_memory, render_options
 
 # Every layer a frame can return (rtsss.render's AOVs); the four components come for rtsss only.
 COMPONENTS = ("specular", "diffusion", "transmission", "single_scattering")
@@ -84,11 +84,7 @@ class Session:
             n = int(n)
         if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_SPP:
             raise ValueError(f"passes = {n!r}: expected an integer in [1, {MAX_SPP}]")
-        if not isinstance(denoise, bool):   # as rtsss.render checks it ("no" denoised, being truthy)
-            raise ValueError(f"denoise = {denoise!r}: expected True or False")
-        if denoise:
-            from .denoiser import _pyoidn
-            _pyoidn()   # before the passes, which a missing pyoidn would otherwise lose
+        check_denoise(denoise)   # as rtsss.render checks it ("no" denoised, being truthy)
         names = _layer_names(layers, denoise, self._opts["integrator"])
         t0 = time.perf_counter()
         with _stop_on_interrupt(None) as callback:   # Ctrl-C: the frame ends after the pass in progress
