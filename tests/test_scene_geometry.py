@@ -318,3 +318,20 @@ def test_a_medium_too_dense_to_resolve_is_its_diffuse_colour():
         assert bool(said) == dense and (s.shapes[0].material == "m (diffuse fallback)") == dense, said
         if scale == 1e-9:
             assert np.array_equal(rtsss.render(s).color, rtsss.render(sphere("diffuse", color=(0.8, 0.5, 0.3))[0]).color)
+
+
+def test_a_dense_medium_leaves_its_objects_other_media_checked():
+    """Found reviewing the dense-medium fallback: once one medium of an object fell back to diffuse, the
+    object's other media skipped their checks (here: forward scattering wider than the object)."""
+    s = Scene()
+    s.add_material("dense", "subsurface", scale=1e-9)
+    s.add_material("wide", "subsurface", scattering_color=1.0, scale=0.1, anisotropy=0.9)
+    half, other = box_halves(object="box")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        s.add_mesh(half["positions"], half["indices"], "dense", object="box")
+        s.add_mesh(other["positions"], other["indices"], "wide", object="box")
+        s.check_volumes()
+    said = [str(w.message) for w in caught]
+    assert any("too dense for the ray tracer" in w for w in said), said
+    assert any("'wide'" in w and "transport mean free path" in w for w in said), said

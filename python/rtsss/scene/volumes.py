@@ -45,12 +45,15 @@ class VolumeChecks:
         if len(meshes) > 1:
             who += f" (object {meshes[0].object!r})"
         if boundary == 0 and nonmanifold == 0:
-            if self._unresolved_media(meshes, positions, who):
+            self._unresolved_media(meshes, positions, who)
+            media = list(dict.fromkeys(m.material for m in meshes
+                                       if self.materials[m.material]["type"] == "subsurface"))
+            if not media:   # (every one too dense: rendered diffuse)
                 return
             if signed_volume(positions, indices) < 0:
                 self._warn(f"{who}: the faces of this closed mesh point inward (negative volume), "
-                           f"so subsurface material {names} sees it inside out")
-            for name in dict.fromkeys(m.material for m in meshes):   # units: the medium against the object
+                           f"so subsurface material {', '.join(map(repr, media))} sees it inside out")
+            for name in media:   # units: the medium against the object
                 note = mean_free_path_note(self.materials[name], positions)
                 if note:
                     self._warn(f"{who}: subsurface material {name!r}: {note}")
@@ -61,11 +64,12 @@ class VolumeChecks:
         self._warn(f"{who}: the mesh is not closed ({what}), so it cannot hold the volume of subsurface "
                    f"material {names}; rendering it with a diffuse material of its transmission_color")
 
-    def _unresolved_media(self, meshes: list, positions: np.ndarray, who: str) -> bool:
+    def _unresolved_media(self, meshes: list, positions: np.ndarray, who: str):
         """Media too dense for the ray tracer to resolve at the object: a mean free path (every channel) under
         UNRESOLVED_MFP of the ray offset there (src/render/tracer.h's ray_epsilon, 1e-5 (1 + |p|)), where
         probes and walks start past the light's whole path. Such a medium looks like a diffuse surface of its
-        transmission_color (the colour's meaning), which it is then rendered as, with a warning. Measured
+        transmission_color (the colour's meaning), which its shapes are then rendered as, with a warning (the
+        object's other media keep their checks). Measured
         (tenth session, a unit sphere, offset 2e-5): both integrators within 2% of that diffuse surface down
         to a mean free path of 3e-6, the walk 4% dark at 1e-6, both 10-26% dark at 1e-7, black by 1e-9."""
         offset = 1e-5 * (1.0 + float(np.max(np.abs(positions))))
@@ -73,7 +77,7 @@ class VolumeChecks:
                  if self.materials[name]["scale"] * max(self.materials[name]["scattering_color"])
                  < UNRESOLVED_MFP * offset]
         if not dense:
-            return False
+            return
         for m in meshes:
             if m.material in dense:
                 m.material = self._fallback_material(m.material)
@@ -81,7 +85,6 @@ class VolumeChecks:
                    f"scattering_color) is under {UNRESOLVED_MFP:g} of the ray offset at this object "
                    f"({offset:.3g} scene units), too dense for the ray tracer to resolve; rendering it with a "
                    f"diffuse material of its transmission_color, which a medium this dense looks like")
-        return True
 
     def _fallback_material(self, name: str) -> str:
         """The diffuse stand-in of subsurface material `name` (created once)."""
