@@ -36,6 +36,7 @@ MAX_THREADS: int = LIMITS["max_threads"]
 MAX_COORDINATE: float = float(f"{LIMITS['max_coordinate']:.7g}")
 MAX_MEAN_FREE_PATH: float = float(f"{LIMITS['max_mean_free_path']:.7g}")
 MAX_RADIANCE: float = float(f"{LIMITS['max_radiance']:.7g}")
+RAY_EPSILON_SCALE: float = float(f"{LIMITS['ray_epsilon_scale']:.7g}")   # ray_epsilon(p) = it x (1 + max |p_i|)
 RTXCR_SWITCHES: tuple = tuple(n for n in DEFAULT_OPTIONS if n.startswith("rtxcr_"))
 
 # old name -> new name (renamed in 0.2: "boundary" said nothing of which

@@ -445,6 +445,7 @@ nb::dict limits_py() {
     d["max_coordinate"] = double(kMaxCoordinate);
     d["max_mean_free_path"] = double(kMaxMeanFreePath);
     d["max_radiance"] = double(kMaxRadiance);
+    d["ray_epsilon_scale"] = double(kRayEpsilonScale);   // (tracer.h's ray_epsilon)
     return d;
 }
 

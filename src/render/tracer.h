@@ -31,9 +31,12 @@ struct Hit {
 };
 
 // Offset that moves a ray origin off the surface at p (scaled to the
-// coordinates' magnitude), and the gap after a hit before the next one.
+// coordinates' magnitude), and the gap after a hit before the next one:
+// kRayEpsilonScale (1 + max |p_i|). (rtsss.options.RAY_EPSILON_SCALE: the
+// scene check of media too dense to resolve reads it.)
+constexpr float kRayEpsilonScale = 1e-5f;
 RTSSS_HD inline float ray_epsilon(Vec3 p) {
-    return 1e-5f * (1.f + fmaxf(fabsf(p.x), fmaxf(fabsf(p.y), fabsf(p.z))));
+    return kRayEpsilonScale * (1.f + fmaxf(fabsf(p.x), fmaxf(fabsf(p.y), fabsf(p.z))));
 }
 
 // Where the next surface along o + t d may begin after a hit at t: the hit's

@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..options import RAY_EPSILON_SCALE
 from .geometry import closure, mean_free_path_note, signed_volume
 
-UNRESOLVED_MFP = 0.2   # VolumeChecks._unresolved_media: the mean free path below which, in ray offsets, a medium is diffuse
+# VolumeChecks._unresolved_media: the mean free path below which, in ray offsets, a medium renders diffuse
+UNRESOLVED_MFP = 0.2
 
 
 class VolumeChecks:
@@ -66,13 +68,13 @@ class VolumeChecks:
 
     def _unresolved_media(self, meshes: list, positions: np.ndarray, who: str):
         """Media too dense for the ray tracer to resolve at the object: a mean free path (every channel) under
-        UNRESOLVED_MFP of the ray offset there (src/render/tracer.h's ray_epsilon, 1e-5 (1 + |p|)), where
-        probes and walks start past the light's whole path. Such a medium looks like a diffuse surface of its
-        transmission_color (the colour's meaning), which its shapes are then rendered as, with a warning (the
-        object's other media keep their checks). Measured
-        (tenth session, a unit sphere, offset 2e-5): both integrators within 2% of that diffuse surface down
-        to a mean free path of 3e-6, the walk 4% dark at 1e-6, both 10-26% dark at 1e-7, black by 1e-9."""
-        offset = 1e-5 * (1.0 + float(np.max(np.abs(positions))))
+        UNRESOLVED_MFP of the ray offset there (src/render/tracer.h's ray_epsilon, RAY_EPSILON_SCALE (1 + |p|)),
+        where probes and walks start past the light's whole path. Such a medium looks like a diffuse surface of
+        its transmission_color (the colour's meaning), which its shapes are then rendered as, with a warning (the
+        object's other media keep their checks). Measured (tenth session, a unit sphere, offset 2e-5): both
+        integrators within 2% of that diffuse surface down to a mean free path of 3e-6, the walk 4% dark at
+        1e-6, both 10-26% dark at 1e-7, black by 1e-9."""
+        offset = RAY_EPSILON_SCALE * (1.0 + float(np.max(np.abs(positions))))
         dense = [name for name in dict.fromkeys(m.material for m in meshes)
                  if self.materials[name]["scale"] * max(self.materials[name]["scattering_color"])
                  < UNRESOLVED_MFP * offset]
