@@ -76,13 +76,8 @@ OptionValue parse_value(const std::string& s) {
 FILE* open_output(const std::string& path, bool force) {
     if (path.size() < 5 || path.compare(path.size() - 4, 4, ".pfm") != 0)
         throw std::invalid_argument(path + ": the output must be a .pfm file (the first argument is the output)");
-    if (!force) {
-        if (FILE* existing = std::fopen(path.c_str(), "rb")) {
-            std::fclose(existing);
-            throw std::invalid_argument(path + ": exists; give force=true to overwrite it");
-        }
-    }
-    FILE* f = std::fopen(path.c_str(), "wb");
+    FILE* f = std::fopen(path.c_str(), force ? "wb" : "wbx");  // (x: fails on an existing file, C11)
+    if (!f && errno == EEXIST) throw std::invalid_argument(path + ": exists; give force=true to overwrite it");
     if (!f) throw std::runtime_error(path + ": cannot open for writing (" + std::strerror(errno) + ")");
     return f;
 }
