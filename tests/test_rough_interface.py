@@ -54,10 +54,10 @@ def furnace(roughness, seed):
 
 @pytest.mark.parametrize("roughness", [0.1, 0.4, 0.8])
 def test_furnace(roughness, rng):
-    """A lossless medium behind the interface returns all light at every roughness: the lobes are
-    divided by the interface's directional albedo (energy compensation; without it 0.70 came back at
-    roughness 0.6). Bound: 5 standard errors plus 1.5%, the accuracy of the albedo table's quadrature
-    (64 x 64 visible normals; against 96 x 96 it differs by up to 1%)."""
+    """A lossless medium behind the interface returns all light at every roughness: each lobe carries
+    what the whole microsurface reflects or transmits (energy compensation; without it 0.70 came back at
+    roughness 0.6). Bound: 5 standard errors plus 1.5%, for the lobes' albedos by quadrature (128 x 128
+    visible normals, within 5e-4 of the integral at each of the many boundary hits of a path)."""
     mean, se = furnace(roughness, int(rng.integers(2**62)))
     assert np.all(np.abs(mean - 1) <= 5 * se + 0.015), (mean, se)
 
@@ -130,3 +130,32 @@ def test_delta_lights_through_a_narrow_lobe_are_named(integrator, interface, ior
         run(core, integrator, 1, interface=interface)
     said = [str(w.message) for w in caught if "light(s)" in str(w.message)]
     assert bool(said) == warned, said
+
+
+def diffuse_reflectance(core, spp, seed):
+    """URU of a thick slab by reciprocity: a camera at 4 Gauss-Legendre angles under the upper sky, the
+    cosine-weighted sum of its means (per channel), and the standard error."""
+    x, w = np.polynomial.legendre.leggauss(4)
+    mus, w = 0.5 * (x + 1), 0.5 * w
+    total, var = np.zeros(3), np.zeros(3)
+    for k, mu in enumerate(mus):
+        c = dict(core)
+        s = math.sqrt(max(0.0, 1 - mu * mu))
+        c["camera"] = camera((50e-3 * s, 50e-3 * mu, 0), (0, 0, 0), 8, 8, fov=0.5, up=(0, 0, 1))
+        mean, se = pixels(run(c, "randomwalk", spp, seed=seed + k, interface="rough_dielectric", max_depth=64))
+        total += 2 * w[k] * mu * mean
+        var += (2 * w[k] * mu * se) ** 2
+    return total, np.sqrt(var)
+
+
+def test_thick_slab_is_the_exact_rough_half_space(rng):
+    """The walk behind the rough interface at the default roughness 0.4 against the exact rough half-space
+    (rtsss.exact.rough_half_space: the whole microsurface bounce by bounce, 1-D transport; certified against
+    adding-doubling at roughness 0 in tests/test_microsurface.py): diffuse-incidence reflectance, per channel,
+    within 4.5 combined standard errors (docs/validation.md section 3: within noise to roughness 0.4). The
+    old compensation (both lobes divided by their albedo) was +0.7 / +1.3 / +1.5% off here."""
+    seed = int(rng.integers(2**62))
+    got, got_se = diffuse_reflectance(slab_scene(math.inf, 0.0, 1.4, "R", roughness=0.4), 1024, seed)
+    ref = exact.rough_half_space(albedo(0.0, 1.4), 1.4, 0.4, 300_000, seed=int(rng.integers(2**31)))
+    z = (got - ref.URU) / np.hypot(got_se, ref.URU_se)
+    assert np.all(np.abs(z) < Z_MAX), (got, ref.URU, z)

@@ -189,29 +189,37 @@ RTSSS_FN DielectricSample sample_ggx_dielectric(const GGX& m, float eta, Vec3 wo
     return s;
 }
 
-// Directional albedo of the GGX dielectric, reflection plus refraction, for
-// light arriving from a direction at cosine cos_o (> 0) on the side of the
-// normal that eta is relative to (eta = n_other / n_this): the expectation of
-// sample_ggx_dielectric's weight, by midpoint quadrature over n x n visible
-// normals with the lobe choice taken in expectation (F and 1 - F). It is 1
-// for a smooth interface and falls with roughness: the single-scattering
-// model drops the light that would meet the microsurface again (Heitz et
-// al. 2016 measure that part; docs/theory.md §8). Dividing the lobes by it
-// ("albedo scaling") restores energy conservation for a lossless interface.
-RTSSS_FN float ggx_dielectric_albedo(const GGX& m, float eta, float cos_o, int n = 16) {
+// Directional albedo of the GGX dielectric for light arriving from a direction
+// at cosine cos_o (> 0) on the side of the normal that eta is relative to
+// (eta = n_other / n_this), split into its reflected part R and transmitted
+// part T: the expectation of sample_ggx_dielectric's weight, by midpoint
+// quadrature over n x n visible normals with the lobe choice taken in
+// expectation (F and 1 - F). R + T is 1 for a smooth interface and falls
+// with roughness: the single-scattering model drops the light that would
+// meet the microsurface again (microsurface.h follows it; docs/theory.md §8
+// says how the random walk's rough interface puts it back).
+RTSSS_FN void ggx_dielectric_albedo_split(const GGX& m, float eta, float cos_o, int n, float& R, float& T) {
     const float c = clampf(cos_o, 1e-3f, 1.f);
     const Vec3 wo(safe_sqrt(1.f - c * c), 0.f, c);
-    float sum = 0.f;
+    float sr = 0.f, st = 0.f;
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
             const float u1 = (float(i) + 0.5f) / float(n), u2 = (float(j) + 0.5f) / float(n);
             const DielectricSample r = sample_ggx_dielectric(m, eta, wo, u1, u2, 0.f);
             const DielectricSample t = sample_ggx_dielectric(m, eta, wo, u1, u2, kOneMinusEpsilon);
             const float F = r.F;  // the same visible normal for both
-            if (F > 0.f && r.valid && r.reflected) sum += F * r.weight;
-            if (F < 1.f && t.valid && !t.reflected) sum += (1.f - F) * t.weight;
+            if (F > 0.f && r.valid && r.reflected) sr += F * r.weight;
+            if (F < 1.f && t.valid && !t.reflected) st += (1.f - F) * t.weight;
         }
-    return sum / float(n * n);
+    R = sr / float(n * n);
+    T = st / float(n * n);
+}
+
+// R + T of ggx_dielectric_albedo_split: the interface's whole directional albedo.
+RTSSS_FN float ggx_dielectric_albedo(const GGX& m, float eta, float cos_o, int n = 16) {
+    float R, T;
+    ggx_dielectric_albedo_split(m, eta, cos_o, n, R, T);
+    return R + T;
 }
 
 }  // namespace rtsss

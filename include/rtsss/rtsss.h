@@ -8,6 +8,7 @@
 //   fresnel.h            exact dielectric Fresnel, Schlick, refraction
 //   lambert.h            diffuse reflection and transmission lobes
 //   microfacet.h         GGX, visible-normal sampling, specular layer
+//   microsurface.h       the GGX dielectric microsurface as a random walk (multiple scattering)
 //   phase.h              Henyey-Greenstein
 //   material.h           artist parameters -> volume coefficients
 //   profile.h            Christensen-Burley diffusion profile and sampling
@@ -31,6 +32,7 @@
 #include "fresnel.h"
 #include "lambert.h"
 #include "microfacet.h"
+#include "microsurface.h"
 #include "phase.h"
 #include "material.h"
 #include "profile.h"

@@ -9,6 +9,10 @@
   (Prahl's ``iadpython``, a test dependency): ``UR1``/``UT1`` (collimated
   normal incidence, total reflected and transmitted) and ``URU``/``UTU``
   (diffuse incidence), the interface's own reflection included.
+* :func:`rough_half_space`: the half-space behind a rough GGX dielectric
+  interface, under diffuse incidence, by Monte Carlo of the whole
+  microsurface and 1-D transport (exact but for the noise; at roughness 0 it
+  is :func:`slab`'s smooth half-space).
 
 By reciprocity, a camera looking along a slab's normal under a uniform white
 sky of radiance 1 sees ``UR1`` in reflection and ``UT1`` from behind.
@@ -88,3 +92,78 @@ def slab(albedo: float, g: float, optical_thickness: float, ior: float = 1.0, qu
                          n_below=1.0, quad_pts=quad_pts)
     ur1, ut1, uru, utu = s.rt()
     return SlabResult(float(ur1), float(ut1), float(uru), float(utu))
+
+
+@dataclass(frozen=True)
+class RoughHalfSpace:
+    URU: np.ndarray     # diffuse incidence: total reflectance, per albedo given
+    URU_se: np.ndarray  # its standard error
+    R0: float           # the interface's own reflectance for diffuse incidence (the first bounce off it and on)
+    R0_se: float
+
+
+def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_000, seed: int = 0,
+                     max_events: int = 100_000) -> RoughHalfSpace:
+    """A semi-infinite, isotropically scattering medium of index ``ior`` behind
+    a rough GGX dielectric interface of ``roughness``, under diffuse
+    incidence: its total reflectance ``URU`` per single-scattering albedo
+    given, by Monte Carlo with no approximation but the noise. Both ends are
+    exact: the interface is the whole Smith microsurface followed bounce by
+    bounce (``lib.microsurface_dielectric_walk``, Heitz et al. 2016: its
+    multiple scattering and its split into reflection and transmission
+    included), the medium 1-D transport (the GGX microsurface is isotropic,
+    so only direction cosines matter; each albedo is a weight on the same
+    paths). At roughness 0 it is the smooth Fresnel half-space of
+    adding-doubling (``slab``), which tests/test_microsurface.py holds it to.
+    It judges the random walk's ``rough_dielectric`` interface (docs/validation.md)."""
+    from . import lib
+
+    a = np.atleast_1d(np.asarray(albedo, dtype=float))
+    if not (np.all(a >= 0) and np.all(a < 1)):
+        raise ValueError(f"albedo = {albedo!r}: expected values in [0, 1)")
+    if not (ior > 0 and np.isfinite(ior)):
+        raise ValueError(f"ior = {ior!r}: expected a positive number")
+    rng = np.random.default_rng(seed)
+    alpha = float(np.asarray(lib.roughness_to_alpha(roughness)).ravel()[0])
+
+    def walk(eta, cos):  # one microsurface walk per cosine: (exit cosine, transmitted)
+        s = np.sqrt(np.maximum(0.0, 1.0 - cos * cos))
+        wo = np.stack([s, np.zeros_like(s), cos], -1).astype(np.float32)
+        w, _, t = lib.microsurface_dielectric_walk(alpha, alpha, eta, wo, float(rng.integers(1 << 24)),
+                                                   np.arange(len(cos), dtype=np.float32))
+        return np.asarray(w)[:, 2].astype(float), np.asarray(t).ravel() > 0.5
+
+    mu_in = np.sqrt(rng.random(photons))                  # diffuse incidence: cosine-weighted
+    wz, through = walk(ior, mu_in)
+    reflected0 = ~through
+    out = np.zeros((photons, len(a)))                     # each photon's light returned, per albedo
+    # The photons inside: depth, direction cosine (> 0 going deeper), weight per albedo.
+    idx = np.nonzero(through)[0]
+    z, mu, wt = np.zeros(len(idx)), -wz[idx], np.ones((len(idx), len(a)))
+    for _ in range(max_events):
+        if len(idx) == 0:
+            break
+        z = z + mu * -np.log1p(-rng.random(len(idx)))
+        up = z < 0                                        # back at the interface, from inside
+        alive = np.ones(len(idx), bool)
+        if np.any(up):
+            k = np.nonzero(up)[0]
+            ez, esc = walk(1.0 / ior, -mu[k])
+            out[idx[k[esc]]] += wt[k[esc]]
+            alive[k[esc]] = False
+            z[k], mu[k] = 0.0, ez                         # reflected back in: from the interface, at its cosine
+        sc = ~up                                          # scattering events: isotropic, weighted by albedo
+        wt[sc] *= a
+        mu[sc] = 2.0 * rng.random(int(sc.sum())) - 1.0
+        m = wt.max(1)                                     # Russian roulette on the largest weight
+        low = np.nonzero(sc & (m < 0.05))[0]
+        if len(low):
+            live = rng.random(len(low)) < m[low] / 0.05
+            wt[low[live]] /= (m[low[live]] / 0.05)[:, None]
+            alive[low[~live]] = False
+        idx, z, mu, wt = idx[alive], z[alive], mu[alive], wt[alive]
+    total = out + reflected0[:, None]
+    n = float(photons)
+    uru = total.mean(0)
+    return RoughHalfSpace(uru, total.std(0, ddof=1) / np.sqrt(n), float(reflected0.mean()),
+                          float(reflected0.std(ddof=1) / np.sqrt(n)))

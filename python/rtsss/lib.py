@@ -174,6 +174,33 @@ _def("sample_ggx_dielectric", _ax + [_eta, _v("wo"), _u("u1"), _u("u2"), _u("u_l
      "A visible normal from wo, then reflection with probability F, else refraction; weight = f |cos| / pdf; "
      "eta = 1 passes straight through (delta).")
 
+_def("ggx_dielectric_albedo_split", _ax + [_eta, _s("cos_o", cosine), Arg("n", 1, positive, default=16)],
+     [("R", 1), ("T", 1)],
+     "ggx_dielectric_albedo split into the reflected part R and the transmitted part T.")
+
+# ------------------------------------------------------------------ microsurface
+_seed = Arg("seed", 1, nonnegative, default=0)
+_def("ggx_lambda_signed", _ax + [_v("w")], [("lambda_", 1)],
+     "Smith Lambda extended below the horizon: -1 - Lambda(-w) for w.z < 0.")
+_def("sample_ggx_visible_normal_any", _ax + [_v("w"), _u("u1"), _u("u2")], [("wm", 3)],
+     "A visible normal from w on either side of the horizon, of density max(0, w.wm) D(wm) / "
+     "((1 + lambda_signed(w)) w.z) (spherical caps, Dupuy and Benyoub 2023).")
+_def("microsurface_dielectric_walk", _ax + [_eta, _v("wo"), _seed, Arg("stream", 1, nonnegative, default=0),
+                                            Arg("max_order", 1, positive, default=256)],
+     [("w", 3), ("order", 1), ("transmitted", 1)],
+     "One random walk of light from wo (wo.z > 0) on the GGX dielectric microsurface (Heitz et al. 2016): "
+     "the exit direction, the number of bounces (0: cut off at max_order) and whether it was transmitted.")
+_def("microsurface_dielectric_split", _ax + [_eta, _s("cos_o", cosine), Arg("n", 1, positive), _seed,
+                                             Arg("max_order", 1, positive, default=256)],
+     [("R1", 1), ("R2", 1), ("T1", 1), ("T2", 1), ("lost", 1)],
+     "Fractions of n microsurface walks from cos_o reflected (R) or transmitted (T) at the first bounce (1) or "
+     "after more (2), and cut off (lost).")
+_def("rough_interface_scales", _ax + [_eta, _s("cos_o", cosine), Arg("walks", 1, positive), _seed,
+                                      Arg("n", 1, positive, default=128)],
+     [("reflect", 1), ("transmit", 1)],
+     "Factors for the single-scattering reflection and transmission lobes that give each the energy the whole "
+     "microsurface reflects (R_ss + R2) or transmits (the rest); the random walk's rough_dielectric interface.")
+
 # ------------------------------------------------------------------ phase
 _g = Arg("g", 1, anisotropy)
 _def("eval_hg", [_s("cos_theta", cosine), _g], [("p", 1)],

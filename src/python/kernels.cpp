@@ -112,6 +112,19 @@ const std::map<std::string, Kernel> kTable = {
                                                                                     a[6], a[7], a[8]);
       W(o, ds.wi); o[3] = ds.pdf; o[4] = ds.weight; o[5] = ds.reflected ? 1.f : 0.f; o[6] = ds.valid ? 1.f : 0.f;
       o[7] = ds.delta ? 1.f : 0.f),
+    K(ggx_dielectric_albedo_split, 5, 2, ggx_dielectric_albedo_split(GGX(a[0], a[1]), a[2], a[3], int(a[4]), o[0], o[1])),
+    // -------------------------------------------------------------- microsurface
+    K(ggx_lambda_signed, 5, 1, o[0] = ggx_lambda_signed(GGX(a[0], a[1]), V(a + 2))),
+    K(sample_ggx_visible_normal_any, 7, 3, W(o, sample_ggx_visible_normal_any(GGX(a[0], a[1]), V(a + 2), a[5], a[6]))),
+    K(microsurface_dielectric_walk, 9, 5, Pcg32 rng{uint64_t(a[6]), uint64_t(a[7])};
+      const MicrosurfaceExit x = microsurface_dielectric_walk(GGX(a[0], a[1]), a[2], V(a + 3), rng, int(a[8]));
+      W(o, x.w); o[3] = float(x.order); o[4] = x.transmitted ? 1.f : 0.f),
+    K(microsurface_dielectric_split, 7, 5, const MicrosurfaceSplit x = microsurface_dielectric_split(
+          GGX(a[0], a[1]), a[2], a[3], int(a[4]), uint64_t(a[5]), int(a[6]));
+      o[0] = x.R1; o[1] = x.R2; o[2] = x.T1; o[3] = x.T2; o[4] = x.lost),
+    K(rough_interface_scales, 7, 2, const RoughInterfaceScales k = rough_interface_scales(
+          GGX(a[0], a[1]), a[2], a[3], int(a[4]), uint64_t(a[5]), int(a[6]));
+      o[0] = k.reflect; o[1] = k.transmit),
     // -------------------------------------------------------------- phase
     K(eval_hg, 2, 1, o[0] = eval_hg(a[0], a[1])),
     K(sample_hg_cos_theta, 2, 1, o[0] = sample_hg_cos_theta(a[0], a[1])),

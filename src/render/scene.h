@@ -55,13 +55,18 @@ struct Material {
     DiffusionProfile profile_full;     // without
     int profile_fit = 1;               // rtsss::ProfileFit
     float ss_scale = 1.f;              // single_scattering_diffuse_scale(anisotropy)
-    // randomwalk's rough dielectric: 1 / ggx_dielectric_albedo (microfacet.h)
-    // from outside [0] and from inside [1], at kRoughNodes cosines uniform in
-    // [0, 1]: the lobes are divided by it so that the interface conserves
-    // energy (albedo scaling). 1 for every other interface.
+    // randomwalk's rough dielectric: the energy compensation of its lobes,
+    // reflection [.][0] and transmission [.][1], for light arriving from
+    // outside [0][.] and from inside [1][.], at kRoughNodes cosines uniform in
+    // [0, 1]. Each lobe is multiplied by it so that it carries the energy that
+    // the whole microsurface reflects or transmits, multiple bounces included
+    // (rough_interface_scales, scene_input.cpp; docs/theory.md §8). 1 for
+    // every other interface.
     static constexpr int kRoughNodes = 17;
-    float rough_compensation[2][kRoughNodes] = {};
-    RTSSS_HD float rough_scale(int inside, float cos_o) const { return at_cosine(rough_compensation[inside], cos_o); }
+    float rough_compensation[2][2][kRoughNodes] = {};
+    RTSSS_HD float rough_scale(int inside, int transmitted, float cos_o) const {
+        return at_cosine(rough_compensation[inside][transmitted], cos_o);
+    }
     // Single scattering per unit albedo at entry cosine mu that leaves through
     // the interface, T_F(mu) (single_scattering_at_incidence with the
     // interface's ior, profile.h), at kRoughNodes cosines uniform in [0, 1]:

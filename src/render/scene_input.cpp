@@ -1,8 +1,14 @@
 #include "scene_input.h"
 
+#include <tbb/parallel_for.h>
+
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <map>
+#include <mutex>
 #include <stdexcept>
+#include <utility>
 
 namespace rtsss::render {
 
@@ -31,6 +37,43 @@ void check_coordinate(float v, const std::string& path) {
 }
 
 namespace {
+
+// Walks per cosine and side of a rough_dielectric interface's energy compensation (rough_interface_scales,
+// microsurface.h): the multiply reflected fraction R2 to about sqrt(R2 / kRoughWalks), at most 0.006; and the
+// quadrature of the lobes' own albedos, whose midpoint rule meets the edge of total internal reflection (64
+// x 64 was 0.003 off there, 128 x 128 under 0.0005).
+constexpr int kRoughWalks = 16384;
+constexpr int kRoughQuadrature = 128;
+
+// Material::rough_compensation for a rough_dielectric interface of this roughness and ior: the cosines and
+// sides in parallel, each from a stream of its own (so the same at any thread count), and kept for the
+// process, as a Session or a sweep builds the same material again and again.
+using RoughTable = float[2][2][Material::kRoughNodes];
+void rough_interface_table(float roughness, float ior, RoughTable& out) {
+    struct Entry { float v[2][2][Material::kRoughNodes]; };
+    static std::mutex mutex;
+    static std::map<std::pair<float, float>, Entry> cache;
+    const std::pair<float, float> key(roughness, ior);
+    {
+        std::lock_guard<std::mutex> lock(mutex);
+        const auto it = cache.find(key);
+        if (it != cache.end()) { std::memcpy(out, it->second.v, sizeof(RoughTable)); return; }
+    }
+    const GGX ggx(roughness_to_alpha(roughness));
+    constexpr int N = Material::kRoughNodes;
+    Entry e;
+    tbb::parallel_for(0, 2 * N, [&](int j) {
+        const int side = j / N, i = j % N;
+        const float mu = fmaxf(float(i) / float(N - 1), 0.02f);
+        const RoughInterfaceScales k = rough_interface_scales(ggx, side == 0 ? ior : 1.f / ior, mu, kRoughWalks,
+                                                              uint64_t(j), kRoughQuadrature);
+        e.v[side][0][i] = k.reflect;
+        e.v[side][1][i] = k.transmit;
+    });
+    std::memcpy(out, e.v, sizeof(RoughTable));
+    std::lock_guard<std::mutex> lock(mutex);
+    cache.emplace(key, e);
+}
 
 // The emitted bound of options.h: an emitted quantity at most kMaxRadiance.
 void check_emitted(Spectrum c, const std::string& path) {
@@ -68,15 +111,13 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel
         m.ss_incidence[i] = single_scattering_at_incidence(float(i) / float(Material::kRoughNodes - 1),
                                                            m.sss.anisotropy, mapping_ior(iface, m.ior));
     m.ss_normal = single_scattering_at_incidence(1.f, m.sss.anisotropy);
-    const GGX ggx(roughness_to_alpha(m.roughness));
-    for (int side = 0; side < 2; ++side)
-        for (int i = 0; i < Material::kRoughNodes; ++i) {
-            const float mu = fmaxf(float(i) / float(Material::kRoughNodes - 1), 0.02f);
-            const float e = iface == InterfaceModel::rough_dielectric
-                                ? ggx_dielectric_albedo(ggx, side == 0 ? m.ior : 1.f / m.ior, mu, 64)
-                                : 1.f;
-            m.rough_compensation[side][i] = 1.f / fmaxf(e, 0.05f);
-        }
+    if (iface == InterfaceModel::rough_dielectric) {
+        rough_interface_table(m.roughness, m.ior, m.rough_compensation);
+    } else {
+        for (auto& side : m.rough_compensation)
+            for (auto& lobe : side)
+                for (float& v : lobe) v = 1.f;
+    }
     m.coeffs = compute_coefficients(m.sss, m.albedo_map);
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
     m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale);

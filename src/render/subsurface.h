@@ -50,8 +50,8 @@ RTSSS_HD inline Frame interface_frame(Vec3 ns, Vec3 ng, Vec3 w) {
 
 // Rough dielectric entry: refraction through a visible microfacet, always
 // (its reflection is the GGX layer of the surface lobes), weighted by
-// (1 - F) G / G1 (sample_refraction_rough, transmission.h), divided by the
-// interface's albedo from wo (Material::rough_scale, energy compensation;
+// (1 - F) G / G1 (sample_refraction_rough, transmission.h), times the
+// transmission lobe's energy compensation from wo (Material::rough_scale;
 // 1 unless the interface is randomwalk's rough_dielectric).
 RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Material& m, Vec3 wo, Sampler& rng) {
     const Frame fr = interface_frame(sh.ns, sh.ng, wo);
@@ -59,16 +59,16 @@ RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Materia
     const float u1 = rng.next();
     const float u2 = rng.next();
     RefractionSample rs = sample_refraction_rough(fr.n, wo, ggx, m.ior, u1, u2);
-    rs.weight = rs.weight * m.rough_scale(0, dot(fr.n, wo));
+    rs.weight = rs.weight * m.rough_scale(0, 1, dot(fr.n, wo));
     rs.valid = rs.valid && dot(rs.dir, sh.ng) < 0.f;
     return rs;
 }
 
 // The walk meets the rough interface at e travelling along d with throughput
-// T, which is first divided by the interface's albedo from inside along -d
-// (energy compensation, Material::rough_scale): next-event estimation through
-// its transmission lobe (a light-only exit vertex), then one sample of the
-// whole interface. Reflected: true, with d
+// T: next-event estimation through its transmission lobe (a light-only exit
+// vertex), then one sample of the whole interface, each lobe times its
+// energy compensation from inside along -d (Material::rough_scale: the
+// energy the whole microsurface reflects or transmits). Reflected: true, with d
 // and T updated (the walk goes on). Refracted: the exit vertex the path
 // continues from, of density pdf, is emitted; false (the walk ends).
 template <class Emit>
@@ -77,8 +77,8 @@ RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T
     const Frame fe = interface_frame(e.ns, e.ng, d);  // d leaves: it faces the outward normal
     const Vec3 wo_l = fe.to_local(-d);
     const float alpha = roughness_to_alpha(m.roughness);
-    T = T * m.rough_scale(1, wo_l.z);
-    ExitVertex lit = make_exit(e.q, e.ng, fe.n, T, component);
+    const float scale_t = m.rough_scale(1, 1, wo_l.z);
+    ExitVertex lit = make_exit(e.q, e.ng, fe.n, T * scale_t, component);
     lit.rough = true;
     lit.light_only = true;
     lit.alpha = alpha;
@@ -90,7 +90,7 @@ RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T
     const DielectricSample s = sample_ggx_dielectric(GGX(alpha), m.ior, wo_l, u1, u2, ul);
     if (!s.valid) return false;
     const Vec3 wi = normalize(fe.to_world(s.wi));
-    T = T * s.weight;
+    T = T * (s.weight * (s.reflected ? m.rough_scale(1, 0, wo_l.z) : scale_t));
     if (s.reflected) {
         if (dot(wi, e.ng) >= 0.f) return false;  // reflected out of the medium by the shading frame
         d = wi;
