@@ -162,3 +162,19 @@ def test_rough_half_space_refuses_bad_input():
         exact.rough_half_space([1.2], 1.4, 0.5, 10)
     with pytest.raises(ValueError, match="ior"):
         exact.rough_half_space([0.5], -1.0, 0.5, 10)
+
+
+def test_rough_half_space_is_reciprocal(rng):
+    """The exact rough half-space's light from below the interface, collimated at 20 degrees and seen at 60,
+    equals the swapped pair (its BRDF is reciprocal); mu0 out of range is refused."""
+    mu20, mu60 = np.cos(np.radians(20.0)), np.cos(np.radians(60.0))
+    a = [0.95]
+    runs = []
+    for mu_in, mu_out in ((mu20, mu60), (mu60, mu20)):
+        r = exact.rough_half_space(a, 1.4, 0.6, 200_000, seed=int(rng.integers(1 << 31)), mu0=mu_in,
+                                   exit_cosines=[mu_out - 0.02, mu_out + 0.02])
+        runs.append((r.exit[0, 0], r.exit_se[0, 0]))
+    (x, sx), (y, sy) = runs
+    assert x > 0.05 and abs(x - y) < 4.5 * np.hypot(sx, sy), (x, y, sx, sy)
+    with pytest.raises(ValueError, match="mu0"):
+        exact.rough_half_space(a, 1.4, 0.6, 10, mu0=1.5)

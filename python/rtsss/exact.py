@@ -100,10 +100,12 @@ class RoughHalfSpace:
     URU_se: np.ndarray  # its standard error
     R0: float           # the interface's own reflectance for diffuse incidence (the first bounce off it and on)
     R0_se: float
+    exit: np.ndarray | None = None     # with exit_cosines: the light from below per bin and albedo (see there)
+    exit_se: np.ndarray | None = None  # its standard error
 
 
 def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_000, seed: int = 0,
-                     max_events: int = 100_000) -> RoughHalfSpace:
+                     max_events: int = 100_000, mu0: float | None = None, exit_cosines=None) -> RoughHalfSpace:
     """A semi-infinite, isotropically scattering medium of index ``ior`` behind
     a rough GGX dielectric interface of ``roughness``, under diffuse
     incidence: its total reflectance ``URU`` per single-scattering albedo
@@ -115,7 +117,14 @@ def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_00
     so only direction cosines matter; each albedo is a weight on the same
     paths). At roughness 0 it is the smooth Fresnel half-space of
     adding-doubling (``slab``), which tests/test_microsurface.py holds it to.
-    It judges the random walk's ``rough_dielectric`` interface (docs/validation.md)."""
+    It judges the random walk's ``rough_dielectric`` interface (docs/validation.md).
+
+    ``mu0``: collimated incidence at that direction cosine instead of diffuse.
+    ``exit_cosines``: bin edges in the cosine of the direction light leaves
+    along; the result's ``exit`` is then the light returned from below the
+    interface (R0 excluded) per bin and albedo, as radiance per unit incident
+    flux density, p / (2 pi mu d mu) (azimuth-averaged; for isotropic
+    scattering the light from below has no azimuthal dependence)."""
     from . import lib
 
     a = np.atleast_1d(np.asarray(albedo, dtype=float))
@@ -133,13 +142,36 @@ def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_00
                                                    np.arange(len(cos), dtype=np.float32))
         return np.asarray(w)[:, 2].astype(float), np.asarray(t).ravel() > 0.5
 
-    mu_in = np.sqrt(rng.random(photons))                  # diffuse incidence: cosine-weighted
+    if mu0 is not None and not (0 < mu0 <= 1):
+        raise ValueError(f"mu0 = {mu0!r}: expected a direction cosine in (0, 1]")
+    mu_in = np.sqrt(rng.random(photons)) if mu0 is None else np.full(photons, float(mu0))
     wz, through = walk(ior, mu_in)
     reflected0 = ~through
     out = np.zeros((photons, len(a)))                     # each photon's light returned, per albedo
+    edges = None if exit_cosines is None else np.asarray(exit_cosines, float)
+    tally = None if edges is None else np.zeros((len(edges) - 1, len(a)))
+    tally2 = None if edges is None else np.zeros((len(edges) - 1, len(a)))  # a photon leaves once: sum of w^2
+    _below_the_interface(walk, rng, ior, a, np.nonzero(through)[0], -wz[through], out, edges, tally, tally2,
+                         max_events)
+    total = out + reflected0[:, None]
+    n = float(photons)
+    uru = total.mean(0)
+    ex = ex_se = None
+    if edges is not None:
+        mid, width = 0.5 * (edges[1:] + edges[:-1]), np.diff(edges)
+        norm = 2 * np.pi * (mid * width)[:, None]
+        ex = tally / n / norm
+        ex_se = np.sqrt(np.maximum(tally2 / n - (tally / n) ** 2, 0) / n) / norm
+    return RoughHalfSpace(uru, total.std(0, ddof=1) / np.sqrt(n), float(reflected0.mean()),
+                          float(reflected0.std(ddof=1) / np.sqrt(n)), ex, ex_se)
+
+
+def _below_the_interface(walk, rng, ior, a, idx, mu, out, edges, tally, tally2, max_events):
+    """rough_half_space's 1-D transport: the photons idx, just refracted in at cosines mu (> 0: going deeper),
+    scatter isotropically (weights per albedo a, Russian roulette) until the microsurface (walk) lets them out;
+    their light goes into out (and the exit-cosine tallies)."""
     # The photons inside: depth, direction cosine (> 0 going deeper), weight per albedo.
-    idx = np.nonzero(through)[0]
-    z, mu, wt = np.zeros(len(idx)), -wz[idx], np.ones((len(idx), len(a)))
+    z, wt = np.zeros(len(idx)), np.ones((len(idx), len(a)))
     for _ in range(max_events):
         if len(idx) == 0:
             break
@@ -150,6 +182,11 @@ def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_00
             k = np.nonzero(up)[0]
             ez, esc = walk(1.0 / ior, -mu[k])
             out[idx[k[esc]]] += wt[k[esc]]
+            if edges is not None:
+                b = np.searchsorted(edges, -ez[esc]) - 1      # the exit direction's cosine outside
+                ok = (b >= 0) & (b < len(edges) - 1)
+                np.add.at(tally, b[ok], wt[k[esc]][ok])
+                np.add.at(tally2, b[ok], wt[k[esc]][ok] ** 2)
             alive[k[esc]] = False
             z[k], mu[k] = 0.0, ez                         # reflected back in: from the interface, at its cosine
         sc = ~up                                          # scattering events: isotropic, weighted by albedo
@@ -162,8 +199,3 @@ def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_00
             wt[low[live]] /= (m[low[live]] / 0.05)[:, None]
             alive[low[~live]] = False
         idx, z, mu, wt = idx[alive], z[alive], mu[alive], wt[alive]
-    total = out + reflected0[:, None]
-    n = float(photons)
-    uru = total.mean(0)
-    return RoughHalfSpace(uru, total.std(0, ddof=1) / np.sqrt(n), float(reflected0.mean()),
-                          float(reflected0.std(ddof=1) / np.sqrt(n)))
