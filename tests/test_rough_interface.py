@@ -159,3 +159,18 @@ def test_thick_slab_is_the_exact_rough_half_space(rng):
     ref = exact.rough_half_space(albedo(0.0, 1.4), 1.4, 0.4, 300_000, seed=int(rng.integers(2**31)))
     z = (got - ref.URU) / np.hypot(got_se, ref.URU_se)
     assert np.all(np.abs(z) < Z_MAX), (got, ref.URU, z)
+
+
+@pytest.mark.parametrize("roughness", [0.8])
+def test_reciprocity(roughness, rng):
+    """Swapping a directional light at 20 degrees and a camera at 60 over a thick slab leaves the slab's
+    effective BRDF (pixel / (E cos theta_light)) unchanged, per channel within 4.5 combined standard errors:
+    each lobe of the interface takes the factors of both its directions (docs/theory.md §8). With one
+    direction's factor per lobe it changed by 17% here."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    from rough_reciprocity import brdf
+    seed = int(rng.integers(2**40))
+    a, sa = brdf(roughness, 20.0, 60.0, 2048, seed)
+    b, sb = brdf(roughness, 60.0, 20.0, 2048, seed + 1)
+    z = (a - b) / np.hypot(sa, sb)
+    assert np.all(np.abs(z) < Z_MAX), (a, b, z)

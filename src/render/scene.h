@@ -55,13 +55,16 @@ struct Material {
     DiffusionProfile profile_full;     // without
     int profile_fit = 1;               // rtsss::ProfileFit
     float ss_scale = 1.f;              // single_scattering_diffuse_scale(anisotropy)
-    // randomwalk's rough dielectric: the energy compensation of its lobes,
-    // reflection [.][0] and transmission [.][1], for light arriving from
-    // outside [0][.] and from inside [1][.], at kRoughNodes cosines uniform in
-    // [0, 1]. Each lobe is multiplied by it so that it carries the energy that
-    // the whole microsurface reflects or transmits, multiple bounces included
-    // (rough_interface_scales, scene_input.cpp; docs/theory.md §8). 1 for
-    // every other interface.
+    // randomwalk's rough dielectric: the energy compensation of its lobes, at
+    // kRoughNodes cosines uniform in [0, 1] (rough_interface_pair_solve,
+    // microsurface.h; docs/theory.md §8): [0][0] the outside reflection's
+    // factor for its outgoing direction (the specular layer), [0][1] and
+    // [1][1] the transmission's factors for its outside and inside directions,
+    // [1][0] the inside reflection's factor for each of its two directions. A
+    // lobe between two directions takes the product of their factors, so the
+    // interface stays reciprocal, and from every direction it carries the
+    // energy the whole microsurface reflects or transmits. 1 for every other
+    // interface.
     static constexpr int kRoughNodes = 17;
     float rough_compensation[2][2][kRoughNodes] = {};
     RTSSS_HD float rough_scale(int inside, int transmitted, float cos_o) const {

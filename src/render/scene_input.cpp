@@ -61,15 +61,22 @@ void rough_interface_table(float roughness, float ior, RoughTable& out) {
     }
     const GGX ggx(roughness_to_alpha(roughness));
     constexpr int N = Material::kRoughNodes;
-    Entry e;
+    float Kr[2][N][N], Kt[2][N][N], R_true[2][N];
     tbb::parallel_for(0, 2 * N, [&](int j) {
         const int side = j / N, i = j % N;
         const float mu = fmaxf(float(i) / float(N - 1), 0.02f);
-        const RoughInterfaceScales k = rough_interface_scales(ggx, side == 0 ? ior : 1.f / ior, mu, kRoughWalks,
-                                                              uint64_t(j), kRoughQuadrature);
-        e.v[side][0][i] = k.reflect;
-        e.v[side][1][i] = k.transmit;
+        rough_interface_pair_row<N>(ggx, side == 0 ? ior : 1.f / ior, mu, kRoughWalks, uint64_t(j), kRoughQuadrature,
+                                    Kr[side][i], Kt[side][i], R_true[side][i]);
     });
+    RoughPairFactors<N> f;
+    rough_interface_pair_solve<N>(Kr, Kt, R_true, f);
+    Entry e;
+    for (int i = 0; i < N; ++i) {
+        e.v[0][0][i] = f.reflect_out_direct[i];
+        e.v[0][1][i] = f.transmit_out[i];
+        e.v[1][0][i] = f.reflect_in[i];
+        e.v[1][1][i] = f.transmit_in[i];
+    }
     std::memcpy(out, e.v, sizeof(RoughTable));
     std::lock_guard<std::mutex> lock(mutex);
     cache.emplace(key, e);

@@ -5,6 +5,8 @@
 // continuation, so a path never branches and no list of them is stored.
 #pragma once
 
+#include <type_traits>
+
 #include "direct_light.h"
 
 namespace rtsss::render {
@@ -59,7 +61,7 @@ RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Materia
     const float u1 = rng.next();
     const float u2 = rng.next();
     RefractionSample rs = sample_refraction_rough(fr.n, wo, ggx, m.ior, u1, u2);
-    rs.weight = rs.weight * m.rough_scale(0, 1, dot(fr.n, wo));
+    rs.weight = rs.weight * (m.rough_scale(0, 1, dot(fr.n, wo)) * m.rough_scale(1, 1, dot(fr.n, rs.dir)));
     rs.valid = rs.valid && dot(rs.dir, sh.ng) < 0.f;
     return rs;
 }
@@ -71,13 +73,16 @@ RTSSS_HD inline RefractionSample rough_entry(const SurfaceHit& sh, const Materia
 // energy the whole microsurface reflects or transmits). Reflected: true, with d
 // and T updated (the walk goes on). Refracted: the exit vertex the path
 // continues from, of density pdf, is emitted; false (the walk ends).
-template <class Emit>
+// Walk: the random walk's rough_dielectric, whose lobes take the factors of
+// both their directions (reciprocal); rtsss's probes pass false (their
+// material's factors are 1, and the second lookups are left out of them).
+template <bool Walk = false, class Emit>
 RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T, Vec3& d, Sampler& rng,
                              const Emit& emit, int component = kDiffusion) {
     const Frame fe = interface_frame(e.ns, e.ng, d);  // d leaves: it faces the outward normal
     const Vec3 wo_l = fe.to_local(-d);
     const float alpha = roughness_to_alpha(m.roughness);
-    const float scale_t = m.rough_scale(1, 1, wo_l.z);
+    const float scale_t = m.rough_scale(1, 1, wo_l.z);  // (times the outside direction's, exit_vertex_light)
     ExitVertex lit = make_exit(e.q, e.ng, fe.n, T * scale_t, component);
     lit.rough = true;
     lit.light_only = true;
@@ -90,7 +95,13 @@ RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T
     const DielectricSample s = sample_ggx_dielectric(GGX(alpha), m.ior, wo_l, u1, u2, ul);
     if (!s.valid) return false;
     const Vec3 wi = normalize(fe.to_world(s.wi));
-    T = T * (s.weight * (s.reflected ? m.rough_scale(1, 0, wo_l.z) : scale_t));
+    if constexpr (Walk) {
+        const float k = s.reflected ? m.rough_scale(1, 0, wo_l.z) * m.rough_scale(1, 0, s.wi.z)
+                                    : scale_t * m.rough_scale(0, 1, s.wi.z);
+        T = T * (s.weight * k);
+    } else {
+        T = T * (s.weight * (s.reflected ? m.rough_scale(1, 0, wo_l.z) : scale_t));
+    }
     if (s.reflected) {
         if (dot(wi, e.ng) >= 0.f) return false;  // reflected out of the medium by the shading frame
         d = wi;
@@ -106,10 +117,17 @@ RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T
 }
 
 // Light arriving from outside at exit vertex e, through the cosine-weighted
-// entry lobe of boundary b.
+// entry lobe of boundary b (walked: the random walk's material, whose rough
+// transmission lobe takes its outside direction's factor here; for the other
+// kernels an empty type, so that their code is as it was).
+struct NoWalkedMaterial {};
+template <class Policy>
+using WalkedMaterial = std::conditional_t<Policy::walk, const Material*, NoWalkedMaterial>;
+
 template <class Tracer, class Policy>
 RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const ExitVertex& e,
-                                    const SubsurfaceBoundary& b, Sampler& rng, bool use_mis, const CenterLight& cl) {
+                                    const SubsurfaceBoundary& b, Sampler& rng, bool use_mis, const CenterLight& cl,
+                                    WalkedMaterial<Policy> walked = {}) {
     if (Policy::walk && e.medium_lit) return e.weight;
     if (Policy::rough && e.straight) return Spectrum(0.f);  // a delta lobe (or a rough exit already lit)
     if (Policy::rough && e.rough) {  // light from outside through the rough interface, seen from inside along -dir
@@ -120,7 +138,11 @@ RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const 
             BsdfEval be;
             const Vec3 wl = fe.to_local(wi);
             if (wl.z <= 0.f || dot(e.ng, wi) <= 0.f) { be.f_cos = Spectrum(0.f); be.pdf = 0.f; return be; }
-            be.f_cos = Spectrum(eval_ggx_dielectric(ggx, b.eta, wo_l, wl) * wl.z);
+            float f = eval_ggx_dielectric(ggx, b.eta, wo_l, wl) * wl.z;
+            if constexpr (Policy::walk) {  // (if constexpr: the other kernels' closure does not hold `walked`)
+                if (walked) f *= walked->rough_scale(0, 1, wl.z);  // the outside direction's factor
+            }
+            be.f_cos = Spectrum(f);
             be.pdf = pdf_ggx_dielectric(ggx, b.eta, wo_l, wl);
             return be;
         };

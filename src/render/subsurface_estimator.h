@@ -32,7 +32,10 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
     if (it.rtxcr_center_light()) cl = center_light(it, sh.p, sh.ng, rng);
     auto emit = [&](const ExitVertex& e) {
         if (is_black(e.weight) || !is_finite(e.weight)) return;
-        accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl), depth == 0 ? e.component : ps.comp);
+        WalkedMaterial<Policy> walked{};
+        if constexpr (Policy::walk) walked = &m;
+        accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl, walked),
+                   depth == 0 ? e.component : ps.comp);
         if (!(Policy::rough && e.light_only)) res.add(e, rng.next());
     };
     // A screen-space exit (screen_space.h, depth 0 only): lit by its texel's cached irradiance E.

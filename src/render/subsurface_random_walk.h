@@ -118,7 +118,7 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
             const float cos_in = dot(e.ng, d);
             if (cos_in <= 0.f) return;
             if (rough) {  // the rough interface: lit through it, then reflected back in or left through it
-                if (!rough_boundary(m, e, T, d, rng, emit)) return;
+                if (!rough_boundary<true>(m, e, T, d, rng, emit)) return;
                 x = e.q;
                 tmin = it.surface_tmin(e.q, e.ng, d);
                 continue;
