@@ -19,6 +19,7 @@ from rtsss import exact
 from render_util import camera, run, sphere_mesh, subsurface
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from rough_colour import uru  # noqa: E402  (URU by reciprocity, as bench/rough_reference.py measures it)
 from slab_scenes import albedo, slab_scene  # noqa: E402
 
 Z_MAX, REL_MIN = 4.5, 0.005
@@ -132,22 +133,6 @@ def test_delta_lights_through_a_narrow_lobe_are_named(integrator, interface, ior
     assert bool(said) == warned, said
 
 
-def diffuse_reflectance(core, spp, seed):
-    """URU of a thick slab by reciprocity: a camera at 4 Gauss-Legendre angles under the upper sky, the
-    cosine-weighted sum of its means (per channel), and the standard error."""
-    x, w = np.polynomial.legendre.leggauss(4)
-    mus, w = 0.5 * (x + 1), 0.5 * w
-    total, var = np.zeros(3), np.zeros(3)
-    for k, mu in enumerate(mus):
-        c = dict(core)
-        s = math.sqrt(max(0.0, 1 - mu * mu))
-        c["camera"] = camera((50e-3 * s, 50e-3 * mu, 0), (0, 0, 0), 8, 8, fov=0.5, up=(0, 0, 1))
-        mean, se = pixels(run(c, "randomwalk", spp, seed=seed + k, interface="rough_dielectric", max_depth=64))
-        total += 2 * w[k] * mu * mean
-        var += (2 * w[k] * mu * se) ** 2
-    return total, np.sqrt(var)
-
-
 def test_thick_slab_is_the_exact_rough_half_space(rng):
     """The walk behind the rough interface at the default roughness 0.4 against the exact rough half-space
     (rtsss.exact.rough_half_space: the whole microsurface bounce by bounce, 1-D transport; certified against
@@ -155,7 +140,7 @@ def test_thick_slab_is_the_exact_rough_half_space(rng):
     within 4.5 combined standard errors (docs/validation.md section 3: within noise to roughness 0.4). The
     old compensation (both lobes divided by their albedo) was +0.7 / +1.3 / +1.5% off here."""
     seed = int(rng.integers(2**62))
-    got, got_se = diffuse_reflectance(slab_scene(math.inf, 0.0, 1.4, "R", roughness=0.4), 1024, seed)
+    got, got_se = uru(slab_scene(math.inf, 0.0, 1.4, "R", roughness=0.4), 1024, seed)
     ref = exact.rough_half_space(albedo(0.0, 1.4), 1.4, 0.4, 300_000, seed=int(rng.integers(2**31)))
     z = (got - ref.URU) / np.hypot(got_se, ref.URU_se)
     assert np.all(np.abs(z) < Z_MAX), (got, ref.URU, z)

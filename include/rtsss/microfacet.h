@@ -189,6 +189,28 @@ RTSSS_FN DielectricSample sample_ggx_dielectric(const GGX& m, float eta, Vec3 wo
     return s;
 }
 
+// The quadrature behind ggx_dielectric_albedo_split (below), for callers that want
+// more than the sums (microsurface.h tallies the outgoing cosines): for each
+// of the n x n visible normals from cos_o, on_reflection(wi, F w_r) and
+// on_transmission(wi, (1 - F) w_t) with the sampled direction and weight
+// where that lobe's sample is valid; each value is one node's, to be divided
+// by n * n.
+template <class OnReflection, class OnTransmission>
+RTSSS_FN void ggx_dielectric_quadrature(const GGX& m, float eta, float cos_o, int n, const OnReflection& on_reflection,
+                                        const OnTransmission& on_transmission) {
+    const float c = clampf(cos_o, 1e-3f, 1.f);
+    const Vec3 wo(safe_sqrt(1.f - c * c), 0.f, c);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const float u1 = (float(i) + 0.5f) / float(n), u2 = (float(j) + 0.5f) / float(n);
+            const DielectricSample r = sample_ggx_dielectric(m, eta, wo, u1, u2, 0.f);
+            const DielectricSample t = sample_ggx_dielectric(m, eta, wo, u1, u2, kOneMinusEpsilon);
+            const float F = r.F;  // the same visible normal for both
+            if (F > 0.f && r.valid && r.reflected) on_reflection(r.wi, F * r.weight);
+            if (F < 1.f && t.valid && !t.reflected) on_transmission(t.wi, (1.f - F) * t.weight);
+        }
+}
+
 // Directional albedo of the GGX dielectric for light arriving from a direction
 // at cosine cos_o (> 0) on the side of the normal that eta is relative to
 // (eta = n_other / n_this), split into its reflected part R and transmitted
@@ -199,18 +221,8 @@ RTSSS_FN DielectricSample sample_ggx_dielectric(const GGX& m, float eta, Vec3 wo
 // meet the microsurface again (microsurface.h follows it; docs/theory.md §8
 // says how the random walk's rough interface puts it back).
 RTSSS_FN void ggx_dielectric_albedo_split(const GGX& m, float eta, float cos_o, int n, float& R, float& T) {
-    const float c = clampf(cos_o, 1e-3f, 1.f);
-    const Vec3 wo(safe_sqrt(1.f - c * c), 0.f, c);
     float sr = 0.f, st = 0.f;
-    for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-            const float u1 = (float(i) + 0.5f) / float(n), u2 = (float(j) + 0.5f) / float(n);
-            const DielectricSample r = sample_ggx_dielectric(m, eta, wo, u1, u2, 0.f);
-            const DielectricSample t = sample_ggx_dielectric(m, eta, wo, u1, u2, kOneMinusEpsilon);
-            const float F = r.F;  // the same visible normal for both
-            if (F > 0.f && r.valid && r.reflected) sr += F * r.weight;
-            if (F < 1.f && t.valid && !t.reflected) st += (1.f - F) * t.weight;
-        }
+    ggx_dielectric_quadrature(m, eta, cos_o, n, [&](Vec3, float w) { sr += w; }, [&](Vec3, float w) { st += w; });
     R = sr / float(n * n);
     T = st / float(n * n);
 }

@@ -179,11 +179,11 @@ RTSSS_FN RoughInterfaceScales rough_interface_scales(const GGX& m, float eta, fl
 // outgoing cosine spread over its two nodes as the lookup interpolates) so
 // that from every node the lobe carries the microsurface's energy: R_ss + R2
 // in reflection, the rest in transmission (walks per node from stream seed +
-// node). reflect_out: the outside's reflection (its own square, d(mu) d(mu'));
-// reflect_in likewise inside; transmit_out / transmit_in: the transmission's
-// outside and inside factors. The outside reflection's per-direction factor
-// of rough_interface_scales is in reflect_out_direct (the specular layer's
-// evaluation sees one direction only).
+// node). reflect_in: the inside reflection's factor, d(mu) d(mu') for a pair;
+// transmit_out / transmit_in: the transmission's outside and inside factors.
+// The outside reflection keeps a per-direction factor, that of
+// rough_interface_scales, in reflect_out_direct (the specular layer's
+// evaluation sees one direction only, so no pair is solved for it).
 template <int N>
 struct RoughPairFactors {
     float reflect_out_direct[N], transmit_out[N], reflect_in[N], transmit_in[N];
@@ -193,8 +193,6 @@ template <int N>
 RTSSS_FN void rough_interface_pair_row(const GGX& m, float eta, float mu, int walks, uint64_t seed, int quad_n,
                                        float* Kr, float* Kt, float& R_true) {
     for (int j = 0; j < N; ++j) Kr[j] = Kt[j] = 0.f;
-    const float c = clampf(mu, 1e-3f, 1.f);
-    const Vec3 wo(safe_sqrt(1.f - c * c), 0.f, c);
     auto spread = [&](float* K, float cos_i, float w) {
         const float x = clampf(fabsf(cos_i), 0.f, 1.f) * float(N - 1);
         const int i = x >= float(N - 2) ? N - 2 : int(x);
@@ -204,17 +202,13 @@ RTSSS_FN void rough_interface_pair_row(const GGX& m, float eta, float mu, int wa
     };
     const float inv = 1.f / float(quad_n * quad_n);
     float R_ss = 0.f;
-    for (int i = 0; i < quad_n; ++i)
-        for (int j = 0; j < quad_n; ++j) {
-            const float u1 = (float(i) + 0.5f) / float(quad_n), u2 = (float(j) + 0.5f) / float(quad_n);
-            const DielectricSample r = sample_ggx_dielectric(m, eta, wo, u1, u2, 0.f);
-            const DielectricSample t = sample_ggx_dielectric(m, eta, wo, u1, u2, kOneMinusEpsilon);
-            if (r.F > 0.f && r.valid && r.reflected) {
-                spread(Kr, r.wi.z, r.F * r.weight * inv);
-                R_ss += r.F * r.weight * inv;
-            }
-            if (r.F < 1.f && t.valid && !t.reflected) spread(Kt, t.wi.z, (1.f - r.F) * t.weight * inv);
-        }
+    ggx_dielectric_quadrature(
+        m, eta, mu, quad_n,
+        [&](Vec3 wi, float w) {
+            spread(Kr, wi.z, w * inv);
+            R_ss += w * inv;
+        },
+        [&](Vec3 wi, float w) { spread(Kt, wi.z, w * inv); });
     const MicrosurfaceSplit s = microsurface_dielectric_split(m, eta, mu, walks, seed);
     R_true = fminf(R_ss + s.R2, 1.f);
 }
@@ -225,16 +219,15 @@ RTSSS_FN void rough_interface_pair_row(const GGX& m, float eta, float mu, int wa
 template <int N>
 RTSSS_FN void rough_interface_pair_solve(const float (&Kr)[2][N][N], const float (&Kt)[2][N][N],
                                          const float (&R_true)[2][N], RoughPairFactors<N>& f, int iters = 400) {
-    float d[2][N], a[N], b[N];
-    for (int k = 0; k < N; ++k) d[0][k] = d[1][k] = a[k] = b[k] = 1.f;
+    float d[N], a[N], b[N];  // the inside reflection's, the transmission's outside and inside factors
+    for (int k = 0; k < N; ++k) d[k] = a[k] = b[k] = 1.f;
     auto clamp_f = [](float v) { return clampf(v, 0.05f, 20.f); };
     for (int it = 0; it < iters; ++it) {
-        for (int s = 0; s < 2; ++s)
-            for (int k = 0; k < N; ++k) {
-                float sum = 0.f;
-                for (int j = 0; j < N; ++j) sum += Kr[s][k][j] * d[s][j];
-                if (sum > 1e-8f) d[s][k] = clamp_f(sqrtf(d[s][k] * R_true[s][k] / sum));
-            }
+        for (int k = 0; k < N; ++k) {
+            float sum = 0.f;
+            for (int j = 0; j < N; ++j) sum += Kr[1][k][j] * d[j];
+            if (sum > 1e-8f) d[k] = clamp_f(sqrtf(d[k] * R_true[1][k] / sum));
+        }
         for (int k = 0; k < N; ++k) {
             float sum = 0.f;
             for (int j = 0; j < N; ++j) sum += Kt[0][k][j] * b[j];
@@ -250,7 +243,7 @@ RTSSS_FN void rough_interface_pair_solve(const float (&Kr)[2][N][N], const float
         float rs = 0.f;
         for (int j = 0; j < N; ++j) rs += Kr[0][k][j];
         f.reflect_out_direct[k] = rs > 1e-6f ? clamp_f(R_true[0][k] / rs) : 1.f;
-        f.reflect_in[k] = d[1][k];
+        f.reflect_in[k] = d[k];
         f.transmit_out[k] = a[k];
         f.transmit_in[k] = b[k];
     }
