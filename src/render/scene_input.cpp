@@ -50,7 +50,7 @@ constexpr int kRoughQuadrature = 128;
 // process, as a Session or a sweep builds the same material again and again.
 using RoughTable = float[2][2][Material::kRoughNodes];
 void rough_interface_table(float roughness, float ior, RoughTable& out) {
-    struct Entry { float v[2][2][Material::kRoughNodes]; };
+    struct Entry { RoughTable v; };  // (an array in a struct, which the map can copy)
     static std::mutex mutex;
     static std::map<std::pair<float, float>, Entry> cache;
     const std::pair<float, float> key(roughness, ior);
