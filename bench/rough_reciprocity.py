@@ -54,7 +54,7 @@ def main():
         # which for isotropic scattering is the whole of it): the walk's render minus its colour-0 render.
         for (l, c, mc, seed, (v, sv)) in ((tl, tcam, mu_c, 7, (a, sa)), (tcam, tl, mu_l, 9, (b, sb))):
             v0, s0 = brdf(ro, l, c, spp, seed, black=True)
-            ref = exact.rough_half_space(albedo(0.0, 1.4), 1.4, ro, 400_000, seed=seed, mu0=math.cos(math.radians(l)),
+            ref = exact.rough_half_space(albedo(0.0, 1.4, ro), 1.4, ro, 400_000, seed=seed, mu0=math.cos(math.radians(l)),
                                          exit_cosines=[mc - 0.01, mc + 0.01])
             sub = v - v0
             print(f"  below the interface, light {l}, camera {c}: walk {np.round(sub, 4)} (se "

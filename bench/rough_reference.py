@@ -36,7 +36,7 @@ def main():
                 m["transmission_color"] = [0.0, 0.0, 0.0]
         q0, q0_se = uru(black, 64, 99)
         t1 = time.time()
-        ref = exact.rough_half_space(albedo(0.0, ior), ior, ro, photons, seed=int(1000 * ro) + 7)
+        ref = exact.rough_half_space(albedo(0.0, ior, ro), ior, ro, photons, seed=int(1000 * ro) + 7)
         t2 = time.time()
         z = (q - ref.URU) / np.hypot(q_se, ref.URU_se)
         shown, shown_ref = (q - q0) / (1 - q0), (ref.URU - ref.R0) / (1 - ref.R0)

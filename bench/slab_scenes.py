@@ -54,11 +54,14 @@ def slab_scene(thickness, g, ior, side, roughness=0.4):
             "meshes": [box((-HALF * MFP, -t, -HALF * MFP), (HALF * MFP, 0, HALF * MFP))], "lights": [upper_sky()]}
 
 
-def albedo(g, ior=1.0):
+def albedo(g, ior=1.0, roughness=0.0):
     """The single-scattering albedo per channel that the renderer derives from TC
-    when the slab's interface has index ior (1: none, or a diffuse one):
-    the map of docs/theory.md §2 depends on it."""
-    k = lib.compute_coefficients(transmission_color=TC, scattering_color=(1, 1, 1), scale=MFP, anisotropy=g, ior=ior)
+    when the slab's interface has index ior (1: none, or a diffuse one) and
+    GGX roughness (0: smooth): the map of docs/theory.md §2 depends on both.
+    With roughness 0 it is the smooth slab of the same colour, the exact
+    judge of adding-doubling."""
+    k = lib.compute_coefficients(transmission_color=TC, scattering_color=(1, 1, 1), scale=MFP, anisotropy=g, ior=ior,
+                                 roughness=roughness)
     return np.asarray(k.albedo).ravel()
 
 

@@ -1,6 +1,6 @@
 """A codebase the next engineer can read in an afternoon: no source file over
 600 lines, no function over 80 (docs/architecture.md). Generated tables are
-the only exception, and there are none yet."""
+the only exception (EXEMPT)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DIRS = ("include", "src", "python", "tests", "bench", "examples")
 MAX_FILE, MAX_FUNCTION = 600, 80
-EXEMPT: set = {"include/rtsss/thin_slab_data.h"}  # generated tables, by path relative to the root
+EXEMPT: set = {"include/rtsss/thin_slab_data.h",  # generated tables, by path relative to the root
+               "include/rtsss/albedo_map_rough_data.h"}
 
 
 def sources(suffixes):

@@ -86,3 +86,21 @@ def test_thick_slab_shows_its_transmission_color(ior, g, interface, spp, rng):
     tc = np.array(TC)
     assert np.all(np.abs(shown - tc) <= 0.02 * tc + 3 * se), \
         f"n={ior} g={g}: shows {np.round(shown, 4)} +- {np.round(se, 4)} for transmission_color {tc}"
+
+
+@pytest.mark.parametrize("ior, g, roughness", [(1.4, 0.0, 0.8), (1.33, 0.8, 0.5)])
+def test_thick_slab_behind_a_rough_interface_shows_its_transmission_color(ior, g, roughness, rng):
+    """The same promise through the walk's rough_dielectric: R_s, the interface's own reflection, comes from a
+    colour-0 render through the same cameras. Mutation check: with the colour map's rough rows left out
+    (mapping_roughness 0) the first case shows +1.3 / +4.6 / +7.4% and fails."""
+    from rough_colour import uru
+    core = slab_scene(np.inf, g, ior, "R", roughness=roughness)
+    q, q_se = uru(core, 512, int(rng.integers(2**40)))
+    black = slab_scene(np.inf, g, ior, "R", roughness=roughness)
+    for m in black["materials"]:
+        m["transmission_color"] = [0.0, 0.0, 0.0]
+    rs, rs_se = uru(black, 64, int(rng.integers(2**40)))
+    shown, se = (q - rs) / (1 - rs), np.hypot(q_se, rs_se) / (1 - rs)
+    tc = np.array(TC)
+    assert np.all(np.abs(shown - tc) <= 0.02 * tc + 3 * se), \
+        f"n={ior} g={g} roughness={roughness}: shows {np.round(shown, 4)} +- {np.round(se, 4)} for {tc}"

@@ -146,12 +146,14 @@ def test_lobe_factors_give_the_microsurface_energy(roughness, eta, cos, rng):
     assert abs(R_ss * k_r + T_ss * k_t - 1) < 1e-5
 
 
-def test_rough_half_space_smooth_limit_is_adding_doubling(rng):
+@pytest.mark.parametrize("g", [0.0, 0.7])
+def test_rough_half_space_smooth_limit_is_adding_doubling(g, rng):
     """The exact rough half-space's own certificate: at roughness 0 its microsurface is the smooth Fresnel
-    interface, and its URU is adding-doubling's."""
+    interface, and its URU is adding-doubling's, for isotropic and forward (HG) scattering. Mutation check:
+    with the HG step scattering isotropically, g = 0.7 is 30-60 standard errors off."""
     a = np.array([0.998, 0.95, 0.6])
-    r = exact.rough_half_space(a, 1.4, 0.0, 60_000, seed=int(rng.integers(1 << 31)))
-    want = np.array([exact.slab(x, 0.0, np.inf, 1.4).URU for x in a])
+    r = exact.rough_half_space(a, 1.4, 0.0, 60_000 if g == 0 else 20_000, seed=int(rng.integers(1 << 31)), g=g)
+    want = np.array([exact.slab(x, g, np.inf, 1.4).URU for x in a])
     assert np.all(np.abs(r.URU - want) < 4.5 * r.URU_se), (r.URU, want, r.URU_se)
     F = exact.slab(0.0, 0.0, np.inf, 1.4).URU  # the interface alone: albedo 0
     assert abs(r.R0 - F) < 4.5 * r.R0_se, (r.R0, F)
@@ -162,6 +164,8 @@ def test_rough_half_space_refuses_bad_input():
         exact.rough_half_space([1.2], 1.4, 0.5, 10)
     with pytest.raises(ValueError, match="ior"):
         exact.rough_half_space([0.5], -1.0, 0.5, 10)
+    with pytest.raises(ValueError, match="g = 1"):
+        exact.rough_half_space([0.5], 1.4, 0.5, 10, g=1.0)
 
 
 def test_rough_half_space_is_reciprocal(rng):

@@ -1,31 +1,22 @@
 """Named materials (rtsss.presets, docs/materials.md): the measured media of Jensen et al. 2001 keep their
-coefficients and show, by adding-doubling (iadpython), the colour their preset claims; presets in scene files,
+coefficients and show, through their own interface, the colour their preset claims; presets in scene files,
 in Python and on the command line; clear errors."""
 
 import json
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from rtsss import exact, lib, presets
+from rtsss import lib, presets
 from rtsss.scene import Scene, SceneError
 
 from cli_util import run_cli
 from scene_util import base_dict
 
 JENSEN = sorted(presets.JENSEN_2001)
-
-
-def diffuse_fresnel(n, points=400):
-    """The hemispherical reflectance of a smooth interface of index n lit from outside: 2 int F(mu) mu dmu."""
-    mu, w = np.polynomial.legendre.leggauss(points)
-    mu, w = 0.5 * (mu + 1), 0.5 * w
-    sin_t = np.sqrt(1 - mu ** 2) / n
-    cos_t = np.sqrt(1 - sin_t ** 2)
-    rs = ((mu - n * cos_t) / (mu + n * cos_t)) ** 2
-    rp = ((n * mu - cos_t) / (n * mu + cos_t)) ** 2
-    return 2 * np.sum(w * mu * 0.5 * (rs + rp))
 
 
 @pytest.mark.parametrize("name", JENSEN)
@@ -35,22 +26,27 @@ def test_measured_media_keep_their_coefficients(name):
     sigma_t = np.add(s, a)
     mfp_mm = np.array(m["scattering_color"]) * m["scale"] * 1e3
     assert np.allclose(mfp_mm, 1 / sigma_t, rtol=1e-3) and m["ior"] == ior and m["anisotropy"] == 0
-    back = lib.albedo_map_single_scattering_albedo(np.array(m["transmission_color"]), 0.0, ior)
+    back = lib.albedo_map_single_scattering_albedo(np.array(m["transmission_color"]), 0.0, ior, m["roughness"])
     assert np.allclose(back, np.divide(s, sigma_t), atol=2e-3), (back, np.divide(s, sigma_t))
 
 
 @pytest.mark.parametrize("name", [n for n in JENSEN if n != "spectralon"])
-def test_measured_media_show_their_colour_by_adding_doubling(name):
-    """The colour a thick slab of the medium shows under its smooth interface, (URU - R_s) / (1 - R_s) by
-    iadpython, is the preset's transmission_color (the map's own accuracy: 2% or 0.005)."""
+def test_measured_media_show_their_colour_through_their_interface(name):
+    """The colour a thick slab of the medium shows under its own rough interface (ior, roughness 0.3),
+    (URU - R_s) / (1 - R_s), is the preset's transmission_color (the map's promise: 2% or 0.005). The judge
+    is bench/albedo_rough_table.py's adding of the medium's adding-doubling matrix and the whole microsurface,
+    with fresh walks (tests/test_albedo_map_rough.py holds it to the exact rough half-space). Under a smooth
+    interface (adding-doubling alone) the same media show up to 4.6% less (ketchup's blue)."""
     pytest.importorskip("iadpython")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    import albedo_rough_table as R
     s, a, ior = presets.JENSEN_2001[name]
-    colour = presets.lookup(name)["transmission_color"]
-    rs = diffuse_fresnel(ior)
+    m = presets.lookup(name)
+    ops = R.interface(ior, m["roughness"], seed=sum(map(ord, name)), walks=20_000)
     for c in range(3):
-        uru = exact.slab(s[c] / (s[c] + a[c]), 0.0, np.inf, ior).URU
-        shown = (uru - rs) / (1 - rs)
-        assert abs(shown - colour[c]) <= max(0.02 * colour[c], 0.005), (name, c, shown, colour[c])
+        shown = R.shown(R.medium(s[c] / (s[c] + a[c]), 0.0), ops)
+        colour = m["transmission_color"][c]
+        assert abs(shown - colour) <= max(0.02 * colour, 0.005), (name, c, shown, colour)
 
 
 def load(d):

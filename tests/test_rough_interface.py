@@ -35,7 +35,7 @@ def test_smooth_limit_is_adding_doubling(b, side, rng):
     """At roughness 0.03 (alpha 9e-4) the rough interface is the smooth one: exact UR1 / UT1 of ior 1.4."""
     pytest.importorskip("iadpython")
     want = np.array([(lambda s: s.UR1 if side == "R" else s.UT1)(exact.slab(a, 0.0, b, 1.4, quad_pts=16))
-                     for a in albedo(0.0, 1.4)])
+                     for a in albedo(0.0, 1.4, 0.03)])
     r = run(slab_scene(b, 0.0, 1.4, side, roughness=0.03), "randomwalk", 2048, seed=int(rng.integers(2**62)),
             interface="rough_dielectric", max_depth=64)
     mean, se = pixels(r)
@@ -141,7 +141,7 @@ def test_thick_slab_is_the_exact_rough_half_space(rng):
     old compensation (both lobes divided by their albedo) was +0.7 / +1.3 / +1.5% off here."""
     seed = int(rng.integers(2**62))
     got, got_se = uru(slab_scene(math.inf, 0.0, 1.4, "R", roughness=0.4), 1024, seed)
-    ref = exact.rough_half_space(albedo(0.0, 1.4), 1.4, 0.4, 300_000, seed=int(rng.integers(2**31)))
+    ref = exact.rough_half_space(albedo(0.0, 1.4, 0.4), 1.4, 0.4, 300_000, seed=int(rng.integers(2**31)))
     z = (got - ref.URU) / np.hypot(got_se, ref.URU_se)
     assert np.all(np.abs(z) < Z_MAX), (got, ref.URU, z)
 

@@ -40,6 +40,7 @@
 #pragma once
 
 #include "albedo_map_data.h"
+#include "albedo_map_rough_data.h"
 #include "vecmath.h"
 
 namespace rtsss {
@@ -232,23 +233,59 @@ inline int lagrange4(const float* nodes, int count, float v, float w[4], float l
     return first;
 }
 
+// The rough interface's change of the map's row at its kAlbedoMapNodes nodes
+// (albedo_map_rough_data.h), with the smooth table's weights in ior and g
+// (wn from ni, wg from gi), linear in roughness^2 (0 at roughness 0) and in t
+// between its nodes. Host only.
+inline void add_rough_interface_rows(float y[kAlbedoMapNodes], const float wn[4], int ni, const float wg[4], int gi,
+                                     float roughness) {
+    const float r2 = sqr(clampf(roughness, 0.f, 1.f));
+    if (!(r2 > 0.f)) return;
+    constexpr int R = kAlbedoMapRoughCount;
+    int ri = -1;  // the roughness^2 interval [node ri, node ri + 1], node -1 being roughness 0 (dy = 0)
+    while (ri < R - 2 && r2 >= sqr(kAlbedoMapRoughs[ri + 1])) ++ri;
+    const float lo = ri < 0 ? 0.f : sqr(kAlbedoMapRoughs[ri]);
+    const float tr = (r2 - lo) / (sqr(kAlbedoMapRoughs[ri + 1]) - lo);
+    float d[kAlbedoMapRoughNodes] = {};
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+            for (int c = 0; c < 2; ++c) {
+                const int r = ri + c;
+                if (r < 0) continue;
+                const float w = wn[a] * wg[b] * (c ? tr : 1.f - tr);
+                for (int k = 0; k < kAlbedoMapRoughNodes; ++k) d[k] += w * kAlbedoMapRoughTable[ni + a][gi + b][r][k];
+            }
+    for (int k = 0; k < kAlbedoMapNodes; ++k) {
+        const int j = k / kAlbedoMapRoughStride < kAlbedoMapRoughNodes - 1 ? k / kAlbedoMapRoughStride
+                                                                          : kAlbedoMapRoughNodes - 2;
+        const float t = float(k - j * kAlbedoMapRoughStride) / float(kAlbedoMapRoughStride);
+        y[k] += (1.f - t) * d[j] + t * d[j + 1];
+    }
+}
+
 // The map for a boundary of relative index `ior` (1: no interface, or a
-// diffuse one) and HG anisotropy g: the table's rows, cubic in ior and g.
-// Host only (it reads the table); ior is clamped to [1, 3] and g to
-// [-0.99, 0.99], the table's range.
-inline AlbedoMap make_albedo_map(float ior, float g) {
+// diffuse one), HG anisotropy g and GGX roughness (0: smooth; the rough
+// interface lets more light out, so the same colour needs less albedo): the
+// tables' rows, cubic in ior and g, the rough part as
+// add_rough_interface_rows says. Host only (it reads the tables); ior is
+// clamped to [1, 3], g to [-0.99, 0.99] and roughness to [0, 1].
+inline AlbedoMap make_albedo_map(float ior, float g, float roughness = 0.f) {
     AlbedoMap m;
     m.g = g;
     float wn[4], wg[4];
     const int ni = lagrange4(kAlbedoMapIors, kAlbedoMapIorCount, ior, wn);  // (clamps ior to the table)
     const int gi = lagrange4(kAlbedoMapGs, kAlbedoMapGCount, g, wg, 0.95f);  // linear beyond |g| = 0.95
-    float run = 0.f;
     for (int k = 0; k < kAlbedoMapNodes; ++k) {
         float v = 0.f;
         for (int a = 0; a < 4; ++a)
             for (int b = 0; b < 4; ++b) v += wn[a] * wg[b] * kAlbedoMapTable[ni + a][gi + b][k];
+        m.y[k] = v;
+    }
+    add_rough_interface_rows(m.y, wn, ni, wg, gi, roughness);
+    float run = 0.f;
+    for (float& v : m.y) {
         run = fmaxf(run, clampf(v, 0.f, 1.f));  // monotone, as every row is
-        m.y[k] = run;
+        v = run;
     }
     m.y[0] = 0.f;
     m.y[kAlbedoMapNodes - 1] = 1.f;

@@ -105,8 +105,9 @@ class RoughHalfSpace:
 
 
 def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_000, seed: int = 0,
-                     max_events: int = 100_000, mu0: float | None = None, exit_cosines=None) -> RoughHalfSpace:
-    """A semi-infinite, isotropically scattering medium of index ``ior`` behind
+                     max_events: int = 100_000, mu0: float | None = None, exit_cosines=None,
+                     g: float = 0.0) -> RoughHalfSpace:
+    """A semi-infinite medium of index ``ior`` (Henyey-Greenstein phase function of anisotropy ``g``) behind
     a rough GGX dielectric interface of ``roughness``, under diffuse
     incidence: its total reflectance ``URU`` per single-scattering albedo
     given, by Monte Carlo with no approximation but the noise. Both ends are
@@ -132,6 +133,8 @@ def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_00
         raise ValueError(f"albedo = {albedo!r}: expected values in [0, 1)")
     if not (ior > 0 and np.isfinite(ior)):
         raise ValueError(f"ior = {ior!r}: expected a positive number")
+    if not (-1 < g < 1):
+        raise ValueError(f"g = {g!r}: expected an anisotropy in (-1, 1)")
     rng = np.random.default_rng(seed)
     alpha = float(np.asarray(lib.roughness_to_alpha(roughness)).ravel()[0])
 
@@ -152,7 +155,7 @@ def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_00
     tally = None if edges is None else np.zeros((len(edges) - 1, len(a)))
     tally2 = None if edges is None else np.zeros((len(edges) - 1, len(a)))  # a photon leaves once: sum of w^2
     _below_the_interface(walk, rng, ior, a, np.nonzero(through)[0], -wz[through], out, edges, tally, tally2,
-                         max_events)
+                         max_events, float(g))
     total = out + reflected0[:, None]
     n = float(photons)
     uru = total.mean(0)
@@ -166,10 +169,11 @@ def rough_half_space(albedo, ior: float, roughness: float, photons: int = 200_00
                           float(reflected0.std(ddof=1) / np.sqrt(n)), ex, ex_se)
 
 
-def _below_the_interface(walk, rng, ior, a, idx, mu, out, edges, tally, tally2, max_events):
+def _below_the_interface(walk, rng, ior, a, idx, mu, out, edges, tally, tally2, max_events, g=0.0):
     """rough_half_space's 1-D transport: the photons idx, just refracted in at cosines mu (> 0: going deeper),
-    scatter isotropically (weights per albedo a, Russian roulette) until the microsurface (walk) lets them out;
+    scatter (HG of g; weights per albedo a, Russian roulette) until the microsurface (walk) lets them out;
     their light goes into out (and the exit-cosine tallies)."""
+    from . import lib
     # The photons inside: depth, direction cosine (> 0 going deeper), weight per albedo.
     z, wt = np.zeros(len(idx)), np.ones((len(idx), len(a)))
     for _ in range(max_events):
@@ -189,9 +193,16 @@ def _below_the_interface(walk, rng, ior, a, idx, mu, out, edges, tally, tally2, 
                 np.add.at(tally2, b[ok], wt[k[esc]][ok] ** 2)
             alive[k[esc]] = False
             z[k], mu[k] = 0.0, ez                         # reflected back in: from the interface, at its cosine
-        sc = ~up                                          # scattering events: isotropic, weighted by albedo
+        sc = ~up                                          # scattering events: HG, weighted by albedo
         wt[sc] *= a
-        mu[sc] = 2.0 * rng.random(int(sc.sum())) - 1.0
+        m_sc = int(sc.sum())
+        if g == 0.0:
+            mu[sc] = 2.0 * rng.random(m_sc) - 1.0
+        else:  # the new direction's cosine: the old one turned by theta (HG) at a uniform azimuth
+            ct = np.asarray(lib.sample_hg_cos_theta(rng.random(m_sc), g), dtype=float).ravel()
+            st, m0 = np.sqrt(np.maximum(0.0, 1.0 - ct * ct)), mu[sc]
+            mu[sc] = np.clip(m0 * ct + np.sqrt(np.maximum(0.0, 1.0 - m0 * m0)) * st
+                             * np.cos(2 * np.pi * rng.random(m_sc)), -1.0, 1.0)
         m = wt.max(1)                                     # Russian roulette on the largest weight
         low = np.nonzero(sc & (m < 0.05))[0]
         if len(low):

@@ -213,11 +213,12 @@ _def("pdf_hg", [_v("dir_in"), _v("dir_out"), _g], [("pdf", 1)], "eval_hg(dot(dir
 
 # ------------------------------------------------------------------ material
 _ior = Arg("ior", 1, ior_range, default=1.0)
+_map_roughness = Arg("roughness", 1, unit_interval, default=0.0)
 _def("compute_coefficients", MATERIAL + [Arg("profile_albedo", 1, None, enum("profile_albedo", PROFILE_ALBEDO),
-                                             default="transmission_color"), _ior],
+                                             default="transmission_color"), _ior, _map_roughness],
      [("sigma_s", 3), ("sigma_a", 3), ("sigma_t", 3), ("albedo", 3), ("mfp", 3), ("surface_albedo", 3)],
      "Material parameters -> volume coefficients, the albedo from the boundary-aware map of the material's "
-     "interface of index ior (1: none, or the diffuse interface; docs/theory.md §2); mfp = scale * "
+     "interface of index ior (1: none, or the diffuse interface) and GGX roughness (0: smooth; docs/theory.md §2); mfp = scale * "
      "scattering_color; sigma_t = 1/mfp. albedo is the single-scattering albedo, surface_albedo the "
      "profile's multiple-scattering albedo.", **_MAT)
 _def("kulla_conty_s", [_s("c", unit_interval)], [("s", 1)], "s(c) of the Kulla-Conty albedo inversion.")
@@ -226,10 +227,11 @@ _def("single_scattering_albedo", [_s("c", unit_interval), _g], [("alpha", 1)],
      "Kulla-Conty's fit for an index-matched boundary: (1 - s^2) / (1 - g s^2) with s = kulla_conty_s(c).")
 _def("transmission_color_from_albedo", [_s("alpha", unit_interval), _g], [("c", 1)],
      "Inverse of single_scattering_albedo.")
-_def("albedo_map_single_scattering_albedo", [_s("c", unit_interval), _g, _ior], [("alpha", 1)],
-     "The boundary-aware map (AlbedoMap, make_albedo_map(ior, g)): the single-scattering albedo whose thick "
-     "slab under a smooth interface of index ior shows colour c = (URU - R_s) / (1 - R_s).")
-_def("albedo_map_color", [_s("alpha", unit_interval), _g, _ior], [("c", 1)],
+_def("albedo_map_single_scattering_albedo", [_s("c", unit_interval), _g, _ior, _map_roughness], [("alpha", 1)],
+     "The boundary-aware map (AlbedoMap, make_albedo_map(ior, g, roughness)): the single-scattering albedo whose "
+     "thick slab behind an interface of index ior and GGX roughness (0: smooth) shows colour "
+     "c = (URU - R_s) / (1 - R_s).")
+_def("albedo_map_color", [_s("alpha", unit_interval), _g, _ior, _map_roughness], [("c", 1)],
      "Inverse of albedo_map_single_scattering_albedo.")
 _def("thin_slab_kappa", [_s("alpha", unit_interval), _g, _s("tau", nonnegative_or_inf), _ior,
                          Arg("mu", 1, unit_interval, default=0.0)], [("kappa_R", 1), ("kappa_T", 1)],

@@ -9,10 +9,11 @@ Two families:
   coefficients, so the medium is taken as isotropic (g = 0), as pbrt-v4 does with the same table. In rtsss's
   parameters: the mean free path 1/(sigma_s' + sigma_a) per channel (``scattering_color`` its shape,
   ``scale`` its largest channel, in metres), and ``transmission_color`` the colour a thick slab of the medium
-  shows under its own smooth interface of that index (the boundary-aware map, docs/theory.md §2:
-  ``lib.albedo_map_color(sigma_s' / sigma_t, 0, ior)``). Rendered with ``interface: dielectric`` (or the walk's
-  ``smooth_dielectric``) its single-scattering albedo is the measured one again; with the default diffuse
-  interface the albedo is the one that shows the same colour without a dielectric boundary.
+  shows under its own interface, of that index and the preset's roughness 0.3 (the boundary-aware map,
+  docs/theory.md §2: ``lib.albedo_map_color(sigma_s' / sigma_t, 0, ior, 0.3)``). Rendered with ``interface:
+  dielectric`` (or the walk's ``rough_dielectric``) its single-scattering albedo is the measured one again;
+  with the default diffuse interface the albedo is the one that shows the same colour without a dielectric
+  boundary.
 * **Artist materials**: chosen by eye for common subjects (three skin tones, jade, wax, soap, marble), written
   directly in rtsss's parameters. Their sources are the measured media they lean on, and their colours are the
   colours they show; they are starting points, not measurements.
@@ -68,7 +69,8 @@ def material_from_coefficients(sigma_s, sigma_a, g: float = 0.0, ior: float = 1.
     """The rtsss subsurface material of a homogeneous medium given by its scattering and absorption coefficients
     per RGB channel, in 1 / scene unit (pbrt-v4's sigma_s, sigma_a times its scale), HG anisotropy g and
     relative index of refraction ior: mfp = 1 / (sigma_s + sigma_a), and transmission_color the colour a thick
-    slab of the medium shows under a smooth interface of that index (docs/materials.md). Reduced coefficients
+    slab of the medium shows under its own interface of that index and GGX roughness (docs/materials.md; the
+    colour map of docs/theory.md §2.3, which is how the renderer gets the albedo back). Reduced coefficients
     (sigma_s' = sigma_s (1 - g)) go in with g = 0."""
     from . import lib
     s, a = np.broadcast_to(np.asarray(sigma_s, float), 3), np.broadcast_to(np.asarray(sigma_a, float), 3)
@@ -77,7 +79,9 @@ def material_from_coefficients(sigma_s, sigma_a, g: float = 0.0, ior: float = 1.
         raise ValueError(f"sigma_s = {s.tolist()}, sigma_a = {a.tolist()}: expected finite, >= 0, and "
                          "sigma_s + sigma_a > 0 in every channel")
     sigma_t = s + a
-    colour = np.clip(lib.albedo_map_color(s / sigma_t, float(g), float(ior)), 0.0, 1.0)
+    if not (0.0 <= roughness <= 1.0):
+        raise ValueError(f"roughness = {roughness!r}: expected a GGX roughness in [0, 1]")
+    colour = np.clip(lib.albedo_map_color(s / sigma_t, float(g), float(ior), float(roughness)), 0.0, 1.0)
     return _material(colour, 1.0 / sigma_t, g, roughness, ior)
 
 

@@ -41,7 +41,19 @@ inline const T& cached_by_ior_g(float ior, float g) {
     return t;
 }
 // The boundary-aware albedo map and the thin-slab table (material.h, thin_slab.h).
-inline const AlbedoMap& albedo_map_for(float ior, float g) { return cached_by_ior_g<AlbedoMap, make_albedo_map>(ior, g); }
+inline AlbedoMap smooth_albedo_map(float ior, float g) { return make_albedo_map(ior, g); }
+inline const AlbedoMap& albedo_map_for(float ior, float g) { return cached_by_ior_g<AlbedoMap, smooth_albedo_map>(ior, g); }
+// The map behind a rough interface (the last (ior, g, roughness) asked for, one per thread).
+inline const AlbedoMap& albedo_map_for(float ior, float g, float roughness) {
+    if (!(roughness > 0.f)) return albedo_map_for(ior, g);
+    thread_local AlbedoMap t = make_albedo_map(1.f, 0.f, 0.f);
+    thread_local float key[3] = {1.f, 0.f, 0.f};
+    if (key[0] != ior || key[1] != g || key[2] != roughness) {
+        t = make_albedo_map(ior, g, roughness);
+        key[0] = ior, key[1] = g, key[2] = roughness;
+    }
+    return t;
+}
 inline const ThinSlabTable& thin_slab_table_for(float ior, float g) {
     return cached_by_ior_g<ThinSlabTable, make_thin_slab_table>(ior, g);
 }
@@ -133,17 +145,17 @@ const std::map<std::string, Kernel> kTable = {
     // -------------------------------------------------------------- material
     K(validate_material, 8, 3, const MaterialCheck c = validate(material_at(a)); o[0] = float(int(c.field));
       o[1] = float(c.channel); o[2] = c.value),
-    K(compute_coefficients, 10, 18,
+    K(compute_coefficients, 11, 18,
       const SubsurfaceCoefficients k =
-          compute_coefficients(material_at(a), albedo_map_for(a[9], a[7]), ProfileAlbedo(int(a[8])));
+          compute_coefficients(material_at(a), albedo_map_for(a[9], a[7], a[10]), ProfileAlbedo(int(a[8])));
       W(o, k.sigma_s); W(o + 3, k.sigma_a); W(o + 6, k.sigma_t); W(o + 9, k.albedo); W(o + 12, k.mfp);
       W(o + 15, k.surface_albedo)),
     K(kulla_conty_s, 1, 1, o[0] = kulla_conty_s(a[0])),
     K(single_scattering_albedo, 2, 1, o[0] = single_scattering_albedo(a[0], a[1])),
     K(transmission_color_from_albedo, 2, 1, o[0] = transmission_color_from_albedo(a[0], a[1])),
     K(kulla_conty_color, 1, 1, o[0] = kulla_conty_color(a[0])),
-    K(albedo_map_single_scattering_albedo, 3, 1, o[0] = albedo_map_for(a[2], a[1]).single_scattering_albedo(a[0])),
-    K(albedo_map_color, 3, 1, o[0] = albedo_map_for(a[2], a[1]).color(a[0])),
+    K(albedo_map_single_scattering_albedo, 4, 1, o[0] = albedo_map_for(a[2], a[1], a[3]).single_scattering_albedo(a[0])),
+    K(albedo_map_color, 4, 1, o[0] = albedo_map_for(a[2], a[1], a[3]).color(a[0])),
     K(thin_slab_kappa, 5, 2,
       const ThinSlabKappa k = thin_slab_kappa(thin_slab_table_for(a[3], a[1]), a[0], a[1], a[2], a[4]);
       o[0] = k.R; o[1] = k.T),

@@ -112,7 +112,7 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel
     const ProfileFit fit = opts.profile_fit;
     m.profile_fit = int(fit);
     const float r_max = opts.max_radius;
-    m.albedo_map = make_albedo_map(mapping_ior(iface, m.ior), m.sss.anisotropy);
+    m.albedo_map = make_albedo_map(mapping_ior(iface, m.ior), m.sss.anisotropy, mapping_roughness(iface, m.roughness));
     m.thin_slab = make_thin_slab_table(mapping_ior(iface, m.ior), m.sss.anisotropy);
     for (int i = 0; i < Material::kRoughNodes; ++i)
         m.ss_incidence[i] = single_scattering_at_incidence(float(i) / float(Material::kRoughNodes - 1),
