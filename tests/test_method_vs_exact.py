@@ -44,3 +44,27 @@ def test_thick_slab_within_five_percent(g, rng):
     mean, se, want = method_error(g, int(rng.integers(2**62)))
     ok = np.abs(mean - want) <= 0.05 * want + 3 * se
     assert np.all(ok), f"g={g}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)}"
+
+
+@pytest.mark.parametrize("roughness", [0.0, 0.8])
+def test_lossless_thick_slab_returns_all_light(roughness, rng):
+    """A furnace for the method's interface: a thick slab of colour 1 (albedo 1) under a uniform sky, behind
+    rtsss's dielectric, returns all of it (URU = 1: the specular layer's reflection and the subsurface light;
+    URU by reciprocity from K = 4 camera angles, bench/rough_colour.py). Bound: 1% (the profile is cut at its
+    0.999 quantile) plus 3 standard errors. Measured 0.997 (smooth) and 1.003 (roughness 0.8). Mutation check:
+    with Fresnel's 1 - F for the entry and exit of a rough interface, whose layer reflects 0.027 where
+    Fresnel's takes 0.077, the slab returns 0.961 and fails; the code before the twelfth session (the layer
+    uncompensated too) returned 0.945 (0.980 at roughness 0.4)."""
+    from rough_colour import MU, W, tilted
+    core = slab_scene(math.inf, 0.0, 1.4, "R", roughness=roughness)
+    for m in core["materials"]:
+        m["transmission_color"] = [1.0, 1.0, 1.0]
+    means, ses = [], []
+    seed = int(rng.integers(2**40))
+    for k, mu in enumerate(MU):
+        r = run(tilted(core, mu), "rtsss", 512, seed=seed + k, interface="dielectric", max_depth=64)
+        px = r.color.reshape(-1, 3)[:, 0].astype(np.float64)   # (the channels are the same)
+        means.append(px.mean()), ses.append(px.std(ddof=1) / np.sqrt(px.size))
+    uru = 2 * float(np.sum(W * MU * np.array(means)))
+    se = 2 * float(np.sqrt(np.sum((W * MU * np.array(ses)) ** 2)))
+    assert abs(uru - 1) <= 0.01 + 3 * se, f"roughness {roughness}: URU {uru:.4f} +- {se:.4f}"

@@ -14,8 +14,9 @@ build the scene description; :func:`to_mitsuba` converts the few values that
 
 A subsurface material becomes a ``homogeneous`` medium, the ``interior`` of
 its shape, with *exactly* the coefficients of ``rtsss.lib.compute_coefficients``
-for the interface's index of refraction (the colour-to-albedo map depends on
-it, docs/scene.md), so the material is the same medium in both renderers.
+for the interface's index of refraction and roughness (the colour-to-albedo
+map depends on both, docs/scene.md), so the material is the same medium in
+both renderers.
 Its surface follows the integrator option ``interface``:
 
 ==================  ===============================================================
@@ -219,8 +220,9 @@ class _Exporter:
                       "exported as its physical counterpart, randomwalk's 'rough_dielectric' (Mitsuba "
                       "roughdielectric, GGX); our energy compensation of the rough interface is not in Mitsuba")
         elif m["roughness"] > 0:
-            self.warn(f"{where}: interface 'rough_dielectric' divides its lobes by the interface's directional "
-                      "albedo (energy compensation, docs/renderer.md); Mitsuba's roughdielectric does not")
+            self.warn(f"{where}: interface 'rough_dielectric' scales its lobes to carry what the whole GGX "
+                      "microsurface reflects or transmits (energy compensation, docs/renderer.md); Mitsuba's "
+                      "roughdielectric is single-scattering and loses that light")
         if m["roughness"] <= 0:
             return {"type": "dielectric", "int_ior": float(m["ior"]), "ext_ior": 1.0}
         return {"type": "roughdielectric", "distribution": "ggx", "alpha": _alpha(m["roughness"]),
@@ -234,8 +236,10 @@ class _Exporter:
             tc = tex.reshape(-1, 3).mean(axis=0)
             self.warn(f"{where}.transmission_color: a texture cannot set a Mitsuba homogeneous medium; "
                       f"exported with the texture's mean {[round(float(x), 4) for x in tc]}")
+        rough = float(m["roughness"]) if self.interface in ("rough_dielectric", "dielectric") else 0.0
         k = lib.compute_coefficients(transmission_color=tc, scattering_color=m["scattering_color"],
-                                     scale=float(m["scale"]), anisotropy=float(m["anisotropy"]), ior=ior)
+                                     scale=float(m["scale"]), anisotropy=float(m["anisotropy"]), ior=ior,
+                                     roughness=rough)
         sigma_t = np.asarray(k.sigma_t, float).ravel() / self.k
         mfp = 1.0 / float(sigma_t.max())
         if RAY_EPSILON / mfp > 1e-3:

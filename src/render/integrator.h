@@ -173,11 +173,14 @@ struct Integrator {
     }
 
     // The light-crossing model of a subsurface material's surface.
+    // rtsss's dielectric of roughness > 0 transmits what its compensated specular layer does not reflect.
     RTSSS_HD SubsurfaceBoundary boundary(const Material& m) const {
-        return ((opt.interface == InterfaceModel::dielectric || opt.interface == InterfaceModel::rough_dielectric) &&
-                !rtxcr_no_fresnel())
-                   ? SubsurfaceBoundary::dielectric(m.ior)
-                   : SubsurfaceBoundary::diffuse();
+        if (!(opt.interface == InterfaceModel::dielectric || opt.interface == InterfaceModel::rough_dielectric) ||
+            rtxcr_no_fresnel())
+            return SubsurfaceBoundary::diffuse();
+        return opt.interface == InterfaceModel::dielectric && m.spec_t_d > 0.f
+                   ? SubsurfaceBoundary::rough_dielectric(m.ior, m.spec_transmit, Material::kRoughNodes, m.spec_t_d)
+                   : SubsurfaceBoundary::dielectric(m.ior);
     }
 
     RTSSS_HD Vec3 offset(Vec3 p, Vec3 n) const { return p + n * ray_epsilon(p); }

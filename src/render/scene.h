@@ -70,6 +70,12 @@ struct Material {
     RTSSS_HD float rough_scale(int inside, int transmitted, float cos_o) const {
         return at_cosine(rough_compensation[inside][transmitted], cos_o);
     }
+    // rtsss's dielectric interface of roughness > 0: what its specular layer
+    // (compensated by [0][0], as the walk's) does not reflect, 1 - E(mu), at
+    // kRoughNodes cosines, and its average t_d; the entry and exit weights
+    // (SubsurfaceBoundary::rough_dielectric). t_d 0: smooth Fresnel instead.
+    float spec_transmit[kRoughNodes] = {};
+    float spec_t_d = 0.f;
     // Single scattering per unit albedo at entry cosine mu that leaves through
     // the interface, T_F(mu) (single_scattering_at_incidence with the
     // interface's ior, profile.h), at kRoughNodes cosines uniform in [0, 1]:

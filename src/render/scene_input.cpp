@@ -49,18 +49,24 @@ constexpr int kRoughQuadrature = 128;
 // sides in parallel, each from a stream of its own (so the same at any thread count), and kept for the
 // process, as a Session or a sweep builds the same material again and again.
 using RoughTable = float[2][2][Material::kRoughNodes];
-void rough_interface_table(float roughness, float ior, RoughTable& out) {
-    struct Entry { RoughTable v; };  // (an array in a struct, which the map can copy)
+// The walk's compensation factors (out) and the whole microsurface's reflectance from outside at the same
+// cosines (reflect_out), cached per (roughness, ior).
+void rough_interface_table(float roughness, float ior, RoughTable& out, float reflect_out[Material::kRoughNodes]) {
+    constexpr int N = Material::kRoughNodes;
+    struct Entry { RoughTable v; float r_out[N]; };  // (arrays in a struct, which the map can copy)
     static std::mutex mutex;
     static std::map<std::pair<float, float>, Entry> cache;
     const std::pair<float, float> key(roughness, ior);
     {
         std::lock_guard<std::mutex> lock(mutex);
         const auto it = cache.find(key);
-        if (it != cache.end()) { std::memcpy(out, it->second.v, sizeof(RoughTable)); return; }
+        if (it != cache.end()) {
+            std::memcpy(out, it->second.v, sizeof(RoughTable));
+            std::memcpy(reflect_out, it->second.r_out, sizeof(it->second.r_out));
+            return;
+        }
     }
     const GGX ggx(roughness_to_alpha(roughness));
-    constexpr int N = Material::kRoughNodes;
     float Kr[2][N][N], Kt[2][N][N], R_true[2][N];
     tbb::parallel_for(0, 2 * N, [&](int j) {
         const int side = j / N, i = j % N;
@@ -76,8 +82,10 @@ void rough_interface_table(float roughness, float ior, RoughTable& out) {
         e.v[0][1][i] = f.transmit_out[i];
         e.v[1][0][i] = f.reflect_in[i];
         e.v[1][1][i] = f.transmit_in[i];
+        e.r_out[i] = R_true[0][i];
     }
     std::memcpy(out, e.v, sizeof(RoughTable));
+    std::memcpy(reflect_out, e.r_out, sizeof(e.r_out));
     std::lock_guard<std::mutex> lock(mutex);
     cache.emplace(key, e);
 }
@@ -118,8 +126,13 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel
         m.ss_incidence[i] = single_scattering_at_incidence(float(i) / float(Material::kRoughNodes - 1),
                                                            m.sss.anisotropy, mapping_ior(iface, m.ior));
     m.ss_normal = single_scattering_at_incidence(1.f, m.sss.anisotropy);
-    if (iface == InterfaceModel::rough_dielectric) {
-        rough_interface_table(m.roughness, m.ior, m.rough_compensation);
+    if (iface == InterfaceModel::rough_dielectric || iface == InterfaceModel::dielectric) {
+        float reflect_out[Material::kRoughNodes];
+        rough_interface_table(m.roughness, m.ior, m.rough_compensation, reflect_out);
+        if (iface == InterfaceModel::dielectric && m.roughness > 0.f && m.ior != 1.f) {
+            for (int i = 0; i < Material::kRoughNodes; ++i) m.spec_transmit[i] = 1.f - reflect_out[i];
+            m.spec_t_d = rough_transmittance_average(m.spec_transmit, Material::kRoughNodes);
+        }
     } else {
         for (auto& side : m.rough_compensation)
             for (auto& lobe : side)

@@ -136,7 +136,10 @@ RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const M
     const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
                              (subsurface && !sss_here);
     SurfaceBsdf b = make_surface_bsdf(m, color, ns, ng, wo, has_spec, has_diffuse);
-    if (rough_interface) b.spec_scale = m.rough_scale(0, 0, b.wol.z);
+    // The layer over a rough interface reflects what the whole microsurface does (its table is 1 elsewhere):
+    // the walk's rough dielectric, and rtsss's dielectric, whose entry and exit take the rest (boundary()).
+    if (rough_interface || (subsurface && sss_here && it.opt.interface == InterfaceModel::dielectric))
+        b.spec_scale = m.rough_scale(0, 0, b.wol.z);
     return b;
 }
 
