@@ -92,7 +92,7 @@ def test_thick_slab_shows_its_transmission_color(ior, g, interface, spp, rng):
 def test_thick_slab_behind_a_rough_interface_shows_its_transmission_color(ior, g, roughness, rng):
     """The same promise through the walk's rough_dielectric: R_s, the interface's own reflection, comes from a
     colour-0 render through the same cameras. Mutation check: with the colour map's rough rows left out
-    (mapping_roughness 0) the first case shows +1.3 / +4.6 / +7.4% and fails."""
+    (mapping_roughness 0) the cases show +1.0 / +4.6 / +7.3% and +0.5 / +2.3 / +3.9%, and both fail."""
     from rough_colour import uru
     core = slab_scene(np.inf, g, ior, "R", roughness=roughness)
     q, q_se = uru(core, 512, int(rng.integers(2**40)))
