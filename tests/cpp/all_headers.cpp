@@ -119,6 +119,11 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     const SubsurfaceBoundary b = SubsurfaceBoundary::dielectric(1.4f);
     const SubsurfaceBoundary bd = SubsurfaceBoundary::diffuse();
     acc += b.entry_weight(0.5f) + b.exit_weight(0.5f) + bd.entry_lobe(0.5f);
+    float table[17];  // a rough interface's transmittance, by hand
+    for (int i = 0; i < 17; ++i) table[i] = 0.98f - 0.3f * (1.f - float(i) / 16.f) * (1.f - float(i) / 16.f) - 0.01f * u0;
+    const SubsurfaceBoundary br =
+        SubsurfaceBoundary::rough_dielectric(1.4f, table, 17, rough_transmittance_average(table, 17));
+    acc += br.entry_weight(0.5f) + br.exit_weight(u1) + br.transmit(-0.3f) + br.entry_lobe(u2);
     acc += eval_bssrdf(Vec3(1.f), Vec3(1.f), 0.5f, b).x;
 
     const RefractionSample rs = sample_refraction_diffuse(n, wo, u0, u1, b);
@@ -148,7 +153,14 @@ __global__ void exercise_kernel(float* out, float* terms) {
 #ifndef RTSSS_NO_MAIN
 #include <cstdio>
 int main() {
-    const AlbedoMap amap = make_albedo_map(1.4f, 0.3f);
+    // rough_transmittance_average is exact for the linear interpolation: T = 0.9 - 0.3 mu averages 0.7.
+    float lin[17];
+    for (int i = 0; i < 17; ++i) lin[i] = 0.9f - 0.3f * float(i) / 16.f;
+    if (fabsf(rough_transmittance_average(lin, 17) - 0.7f) > 1e-6f) {
+        std::printf("rough_transmittance_average: %.8f, expected 0.7\n", double(rough_transmittance_average(lin, 17)));
+        return 1;
+    }
+    const AlbedoMap amap = make_albedo_map(1.4f, 0.3f, 0.6f);
     const ThinSlabKappa kap = thin_slab_kappa(make_thin_slab_table(1.4f, 0.3f), 0.9f, 0.3f, 2.f);
     const float v = exercise(0.1f, 0.3f, 0.6f, 0.9f) + amap.single_scattering_albedo(0.5f) + amap.color(0.9f) +
                     kap.R + kap.T;
