@@ -36,7 +36,9 @@ smooth row; dy is rough minus smooth through the same cells, so the
 discretisation largely cancels. Measured: the smooth interface through these
 cells reproduces adding-doubling's smooth colour within 0.03% (16 cells) and
 0.005% (24 cells); the rough one matches exact.rough_half_space's Monte Carlo
-within 1.5 standard errors at r = 0.4 and 0.8 (tests/test_albedo_map.py).
+within 1.5 standard errors at r = 0.4 and 0.8 (one run), and
+tests/test_albedo_map_rough.py holds the shipped map to it (1% plus 3
+standard errors).
 
 Usage:
     python bench/albedo_rough_table.py            # writes the header, prints the error

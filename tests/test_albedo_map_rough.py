@@ -47,7 +47,8 @@ def test_round_trip_through_the_generators_adding(rng):
     pytest.importorskip("iadpython")
     import albedo_rough_table as R
     for _ in range(3):
-        c, n, g, rough = rng.uniform(0.05, 1.0), rng.uniform(1.1, 2.5), rng.uniform(-0.9, 0.95), rng.uniform(0.2, 1)
+        # (g > -0.6: below, behind a high index, the generator's 24-angle judge itself is up to 2.4% off)
+        c, n, g, rough = rng.uniform(0.05, 1.0), rng.uniform(1.1, 2.5), rng.uniform(-0.6, 0.95), rng.uniform(0.2, 1)
         alpha = float(np.asarray(lib.albedo_map_single_scattering_albedo(c, g, n, rough)).ravel()[0])
         back = R.shown(R.medium(alpha, g), R.interface(n, rough, int(rng.integers(2**31)), walks=20_000))
         assert abs(back - c) <= 0.02 * c, f"c {c:.4f} ior {n:.3f} g {g:.3f} roughness {rough:.3f}: shows {back:.4f}"

@@ -37,10 +37,15 @@ RTSSS_HD inline float mapping_ior(InterfaceModel iface, float ior) {
                : 1.f;
 }
 // The roughness a subsurface material's colour is defined under: its own
-// behind a rough interface (rtsss's `dielectric`, whose physical counterpart
-// is the walk's `rough_dielectric`), 0 behind a smooth one or none.
-RTSSS_HD inline float mapping_roughness(InterfaceModel iface, float roughness) {
-    return iface == InterfaceModel::dielectric || iface == InterfaceModel::rough_dielectric ? roughness : 0.f;
+// behind a rough interface (the walk's `rough_dielectric`, and rtsss's
+// `dielectric`, whose physical counterpart it is), 0 behind a smooth one or
+// none (the walk's `dielectric`, Lambertian in and smooth Fresnel inside,
+// is a smooth interface to the medium).
+RTSSS_HD inline float mapping_roughness(InterfaceModel iface, IntegratorType type, float roughness) {
+    return iface == InterfaceModel::rough_dielectric ||
+                   (iface == InterfaceModel::dielectric && type == IntegratorType::rtsss)
+               ? roughness
+               : 0.f;
 }
 // Probe hits on the far side of the object. automatic: skipped while
 // transmission or single scattering is on (their paths carry that light),

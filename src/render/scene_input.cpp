@@ -104,7 +104,8 @@ void check_emitted(Spectrum c, const std::string& path) {
 // (material.h), both profiles (with and without the single-scattered part
 // subtracted, profile.h), and a probe radius wide enough for every colour a
 // texture may give.
-void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel iface, const std::string& path) {
+void prepare_subsurface(Material& m, const MaterialOptions& opts, const IntegratorOptions& io, const std::string& path) {
+    const InterfaceModel iface = io.interface;
     const MaterialCheck c = validate(m.sss);
     if (!c.ok())
         fail(path + "." + c.field_name() + (c.channel >= 0 ? "[" + std::to_string(c.channel) + "]" : ""),
@@ -120,23 +121,34 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, InterfaceModel
     const ProfileFit fit = opts.profile_fit;
     m.profile_fit = int(fit);
     const float r_max = opts.max_radius;
-    m.albedo_map = make_albedo_map(mapping_ior(iface, m.ior), m.sss.anisotropy, mapping_roughness(iface, m.roughness));
+    m.albedo_map = make_albedo_map(mapping_ior(iface, m.ior), m.sss.anisotropy,
+                                   mapping_roughness(iface, io.type, m.roughness));
     m.thin_slab = make_thin_slab_table(mapping_ior(iface, m.ior), m.sss.anisotropy);
     for (int i = 0; i < Material::kRoughNodes; ++i)
         m.ss_incidence[i] = single_scattering_at_incidence(float(i) / float(Material::kRoughNodes - 1),
                                                            m.sss.anisotropy, mapping_ior(iface, m.ior));
     m.ss_normal = single_scattering_at_incidence(1.f, m.sss.anisotropy);
-    if (iface == InterfaceModel::rough_dielectric || iface == InterfaceModel::dielectric) {
+    for (auto& side : m.rough_compensation)
+        for (auto& lobe : side)
+            for (float& v : lobe) v = 1.f;
+    // rtsss's dielectric over a rough layer (not the rtxcr study's diffuse boundary): the layer's factor only,
+    // [0][0], and what it does not reflect as the entry and exit (Integrator::boundary); its probes keep the
+    // other factors at 1 (rough_boundary<false>).
+    const bool method_rough = iface == InterfaceModel::dielectric && io.type == IntegratorType::rtsss &&
+                              !io.rtxcr_no_fresnel && m.roughness > 0.f && m.ior != 1.f;
+    if (iface == InterfaceModel::rough_dielectric || method_rough) {
+        RoughTable t;
         float reflect_out[Material::kRoughNodes];
-        rough_interface_table(m.roughness, m.ior, m.rough_compensation, reflect_out);
-        if (iface == InterfaceModel::dielectric && m.roughness > 0.f && m.ior != 1.f) {
-            for (int i = 0; i < Material::kRoughNodes; ++i) m.spec_transmit[i] = 1.f - reflect_out[i];
+        rough_interface_table(m.roughness, m.ior, t, reflect_out);
+        if (iface == InterfaceModel::rough_dielectric) {
+            std::memcpy(m.rough_compensation, t, sizeof(RoughTable));
+        } else {
+            for (int i = 0; i < Material::kRoughNodes; ++i) {
+                m.rough_compensation[0][0][i] = t[0][0][i];
+                m.spec_transmit[i] = 1.f - reflect_out[i];
+            }
             m.spec_t_d = rough_transmittance_average(m.spec_transmit, Material::kRoughNodes);
         }
-    } else {
-        for (auto& side : m.rough_compensation)
-            for (auto& lobe : side)
-                for (float& v : lobe) v = 1.f;
     }
     m.coeffs = compute_coefficients(m.sss, m.albedo_map);
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
@@ -195,7 +207,7 @@ Material prepare_material(const MaterialDesc& d, const RenderSettings& rs, const
         m.sss = d.sss;
         // (A dielectric of ior exactly 1 is no interface: the GGX sampler passes light straight through,
         // microfacet.h, and the walk takes it as index_matched, Integrator::walk_interface.)
-        prepare_subsurface(m, rs.material, rs.integrator.interface, path);
+        prepare_subsurface(m, rs.material, rs.integrator, path);
     }
     return m;
 }

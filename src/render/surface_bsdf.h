@@ -43,7 +43,7 @@ struct SurfaceBsdf {
     float F_o;            // dielectric Fresnel reflectance at wo
     float diffuse_scale;  // plastic: (1 - F_o); else 1
     float p_spec;         // probability of sampling the specular lobe
-    float spec_scale;     // randomwalk's rough dielectric: its energy compensation at wo; else 1
+    float spec_scale;     // over a rough interface (the walk's, rtsss's dielectric): its compensation at wo; else 1
 
     RTSSS_HD bool any() const { return has_spec || has_diffuse; }
 
@@ -136,9 +136,11 @@ RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const M
     const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
                              (subsurface && !sss_here);
     SurfaceBsdf b = make_surface_bsdf(m, color, ns, ng, wo, has_spec, has_diffuse);
-    // The layer over a rough interface reflects what the whole microsurface does (its table is 1 elsewhere):
-    // the walk's rough dielectric, and rtsss's dielectric, whose entry and exit take the rest (boundary()).
-    if (rough_interface || (subsurface && sss_here && it.opt.interface == InterfaceModel::dielectric))
+    // The layer over a rough interface reflects what the whole microsurface does: the walk's rough
+    // dielectric, and rtsss's dielectric (spec_t_d > 0: prepared for it), whose entry and exit take the rest
+    // (boundary()).
+    if (rough_interface || (subsurface && sss_here && it.opt.interface == InterfaceModel::dielectric &&
+                            m.spec_t_d > 0.f && !it.rtxcr_no_fresnel()))
         b.spec_scale = m.rough_scale(0, 0, b.wol.z);
     return b;
 }

@@ -39,6 +39,17 @@ RTSSS_HD void exercise_thin_slab(Acc& acc, Vec3 n, Vec3 wo, float u0, float u1) 
     acc += kap.R + kap.T + kab.R + kab.T;
 }
 
+// The diffuse boundary, and the one behind a rough specular layer (bssrdf.h) on a transmittance table filled
+// by hand.
+RTSSS_HD void exercise_boundaries(Acc& acc, float u0, float u1, float u2) {
+    acc += SubsurfaceBoundary::diffuse().entry_lobe(0.5f);
+    float table[17];
+    for (int i = 0; i < 17; ++i) table[i] = 0.98f - 0.3f * (1.f - float(i) / 16.f) * (1.f - float(i) / 16.f) - 0.01f * u0;
+    const SubsurfaceBoundary br =
+        SubsurfaceBoundary::rough_dielectric(1.4f, table, 17, rough_transmittance_average(table, 17));
+    acc += br.entry_weight(0.5f) + br.exit_weight(u1) + br.transmit(-0.3f) + br.entry_lobe(u2);
+}
+
 // The GGX lobes and the rough dielectric interface (microfacet.h), in local coordinates.
 RTSSS_HD void exercise_microfacet(Acc& acc, Vec3 lo, float u0, float u1) {
     const GGX ggx(roughness_to_alpha(0.4f), roughness_to_alpha(0.5f));
@@ -117,13 +128,8 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     exercise_thin_slab(acc, n, wo, u0, u1);
 
     const SubsurfaceBoundary b = SubsurfaceBoundary::dielectric(1.4f);
-    const SubsurfaceBoundary bd = SubsurfaceBoundary::diffuse();
-    acc += b.entry_weight(0.5f) + b.exit_weight(0.5f) + bd.entry_lobe(0.5f);
-    float table[17];  // a rough interface's transmittance, by hand
-    for (int i = 0; i < 17; ++i) table[i] = 0.98f - 0.3f * (1.f - float(i) / 16.f) * (1.f - float(i) / 16.f) - 0.01f * u0;
-    const SubsurfaceBoundary br =
-        SubsurfaceBoundary::rough_dielectric(1.4f, table, 17, rough_transmittance_average(table, 17));
-    acc += br.entry_weight(0.5f) + br.exit_weight(u1) + br.transmit(-0.3f) + br.entry_lobe(u2);
+    acc += b.entry_weight(0.5f) + b.exit_weight(0.5f);
+    exercise_boundaries(acc, u0, u1, u2);
     acc += eval_bssrdf(Vec3(1.f), Vec3(1.f), 0.5f, b).x;
 
     const RefractionSample rs = sample_refraction_diffuse(n, wo, u0, u1, b);
