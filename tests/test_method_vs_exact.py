@@ -53,7 +53,7 @@ def test_lossless_thick_slab_returns_all_light(roughness, rng):
     URU by reciprocity from K = 4 camera angles, bench/rough_colour.py). Bound: 1% (the profile is cut at its
     0.999 quantile) plus 3 standard errors. Measured 0.997 (smooth) and 0.999 (roughness 0.8). Mutation check:
     with Fresnel's 1 - F for the entry and exit of a rough interface, whose layer reflects 0.027 where
-    Fresnel's takes 0.077, the slab returns 0.961 and fails; the code before the twelfth session (the layer
+    Fresnel's takes 0.077, the slab returns 0.950 and fails; the code before the twelfth session (the layer
     uncompensated too) returned 0.945 (0.980 at roughness 0.4)."""
     from rough_colour import MU, W, tilted
     core = slab_scene(math.inf, 0.0, 1.4, "R", roughness=roughness)
