@@ -238,6 +238,13 @@ RTSSS_FN void rough_interface_pair_solve(const float (&Kr)[2][N][N], const float
             for (int j = 0; j < N; ++j) sum += Kt[1][k][j] * a[j];
             if (sum > 1e-8f) b[k] = clamp_f(sqrtf(b[k] * (1.f - R_true[1][k]) / sum));
         }
+        // a -> c a, b -> b / c leaves every pair a(mu) b(nu) unchanged. The two transmission constraints are
+        // consistent only up to the kernels' noise, so without this the iteration drifts along that scale
+        // (to the clamps, 0.05 and 20, in a few thousand rounds); with it, it converges.
+        float la = 0.f, lb = 0.f;
+        for (int k = 0; k < N; ++k) la += logf(a[k]), lb += logf(b[k]);
+        const float c = expf((lb - la) / float(2 * N));
+        for (int k = 0; k < N; ++k) a[k] *= c, b[k] /= c;
     }
     for (int k = 0; k < N; ++k) {
         float rs = 0.f;

@@ -166,6 +166,44 @@ int main() {
         std::printf("rough_transmittance_average: %.8f, expected 0.7\n", double(rough_transmittance_average(lin, 17)));
         return 1;
     }
+    // The reciprocal pair factors (microsurface.h) meet their constraints: from every node, each lobe's
+    // factors times its albedo kernel give the microsurface's energy (Sinkhorn's fixed point): the
+    // reflections exactly, the transmission as the best compromise between its two sides' constraints (they
+    // agree to the kernels' noise, 0.5%), and no factor at a clamp (without the solver's rebalancing of the
+    // transmission's free scale they ran to 0.05 and 20 in a few thousand rounds).
+    {
+        constexpr int N = 9;
+        const GGX ggx(roughness_to_alpha(0.8f));
+        float Kr[2][N][N], Kt[2][N][N], R_true[2][N];
+        for (int side = 0; side < 2; ++side)
+            for (int i = 0; i < N; ++i)
+                rough_interface_pair_row<N>(ggx, side ? 1.f / 1.4f : 1.4f, fmaxf(float(i) / float(N - 1), 0.02f), 2048,
+                                            uint64_t(side * N + i), 32, Kr[side][i], Kt[side][i], R_true[side][i]);
+        RoughPairFactors<N> f;
+        rough_interface_pair_solve<N>(Kr, Kt, R_true, f, 4000);
+        float worst = 0.f, worst_t = 0.f;
+        for (int k = 0; k < N; ++k) {
+            if (!(f.transmit_out[k] > 0.06f && f.transmit_out[k] < 19.f && f.transmit_in[k] > 0.06f &&
+                  f.transmit_in[k] < 19.f)) {
+                std::printf("rough_interface_pair_solve: a transmission factor at its clamp\n");
+                return 1;
+            }
+            float rin = 0.f, tout = 0.f, tin = 0.f, rout = 0.f;
+            for (int j = 0; j < N; ++j) {
+                rin += Kr[1][k][j] * f.reflect_in[k] * f.reflect_in[j];
+                tout += Kt[0][k][j] * f.transmit_out[k] * f.transmit_in[j];
+                tin += Kt[1][k][j] * f.transmit_in[k] * f.transmit_out[j];
+                rout += Kr[0][k][j] * f.reflect_out_direct[k];
+            }
+            worst = fmaxf(worst, fmaxf(fabsf(rin - R_true[1][k]), fabsf(rout - R_true[0][k])));
+            worst_t = fmaxf(worst_t, fmaxf(fabsf(tout - (1.f - R_true[0][k])), fabsf(tin - (1.f - R_true[1][k]))));
+        }
+        if (!(worst < 1e-4f && worst_t < 1e-2f)) {
+            std::printf("rough_interface_pair_solve: off by %.5f (reflection), %.5f (transmission)\n", double(worst),
+                        double(worst_t));
+            return 1;
+        }
+    }
     const AlbedoMap amap = make_albedo_map(1.4f, 0.3f, 0.6f);
     const ThinSlabKappa kap = thin_slab_kappa(make_thin_slab_table(1.4f, 0.3f), 0.9f, 0.3f, 2.f);
     const float v = exercise(0.1f, 0.3f, 0.6f, 0.9f) + amap.single_scattering_albedo(0.5f) + amap.color(0.9f) +
