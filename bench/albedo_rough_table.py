@@ -154,13 +154,14 @@ def medium_rows(workers: int, fresh: bool):
 
 
 def rough_rows(y, F, n, roughness, seed):
-    """The map rows (65 nodes of y) for every g of GS, smooth and rough, through the same cells."""
+    """The map rows (65 nodes of y) for every g of F (F[gi]: medium_rows' matrices of one g), smooth and rough,
+    through the same cells."""
     out = []
     for r in (0.0, roughness):
         ops = interface(n, r, seed + (0 if r == 0 else 1))
         rows = []
-        for gi in range(len(GS)):
-            C = np.array([1.0 if k == 0 else shown(F[gi, k], ops) for k in range(len(y))])
+        for Fg in F:
+            C = np.array([1.0 if k == 0 else shown(Fg[k], ops) for k in range(len(y))])
             C[-1] = 0.0
             rows.append(smooth.invert(y, np.minimum.accumulate(C)))
         out.append(np.array(rows))
@@ -192,17 +193,10 @@ def dy_at(table, n, g, roughness):
 
 
 def lookup(smooth_table, table, c, n, g, roughness):
-    """The renderer's lookup: single-scattering albedo for colour c behind a rough interface."""
-    ni, wn = smooth.lagrange4(IORS, n)
-    gi, wg = smooth.lagrange4(smooth.GS, g, linear_beyond=smooth.G_LINEAR)
-    r = sum(wn[a] * wg[b] * smooth_table[ni + a, gi + b] for a in range(4) for b in range(4))
-    r = r + dy_at(table, n, g, roughness)          # as make_albedo_map: the sum, then clipped and monotone
-    r = np.clip(np.maximum.accumulate(r), 0.0, 1.0)
-    r[0], r[-1] = 0.0, 1.0
-    u = smooth.node_t(smooth.xhat(c)) * (smooth.NODES - 1)
-    i = min(int(u), smooth.NODES - 2)
-    t = u - i
-    return float(smooth.alpha_of((1 - t) * r[i] + t * r[i + 1], g))
+    """The renderer's lookup: single-scattering albedo for colour c behind a rough interface (as
+    make_albedo_map: the sum of the rows, then clipped and monotone)."""
+    r = smooth.monotone(smooth.raw_row(smooth_table, n, g) + dy_at(table, n, g, roughness))
+    return smooth.row_lookup(r, c, g)
 
 
 def _round_trip(args):

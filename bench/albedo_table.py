@@ -149,19 +149,32 @@ def lagrange4(nodes, v, linear_beyond=None):
     return i0, w
 
 
-def map_row(table, n, g):
+def raw_row(table, n, g):
+    """The table's rows at (n, g), before make_albedo_map makes them monotone."""
     ni, wn = lagrange4(IORS, n)
     gi, wg = lagrange4(GS, g, linear_beyond=G_LINEAR)
-    r = sum(wn[a] * wg[b] * table[ni + a, gi + b] for a in range(4) for b in range(4))
+    return sum(wn[a] * wg[b] * table[ni + a, gi + b] for a in range(4) for b in range(4))
+
+
+def monotone(r):
+    """As make_albedo_map finishes a row: clipped to [0, 1], non-decreasing, 0 and 1 at the ends."""
     r = np.clip(np.maximum.accumulate(r), 0.0, 1.0)
     r[0], r[-1] = 0.0, 1.0
     return r
 
 
+def map_row(table, n, g):
+    return monotone(raw_row(table, n, g))
+
+
 def lookup(table, c, n, g):
     """The renderer's lookup (rtsss/material.h AlbedoMap), in numpy:
     single-scattering albedo for colour c at ior n and anisotropy g."""
-    r = map_row(table, n, g)
+    return row_lookup(map_row(table, n, g), c, g)
+
+
+def row_lookup(r, c, g):
+    """AlbedoMap::single_scattering_albedo of the row r (65 nodes of y)."""
     u = node_t(xhat(c)) * (NODES - 1)
     i = min(int(u), NODES - 2)
     t = u - i

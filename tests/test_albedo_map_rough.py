@@ -85,14 +85,7 @@ def test_shipped_rough_table_is_what_the_generator_makes(rng):
     import albedo_rough_table as R
     i, k = int(rng.integers(1, len(R.IORS))), int(rng.integers(len(R.ROUGH)))
     gi = int(rng.integers(len(R.GS)))
-    y = np.cos(np.linspace(0, np.pi, 257)) * -0.5 + 0.5
-    F = np.array([[R.medium(a, R.GS[gi]) if a < 1 else np.zeros((R.QUAD, R.QUAD))
-                   for a in R.smooth.alpha_of(y, R.GS[gi])]])
-    saved = R.GS
-    try:
-        R.GS = [saved[gi]]
-        s, q = R.rough_rows(y, F, R.IORS[i], R.ROUGH[k], int(rng.integers(2**31)))
-    finally:
-        R.GS = saved
+    y, F = R._medium_row(R.GS[gi])
+    s, q = R.rough_rows(y, F[None], R.IORS[i], R.ROUGH[k], int(rng.integers(2**31)))
     shipped = R.read_header()[i, gi, k]
     assert np.max(np.abs((q - s)[0, ::R.STRIDE] - shipped)) < 2e-3, (R.IORS[i], R.GS[gi], R.ROUGH[k])

@@ -26,40 +26,25 @@ import numpy as np
 import pytest
 
 from rtsss import exact, lib
-from render_util import camera, run
+from render_util import run
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-from slab_scenes import MFP, TC, slab_scene  # noqa: E402
-
-K = 4  # camera angles
-
-
-def nodes():
-    x, w = np.polynomial.legendre.leggauss(K)
-    return 0.5 * (x + 1.0), 0.5 * w
-
+from slab_scenes import TC, slab_scene  # noqa: E402
+from rough_colour import MU, W, tilted, uru  # noqa: E402  (K = 4 Gauss-Legendre camera angles)
 
 def fresnel(mu, n):
     return np.asarray(lib.fresnel_dielectric(mu, n)).ravel()
 
 
-def tilted(core, mu):
-    """The slab scene's camera moved to direction cosine mu, 50 mfp from the spot it looks at."""
-    s = np.sqrt(max(0.0, 1.0 - mu * mu))
-    core = dict(core)
-    core["camera"] = camera((50 * MFP * s, 50 * MFP * mu, 0), (0, 0, 0), 8, 8, fov=0.5, up=(0, 0, 1))
-    return core
-
-
 def test_quadrature_is_accurate():
     """K-point quadrature of UR1(mu) mu against the exact URU, index matched (H-function)."""
-    mu, w = nodes()
+    mu, w = MU, W
     x, wx = np.polynomial.legendre.leggauss(64)
     m64, w64 = 0.5 * (x + 1), 0.5 * wx
     for a in (0.9, 0.99, 0.999):
         q = 2 * sum(wi * mi * exact.half_space_reflectance(a, mi) for mi, wi in zip(mu, w))
-        uru = 2 * sum(wi * mi * exact.half_space_reflectance(a, mi) for mi, wi in zip(m64, w64))
-        assert abs(q - uru) < 0.002 * uru, (a, q, uru)
+        want = 2 * sum(wi * mi * exact.half_space_reflectance(a, mi) for mi, wi in zip(m64, w64))
+        assert abs(q - want) < 0.002 * want, (a, q, want)
 
 
 @pytest.mark.parametrize("ior, g, interface, spp", [
@@ -68,7 +53,7 @@ def test_quadrature_is_accurate():
     (1.33, 0.8, "smooth_dielectric", 512),
 ])
 def test_thick_slab_shows_its_transmission_color(ior, g, interface, spp, rng):
-    mu, w = nodes()
+    mu, w = MU, W
     core = slab_scene(np.inf, g, ior, "R")
     means, ses = [], []
     for m in mu:
@@ -93,7 +78,6 @@ def test_thick_slab_behind_a_rough_interface_shows_its_transmission_color(ior, g
     """The same promise through the walk's rough_dielectric: R_s, the interface's own reflection, comes from a
     colour-0 render through the same cameras. Mutation check: with the colour map's rough rows left out
     (mapping_roughness 0) the cases show +1.0 / +4.6 / +7.3% and +0.5 / +2.3 / +3.9%, and both fail."""
-    from rough_colour import uru
     core = slab_scene(np.inf, g, ior, "R", roughness=roughness)
     q, q_se = uru(core, 512, int(rng.integers(2**40)))
     black = slab_scene(np.inf, g, ior, "R", roughness=roughness)

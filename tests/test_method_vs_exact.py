@@ -55,16 +55,10 @@ def test_lossless_thick_slab_returns_all_light(roughness, rng):
     with Fresnel's 1 - F for the entry and exit of a rough interface, whose layer reflects 0.027 where
     Fresnel's takes 0.077, the slab returns 0.950 and fails; the code before the twelfth session (the layer
     uncompensated too) returned 0.945 (0.980 at roughness 0.4)."""
-    from rough_colour import MU, W, tilted
+    from rough_colour import uru as reciprocal_uru
     core = slab_scene(math.inf, 0.0, 1.4, "R", roughness=roughness)
     for m in core["materials"]:
         m["transmission_color"] = [1.0, 1.0, 1.0]
-    means, ses = [], []
-    seed = int(rng.integers(2**40))
-    for k, mu in enumerate(MU):
-        r = run(tilted(core, mu), "rtsss", 512, seed=seed + k, interface="dielectric", max_depth=64)
-        px = r.color.reshape(-1, 3)[:, 0].astype(np.float64)   # (the channels are the same)
-        means.append(px.mean()), ses.append(px.std(ddof=1) / np.sqrt(px.size))
-    uru = 2 * float(np.sum(W * MU * np.array(means)))
-    se = 2 * float(np.sqrt(np.sum((W * MU * np.array(ses)) ** 2)))
+    q, q_se = reciprocal_uru(core, 512, int(rng.integers(2**40)), "rtsss", "dielectric")
+    uru, se = float(q[0]), float(q_se[0])   # (the channels are the same)
     assert abs(uru - 1) <= 0.01 + 3 * se, f"roughness {roughness}: URU {uru:.4f} +- {se:.4f}"

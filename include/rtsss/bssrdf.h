@@ -44,12 +44,8 @@ struct SubsurfaceBoundary {
     }
     // The fraction of light crossing at angle acos(cos) to the normal.
     RTSSS_HD float transmit(float cos) const {
-        const float c = clampf(fabsf(cos), 0.f, 1.f);
-        if (!transmittance) return 1.f - fresnel_dielectric(c, eta);
-        const float x = c * float(nodes - 1);
-        const int i = x >= float(nodes - 2) ? nodes - 2 : int(x);
-        const float t = x - float(i);
-        return (1.f - t) * transmittance[i] + t * transmittance[i + 1];
+        return transmittance ? table_at_cosine(transmittance, nodes, cos)
+                             : 1.f - fresnel_dielectric(clampf(fabsf(cos), 0.f, 1.f), eta);
     }
     // Light entering the volume from outside at angle acos(cos_i) to the normal.
     RTSSS_HD float entry_weight(float cos_i) const { return fresnel ? transmit(cos_i) / t_d : 1.f; }

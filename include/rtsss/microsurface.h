@@ -193,10 +193,9 @@ template <int N>
 RTSSS_FN void rough_interface_pair_row(const GGX& m, float eta, float mu, int walks, uint64_t seed, int quad_n,
                                        float* Kr, float* Kt, float& R_true) {
     for (int j = 0; j < N; ++j) Kr[j] = Kt[j] = 0.f;
-    auto spread = [&](float* K, float cos_i, float w) {
-        const float x = clampf(fabsf(cos_i), 0.f, 1.f) * float(N - 1);
-        const int i = x >= float(N - 2) ? N - 2 : int(x);
-        const float t = x - float(i);
+    auto spread = [&](float* K, float cos_i, float w) {  // as table_at_cosine reads it back
+        int i;
+        const float t = cosine_node(cos_i, N, i);
         K[i] += (1.f - t) * w;
         K[i + 1] += t * w;
     };

@@ -66,6 +66,20 @@ RTSSS_FN bool is_finite(Vec3 a) { return is_finite(a.x) && is_finite(a.y) && is_
 
 RTSSS_FN float clampf(float v, float lo, float hi) { return fminf(fmaxf(v, lo), hi); }
 RTSSS_FN float sqr(float v) { return v * v; }
+
+// Where |c|, clamped to [0, 1], falls on `nodes` cosines uniform in [0, 1]:
+// the lower node i (at most nodes - 2) and the fraction towards i + 1.
+RTSSS_FN float cosine_node(float c, int nodes, int& i) {
+    const float x = clampf(fabsf(c), 0.f, 1.f) * float(nodes - 1);
+    i = x >= float(nodes - 2) ? nodes - 2 : int(x);
+    return x - float(i);
+}
+// A table at `nodes` cosines uniform in [0, 1], linearly interpolated at |c|.
+RTSSS_FN float table_at_cosine(const float* table, int nodes, float c) {
+    int i;
+    const float t = cosine_node(c, nodes, i);
+    return (1.f - t) * table[i] + t * table[i + 1];
+}
 // sqrt that returns 0 for slightly negative arguments produced by round-off.
 RTSSS_FN float safe_sqrt(float v) { return sqrtf(fmaxf(v, 0.f)); }
 

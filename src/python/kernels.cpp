@@ -6,6 +6,7 @@
 #include "kernels.h"
 
 #include <rtsss/rtsss.h>
+#include <tuple>
 
 namespace rtsss::py {
 namespace {
@@ -28,34 +29,25 @@ inline const SingleScatteringTable& table_for(float g) {
     if (t.g != g) build_single_scattering_table(t, g);
     return t;
 }
-// What make(ior, g) builds, for the last (ior, g) asked for (one per thread and table).
-template <class T, T (*make)(float, float)>
-inline const T& cached_by_ior_g(float ior, float g) {
-    thread_local T t = make(1.f, 0.f);
-    thread_local float key_ior = 1.f, key_g = 0.f;
-    if (key_ior != ior || key_g != g) {
-        t = make(ior, g);
-        key_ior = ior;
-        key_g = g;
+// What make(key...) builds, for the last key asked for (one per thread and table).
+template <class T, auto make, class... K>
+inline const T& cached_by_key(K... key) {
+    thread_local T t{};
+    thread_local bool made = false;
+    thread_local std::tuple<K...> last{};
+    if (!made || last != std::tuple<K...>(key...)) {
+        t = make(key...);
+        last = std::tuple<K...>(key...);
+        made = true;
     }
     return t;
 }
 // The boundary-aware albedo map and the thin-slab table (material.h, thin_slab.h).
-inline AlbedoMap smooth_albedo_map(float ior, float g) { return make_albedo_map(ior, g); }
-inline const AlbedoMap& albedo_map_for(float ior, float g) { return cached_by_ior_g<AlbedoMap, smooth_albedo_map>(ior, g); }
-// The map behind a rough interface (the last (ior, g, roughness) asked for, one per thread).
-inline const AlbedoMap& albedo_map_for(float ior, float g, float roughness) {
-    if (!(roughness > 0.f)) return albedo_map_for(ior, g);
-    thread_local AlbedoMap t = make_albedo_map(1.f, 0.f, 0.f);
-    thread_local float key[3] = {1.f, 0.f, 0.f};
-    if (key[0] != ior || key[1] != g || key[2] != roughness) {
-        t = make_albedo_map(ior, g, roughness);
-        key[0] = ior, key[1] = g, key[2] = roughness;
-    }
-    return t;
+inline const AlbedoMap& albedo_map_for(float ior, float g, float roughness = 0.f) {
+    return cached_by_key<AlbedoMap, make_albedo_map>(ior, g, roughness);
 }
 inline const ThinSlabTable& thin_slab_table_for(float ior, float g) {
-    return cached_by_ior_g<ThinSlabTable, make_thin_slab_table>(ior, g);
+    return cached_by_key<ThinSlabTable, make_thin_slab_table>(ior, g);
 }
 // Profile block: material(8) fit subtract_single_scattering quantile r_max_override ior.
 constexpr int kProfileCols = 13;

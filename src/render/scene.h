@@ -85,12 +85,7 @@ struct Material {
     float ss_normal = 0.f;  // T(1) without the interface: what the subtracted profile left out (times s alpha)
     RTSSS_HD float ss_at_incidence(float mu) const { return at_cosine(ss_incidence, mu); }
     // Linear interpolation of a table at kRoughNodes cosines uniform in [0, 1], at |c|.
-    RTSSS_HD static float at_cosine(const float* table, float c) {
-        const float x = clampf(fabsf(c), 0.f, 1.f) * float(kRoughNodes - 1);
-        const int i = x >= float(kRoughNodes - 2) ? kRoughNodes - 2 : int(x);
-        const float t = x - float(i);
-        return (1.f - t) * table[i] + t * table[i + 1];
-    }
+    RTSSS_HD static float at_cosine(const float* table, float c) { return table_at_cosine(table, kRoughNodes, c); }
 };
 
 enum class LightType : int { directional = 0, point = 1, spot = 2, sphere = 3, constant = 4, envmap = 5, mesh = 6 };
