@@ -16,6 +16,8 @@ export LD_LIBRARY_PATH=$L PYTHONPATH=$S
 timeout ${TEST_TIMEOUT:-200} python3 -m pytest -q -p no:cacheprovider ${TESTS:-tests/test_cuda.py tests/test_bvh.py tests/test_compile.py} > $OUT/tests.log 2>&1 || true; tail -4 $OUT/tests.log
 # Both builds' frames, alternately; the ratio of every configuration, unexplained slowdowns > 3 % flagged.
 python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-2} --logs $OUT || true
+# AB_DIELECTRIC=1: the same A/B behind the rough dielectric layer (the ProductionRough* kernels).
+[ -z "$AB_DIELECTRIC" ] || { mkdir -p $OUT/dielectric; RTSSS_BENCH_OPTIONS='{"interface": "dielectric"}' python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-2} --logs $OUT/dielectric || true; }
 # The split of HEAD's cost by its switches (RTSSS_BENCH_OPTIONS: extra render options for the frames).
 [ -n "$SKIP_THINSLAB" ] || RTSSS_BENCH_OPTIONS='{"thin_slab": false}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_thinslab_off.log 2>&1 || true
 [ -n "$SKIP_DIELECTRIC" ] || RTSSS_BENCH_OPTIONS='{"interface": "dielectric"}' timeout 60 python3 bench/bench_gpu.py --frames-only > $OUT/frames_new_dielectric.log 2>&1 || true
