@@ -9,7 +9,9 @@ reflection), the specular layer on in both, on
 * a thick sphere, front-lit,
 * the Lee Perry-Smith head, front-lit and backlit (../shared/assets; skipped
   when absent),
-* the default scene's ear-like shell, backlit.
+* the default scene's ear-like shell, backlit,
+* with --meshes, the watertight bunny (skin) and the dragon (jade), each backlit
+  and front-lit.
 
 For each: per-channel error of the object's mean radiance (pixels where the
 camera hits the object), the chromaticity error (distance between the
@@ -17,7 +19,8 @@ rg-chromaticities of those means), and the per-pixel relative RMSE after
 4 x 4 downsampling (blocks entirely on the object), with the walk's own
 noise in the same metric for scale.
 
-    .venv/bin/python bench/method_vs_walk.py [--quick] [--walk-spp N] [--spp N] [--json out.json]
+    .venv/bin/python bench/method_vs_walk.py [--quick] [--meshes] [--no-slabs] [--options JSON] [--walk-spp N]
+        [--spp N] [--json out.json]
 """
 
 from __future__ import annotations
@@ -50,7 +53,7 @@ METHODS = {"rtsss": dict(interface="dielectric"), "rtxcr": dict(interface="diele
 WALK = dict(interface="rough_dielectric")
 
 
-def scenes(quick: bool):
+def scenes(quick: bool, meshes: bool = False):
     px = 32 if quick else 64
     out = {}
     sph = sphere_scene(20.0, pixels=px)
@@ -66,6 +69,17 @@ def scenes(quick: bool):
         if not back:  # the sphere light moved to the camera's side
             d["lights"][0]["center"] = [0.35, 0.2, 0.45]
         out[name] = Scene.from_dict(d).to_core()
+    if meshes:  # two more meshes (skin and jade), each under the asset scene's own rig and front-lit
+        for mesh, make in (("bunny", asset_scenes.bunny_scene), ("dragon", asset_scenes.dragon_scene)):
+            for back in (True, False):
+                d = make(px, px, env=False)
+                if d is None:
+                    continue
+                d["shapes"] = [s for s in d["shapes"] if s["type"] == "mesh"]  # the object alone (no floor)
+                if not back:  # the sphere light near the camera, a little above it
+                    cam, at = np.array(d["camera"]["position"]), np.array(d["camera"]["look_at"])
+                    d["lights"][0]["center"] = (at + 0.9 * (cam - at) + np.array([0.05, 0.15, 0.0])).tolist()
+                out[f"{mesh}, {'backlit' if back else 'front-lit'}"] = Scene.from_dict(d).to_core()
     return out
 
 
@@ -117,20 +131,24 @@ def main(argv=None):
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--slab-spp", type=int, default=1024)
     ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
+    ap.add_argument("--meshes", action="store_true", help="also the bunny and the dragon, backlit and front-lit")
+    ap.add_argument("--no-slabs", action="store_true", help="skip the thick slabs")
+    ap.add_argument("--options", default="{}", help="JSON: extra rtsss options (e.g. '{\"gap_detour\": false}')")
     ap.add_argument("--json")
     a = ap.parse_args(argv)
     t0 = time.time()
     print("| scene | method | error of the mean, % R / G / B |\n|---|---|---|")
-    rows = slab_rows(a.slab_spp, a.seed)
+    rows = [] if a.no_slabs else slab_rows(a.slab_spp, a.seed)
+    extra = json.loads(a.options)
     table = ["| scene | method | mean error, % R / G / B | chromaticity error | rRMSE 4x4, % R / G / B | "
              "walk noise in it, % |", "|---|---|---|---|---|---|"]
-    for name, core in scenes(a.quick).items():
+    for name, core in scenes(a.quick, a.meshes).items():
         ref = render(CoreScene(core), spp=a.walk_spp, integrator="randomwalk", seed=a.seed, max_depth=4, **WALK)
         ref2 = render(CoreScene(core), spp=a.walk_spp, integrator="randomwalk", seed=a.seed + 1, max_depth=4, **WALK)
         mask = mask_of(ref)
         walk = 0.5 * (ref.color + ref2.color)
         for mname, opts in METHODS.items():
-            r = render(CoreScene(core), spp=a.spp, integrator="rtsss", seed=a.seed + 2, max_depth=4, **opts)
+            r = render(CoreScene(core), spp=a.spp, integrator="rtsss", seed=a.seed + 2, max_depth=4, **opts, **extra)
             mt = metrics(r.color, walk, ref2.color, mask)
             rows.append(dict(scene=name, method=mname, walk_seconds=ref.seconds, seconds=r.seconds, **mt))
             table.append(f"| {name} | {mname} | " + " / ".join(f"{100 * e:+.1f}" for e in mt["rel"])

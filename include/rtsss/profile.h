@@ -21,6 +21,7 @@
 #include "fresnel.h"
 #include "material.h"
 #include "phase.h"
+#include "profile_length.h"
 #include "quadrature.h"
 #include "sampling.h"
 
@@ -280,17 +281,22 @@ constexpr float kProfileSupport = 64.f;
 // corrected profile for use together with the single-scattering estimator,
 // with R1 scaled by `single_scattering_scale` (pass
 // single_scattering_diffuse_scale(g) when single scattering is estimated
-// with diffuse coupling, as rtsss does; 1 for a normal pencil beam).
+// with diffuse coupling, as rtsss does; 1 for a normal pencil beam). `length`, the
+// row of the material's interface (make_profile_length_row), widens each channel's d
+// by its factor at the channel's profile albedo A (the colour): the spread behind a
+// dielectric; null keeps the fit's d (no interface).
 RTSSS_FN DiffusionProfile make_diffusion_profile(const SubsurfaceCoefficients& k,
                                                  ProfileFit fit = ProfileFit::diffuse_transmission_mfp,
                                                  bool subtract_single_scattering = false,
                                                  float quantile = 0.999f, float r_max_override = 0.f,
-                                                 float single_scattering_scale = 1.f) {
+                                                 float single_scattering_scale = 1.f,
+                                                 const ProfileLengthRow* length = nullptr) {
     DiffusionProfile p;
     p.A = k.surface_albedo;
     float widest = 0.f;
     for (int i = 0; i < 3; ++i) {
         p.d[i] = burley_d(transport_mfp(k, i), p.A[i], fit);
+        if (length) p.d[i] *= length->factor(p.A[i]);  // behind a dielectric (profile_length.h)
         widest = fmaxf(widest, p.d[i]);
     }
     p.channel_prob = discrete3_probabilities(p.A);

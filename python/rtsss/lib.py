@@ -239,6 +239,9 @@ _def("thin_slab_kappa", [_s("alpha", unit_interval), _g, _s("tau", nonnegative_o
      "a slab of optical thickness tau (inf: the half-space) reflects, and the fraction it transmits, under a smooth "
      "interface of index ior; mu = 0 diffuse light, else a beam inside at cosine mu (the refracted view; clamped "
      "to [mu_c + 0.1 (1 - mu_c), 1], mu_c the critical cosine).")
+_def("profile_length_factor", [Arg("c", 1, unit_interval), _g, _ior], [("factor", 1)],
+     "How much wider than the Christensen-Burley fit's d the profile of colour c is behind a dielectric of index "
+     "ior (profile_length.h: the searchlight walk's mean exit radius behind it over the same without; 1 at ior 1).")
 _def("surface_albedo_from_coefficients", [_s("sigma_a", nonnegative), _s("sigma_t", positive)], [("A", 1)],
      "RTXCR's fit 0.88 (1 - q) / (1 + 1.5535 q), q = sqrt(sigma_a / sigma_t).")
 

@@ -152,6 +152,7 @@ const std::map<std::string, Kernel> kTable = {
       const ThinSlabKappa k = thin_slab_kappa(thin_slab_table_for(a[3], a[1]), a[0], a[1], a[2], a[4]);
       o[0] = k.R; o[1] = k.T),
     K(surface_albedo_from_coefficients, 2, 1, o[0] = surface_albedo_from_coefficients(a[0], a[1])),
+    K(profile_length_factor, 3, 1, o[0] = make_profile_length_row(a[2], a[1]).factor(a[0])),
     // -------------------------------------------------------------- profile
     K(burley_scaling_factor, 2, 1, o[0] = burley_scaling_factor(a[0], ProfileFit(int(a[1])))),
     K(burley_d, 3, 1, o[0] = burley_d(a[0], a[1], ProfileFit(int(a[2])))),

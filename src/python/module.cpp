@@ -71,7 +71,7 @@ nb::dict searchlight(float albedo, float g, int boundary, float eta, uint64_t ph
     rtsss::validation::SearchlightConfig c;
     c.albedo = albedo;
     c.g = g;
-    if (boundary < 0 || boundary > 2) throw std::invalid_argument("boundary: must be 0, 1 or 2");
+    if (boundary < 0 || boundary > 3) throw std::invalid_argument("boundary: must be 0, 1, 2 or 3");
     c.boundary = rtsss::validation::SearchlightBoundary(boundary);
     c.eta = eta;
     c.photons = photons;

@@ -116,6 +116,9 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
     B(thin_slab, true, "rtsss",                                                                                    \
       "the profile corrected for the local thickness: near-side probe hits scaled by kappa_R, far-side hits "      \
       "weighted by kappa_T (docs/theory.md §7.2)")                                                                 \
+    B(gap_detour, true, "rtsss",                                                                                   \
+      "probe hits reached from the shading point only through air (a concave part) weighted by the profile at "    \
+      "the chord plus (pi/2 - 1) times its air, the detour through the medium (docs/theory.md §7.4)")              \
     E(interface, InterfaceModel, diffuse, kInterfaceNames, "rtsss, randomwalk",                                    \
       "the surface of a subsurface object: `diffuse` or `dielectric`; with randomwalk only, `index_matched` (no "  \
       "interface at all), `smooth_dielectric` (Fresnel reflection and refraction, delta lobes) or "                \
@@ -132,7 +135,10 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
     F(max_radius, 0.0, 0.0, "rtsss",                                                                              \
       "probe radius in scene units (0: the profile's own r_max; beyond 64 d, the profile's support, taken there)") \
     E(profile_fit, ProfileFit, diffuse_transmission_mfp, kProfileFitNames, "rtsss",                                \
-      "the Christensen-Burley scaling fit: `diffuse_transmission_mfp`, `perpendicular_mfp` or `searchlight_dmfp`")
+      "the Christensen-Burley scaling fit: `diffuse_transmission_mfp`, `perpendicular_mfp` or `searchlight_dmfp`") \
+    B(interface_spread, true, "rtsss",                                                                             \
+      "the `dielectric` interface's profile as wide as the medium behind it spreads light (about twice the fit's " \
+      "at ior 1.4; docs/theory.md §3.3); off: the fit's own width")
 
 // Options of the render loop and the backends.
 #define RTSSS_BACKEND_OPTIONS(B, I, F, E)                                                                          \

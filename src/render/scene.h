@@ -53,6 +53,7 @@ struct Material {
     SubsurfaceCoefficients coeffs;
     DiffusionProfile profile;          // with single scattering subtracted
     DiffusionProfile profile_full;     // without
+    ProfileLengthRow profile_length;   // the profile's widening behind the interface (1: none; profile_length.h)
     int profile_fit = 1;               // rtsss::ProfileFit
     float ss_scale = 1.f;              // single_scattering_diffuse_scale(anisotropy)
     // randomwalk's rough dielectric: the energy compensation of its lobes, at

@@ -152,14 +152,19 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, const Integrat
     }
     m.coeffs = compute_coefficients(m.sss, m.albedo_map);
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
-    m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale);
+    // The profile spreads as far as the medium behind the interface carries light (profile_length.h); the
+    // rtxcr study keeps RTXCR's profile, and without an interface (mapping ior 1) the row is 1.
+    if (io.type == IntegratorType::rtsss && !io.any_rtxcr() && opts.interface_spread)
+        m.profile_length = make_profile_length_row(mapping_ior(iface, m.ior), m.sss.anisotropy);
+    m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale, &m.profile_length);
     m.profile.subtracted_scale = subtracted_profile_scale(m.profile);
-    m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max);
+    m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max, 1.f, &m.profile_length);
     // Textured materials: a radius that covers the widest colour of the texture too.
     if (m.texture.image >= 0 && r_max <= 0.f) {
         SubsurfaceMaterial wide = m.sss;
         wide.transmission_color = Spectrum(1.f);
-        const float r = make_diffusion_profile(compute_coefficients(wide, m.albedo_map), fit, false).r_max;
+        const float r = make_diffusion_profile(compute_coefficients(wide, m.albedo_map), fit, false, 0.999f, 0.f, 1.f,
+                                               &m.profile_length).r_max;
         m.profile.r_max = m.profile_full.r_max = fmaxf(m.profile.r_max, r);
     }
 }

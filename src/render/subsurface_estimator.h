@@ -24,7 +24,8 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
         sm.transmission_color = vmin(vmax(color, Spectrum(0.f)), Spectrum(1.f));
         k = compute_coefficients(sm, m.albedo_map);
         const float rmax = m.profile.r_max;
-        prof = make_diffusion_profile(k, ProfileFit(m.profile_fit), opt.single_scattering, 0.999f, rmax, m.ss_scale);
+        prof = make_diffusion_profile(k, ProfileFit(m.profile_fit), opt.single_scattering, 0.999f, rmax, m.ss_scale,
+                                      &m.profile_length);
         prof.ss_table = m.profile.ss_table;  // g is not textured: the material's table holds
         prof.subtracted_scale = m.profile.subtracted_scale;  // (the material's colour's, per channel)
     }

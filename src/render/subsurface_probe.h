@@ -35,6 +35,85 @@ RTSSS_HD void thin_slab_weights(const Integrator<Tracer, Policy>& it, const Surf
     if (max_component(kT) < 1e-3f) kT = Spectrum(0.f);
 }
 
+// The detour through the medium between a shading point p and a probe hit q (docs/theory.md §7.4): the
+// extra length of the way round every gap of air the chord p -> q crosses. Both ends are moved in along
+// their normals by a twentieth of the chord (so that a surface that bends away from the chord by less than
+// that is not a gap), at most by `max_inset` (a quarter of the shortest mean free path, so that neither end
+// leaves a thin part through its far side), and the segment between them is traced against the object,
+// alternately inside and outside, up to kMaxGapCrossings surfaces. A gap from P1 (where the chord leaves the medium, normal n1)
+// to P2 (where it comes back in, n2) has its bottom m' where a ray from its midpoint along -(n1 + n2)
+// (into the gap, away from its opening) meets the medium; the way round it is P1 -> m' -> P2. Without such
+// a bottom (the ray leaves the object) the way round is a half circle, (pi/2 - 1) |P2 - P1| longer.
+// 0 when the medium holds the whole chord (a convex part, a thin part's far side).
+constexpr int kMaxGapCrossings = 8;
+constexpr float kGapInset = 0.05f;
+template <class Tracer, class Policy>
+RTSSS_HD float gap_detour_length(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, Vec3 q, Vec3 nq,
+                                 float max_inset) {
+    const float eps = fminf(kGapInset * length(q - sh.p), max_inset);
+    const Vec3 a = sh.p - eps * sh.ng, ab = (q - eps * nq) - a;
+    const float L = length(ab);
+    if (!(L > 0.f)) return 0.f;
+    const Vec3 u = ab / L;
+    // One query site for both rays (each inlined traversal costs the kernels a stack): the chord's next
+    // surface, or the ray from a gap's midpoint to its bottom.
+    float t1 = 0.f, t2 = 0.f, t0 = 0.f, extra = 0.f;  // the current gap [t1, t2]; t0: the next chord query's start
+    Vec3 n1(0.f), m(0.f), v(0.f);
+    bool inside = true, to_bottom = false, ended = false;
+    for (int k = 0; k < 2 * kMaxGapCrossings; ++k) {
+        const bool query = !to_bottom || length_squared(v) > 0.f;
+        const Hit c = !query    ? Hit()
+                      : to_bottom ? it.trace_same_object(m, v, 2.f * L, sh.object)
+                                  : it.trace_same_object(a, u, L, sh.object, t0);
+        if (to_bottom) {  // round the gap [t1, t2] at its bottom, or by a half circle without one
+            const Vec3 P1 = a + t1 * u, P2 = a + t2 * u, b = m + c.t * v;
+            extra += c.valid() && dot(triangle_normal(it.s, c.tri), v) < 0.f
+                         ? length(b - P1) + length(P2 - b) - (t2 - t1)
+                         : (0.5f * kPi - 1.f) * (t2 - t1);
+            to_bottom = false;
+            if (ended) break;
+            continue;
+        }
+        ended = !c.valid();
+        if (ended && inside) break;
+        const float t = ended ? L : c.t;
+        const Vec3 n = ended ? nq : triangle_normal(it.s, c.tri);
+        if (inside) {
+            t1 = t;
+            n1 = n;
+        } else {  // the gap [t1, t] ends: its bottom next
+            t2 = t;
+            // Walls that face each other square (parallel sides) say nothing of where the gap opens: then
+            // the two ends' normals, and failing those the half circle (v = 0 finds no bottom).
+            const Vec3 sum = n1 + n, ends_sum = sh.ng + nq;
+            v = length_squared(sum) > 1e-4f        ? -normalize(sum)
+                : length_squared(ends_sum) > 1e-4f ? -normalize(ends_sum)
+                                                   : Vec3(0.f);
+            m = a + (0.5f * (t1 + t2)) * u;
+            to_bottom = true;
+        }
+        if (!ended) t0 = past_hit(a, u, c.t);
+        inside = !inside;
+    }
+    return extra;
+}
+
+// Where the chord crosses air (a concave part: the cheek and the side of the nose), the light the
+// profile carries between the two points must go round through the medium, or leave and come back in
+// (an indirect bounce, which the path traces): the pair is weighted by the profile at the chord plus the
+// detour (gap_detour_length) over the profile at the chord. 1 where the medium holds the chord.
+template <class Tracer, class Policy>
+RTSSS_HD Spectrum gap_detour_factor(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
+                                    const DiffusionProfile& prof, const SubsurfaceCoefficients& k, Vec3 q, Vec3 nq) {
+    const float extra = gap_detour_length(it, sh, q, nq, 0.25f / max_component(k.sigma_t));
+    if (!(extra > 0.f)) return Spectrum(1.f);
+    const float r = fmaxf(length(q - sh.p), profile_radius_floor(prof));
+    const Spectrum r0 = eval_profile(prof, r), r1 = eval_profile(prof, r + extra);
+    Spectrum f;
+    for (int c = 0; c < 3; ++c) f[c] = r0[c] > 0.f ? fminf(r1[c] / r0[c], 1.f) : 0.f;
+    return f;
+}
+
 // Diffusion profile: probe rays through a disk sample (probe.h), every hit on
 // the same material an exit vertex weighted by the BSSRDF and the probe MIS.
 // With the thin-slab correction, near-side hits are scaled by kR and far-side
@@ -107,6 +186,8 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             else if (!thin_slab) pw = probe_hit_weight(f, prof, e.q, e.ng);
             else if (far_side) pw = kT * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
             else pw = kR * probe_hit_weight(f, prof, e.q, e.ng);
+            if (is_black(pw)) continue;
+            if (it.opt.gap_detour && !on_screen) pw *= gap_detour_factor(it, sh, prof, k, e.q, e.ng);
             if (is_black(pw)) continue;
             ExitVertex x = make_exit(e.q, e.ng, e.ns, pw * w_out * inv, kDiffusion);
             x.fixed_light = it.rtxcr_center_light();

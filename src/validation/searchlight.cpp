@@ -16,14 +16,24 @@ struct Tally {
     explicit Tally(size_t bins) : energy(bins), energy_sq(bins), single(bins), single_sq(bins) {}
 };
 
-void walk(const SearchlightConfig& c, uint64_t first, uint64_t count, float entry_weight, Tally& t) {
+void walk(const SearchlightConfig& c, uint64_t first, uint64_t count, float normal_entry_weight, Tally& t) {
     const std::vector<double>& edges = c.r_edges;
+    const bool fresnel = c.boundary == SearchlightBoundary::dielectric ||
+                         c.boundary == SearchlightBoundary::diffuse_dielectric;
     for (uint64_t i = first; i < first + count; ++i) {
         Pcg32 rng(mix64(c.seed), i);
         Vec3 pos(0.f), dir(0.f, 0.f, -1.f);
+        float entry_weight = normal_entry_weight;
         if (c.boundary == SearchlightBoundary::diffuse) {
             dir = sample_cosine_hemisphere(rng.next_float(), rng.next_float());
             dir.z = -dir.z;
+        } else if (c.boundary == SearchlightBoundary::diffuse_dielectric) {
+            // Incidence cosine-distributed outside, refracted in by Snell; the weight is what the
+            // boundary lets in, 1 - F(mu), so the tally is per unit incident diffuse power.
+            const Vec3 w = sample_cosine_hemisphere(rng.next_float(), rng.next_float());
+            const float st = safe_sqrt(1.f - w.z * w.z) / c.eta;
+            dir = Vec3(-w.x / c.eta, -w.y / c.eta, -safe_sqrt(1.f - st * st));
+            entry_weight = 1.f - fresnel_dielectric(w.z, c.eta);
         }
         int scatters = 0;
         for (;;) {
@@ -33,7 +43,7 @@ void walk(const SearchlightConfig& c, uint64_t first, uint64_t count, float entr
                 // Reaches the surface before the next collision.
                 const float tz = -pos.z / dir.z;
                 const Vec3 exit = pos + tz * dir;
-                if (c.boundary == SearchlightBoundary::dielectric) {
+                if (fresnel) {
                     // Light travels up (dir.z > 0) against the outward normal +z.
                     const float F = fresnel_dielectric(-dir.z, c.eta);
                     if (rng.next_float() < F) {
@@ -77,7 +87,8 @@ SearchlightResult run_searchlight(const SearchlightConfig& c) {
         throw std::invalid_argument("r_edges: must be increasing and non-negative");
     if (!(c.albedo >= 0.f && c.albedo <= 1.f)) throw std::invalid_argument("albedo: must be in [0, 1]");
     if (!(c.g > -1.f && c.g < 1.f)) throw std::invalid_argument("g: must be in (-1, 1)");
-    if (c.boundary == SearchlightBoundary::dielectric && !(c.eta > 0.f && c.eta < 10.f))
+    if ((c.boundary == SearchlightBoundary::dielectric || c.boundary == SearchlightBoundary::diffuse_dielectric) &&
+        !(c.eta > 0.f && c.eta < 10.f))
         throw std::invalid_argument("eta: must be in (0, 10)");
     if (c.photons == 0) throw std::invalid_argument("photons: must be positive");
 
@@ -113,7 +124,9 @@ SearchlightResult run_searchlight(const SearchlightConfig& c) {
     r.photons = c.photons;
     r.reflectance /= double(c.photons);
     r.single_reflectance /= double(c.photons);
-    r.entry_reflection = 1.0 - double(entry_weight);
+    r.entry_reflection = c.boundary == SearchlightBoundary::diffuse_dielectric
+                             ? 1.0 - double(fresnel_diffuse_transmittance(c.eta))  // outside, hemispherical
+                             : 1.0 - double(entry_weight);
     return r;
 }
 

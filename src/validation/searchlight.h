@@ -19,10 +19,13 @@ enum class SearchlightBoundary : int {
                         // Fresnel loss at entry, Fresnel reflection / TIR inside
     diffuse = 2,        // diffuse transmission: entry direction cosine-distributed,
                         // every photon reaching z = 0 leaves
+    diffuse_dielectric = 3,  // uniform diffuse light outside (cosine-distributed incidence) refracted
+                             // through a smooth boundary of ior eta: Fresnel loss at entry (the
+                             // photon's weight), Fresnel reflection / TIR inside
 };
 
 // Their names, in order (rtsss.validation reads them through rtsss._core.enum_names()).
-inline constexpr const char* kSearchlightBoundaryNames[] = {"index_matched", "dielectric", "diffuse"};
+inline constexpr const char* kSearchlightBoundaryNames[] = {"index_matched", "dielectric", "diffuse", "diffuse_dielectric"};
 
 struct SearchlightConfig {
     float albedo = 0.9f;  // single-scattering albedo
