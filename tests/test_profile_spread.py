@@ -75,3 +75,18 @@ def test_glow_into_a_shadow_matches_the_walk(tc, g, ior):
     s, lit = strips(run(core, "rtsss", 256, seed=seed + 2, max_depth=0, interface="dielectric").color)
     got = s / lit
     assert np.all(np.abs(got / walk - 1) < 3 * noise / walk + 0.35), (got, walk, noise)
+
+
+def test_the_library_profile_behind_an_interface_is_the_renderers():
+    # lib.diffusion_profile(..., ior=n) is the profile of a material behind an interface of index n: the fit's
+    # d of its coefficients, widened by the factor at its profile albedo; at ior 1 the fit's d itself.
+    tc, sc, g = (0.8, 0.5, 0.35), (1.0, 0.5, 0.25), 0.3
+    for n in (1.0, 1.4, 1.7):
+        k = lib.compute_coefficients(transmission_color=tc, scattering_color=sc, scale=1e-3, anisotropy=g, ior=n)
+        p = lib.diffusion_profile(transmission_color=tc, scattering_color=sc, scale=1e-3, anisotropy=g, ior=n)
+        sa, ss = np.ravel(k.sigma_a), np.ravel(k.sigma_s)
+        for c in range(3):
+            A = float(np.ravel(k.surface_albedo)[c])
+            want = float(lib.burley_d(1.0 / (sa[c] + (1 - g) * ss[c]), A, "diffuse_transmission_mfp"))
+            want *= float(lib.profile_length_factor(A, g=g, ior=n))
+            assert float(np.ravel(p.d)[c]) == pytest.approx(want, rel=1e-5), (n, c)

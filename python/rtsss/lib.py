@@ -95,7 +95,9 @@ PROFILE = MATERIAL + [
     Arg("subtract_single_scattering", 1, None, boolean, default=False),
     Arg("quantile", 1, open_unit_interval, default=0.999),
     Arg("r_max", 1, nonnegative, default=0.0),
-    Arg("ior", 1, ior_range, default=1.0),  # the interface the colour is defined under (compute_coefficients)
+    # the interface the colour is defined under (compute_coefficients), and that widens the profile
+    # (profile_length.h)
+    Arg("ior", 1, ior_range, default=1.0),
 ]
 PROBE = PROFILE + [
     Arg("kernel", 1, None, enum("kernel", PROBE_KERNELS), default="normal"),

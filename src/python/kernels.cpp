@@ -51,9 +51,12 @@ inline const ThinSlabTable& thin_slab_table_for(float ior, float g) {
 }
 // Profile block: material(8) fit subtract_single_scattering quantile r_max_override ior.
 constexpr int kProfileCols = 13;
+// Behind an interface of ior a[12] the profile spreads as the medium there does (profile_length.h), as the
+// renderer's `dielectric` draws it; at ior 1 the row is 1.
 inline DiffusionProfile profile_at(const float* a) {
     const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[12], a[7]));
-    return make_diffusion_profile(k, ProfileFit(int(a[8])), a[9] != 0.f, a[10], a[11]);
+    const ProfileLengthRow row = make_profile_length_row(a[12], a[7]);
+    return make_diffusion_profile(k, ProfileFit(int(a[8])), a[9] != 0.f, a[10], a[11], 1.f, &row);
 }
 // Probe block: profile(12) kernel p(3) ng(3) to_camera(3).
 constexpr int kProbeCols = kProfileCols + 10;
