@@ -61,20 +61,23 @@ def test_factor_against_a_fresh_walk():
 @pytest.mark.parametrize("tc, g, ior", [((0.8, 0.5, 0.35), 0.0, 1.4), ((0.6, 0.6, 0.6), -0.3, 1.6)])
 def test_glow_into_a_shadow_matches_the_walk(tc, g, ior):
     # The light a flat slab carries from the lit half into a wall's shadow, over the lit half's: rtsss's
-    # dielectric against the walk's rough dielectric (direct light only). The walk's noise comes from two
-    # seeds; rtsss's profile is a fit with one length per channel, so its shape error is allowed on top: up
-    # to 29% in this glow over five materials (bench/profile_spread.py, docs/validation.md §3), hence 35%.
-    # Without the interface's factor rtsss's glow was 54-78% short of the walk's (the mutation check).
+    # dielectric against the walk's rough dielectric (direct light only), in red, the channel with the longest
+    # profile. (The walk's glow is a heavy-tailed estimate, worst where the diffusion length is short against
+    # the strip: at 1024 spp its blue came out half its value at 4096, with two runs agreeing to 5%; red moved
+    # by 10-15%.) Its standard error comes from four independent walks; rtsss's profile is a fit with one
+    # length per channel, so its shape error is allowed on top: up to 29% in this glow over five materials
+    # (bench/profile_spread.py, docs/validation.md §3), hence 35%. Without the interface's factor rtsss's
+    # glow was 66-78% short of the walk's in red (the mutation check).
     core = edge_scene(tc, g, ior)
     seed = secrets.randbits(20)
     walks = []
-    for k in range(2):
-        s, lit = strips(run(core, "randomwalk", 1024, seed=seed + k, max_depth=0, interface="rough_dielectric").color)
-        walks.append(s / lit)
-    walk, noise = np.mean(walks, axis=0), np.abs(walks[0] - walks[1]) / 2
-    s, lit = strips(run(core, "rtsss", 256, seed=seed + 2, max_depth=0, interface="dielectric").color)
-    got = s / lit
-    assert np.all(np.abs(got / walk - 1) < 3 * noise / walk + 0.35), (got, walk, noise)
+    for k in range(4):
+        s, lit = strips(run(core, "randomwalk", 512, seed=seed + k, max_depth=0, interface="rough_dielectric").color)
+        walks.append(s[0] / lit[0])
+    walk, se = np.mean(walks), np.std(walks, ddof=1) / 2
+    s, lit = strips(run(core, "rtsss", 256, seed=seed + 9, max_depth=0, interface="dielectric").color)
+    got = s[0] / lit[0]
+    assert abs(got / walk - 1) < 3 * se / walk + 0.35, (got, walks)
 
 
 def test_the_library_profile_behind_an_interface_is_the_renderers():
