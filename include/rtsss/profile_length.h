@@ -33,23 +33,14 @@ struct ProfileLengthRow {
     }
 };
 
-// Position of x among increasing nodes[0..n-1], clamped to them: the interval i and the weight t of node i+1.
-RTSSS_FN int profile_length_axis(const float* nodes, int n, float x, float& t) {
-    x = clampf(x, nodes[0], nodes[n - 1]);
-    int i = 0;
-    while (i < n - 2 && x >= nodes[i + 1]) ++i;
-    t = (x - nodes[i]) / (nodes[i + 1] - nodes[i]);
-    return i;
-}
-
 // The row of a material of interface ior `ior` (the one its colour map uses: 1 without an
 // interface) and HG anisotropy g, bilinear in (ior, g), clamped to the table's nodes
 // (ior 1..3, g -0.9..0.9). Host only: the table is host data.
 inline ProfileLengthRow make_profile_length_row(float ior, float g) {
     ProfileLengthRow row;
     float ti, tg;
-    const int i = profile_length_axis(kProfileLengthIors, kProfileLengthIorCount, ior, ti);
-    const int j = profile_length_axis(kProfileLengthGs, kProfileLengthGCount, g, tg);
+    const int i = node_bracket(kProfileLengthIors, kProfileLengthIorCount, ior, ti);
+    const int j = node_bracket(kProfileLengthGs, kProfileLengthGCount, g, tg);
     for (int k = 0; k < kProfileLengthColourCount; ++k)
         row.v[k] = (1.f - ti) * ((1.f - tg) * kProfileLengthTable[i][j][k] + tg * kProfileLengthTable[i][j + 1][k]) +
                    ti * ((1.f - tg) * kProfileLengthTable[i + 1][j][k] + tg * kProfileLengthTable[i + 1][j + 1][k]);

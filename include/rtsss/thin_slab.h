@@ -45,25 +45,12 @@ struct ThinSlabKappa {
     float T = 0.f;  // far side: the profile's mass times T
 };
 
-namespace detail {
-// Index i and weight t of the linear interpolation of x between nodes[i] and
-// nodes[i + 1], clamped to the table.
-RTSSS_FN int thin_bracket(const float* nodes, int count, float x, float& t) {
-    if (!(x > nodes[0])) { t = 0.f; return 0; }
-    if (x >= nodes[count - 1]) { t = 1.f; return count - 2; }
-    int i = 0;
-    while (i < count - 2 && x >= nodes[i + 1]) ++i;
-    t = (x - nodes[i]) / (nodes[i + 1] - nodes[i]);
-    return i;
-}
-}  // namespace detail
-
 // Host: bilinear in ior and g between the table's nodes (clamped: ior 1-2.5,
 // g -0.5..0.9; docs/theory.md §7.2 gives the error this leaves).
 inline ThinSlabTable make_thin_slab_table(float ior, float g) {
     float ti, tg;
-    const int i = detail::thin_bracket(kThinIor, kThinIors, ior, ti);
-    const int j = detail::thin_bracket(kThinG, kThinGs, g, tg);
+    const int i = node_bracket(kThinIor, kThinIors, ior, ti);
+    const int j = node_bracket(kThinG, kThinGs, g, tg);
     ThinSlabTable t;
     const int row = kThinYs * kThinMus * kThinVs * 2;
     auto at = [&](int ii, int jj) { return kThinKappa + (ii * kThinGs + jj) * row; };
@@ -90,7 +77,7 @@ RTSSS_FN ThinSlabKappa thin_slab_kappa(const ThinSlabTable& t, float alpha, floa
     const float one_minus_ga = fmaxf(1.f - g * alpha, 1e-6f);
     const float y = sqrtf(fmaxf(1.f - alpha, 0.f) / one_minus_ga);
     float ty;
-    const int iy = detail::thin_bracket(t.y, kThinYs, y, ty);
+    const int iy = node_bracket(t.y, kThinYs, y, ty);
     // The entry slots: diffuse (0), or the two collimated nodes around
     // s = (mu - mu_c) / (1 - mu_c) (kThinEntry[1..] = 1, 0.55, 0.1: a step of 0.45).
     int iu = 0;

@@ -80,6 +80,16 @@ RTSSS_FN float table_at_cosine(const float* table, int nodes, float c) {
     const float t = cosine_node(c, nodes, i);
     return (1.f - t) * table[i] + t * table[i + 1];
 }
+// Index i and weight t of the linear interpolation of x between increasing nodes[i] and nodes[i + 1],
+// clamped to the table (x below it, or NaN: node 0; above it: the last node).
+RTSSS_FN int node_bracket(const float* nodes, int count, float x, float& t) {
+    if (!(x > nodes[0])) { t = 0.f; return 0; }
+    if (x >= nodes[count - 1]) { t = 1.f; return count - 2; }
+    int i = 0;
+    while (i < count - 2 && x >= nodes[i + 1]) ++i;
+    t = (x - nodes[i]) / (nodes[i + 1] - nodes[i]);
+    return i;
+}
 // sqrt that returns 0 for slightly negative arguments produced by round-off.
 RTSSS_FN float safe_sqrt(float v) { return sqrtf(fmaxf(v, 0.f)); }
 

@@ -16,10 +16,14 @@ struct Tally {
     explicit Tally(size_t bins) : energy(bins), energy_sq(bins), single(bins), single_sq(bins) {}
 };
 
+// Whether the boundary is a smooth interface of ior eta (Fresnel at entry and inside).
+bool has_interface(SearchlightBoundary b) {
+    return b == SearchlightBoundary::dielectric || b == SearchlightBoundary::diffuse_dielectric;
+}
+
 void walk(const SearchlightConfig& c, uint64_t first, uint64_t count, float normal_entry_weight, Tally& t) {
     const std::vector<double>& edges = c.r_edges;
-    const bool fresnel = c.boundary == SearchlightBoundary::dielectric ||
-                         c.boundary == SearchlightBoundary::diffuse_dielectric;
+    const bool fresnel = has_interface(c.boundary);
     for (uint64_t i = first; i < first + count; ++i) {
         Pcg32 rng(mix64(c.seed), i);
         Vec3 pos(0.f), dir(0.f, 0.f, -1.f);
@@ -31,8 +35,8 @@ void walk(const SearchlightConfig& c, uint64_t first, uint64_t count, float norm
             // Incidence cosine-distributed outside, refracted in by Snell; the weight is what the
             // boundary lets in, 1 - F(mu), so the tally is per unit incident diffuse power.
             const Vec3 w = sample_cosine_hemisphere(rng.next_float(), rng.next_float());
-            const float st = safe_sqrt(1.f - w.z * w.z) / c.eta;
-            dir = Vec3(-w.x / c.eta, -w.y / c.eta, -safe_sqrt(1.f - st * st));
+            // (with eta < 1 light beyond the critical angle does not get in: F = 1, the weight below is 0)
+            refract(w, Vec3(0.f, 0.f, 1.f), c.eta, dir);
             entry_weight = 1.f - fresnel_dielectric(w.z, c.eta);
         }
         int scatters = 0;
@@ -87,8 +91,7 @@ SearchlightResult run_searchlight(const SearchlightConfig& c) {
         throw std::invalid_argument("r_edges: must be increasing and non-negative");
     if (!(c.albedo >= 0.f && c.albedo <= 1.f)) throw std::invalid_argument("albedo: must be in [0, 1]");
     if (!(c.g > -1.f && c.g < 1.f)) throw std::invalid_argument("g: must be in (-1, 1)");
-    if ((c.boundary == SearchlightBoundary::dielectric || c.boundary == SearchlightBoundary::diffuse_dielectric) &&
-        !(c.eta > 0.f && c.eta < 10.f))
+    if (has_interface(c.boundary) && !(c.eta > 0.f && c.eta < 10.f))
         throw std::invalid_argument("eta: must be in (0, 10)");
     if (c.photons == 0) throw std::invalid_argument("photons: must be positive");
 
