@@ -33,24 +33,54 @@ struct Accum {
     unsigned long long *lookups = nullptr, *fallbacks = nullptr, *traced = nullptr;
 };
 
-// A BVH tracer with per-thread counts of its queries (the counted pass).
+// A BVH tracer with per-thread counts of its queries (the counted pass), and the SM clock cycles the thread
+// spent in each kind (clock64 around the traversal: a warp's divergence counts to every thread that waits).
 template <class Tracer>
 struct CountingTracer {
     Tracer t;
     mutable unsigned closest = 0, shadow = 0, all = 0;
+    mutable long long cycles[3] = {0, 0, 0};  // closest, shadow, all
+    __host__ __device__ static long long now() {
+#if defined(__CUDA_ARCH__)
+        return clock64();
+#else
+        return 0;
+#endif
+    }
     __host__ __device__ Hit intersect(Vec3 o, Vec3 d, float tmin, float tmax) const {
         ++closest;
-        return t.intersect(o, d, tmin, tmax);
+        const long long c0 = now();
+        const Hit h = t.intersect(o, d, tmin, tmax);
+        cycles[0] += now() - c0;
+        return h;
     }
     __host__ __device__ bool occluded(Vec3 o, Vec3 d, float tmin, float tmax) const {
         ++shadow;
-        return t.occluded(o, d, tmin, tmax);
+        const long long c0 = now();
+        const bool b = t.occluded(o, d, tmin, tmax);
+        cycles[1] += now() - c0;
+        return b;
     }
     __host__ __device__ int intersect_all(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits, int max_hits) const {
         ++all;
-        return t.intersect_all(o, d, tmin, tmax, hits, max_hits);
+        const long long c0 = now();
+        const int n = t.intersect_all(o, d, tmin, tmax, hits, max_hits);
+        cycles[2] += now() - c0;
+        return n;
     }
 };
+
+// The counted pass's tallies of one thread into counts[0, 7): the three kinds' queries and, with the
+// thread's cycles in all (total >= 0; a screen pass gives none), the cycles of each kind and that total.
+template <class Tracer>
+__device__ void add_counts(unsigned long long* counts, const CountingTracer<Tracer>& tracer, long long total) {
+    atomicAdd(counts + 0, (unsigned long long)tracer.closest);
+    atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
+    atomicAdd(counts + 2, (unsigned long long)tracer.all);
+    if (total < 0) return;
+    for (int k = 0; k < 3; ++k) atomicAdd(counts + 3 + k, (unsigned long long)tracer.cycles[k]);
+    atomicAdd(counts + 6, (unsigned long long)total);
+}
 
 template <class T>
 struct is_counting : std::false_type {};
@@ -66,11 +96,7 @@ __global__ void screen_pass(SceneView s, Tracer tracer, IntegratorOptions opt, u
     if (x >= s.width || y >= s.height) return;
     const Integrator<Tracer, Policy> integ{s, tracer, opt};
     screen[size_t(y) * size_t(s.width) + size_t(x)] = screen_texel(integ, x, y, seed, pass);
-    if constexpr (is_counting<Tracer>::value) {  // the counted pass
-        atomicAdd(counts + 0, (unsigned long long)tracer.closest);
-        atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
-        atomicAdd(counts + 2, (unsigned long long)tracer.all);
-    }
+    if constexpr (is_counting<Tracer>::value) add_counts(counts, tracer, -1);  // the counted pass
 }
 
 // One sample per pixel. Policy: one of integrator.h's (a kernel each, so the
@@ -108,11 +134,10 @@ __global__ void count_pass(SceneView s, Tracer bvh, IntegratorOptions opt, uint6
     if (x >= s.width || y >= s.height) return;
     const CountingTracer<Tracer> tracer{bvh};
     const Integrator<CountingTracer<Tracer>, Policy> integ{s, tracer, opt, screen};
+    const long long c0 = clock64();
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     (void)ps;
-    atomicAdd(counts + 0, (unsigned long long)tracer.closest);
-    atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
-    atomicAdd(counts + 2, (unsigned long long)tracer.all);
+    add_counts(counts, tracer, clock64() - c0);
 }
 
 // Adaptive sampling's check after `done` passes (render_cuda.cu).
@@ -194,8 +219,8 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const Tracer& bv, const
 template <class Policy, class Tracer>
 void count_queries_pass(DeviceArena& arena, const SceneView& v, const Tracer& bv, const IntegratorOptions& options,
                         uint64_t seed, ScreenTexel* screen, CudaStats& st) {
-    unsigned long long* counts = arena.alloc<unsigned long long>(3);
-    check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
+    unsigned long long* counts = arena.alloc<unsigned long long>(7);
+    check(cudaMemset(counts, 0, 7 * sizeof(unsigned long long)), "cudaMemset");
     const dim3 block(16, 8);
     const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
     if constexpr (Policy::screen) {
@@ -205,11 +230,15 @@ void count_queries_pass(DeviceArena& arena, const SceneView& v, const Tracer& bv
     }
     count_pass<Policy, Tracer><<<grid, block>>>(v, bv, options, seed, 0, counts, screen);
     check(cudaGetLastError(), "count kernel launch");
-    unsigned long long h[3];
+    unsigned long long h[7];
     check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
     st.rays_closest = h[0];
     st.rays_shadow = h[1];
     st.rays_all = h[2];
+    st.cycles_closest = h[3];
+    st.cycles_shadow = h[4];
+    st.cycles_all = h[5];
+    st.cycles_render = h[6];
 }
 
 // spp passes with one policy's kernels (integrator.h) into the accumulators acc (arena: what the passes

@@ -39,12 +39,13 @@ RTSSS_HD void thin_slab_weights(const Integrator<Tracer, Policy>& it, const Surf
 // extra length of the way round every gap of air the chord p -> q crosses. Both ends are moved in along
 // their normals by a twentieth of the chord (so that a surface that bends away from the chord by less than
 // that is not a gap), at most by `max_inset` (a quarter of the shortest mean free path, so that neither end
-// leaves a thin part through its far side), and the segment between them is traced against the object,
-// alternately inside and outside, up to kMaxGapCrossings surfaces. A gap from P1 (where the chord leaves the medium, normal n1)
-// to P2 (where it comes back in, n2) has its bottom m' where a ray from its midpoint along -(n1 + n2)
-// (into the gap, away from its opening) meets the medium; the way round it is P1 -> m' -> P2. Without such
-// a bottom (the ray leaves the object) the way round is a half circle, (pi/2 - 1) |P2 - P1| longer.
-// 0 when the medium holds the whole chord (a convex part, a thin part's far side).
+// leaves a thin part through its far side), and the object's surfaces between them come from one all-hits
+// query, nearest first (at most kMaxGapCrossings of them).
+// A gap from P1 (where the chord leaves the medium, normal n1) to P2 (where it comes back in, n2) has its
+// bottom m' where a ray from its midpoint along -(n1 + n2) (into the gap, away from its opening) meets the
+// medium; the way round it is P1 -> m' -> P2. Without such a bottom (the ray leaves the object) the way round
+// is a half circle, (pi/2 - 1) |P2 - P1| longer. 0 when the medium holds the whole chord (a convex part, a
+// thin part's far side): one traversal, and one more per gap.
 constexpr int kMaxGapCrossings = 8;
 constexpr float kGapInset = 0.05f;
 template <class Tracer, class Policy>
@@ -55,45 +56,38 @@ RTSSS_HD float gap_detour_length(const Integrator<Tracer, Policy>& it, const Sur
     const float L = length(ab);
     if (!(L > 0.f)) return 0.f;
     const Vec3 u = ab / L;
-    // One query site for both rays (each inlined traversal costs the kernels a stack): the chord's next
-    // surface, or the ray from a gap's midpoint to its bottom.
-    float t1 = 0.f, t2 = 0.f, t0 = 0.f, extra = 0.f;  // the current gap [t1, t2]; t0: the next chord query's start
-    Vec3 n1(0.f), m(0.f), v(0.f);
-    bool inside = true, to_bottom = false, ended = false;
-    for (int k = 0; k < 2 * kMaxGapCrossings; ++k) {
-        const bool query = !to_bottom || length_squared(v) > 0.f;
-        const Hit c = !query    ? Hit()
-                      : to_bottom ? it.trace_same_object(m, v, 2.f * L, sh.object)
-                                  : it.trace_same_object(a, u, L, sh.object, t0);
-        if (to_bottom) {  // round the gap [t1, t2] at its bottom, or by a half circle without one
-            const Vec3 P1 = a + t1 * u, P2 = a + t2 * u, b = m + c.t * v;
-            extra += c.valid() && dot(triangle_normal(it.s, c.tri), v) < 0.f
-                         ? length(b - P1) + length(P2 - b) - (t2 - t1)
-                         : (0.5f * kPi - 1.f) * (t2 - t1);
-            to_bottom = false;
-            if (ended) break;
+    Hit c[kMaxGapCrossings];
+    const int n = it.tr.intersect_all(a, u, 0.f, L, c, kMaxGapCrossings);
+    float t1 = 0.f, t0 = 0.f, extra = 0.f;  // t1: where the current gap began; t0: past the last surface taken
+    Vec3 n1(0.f);
+    bool inside = true;
+    for (int j = 0; j <= n; ++j) {
+        const bool ended = j == n;
+        if (ended && inside) break;
+        if (!ended) {
+            if (c[j].t <= t0 || it.s.tri_object[c[j].tri] != sh.object) continue;  // a shared edge; another object
+            t0 = past_hit(a, u, c[j].t);
+        }
+        const float t = ended ? L : c[j].t;
+        const Vec3 nn = ended ? nq : triangle_normal(it.s, c[j].tri);
+        inside = !inside;
+        if (!inside) {  // the chord leaves the medium: a gap begins
+            t1 = t;
+            n1 = nn;
             continue;
         }
-        ended = !c.valid();
-        if (ended && inside) break;
-        const float t = ended ? L : c.t;
-        const Vec3 n = ended ? nq : triangle_normal(it.s, c.tri);
-        if (inside) {
-            t1 = t;
-            n1 = n;
-        } else {  // the gap [t1, t] ends: its bottom next
-            t2 = t;
-            // Walls that face each other square (parallel sides) say nothing of where the gap opens: then
-            // the two ends' normals, and failing those the half circle (v = 0 finds no bottom).
-            const Vec3 sum = n1 + n, ends_sum = sh.ng + nq;
-            v = length_squared(sum) > 1e-4f        ? -normalize(sum)
-                : length_squared(ends_sum) > 1e-4f ? -normalize(ends_sum)
-                                                   : Vec3(0.f);
-            m = a + (0.5f * (t1 + t2)) * u;
-            to_bottom = true;
-        }
-        if (!ended) t0 = past_hit(a, u, c.t);
-        inside = !inside;
+        // The gap [t1, t] ends: round it at its bottom. Walls that face each other square (parallel sides) say
+        // nothing of where the gap opens: then the two ends' normals, and failing those the half circle.
+        const Vec3 sum = n1 + nn, ends_sum = sh.ng + nq;
+        const Vec3 v = length_squared(sum) > 1e-4f        ? -normalize(sum)
+                       : length_squared(ends_sum) > 1e-4f ? -normalize(ends_sum)
+                                                          : Vec3(0.f);
+        const Vec3 P1 = a + t1 * u, P2 = a + t * u, m = a + (0.5f * (t1 + t)) * u;
+        const Hit h = length_squared(v) > 0.f ? it.trace_same_object(m, v, 2.f * L, sh.object) : Hit();
+        const Vec3 bottom = m + h.t * v;
+        extra += h.valid() && dot(triangle_normal(it.s, h.tri), v) < 0.f
+                     ? length(bottom - P1) + length(P2 - bottom) - (t - t1)
+                     : (0.5f * kPi - 1.f) * (t - t1);
     }
     return extra;
 }

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# bench/device_variants.sh - on the device machine, from the repository root: one lease that compares
+#   * the landed commit (unpacked in .baseline) and this tree: the GPU tests, and bench/frame_ab.py's frames;
+#   * this tree with extra render options: OPTION_SETS, JSON objects separated by ';' (bench_gpu.py's
+#     RTSSS_BENCH_OPTIONS), each one's frames, query counts and cycle shares;
+#   * build variants of this tree: VARIANTS, space-separated NAME=FLAGS, FLAGS the backend's extra nvcc flags
+#     (CMake's RTSSS_CUDA_FLAGS, a ;-list), each built beside the others, tested (VARIANT_TESTS: a pytest -k
+#     expression over TESTS) and timed.
+# Every build runs at once (the backend's two CUDA files each take one core for a minute or two). Carry: .dev,
+# .whl, .devassets, .baseline (as bench/device_ab.sh). Example (the fourteenth session's run):
+#   VARIANTS="ptxas_fmad_off=--ptxas-options=--fmad=false fmad_off=--fmad=false" VARIANT_TESTS=wide_bvh \
+#   OPTION_SETS='{"gap_detour": false};{"interface": "dielectric"}' bash bench/device_variants.sh
+set -eo pipefail; R=$PWD; . bench/device_env.sh; B=/tmp/rtsss-base; mkdir -p $B
+dev_debs .dev/devdeb.tar.xz; export RTSSS_ASSETS=$R/.devassets
+dev_wheels $S .whl/*.whl .dev/mitsuba-wheels/*.whl
+nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader; nvcc --version | tail -1
+t0=$(date +%s)
+(cd .baseline && dev_build $B /tmp/build-base $OUT/base_build.log 4 || echo "baseline build failed") &
+for v in $VARIANTS; do
+  name=${v%%=*}; flags=${v#*=}; mkdir -p /tmp/rtsss-var-$name
+  (CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=4 python3 -m pip install -q \
+     --no-build-isolation --no-deps --no-compile --upgrade --target /tmp/rtsss-var-$name -Cbuild-dir=/tmp/build-var-$name \
+     -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 "-Ccmake.define.RTSSS_CUDA_FLAGS=$flags" . > $OUT/var_$name.log 2>&1 ||
+     echo "variant $name build failed") &
+done
+dev_build_tree
+wait
+echo "builds: $(( $(date +%s) - t0 )) s"
+export LD_LIBRARY_PATH=$L PYTHONPATH=$S
+TESTS=${TESTS:-tests/test_cuda.py}
+timeout ${TEST_TIMEOUT:-150} python3 -m pytest -q -p no:cacheprovider $TESTS > $OUT/tests.log 2>&1 || true; tail -4 $OUT/tests.log
+for v in $VARIANTS; do
+  name=${v%%=*}
+  PYTHONPATH=/tmp/rtsss-var-$name:$S timeout 90 python3 -m pytest -q -p no:cacheprovider $TESTS -k "${VARIANT_TESTS:-cuda}" \
+    > $OUT/var_${name}_tests.log 2>&1 || true
+  echo "variant $name tests: $(tail -1 $OUT/var_${name}_tests.log)"
+done
+python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-1} --logs $OUT || true
+show() { grep -E "_(frame|kcycles_per_pixel|rays_split_closest_shadow_probe|cycles_share_closest_shadow_probe)[a-z_]* \|" "$1" | grep -v min_ms |
+         sed -E 's/^\| //; s/ \| /=/; s/ \|$//' | tr '\n' ' '; echo; }
+IFS=';' read -ra SETS <<< "${OPTION_SETS:-}"
+for o in "${SETS[@]}"; do
+  f=$OUT/frames_$(echo "$o" | tr -cd 'a-z_').log
+  RTSSS_BENCH_OPTIONS="$o" timeout 90 python3 bench/bench_gpu.py --frames-only > "$f" 2>&1 || true
+  echo "tree $o:"; show "$f"
+done
+for f in $OUT/frames_base*.log $OUT/frames_new*.log; do [ -f "$f" ] && { echo "(frame_ab's $(basename $f)):"; show "$f"; }; done
+for v in $VARIANTS; do
+  name=${v%%=*}
+  PYTHONPATH=/tmp/rtsss-var-$name:$S timeout 90 python3 bench/bench_gpu.py --frames-only > $OUT/var_${name}_frames.log 2>&1 || true
+  echo "variant $name:"; show $OUT/var_${name}_frames.log
+done
