@@ -2,7 +2,7 @@
 # bench/device_variants.sh - on the device machine, from the repository root: one lease that compares
 #   * the landed commit (unpacked in .baseline) and this tree: the GPU tests, and bench/frame_ab.py's frames;
 #   * this tree with extra render options: OPTION_SETS, JSON objects separated by ';' (bench_gpu.py's
-#     RTSSS_BENCH_OPTIONS), each one's frames, query counts and cycle shares;
+#     RTSSS_BENCH_OPTIONS), each one's frames and query counts;
 #   * build variants of this tree: VARIANTS, space-separated NAME=FLAGS, FLAGS the backend's extra nvcc flags
 #     (CMake's RTSSS_CUDA_FLAGS, a ;-list), each built beside the others, tested (VARIANT_TESTS: a pytest -k
 #     expression over TESTS) and timed.
@@ -36,8 +36,8 @@ for v in $VARIANTS; do
   echo "variant $name tests: $(tail -1 $OUT/var_${name}_tests.log)"
 done
 python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-1} --logs $OUT || true
-show() { grep -E "_(frame|kcycles_per_pixel|rays_split_closest_shadow_probe|cycles_share_closest_shadow_probe)[a-z_]* \|" "$1" | grep -v min_ms |
-         sed -E 's/^\| //; s/ \| /=/; s/ \|$//' | tr '\n' ' '; echo; }
+show() { { grep -E "_(frame_ms|rays_split_closest_shadow_probe|rays_per_pixel) \|" "$1" || tail -3 "$1"; } |
+         sed -E 's/^\| //; s/ \| /=/; s/ \|$//; s/_frame_ms//' | tr '\n' ' '; echo; }
 IFS=';' read -ra SETS <<< "${OPTION_SETS:-}"
 for o in "${SETS[@]}"; do
   f=$OUT/frames_$(echo "$o" | tr -cd 'a-z_').log
@@ -50,3 +50,18 @@ for v in $VARIANTS; do
   PYTHONPATH=/tmp/rtsss-var-$name:$S timeout 90 python3 bench/bench_gpu.py --frames-only > $OUT/var_${name}_frames.log 2>&1 || true
   echo "variant $name:"; show $OUT/var_${name}_frames.log
 done
+# SANITIZE=1: bench/device_sanitize.py under compute-sanitizer, for the tree and each variant whose frames failed
+# with a CUDA error.
+if [ -n "$SANITIZE" ]; then
+  CS=$(command -v compute-sanitizer || ls /usr/local/cuda*/bin/compute-sanitizer 2>/dev/null | head -1 || true)
+  [ -n "$CS" ] || echo "no compute-sanitizer"
+  runs="$S=$OUT/frames_new1.log"
+  for v in $VARIANTS; do runs="$runs /tmp/rtsss-var-${v%%=*}:$S=$OUT/var_${v%%=*}_frames.log"; done
+  for r in $runs; do
+    p=${r%%=*}; log=${r#*=}
+    [ -n "$CS" ] && grep -q "CUDA:" "$log" 2>/dev/null || continue
+    echo "sanitize $p:"
+    PYTHONPATH=$p timeout 150 $CS --print-limit 5 python3 bench/device_sanitize.py 2>&1 |
+      grep -v "Saved host backtrace\|Host Frame\|^=========     in " | head -40 || true
+  done
+fi

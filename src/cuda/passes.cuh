@@ -33,8 +33,10 @@ struct Accum {
     unsigned long long *lookups = nullptr, *fallbacks = nullptr, *traced = nullptr;
 };
 
-// A BVH tracer with per-thread counts of its queries (the counted pass), and the SM clock cycles the thread
-// spent in each kind (clock64 around the traversal: a warp's divergence counts to every thread that waits).
+#if defined(RTSSS_COUNT_CYCLES)
+// A diagnostic build (RTSSS_COUNT_CYCLES defined, e.g. by RTSSS_CUDA_FLAGS=-DRTSSS_COUNT_CYCLES): the counted
+// pass also tallies the SM clock cycles each thread spends in each kind of query (clock64 around the
+// traversal: a warp's divergence counts to every thread that waits) and in its pixel sample in all.
 template <class Tracer>
 struct CountingTracer {
     Tracer t;
@@ -81,6 +83,35 @@ __device__ void add_counts(unsigned long long* counts, const CountingTracer<Trac
     for (int k = 0; k < 3; ++k) atomicAdd(counts + 3 + k, (unsigned long long)tracer.cycles[k]);
     atomicAdd(counts + 6, (unsigned long long)total);
 }
+
+#else
+// A BVH tracer with per-thread counts of its queries (the counted pass).
+template <class Tracer>
+struct CountingTracer {
+    Tracer t;
+    mutable unsigned closest = 0, shadow = 0, all = 0;
+    __host__ __device__ Hit intersect(Vec3 o, Vec3 d, float tmin, float tmax) const {
+        ++closest;
+        return t.intersect(o, d, tmin, tmax);
+    }
+    __host__ __device__ bool occluded(Vec3 o, Vec3 d, float tmin, float tmax) const {
+        ++shadow;
+        return t.occluded(o, d, tmin, tmax);
+    }
+    __host__ __device__ int intersect_all(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits, int max_hits) const {
+        ++all;
+        return t.intersect_all(o, d, tmin, tmax, hits, max_hits);
+    }
+};
+
+// The counted pass's tallies of one thread into counts[0, 3).
+template <class Tracer>
+__device__ void add_counts(unsigned long long* counts, const CountingTracer<Tracer>& tracer, long long) {
+    atomicAdd(counts + 0, (unsigned long long)tracer.closest);
+    atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
+    atomicAdd(counts + 2, (unsigned long long)tracer.all);
+}
+#endif
 
 template <class T>
 struct is_counting : std::false_type {};
@@ -134,10 +165,16 @@ __global__ void count_pass(SceneView s, Tracer bvh, IntegratorOptions opt, uint6
     if (x >= s.width || y >= s.height) return;
     const CountingTracer<Tracer> tracer{bvh};
     const Integrator<CountingTracer<Tracer>, Policy> integ{s, tracer, opt, screen};
+#if defined(RTSSS_COUNT_CYCLES)
     const long long c0 = clock64();
+#endif
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     (void)ps;
+#if defined(RTSSS_COUNT_CYCLES)
     add_counts(counts, tracer, clock64() - c0);
+#else
+    add_counts(counts, tracer, 0);
+#endif
 }
 
 // Adaptive sampling's check after `done` passes (render_cuda.cu).
