@@ -171,11 +171,6 @@ def frame_times(scene, name):
         RESULTS[f"{name}_{cfg}_rays_split_closest_shadow_probe"] = (
             f"{st['rays_closest'] / npix:.2f} / {st['rays_shadow'] / npix:.2f} / {st['rays_all'] / npix:.2f}")
         RESULTS[f"{name}_{cfg}_megakernel_grays"] = rays / st["mean_frame_ms"] / 1e6
-        if st.get("cycles_render"):  # the counted pass's clock: its share in each kind of query (newer builds)
-            tot = st["cycles_render"]
-            RESULTS[f"{name}_{cfg}_cycles_share_closest_shadow_probe"] = (
-                f"{st['cycles_closest'] / tot:.2f} / {st['cycles_shadow'] / tot:.2f} / {st['cycles_all'] / tot:.2f}")
-            RESULTS[f"{name}_{cfg}_kcycles_per_pixel"] = tot / npix / 1e3
     if "kernel_registers" in st:
         RESULTS["render_kernel_registers"] = st["kernel_registers"]
         RESULTS["render_kernel_local_bytes"] = st["kernel_local_bytes"]

@@ -25,4 +25,4 @@ for name in ("head", "dragon"):
         r = render(scene, spp=1, integrator="rtsss", seed=1, device="cuda", probe_samples=4, transmission_samples=1,
                    scattering_samples=4, count_queries=True, **bench_gpu.FRAME_CONFIGS[cfg], **extra)
         st = r.stats
-        print(name, cfg, "ok", {k: st[k] for k in st if k.startswith(("rays_", "cycles_"))}, flush=True)
+        print(name, cfg, "ok", {k: st[k] for k in st if k.startswith("rays_")}, flush=True)

@@ -8,7 +8,7 @@
 #     expression over TESTS) and timed.
 # Every build runs at once (the backend's two CUDA files each take one core for a minute or two). Carry: .dev,
 # .whl, .devassets, .baseline (as bench/device_ab.sh). Example (the fourteenth session's run):
-#   VARIANTS="ptxas_fmad_off=--ptxas-options=--fmad=false fmad_off=--fmad=false" VARIANT_TESTS=wide_bvh \
+#   VARIANTS="fmad_off=--fmad=false" VARIANT_TESTS=wide_bvh SANITIZE=1 \
 #   OPTION_SETS='{"gap_detour": false};{"interface": "dielectric"}' bash bench/device_variants.sh
 set -eo pipefail; R=$PWD; . bench/device_env.sh; B=/tmp/rtsss-base; mkdir -p $B
 dev_debs .dev/devdeb.tar.xz; export RTSSS_ASSETS=$R/.devassets

@@ -33,58 +33,6 @@ struct Accum {
     unsigned long long *lookups = nullptr, *fallbacks = nullptr, *traced = nullptr;
 };
 
-#if defined(RTSSS_COUNT_CYCLES)
-// A diagnostic build (RTSSS_COUNT_CYCLES defined, e.g. by RTSSS_CUDA_FLAGS=-DRTSSS_COUNT_CYCLES): the counted
-// pass also tallies the SM clock cycles each thread spends in each kind of query (clock64 around the
-// traversal: a warp's divergence counts to every thread that waits) and in its pixel sample in all.
-template <class Tracer>
-struct CountingTracer {
-    Tracer t;
-    mutable unsigned closest = 0, shadow = 0, all = 0;
-    mutable long long cycles[3] = {0, 0, 0};  // closest, shadow, all
-    __host__ __device__ static long long now() {
-#if defined(__CUDA_ARCH__)
-        return clock64();
-#else
-        return 0;
-#endif
-    }
-    __host__ __device__ Hit intersect(Vec3 o, Vec3 d, float tmin, float tmax) const {
-        ++closest;
-        const long long c0 = now();
-        const Hit h = t.intersect(o, d, tmin, tmax);
-        cycles[0] += now() - c0;
-        return h;
-    }
-    __host__ __device__ bool occluded(Vec3 o, Vec3 d, float tmin, float tmax) const {
-        ++shadow;
-        const long long c0 = now();
-        const bool b = t.occluded(o, d, tmin, tmax);
-        cycles[1] += now() - c0;
-        return b;
-    }
-    __host__ __device__ int intersect_all(Vec3 o, Vec3 d, float tmin, float tmax, Hit* hits, int max_hits) const {
-        ++all;
-        const long long c0 = now();
-        const int n = t.intersect_all(o, d, tmin, tmax, hits, max_hits);
-        cycles[2] += now() - c0;
-        return n;
-    }
-};
-
-// The counted pass's tallies of one thread into counts[0, 7): the three kinds' queries and, with the
-// thread's cycles in all (total >= 0; a screen pass gives none), the cycles of each kind and that total.
-template <class Tracer>
-__device__ void add_counts(unsigned long long* counts, const CountingTracer<Tracer>& tracer, long long total) {
-    atomicAdd(counts + 0, (unsigned long long)tracer.closest);
-    atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
-    atomicAdd(counts + 2, (unsigned long long)tracer.all);
-    if (total < 0) return;
-    for (int k = 0; k < 3; ++k) atomicAdd(counts + 3 + k, (unsigned long long)tracer.cycles[k]);
-    atomicAdd(counts + 6, (unsigned long long)total);
-}
-
-#else
 // A BVH tracer with per-thread counts of its queries (the counted pass).
 template <class Tracer>
 struct CountingTracer {
@@ -104,15 +52,6 @@ struct CountingTracer {
     }
 };
 
-// The counted pass's tallies of one thread into counts[0, 3).
-template <class Tracer>
-__device__ void add_counts(unsigned long long* counts, const CountingTracer<Tracer>& tracer, long long) {
-    atomicAdd(counts + 0, (unsigned long long)tracer.closest);
-    atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
-    atomicAdd(counts + 2, (unsigned long long)tracer.all);
-}
-#endif
-
 template <class T>
 struct is_counting : std::false_type {};
 template <class T>
@@ -127,7 +66,11 @@ __global__ void screen_pass(SceneView s, Tracer tracer, IntegratorOptions opt, u
     if (x >= s.width || y >= s.height) return;
     const Integrator<Tracer, Policy> integ{s, tracer, opt};
     screen[size_t(y) * size_t(s.width) + size_t(x)] = screen_texel(integ, x, y, seed, pass);
-    if constexpr (is_counting<Tracer>::value) add_counts(counts, tracer, -1);  // the counted pass
+    if constexpr (is_counting<Tracer>::value) {  // the counted pass
+        atomicAdd(counts + 0, (unsigned long long)tracer.closest);
+        atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
+        atomicAdd(counts + 2, (unsigned long long)tracer.all);
+    }
 }
 
 // One sample per pixel. Policy: one of integrator.h's (a kernel each, so the
@@ -165,16 +108,11 @@ __global__ void count_pass(SceneView s, Tracer bvh, IntegratorOptions opt, uint6
     if (x >= s.width || y >= s.height) return;
     const CountingTracer<Tracer> tracer{bvh};
     const Integrator<CountingTracer<Tracer>, Policy> integ{s, tracer, opt, screen};
-#if defined(RTSSS_COUNT_CYCLES)
-    const long long c0 = clock64();
-#endif
     const PixelSample ps = render_pixel_sample(integ, x, y, seed, pass);
     (void)ps;
-#if defined(RTSSS_COUNT_CYCLES)
-    add_counts(counts, tracer, clock64() - c0);
-#else
-    add_counts(counts, tracer, 0);
-#endif
+    atomicAdd(counts + 0, (unsigned long long)tracer.closest);
+    atomicAdd(counts + 1, (unsigned long long)tracer.shadow);
+    atomicAdd(counts + 2, (unsigned long long)tracer.all);
 }
 
 // Adaptive sampling's check after `done` passes (render_cuda.cu).
@@ -256,8 +194,8 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const Tracer& bv, const
 template <class Policy, class Tracer>
 void count_queries_pass(DeviceArena& arena, const SceneView& v, const Tracer& bv, const IntegratorOptions& options,
                         uint64_t seed, ScreenTexel* screen, CudaStats& st) {
-    unsigned long long* counts = arena.alloc<unsigned long long>(7);
-    check(cudaMemset(counts, 0, 7 * sizeof(unsigned long long)), "cudaMemset");
+    unsigned long long* counts = arena.alloc<unsigned long long>(3);
+    check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
     const dim3 block(16, 8);
     const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
     if constexpr (Policy::screen) {
@@ -267,15 +205,11 @@ void count_queries_pass(DeviceArena& arena, const SceneView& v, const Tracer& bv
     }
     count_pass<Policy, Tracer><<<grid, block>>>(v, bv, options, seed, 0, counts, screen);
     check(cudaGetLastError(), "count kernel launch");
-    unsigned long long h[7];
+    unsigned long long h[3];
     check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
     st.rays_closest = h[0];
     st.rays_shadow = h[1];
     st.rays_all = h[2];
-    st.cycles_closest = h[3];
-    st.cycles_shadow = h[4];
-    st.cycles_all = h[5];
-    st.cycles_render = h[6];
 }
 
 // spp passes with one policy's kernels (integrator.h) into the accumulators acc (arena: what the passes

@@ -32,9 +32,6 @@ struct CudaStats {
     // Traversals in one extra counted pass (not timed; count_queries):
     // closest-hit, shadow (any-hit) and all-hits (probe) queries.
     uint64_t rays_closest = 0, rays_shadow = 0, rays_all = 0;
-    // The same pass's SM clock cycles, summed over its threads: in each kind of query, and in the pixel
-    // sample in all (of the render pass; a screen policy's pass 1 is not included).
-    uint64_t cycles_closest = 0, cycles_shadow = 0, cycles_all = 0, cycles_render = 0;
 };
 
 // True if this build has CUDA and a device is present; `why` says otherwise.

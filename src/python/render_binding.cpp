@@ -248,10 +248,6 @@ struct Session {
             c["rays_closest"] = cuda_stats.rays_closest;
             c["rays_shadow"] = cuda_stats.rays_shadow;
             c["rays_all"] = cuda_stats.rays_all;
-            c["cycles_closest"] = cuda_stats.cycles_closest;
-            c["cycles_shadow"] = cuda_stats.cycles_shadow;
-            c["cycles_all"] = cuda_stats.cycles_all;
-            c["cycles_render"] = cuda_stats.cycles_render;
             res["cuda"] = c;
         }
         return res;

@@ -124,15 +124,37 @@ RTSSS_HD inline float profile_distance(Vec3 p, Vec3 n, Vec3 q, bool far_side) {
     return safe_sqrt(length_squared(d) - z * z);
 }
 
+// The thin-slab correction at a shading point (thin_slab.h, docs/theory.md §7.2; subsurface_probe.h's
+// thin_slab_weights finds it): the part's thickness along the inward normal to the far side of the same
+// object, and for the entry the estimators take (entry_mu: 0 the cosine lobe, else the refracted view's
+// cosine) kappa_R and kappa_T per channel; no far side (an open mesh) leaves the half-space's 1 and 0.
+struct ThinSlabAt {
+    Spectrum kR = Spectrum(1.f), kT = Spectrum(0.f);
+    float thickness = 0.f;
+    const ThinSlabTable* table = nullptr;  // (with k and entry_mu: for far() below the far side)
+    const SubsurfaceCoefficients* k = nullptr;
+    float entry_mu = 0.f;
+    // kappa_T for a far-side point at depth z below the shading point's tangent plane: the part's own where
+    // z is within its thickness; deeper, the slab's of thickness z. A point deeper than the far side lies
+    // beyond it (across air, as the inner wall of a hollow head's far side does for its cheek), or on a far
+    // side that bends away; either way its light crosses at least z of medium, not the thickness.
+    RTSSS_HD Spectrum far(float z) const {
+        if (!(z > thickness) || is_black(kT)) return kT;
+        Spectrum t;
+        for (int c = 0; c < 3; ++c) t[c] = thin_slab_kappa(*table, k->albedo[c], k->g, z * k->sigma_t[c], entry_mu).T;
+        return t;
+    }
+};
+
 // The weight of a surface point q (normal nq) on the camera ray w through the disk sample pr of shading point
 // sh, found by the screen or by hybrid's traced ray: screen_hit_weight with R at the near-side distance, or
 // with the thin-slab correction on a far-side point at the far-side one, then times kR (near) or kT (far).
 RTSSS_HD inline Spectrum screen_exit_weight(const SceneView& s, const SurfaceHit& sh, const ProbeFrame& f,
                                             const DiffusionProfile& prof, const ProbeRay& pr, Vec3 w, Vec3 q, Vec3 nq,
-                                            bool far_side, bool thin_slab, Spectrum kR, Spectrum kT) {
+                                            bool far_side, bool thin_slab, const ThinSlabAt& ts) {
     const Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq,
                                           profile_distance(sh.p, sh.ng, q, thin_slab && far_side));
-    return !thin_slab ? pw : pw * (far_side ? kT : kR);
+    return !thin_slab ? pw : pw * (far_side ? ts.far(dot(sh.p - q, sh.ng)) : ts.kR);
 }
 
 // What the screen answers for one disk sample.
@@ -197,7 +219,7 @@ RTSSS_HD inline bool camera_chord(const SceneView& s, Vec3 p, float r_max, Vec3 
 template <class Tracer, class Policy, class EmitLit>
 RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const ProbeFrame& f,
                             const DiffusionProfile& prof, const ProbeRay& pr, bool thin_slab, bool skip_far_side,
-                            bool trace_far, Spectrum kR, Spectrum kT, Spectrum w, PixelSample& out,
+                            bool trace_far, const ThinSlabAt& ts, Spectrum w, PixelSample& out,
                             const EmitLit& emit_lit, bool& far_only) {
     const SceneView& s = it.s;
     ++out.screen_lookups;
@@ -212,7 +234,7 @@ RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceH
     const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
     // (trace_far: the traced ray takes the far side, this one included)
     if (!((skip_far_side || trace_far) && far_side)) {
-        const Spectrum pw = screen_exit_weight(s, sh, f, prof, pr, L.w, L.q, t.ng, far_side, thin_slab, kR, kT);
+        const Spectrum pw = screen_exit_weight(s, sh, f, prof, pr, L.w, L.q, t.ng, far_side, thin_slab, ts);
         if (!is_black(pw)) emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);
     }
     far_only = true;

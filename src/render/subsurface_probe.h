@@ -9,30 +9,30 @@
 
 namespace rtsss::render {
 
-// The thin-slab correction at a shading point (thin_slab.h, docs/theory.md
-// §7.2): the object's thickness along the inward normal, to the far side of
-// the same object, gives kappa_R and kappa_T per channel, for the entry the
-// estimators take (entry_mu: 0 the cosine lobe, else the refracted view's
-// cosine); no far side (an open mesh) leaves the half-space's 1 and 0.
+// The thin-slab correction at a shading point (ThinSlabAt, screen_space.h): the thickness from one ray
+// along the inward normal to the far side of the same object.
 template <class Tracer, class Policy>
-RTSSS_HD void thin_slab_weights(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
-                                const SubsurfaceCoefficients& k, const ThinSlabTable& table, float entry_mu,
-                                Spectrum& kR, Spectrum& kT) {
-    kR = Spectrum(1.f);
-    kT = Spectrum(0.f);
+RTSSS_HD ThinSlabAt thin_slab_weights(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
+                                      const SubsurfaceCoefficients& k, const ThinSlabTable& table, float entry_mu) {
+    ThinSlabAt ts;
+    ts.table = &table;
+    ts.k = &k;
+    ts.entry_mu = entry_mu;
     const Vec3 d = -sh.ng;
     const Hit far = it.trace_same_object(sh.p, d, 1e30f, sh.object, it.surface_tmin(sh.p, sh.ng, d));
-    if (!far.valid()) return;
-    if (dot(triangle_normal(it.s, far.tri), d) <= 0.f) return;  // not a way out: inconsistent winding
+    if (!far.valid()) return ts;
+    if (dot(triangle_normal(it.s, far.tri), d) <= 0.f) return ts;  // not a way out: inconsistent winding
+    ts.thickness = far.t;
     for (int c = 0; c < 3; ++c) {
         const ThinSlabKappa kc = thin_slab_kappa(table, k.albedo[c], k.g, far.t * k.sigma_t[c], entry_mu);
-        kR[c] = kc.R;
-        kT[c] = kc.T;
+        ts.kR[c] = kc.R;
+        ts.kT[c] = kc.T;
     }
     // Where the far side gets less than 1e-3 of what the half-space returns
     // (every part thicker than a few diffusion lengths), its hits are dropped:
     // they would each cost a light sample for nothing visible.
-    if (max_component(kT) < 1e-3f) kT = Spectrum(0.f);
+    if (max_component(ts.kT) < 1e-3f) ts.kT = Spectrum(0.f);
+    return ts;
 }
 
 // The detour through the medium between a shading point p and a probe hit q (docs/theory.md §7.4): the
@@ -111,7 +111,7 @@ RTSSS_HD Spectrum gap_detour_factor(const Integrator<Tracer, Policy>& it, const 
 // Diffusion profile: probe rays through a disk sample (probe.h), every hit on
 // the same material an exit vertex weighted by the BSSRDF and the probe MIS.
 // With the thin-slab correction, near-side hits are scaled by kR and far-side
-// hits weighted by kT (probe_far_hit_weight); without it, far_side_hits says
+// hits weighted by kT at their depth (ThinSlabAt::far, probe_far_hit_weight); without it, far_side_hits says
 // whether far-side hits count at all. At a camera-visible point of a Screen kernel (screen: its buffers are
 // there) the screen answers the disk samples instead (screen_space.h), accepted ones lit by emit_lit.
 template <class Tracer, class Policy, class Emit, class EmitLit>
@@ -130,10 +130,9 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
     const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip ||
                                               (opt.far_side_hits == FarSide::automatic &&
                                                (opt.transmission || opt.single_scattering)));
-    Spectrum kR(1.f), kT(0.f);
-    if (thin_slab) thin_slab_weights(it, sh, k, thin, entry_mu, kR, kT);
+    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, thin, entry_mu) : ThinSlabAt();
     // hybrid traces a thin part's far side, out of the screen's sight.
-    const bool trace_far = on_screen && opt.diffusion_lookup == DiffusionLookup::hybrid && thin_slab && !is_black(kT);
+    const bool trace_far = on_screen && opt.diffusion_lookup == DiffusionLookup::hybrid && thin_slab && !is_black(ts.kT);
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -147,7 +146,7 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         float rt = pr.t_max;
         bool far_only = false;
         if (on_screen) {  // the screen answers, or names the camera ray through the sample to trace
-            if (!screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, kR, kT, w_out * inv, out,
+            if (!screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, ts, w_out * inv, out,
                                emit_lit, far_only) ||
                 !camera_chord(s, sh.p, f.r_max, pr.disk_point, ro, rd, rt))
                 continue;
@@ -176,10 +175,10 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             if ((skip_far_side && far_side) || (far_only && !far_side)) continue;
             Spectrum pw;
             if (on_screen)  // the camera ray: weighted as a screen hit (screen_space.h)
-                pw = screen_exit_weight(s, sh, f, prof, pr, rd, e.q, e.ng, far_side, thin_slab, kR, kT);
+                pw = screen_exit_weight(s, sh, f, prof, pr, rd, e.q, e.ng, far_side, thin_slab, ts);
             else if (!thin_slab) pw = probe_hit_weight(f, prof, e.q, e.ng);
-            else if (far_side) pw = kT * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
-            else pw = kR * probe_hit_weight(f, prof, e.q, e.ng);
+            else if (far_side) pw = ts.far(dot(sh.p - e.q, sh.ng)) * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
+            else pw = ts.kR * probe_hit_weight(f, prof, e.q, e.ng);
             if (is_black(pw)) continue;
             if (it.opt.gap_detour && !on_screen) pw *= gap_detour_factor(it, sh, prof, k, e.q, e.ng);
             if (is_black(pw)) continue;
