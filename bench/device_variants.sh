@@ -6,7 +6,8 @@
 #   * build variants of this tree: VARIANTS, space-separated NAME=FLAGS, FLAGS the backend's extra nvcc flags
 #     (CMake's RTSSS_CUDA_FLAGS, a ;-list), each built beside the others, tested (VARIANT_TESTS: a pytest -k
 #     expression over TESTS) and timed.
-# Every build runs at once (the backend's two CUDA files each take one core for a minute or two). Carry: .dev,
+# BASE2 (a folder holding another commit, git archive'd as .baseline is) is built and A/B-timed against the tree
+# too. Every build runs at once (the backend's two CUDA files each take one core for a minute or two). Carry: .dev,
 # .whl, .devassets, .baseline (as bench/device_ab.sh). Example (the fourteenth session's run):
 #   VARIANTS="fmad_off=--fmad=false" VARIANT_TESTS=wide_bvh SANITIZE=1 \
 #   OPTION_SETS='{"gap_detour": false};{"interface": "dielectric"}' bash bench/device_variants.sh
@@ -16,6 +17,9 @@ dev_wheels $S .whl/*.whl .dev/mitsuba-wheels/*.whl
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader; nvcc --version | tail -1
 t0=$(date +%s)
 (cd .baseline && dev_build $B /tmp/build-base $OUT/base_build.log 4 || echo "baseline build failed") &
+# BASE2=DIR: one more commit unpacked in DIR (carried), built too and timed against this tree as well.
+[ -z "$BASE2" ] || { mkdir -p /tmp/rtsss-base2; (cd "$BASE2" && dev_build /tmp/rtsss-base2 /tmp/build-base2 $OUT/base2_build.log 4 ||
+                     echo "second baseline build failed") & }
 for v in $VARIANTS; do
   name=${v%%=*}; flags=${v#*=}; mkdir -p /tmp/rtsss-var-$name
   (CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=4 python3 -m pip install -q \
@@ -36,6 +40,7 @@ for v in $VARIANTS; do
   echo "variant $name tests: $(tail -1 $OUT/var_${name}_tests.log)"
 done
 python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-1} --logs $OUT || true
+[ -z "$BASE2" ] || { mkdir -p $OUT/base2; python3 bench/frame_ab.py --base /tmp/rtsss-base2:$S --new $S --rounds ${ROUNDS:-1} --logs $OUT/base2 || true; }
 show() { { grep -E "_(frame_ms|rays_split_closest_shadow_probe|rays_per_pixel) \|" "$1" || tail -3 "$1"; } |
          sed -E 's/^\| //; s/ \| /=/; s/ \|$//; s/_frame_ms//' | tr '\n' ' '; echo; }
 IFS=';' read -ra SETS <<< "${OPTION_SETS:-}"

@@ -86,13 +86,7 @@ struct CwbvhTracer {
         return u;
 #endif
     }
-    RTSSS_HD static int lowest_bit(unsigned x) {
-#if defined(__CUDA_ARCH__)
-        return __ffs(int(x)) - 1;
-#else
-        return __builtin_ctz(x);
-#endif
-    }
+    RTSSS_HD static int lowest_bit(unsigned x) { return render::lowest_bit(x); }
     RTSSS_HD static int popcount(unsigned x) {
 #if defined(__CUDA_ARCH__)
         return __popc(x);

@@ -108,6 +108,20 @@ RTSSS_HD Spectrum gap_detour_factor(const Integrator<Tracer, Policy>& it, const 
     return f;
 }
 
+// The weight of probe hit e of shading point sh, found by the probe ray pr (direction rd): the probe MIS
+// weight, on a screen kernel's camera chord the screen's (screen_space.h); with the thin-slab correction
+// times kR on the near side, and on the far side (n_q . n < 0) kT at the hit's depth with the far-side
+// weight (ThinSlabAt::far, probe_far_hit_weight).
+RTSSS_HD inline Spectrum probe_exit_weight(const SceneView& s, const SurfaceHit& sh, const ProbeFrame& f,
+                                           const DiffusionProfile& prof, const ProbeRay& pr, Vec3 rd,
+                                           const ExitVertex& e, bool on_screen, bool thin_slab, const ThinSlabAt& ts) {
+    const bool far_side = dot(e.ng, sh.ng) < 0.f;
+    if (on_screen) return screen_exit_weight(s, sh, f, prof, pr, rd, e.q, e.ng, far_side, thin_slab, ts);
+    if (!thin_slab) return probe_hit_weight(f, prof, e.q, e.ng);
+    if (far_side) return ts.far(dot(sh.p - e.q, sh.ng)) * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
+    return ts.kR * probe_hit_weight(f, prof, e.q, e.ng);
+}
+
 // Diffusion profile: probe rays through a disk sample (probe.h), every hit on
 // the same material an exit vertex weighted by the BSSRDF and the probe MIS.
 // With the thin-slab correction, near-side hits are scaled by kR and far-side
@@ -154,6 +168,11 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         // All surfaces along the chord in one query, nearest first.
         Hit hits[kMaxProbeHits];
         const int n_hits = it.tr.intersect_all(ro, rd, 0.f, rt, hits, it.rtxcr_first_hit() ? 1 : kMaxProbeHits);
+        // First the hits that count (a bit each), then those in order: each lane of a GPU warp then takes its
+        // k-th hit that counts with the others' k-th, and the chord queries and light samples of the hits run
+        // side by side instead of one surface index at a time (the same exits, the same order).
+        static_assert(kMaxProbeHits <= 32, "the hits that count are a 32-bit mask");
+        unsigned counted = 0u;
         float t0 = 0.f;
         for (int j = 0; j < n_hits; ++j) {
             const Hit& h = hits[j];
@@ -170,15 +189,14 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
                 break;
             }
             if (s.tri_material[h.tri] != sh.material) continue;  // any surface of the same material
-            const ExitVertex e = exit_at(s, h);
-            const bool far_side = dot(e.ng, sh.ng) < 0.f;
+            const bool far_side = dot(exit_at(s, h).ng, sh.ng) < 0.f;
             if ((skip_far_side && far_side) || (far_only && !far_side)) continue;
-            Spectrum pw;
-            if (on_screen)  // the camera ray: weighted as a screen hit (screen_space.h)
-                pw = screen_exit_weight(s, sh, f, prof, pr, rd, e.q, e.ng, far_side, thin_slab, ts);
-            else if (!thin_slab) pw = probe_hit_weight(f, prof, e.q, e.ng);
-            else if (far_side) pw = ts.far(dot(sh.p - e.q, sh.ng)) * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
-            else pw = ts.kR * probe_hit_weight(f, prof, e.q, e.ng);
+            if (thin_slab && far_side && is_black(ts.kT)) continue;  // (its weight is 0)
+            counted |= 1u << j;
+        }
+        for (; counted != 0u; counted &= counted - 1u) {
+            const ExitVertex e = exit_at(s, hits[lowest_bit(counted)]);
+            Spectrum pw = probe_exit_weight(s, sh, f, prof, pr, rd, e, on_screen, thin_slab, ts);
             if (is_black(pw)) continue;
             if (it.opt.gap_detour && !on_screen) pw *= gap_detour_factor(it, sh, prof, k, e.q, e.ng);
             if (is_black(pw)) continue;

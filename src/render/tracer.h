@@ -23,6 +23,15 @@
 
 namespace rtsss::render {
 
+// The index of the lowest set bit of a nonzero x.
+RTSSS_HD inline int lowest_bit(unsigned x) {
+#if defined(__CUDA_ARCH__)
+    return __ffs(int(x)) - 1;
+#else
+    return __builtin_ctz(x);
+#endif
+}
+
 struct Hit {
     float t = -1.f;
     int tri = -1;
