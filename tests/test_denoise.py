@@ -42,7 +42,10 @@ def test_denoised_layer_is_closer_to_the_converged_image_and_the_raw_colour_is_k
     raw, den = rel_rms(r.color, ref), rel_rms(r.aovs["denoised"], ref)
     # Measured on this scene: raw 0.085, denoised 0.05 (the reference's own error, ~0.005, included).
     assert den < 0.75 * raw, (raw, den)
-    assert abs(r.aovs["denoised"].mean() / ref.mean() - 1) < 0.02   # no overall darkening or brightening
+    # No overall darkening or brightening by the denoiser: its mean against the raw image it was given (against
+    # the reference, the raw image's own noise of the mean, up to 1.4% at 16 spp, failed it once with OIDN's
+    # -0.7%; OIDN measured -0.4 to -0.8% here).
+    assert abs(r.aovs["denoised"].mean() / r.color.mean() - 1) < 0.02
     meta = r.metadata()["rtsss:denoiser"]
     assert "Open Image Denoise" in meta and "color+albedo+normal" in meta and r.denoiser["device"] == "cpu"
 
