@@ -20,10 +20,11 @@ dev_wheels() {  # $1: target folder, then the wheels: installed offline, without
   python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --upgrade --target "$t" "$@"
 }
 
-dev_build() {  # $1: target folder, $2: build folder, $3: log, [$4: parallel jobs]: the tree in the current folder with CUDA (sm_90)
+dev_build() {  # $1: target folder, $2: build folder, $3: log, [$4: parallel jobs, then more -C settings]: the tree
+               # in the current folder with CUDA (sm_90)
   CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=${4:-$(nproc)} python3 -m pip install -q \
     --no-build-isolation --no-deps --no-compile --upgrade --target "$1" -Cbuild-dir="$2" \
-    -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 . > "$3" 2>&1
+    -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 "${@:5}" . > "$3" 2>&1
 }
 
 dev_tree_hash() {  # what a build of the current folder is made from

@@ -22,9 +22,7 @@ t0=$(date +%s)
                      echo "second baseline build failed") & }
 for v in $VARIANTS; do
   name=${v%%=*}; flags=${v#*=}; mkdir -p /tmp/rtsss-var-$name
-  (CMAKE_PREFIX_PATH=$D/usr CPATH=$D/usr/include CMAKE_BUILD_PARALLEL_LEVEL=4 python3 -m pip install -q \
-     --no-build-isolation --no-deps --no-compile --upgrade --target /tmp/rtsss-var-$name -Cbuild-dir=/tmp/build-var-$name \
-     -Ccmake.define.CMAKE_CUDA_ARCHITECTURES=90 "-Ccmake.define.RTSSS_CUDA_FLAGS=$flags" . > $OUT/var_$name.log 2>&1 ||
+  (dev_build /tmp/rtsss-var-$name /tmp/build-var-$name $OUT/var_$name.log 4 "-Ccmake.define.RTSSS_CUDA_FLAGS=$flags" ||
      echo "variant $name build failed") &
 done
 dev_build_tree

@@ -118,8 +118,9 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
       "weighted by kappa_T (docs/theory.md §7.2)")                                                                 \
     B(gap_detour, true, "rtsss",                                                                                   \
       "probe hits reached from the shading point only through air (a concave part) weighted by the profile at "    \
-      "the chord plus the way round through the medium (docs/theory.md §7.4); one more ray per probe hit, "        \
-      "measured 1.1-1.3x the render time on the CPU and 4-8x on the GPU's trace lookup (bench/RESULTS.md)")       \
+      "the chord plus the way round through the medium (docs/theory.md §7.4); one more traversal per probe hit "  \
+      "and one per gap, measured 1.1-1.3x the render time on the CPU and 2.2-4.5x on the GPU's trace lookup "     \
+      "(bench/RESULTS.md)")                                                                                        \
     E(interface, InterfaceModel, diffuse, kInterfaceNames, "rtsss, randomwalk",                                    \
       "the surface of a subsurface object: `diffuse` or `dielectric`; with randomwalk only, `index_matched` (no "  \
       "interface at all), `smooth_dielectric` (Fresnel reflection and refraction, delta lobes) or "                \

@@ -144,6 +144,10 @@ struct ThinSlabAt {
         for (int c = 0; c < 3; ++c) t[c] = thin_slab_kappa(*table, k->albedo[c], k->g, z * k->sigma_t[c], entry_mu).T;
         return t;
     }
+    // The factor of a hit q of shading point sh: kR on the near side, far() at q's depth on the far side.
+    RTSSS_HD Spectrum at(const SurfaceHit& sh, Vec3 q, bool far_side) const {
+        return far_side ? far(dot(sh.p - q, sh.ng)) : kR;
+    }
 };
 
 // The weight of a surface point q (normal nq) on the camera ray w through the disk sample pr of shading point
@@ -154,7 +158,7 @@ RTSSS_HD inline Spectrum screen_exit_weight(const SceneView& s, const SurfaceHit
                                             bool far_side, bool thin_slab, const ThinSlabAt& ts) {
     const Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq,
                                           profile_distance(sh.p, sh.ng, q, thin_slab && far_side));
-    return !thin_slab ? pw : pw * (far_side ? ts.far(dot(sh.p - q, sh.ng)) : ts.kR);
+    return !thin_slab ? pw : pw * ts.at(sh, q, far_side);
 }
 
 // What the screen answers for one disk sample.

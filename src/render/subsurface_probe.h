@@ -118,8 +118,8 @@ RTSSS_HD inline Spectrum probe_exit_weight(const SceneView& s, const SurfaceHit&
     const bool far_side = dot(e.ng, sh.ng) < 0.f;
     if (on_screen) return screen_exit_weight(s, sh, f, prof, pr, rd, e.q, e.ng, far_side, thin_slab, ts);
     if (!thin_slab) return probe_hit_weight(f, prof, e.q, e.ng);
-    if (far_side) return ts.far(dot(sh.p - e.q, sh.ng)) * probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng);
-    return ts.kR * probe_hit_weight(f, prof, e.q, e.ng);
+    return ts.at(sh, e.q, far_side) * (far_side ? probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng)
+                                                : probe_hit_weight(f, prof, e.q, e.ng));
 }
 
 // Diffusion profile: probe rays through a disk sample (probe.h), every hit on
@@ -189,7 +189,7 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
                 break;
             }
             if (s.tri_material[h.tri] != sh.material) continue;  // any surface of the same material
-            const bool far_side = dot(exit_at(s, h).ng, sh.ng) < 0.f;
+            const bool far_side = dot(triangle_normal(s, h.tri), sh.ng) < 0.f;  // (exit_at's ng, without the rest)
             if ((skip_far_side && far_side) || (far_only && !far_side)) continue;
             if (thin_slab && far_side && is_black(ts.kT)) continue;  // (its weight is 0)
             counted |= 1u << j;
