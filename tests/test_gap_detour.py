@@ -66,8 +66,11 @@ def test_light_across_a_slot_drops_towards_the_walk():
     wall = (walks[0].aovs["normal"][..., 0] < -0.9) & (walks[0].aovs["depth"][..., 0] > 0)
     assert wall.sum() > 50
     walk = 0.5 * (walks[0].color[wall].mean(0) + walks[1].color[wall].mean(0))
-    on = run(core, "rtsss", 128, seed=seed + 2, max_depth=0, interface="dielectric")
-    off = run(core, "rtsss", 128, seed=seed + 2, max_depth=0, interface="dielectric", gap_detour=False)
+    # The detour alone: with the far side weighted by the profile (thin_slab_spread off), the slot's facing
+    # walls are far-side hits of each other, and their chords cross the slot.
+    on = run(core, "rtsss", 128, seed=seed + 2, max_depth=0, interface="dielectric", thin_slab_spread=False)
+    off = run(core, "rtsss", 128, seed=seed + 2, max_depth=0, interface="dielectric", gap_detour=False,
+              thin_slab_spread=False)
     # Same samples: every hit's weight is at most what it was, and the shadowed wall's red (the longest
     # profile, which reaches across the slot) loses a share of it.
     assert np.all(on.color <= off.color + 1e-7)
@@ -76,3 +79,8 @@ def test_light_across_a_slot_drops_towards_the_walk():
     # Without the detour rtsss is brighter than the walk there (the light it carries straight through the
     # slot); with it, closer (measured: +42% and +34% in red; the walk's noise in its mean is 2-3%).
     assert r_off > walk[0] and abs(r_on / walk[0] - 1) < abs(r_off / walk[0] - 1), (r_on, r_off, walk)
+    # The default: a far-side hit above the shading point's tangent plane (the facing wall, across the slot) is
+    # no slab's far face and takes nothing (ThinSlabAt::far_weight), which is closer still (measured: +10%
+    # against the detour's +30%).
+    r_default = run(core, "rtsss", 128, seed=seed + 3, max_depth=0, interface="dielectric").color[wall].mean(0)[0]
+    assert abs(r_default / walk[0] - 1) < abs(r_on / walk[0] - 1), (r_default, r_on, walk)

@@ -151,31 +151,36 @@ def _mesh(m, material, obj):
             "uvs": None, "material": material, "object": obj, "emission": [0.0, 0.0, 0.0]}
 
 
-def hollow_ball_scene(light_z):
-    """A hollow ball of skin (radius 20 mm, wall 3 mm) round a black core that fills its cavity, seen from +z,
-    under one directional light travelling along light_z (+1: from behind)."""
+def hollow_ball_scene(light_z, hollow=True):
+    """A hollow ball of skin (radius 20 mm, wall 3 mm) round a black core that fills its cavity (or, hollow
+    False, a solid ball of skin), seen from +z, under one directional light travelling along light_z (+1: from
+    behind)."""
     trimesh = pytest.importorskip("trimesh")
     from method_vs_walk import SKIN_MFP
     outer = trimesh.creation.icosphere(4, radius=0.02)
     inner = trimesh.creation.icosphere(4, radius=0.017)
     inner.invert()
+    meshes = ([_mesh(trimesh.util.concatenate([outer, inner]), 0, 0),
+               _mesh(trimesh.creation.icosphere(3, radius=0.016), 1, 1)] if hollow else [_mesh(outer, 0, 0)])
     return {"camera": {"position": [0, 0, 0.09], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": 8.0,
                        "width": 16, "height": 16},
             "materials": [dict(SKIN_MFP), {"type": "diffuse", "color": [0, 0, 0]}],
-            "meshes": [_mesh(trimesh.util.concatenate([outer, inner]), 0, 0),
-                       _mesh(trimesh.creation.icosphere(3, radius=0.016), 1, 1)],
+            "meshes": meshes,
             "lights": [{"type": "directional", "direction": [0, 0, light_z], "irradiance": [1, 1, 1]}]}
 
 
 def test_far_side_hits_beyond_the_far_side_do_not_see_through_a_cavity(rng):
     """A far-side probe hit deeper than the part's own thickness (the inner wall of a hollow head's far side,
-    seen from the cheek) is weighted by the slab's kappa_T at its depth, not the part's (ThinSlabAt::far):
-    light from behind the hollow ball cannot cross its black core, and the walk finds none at the front's
-    centre (measured: 0 in 256 spp); with the part's kappa_T the far hemisphere's lit outside showed through
-    at 5.6% of what the front light gives there, now 0.5% (the solid slab's transmission at that depth, the
-    method's error). Mutation check: far() returning the part's kT fails it."""
+    seen from the cheek) is weighted as the far face of a slab as deep as it lies (ThinSlabAt::far_weight), not
+    by the part's kappa_T: light from behind the hollow ball cannot cross its black core, and the walk finds
+    none at the front's centre (0 in 2 x 4096 spp). rtsss treats what lies between as medium, so it may show
+    what a solid ball of skin transmits there (the method's error: the walk 0.8% of the front-lit value, rtsss
+    1.9%), never more: measured 1.1% through the cavity, where the part's kappa_T showed the far hemisphere's lit
+    outside at 5.6%. Mutation check: far_weight taking the part's kappa_T fails it."""
     seed = int(rng.integers(2**62))
-    back = run(hollow_ball_scene(1.0), "rtsss", 64, seed=seed, max_depth=0, interface="dielectric")
-    front = run(hollow_ball_scene(-1.0), "rtsss", 64, seed=seed, max_depth=0, interface="dielectric")
     c = (slice(5, 11), slice(5, 11), 0)
-    assert back.color[c].mean() < 0.01 * front.color[c].mean(), (back.color[c].mean(), front.color[c].mean())
+    back = run(hollow_ball_scene(1.0), "rtsss", 128, seed=seed, max_depth=0, interface="dielectric").color[c].mean()
+    solid = run(hollow_ball_scene(1.0, hollow=False), "rtsss", 128, seed=seed + 1, max_depth=0,
+                interface="dielectric").color[c].mean()
+    front = run(hollow_ball_scene(-1.0), "rtsss", 64, seed=seed, max_depth=0, interface="dielectric").color[c].mean()
+    assert back < solid, (back, solid, front)

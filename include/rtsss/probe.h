@@ -27,6 +27,7 @@
 #pragma once
 
 #include "profile.h"
+#include "slab_spread.h"
 
 namespace rtsss {
 
@@ -121,17 +122,23 @@ RTSSS_FN Spectrum probe_hit_weight(const ProbeFrame& f, const DiffusionProfile& 
 }
 
 // The weight of a probe hit on the object's far side (n_q . n < 0) for the
-// thin-slab correction (thin_slab.h, docs/theory.md §7.2): R(r_n) / pdf_A(q),
-// with r_n the distance of q from the line through the shading point along its
-// normal n. Summed over a flat slab's far face it gives the profile's whole
-// mass (within the probe ball), which kappa_T then scales; the transmitted
-// light spreads as the reflected one does.
-RTSSS_FN Spectrum probe_far_hit_weight(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q, Vec3 n) {
+// thin-slab correction (thin_slab.h, docs/theory.md §7.2), with r_n the
+// distance of q from the line through the shading point along its normal n:
+// profile_mass(prof) spread.eval(r_n) / pdf_A(q), the light a slab transmits
+// spread as slab_spread.h has it (made for the slab the hit sees, with the
+// probe disk's radius r_max). Summed over a flat slab's far face it gives the
+// profile's whole mass (within the probe ball), which kappa_T then scales.
+// Without a valid spread, R(r_n) / pdf_A(q): the transmitted light spread as
+// the reflected one (the same mass; as before slab_spread.h).
+RTSSS_FN Spectrum probe_far_hit_weight(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q, Vec3 n,
+                                       const SlabSpread& spread = SlabSpread()) {
     const float pdf = pdf_probe_hit(f, prof, q, n_q);
     if (!(pdf > 0.f)) return Spectrum(0.f);
     const Vec3 d = q - f.center;
     const float z = dot(d, n);
-    return eval_profile(prof, fmaxf(safe_sqrt(length_squared(d) - z * z), profile_radius_floor(prof))) / pdf;
+    const float r_n = safe_sqrt(length_squared(d) - z * z);
+    if (spread.valid) return profile_mass(prof) * spread.eval(r_n) / pdf;
+    return eval_profile(prof, fmaxf(r_n, profile_radius_floor(prof))) / pdf;
 }
 
 }  // namespace rtsss

@@ -260,6 +260,10 @@ struct DiffusionProfile {
     // Multiplies the subtracted profile so that it integrates to A minus the
     // single scattering it stands in for (subtracted_profile_scale); 1 until set.
     Spectrum subtracted_scale = Spectrum(1.f);
+    // single_scattering_scale times T(1) (single_scattering_at_incidence(1, g)): what the subtracted profile
+    // leaves out per unit single-scattering albedo, so that it integrates to A - albedo times this
+    // (subtracted_profile_scale, profile_mass). Set it with subtracted_scale; 0 until then.
+    float subtracted_per_albedo = 0.f;
     Spectrum sigma_t, albedo;
     float g;
     // Optional: a table of the single-scattering integral for g (built by
@@ -415,6 +419,16 @@ RTSSS_FN Spectrum subtracted_profile_scale(const DiffusionProfile& p) {
         out[i] = integral[i] > 1e-12f ? want / integral[i] : 1.f;
     }
     return out;
+}
+
+// The profile's integral over the plane, per channel: A, or for the subtracted profile what
+// subtracted_profile_scale normalises it to, max(A - albedo subtracted_per_albedo, 0). The far side of a thin
+// part gets kappa_T of it (thin_slab.h, slab_spread.h).
+RTSSS_FN Spectrum profile_mass(const DiffusionProfile& p) {
+    if (!p.subtract_single_scattering) return p.A;
+    Spectrum m;
+    for (int i = 0; i < 3; ++i) m[i] = fmaxf(p.A[i] - p.albedo[i] * p.subtracted_per_albedo, 0.f);
+    return m;
 }
 
 }  // namespace rtsss

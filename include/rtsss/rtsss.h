@@ -13,6 +13,7 @@
 //   material.h           artist parameters -> volume coefficients
 //   profile.h            Christensen-Burley diffusion profile and sampling
 //   probe.h              probe rays, axis MIS, hit densities
+//   slab_spread.h        where a slab lets the light it carries through out (multipole diffusion)
 //   thin_slab.h          the profile on finite thickness (kappa_R, kappa_T)
 //   bssrdf.h             boundary model, BSSRDF evaluation
 //   transmission.h       refraction sampling, boundary term
@@ -37,6 +38,7 @@
 #include "material.h"
 #include "profile.h"
 #include "probe.h"
+#include "slab_spread.h"
 #include "thin_slab.h"
 #include "bssrdf.h"
 #include "transmission.h"

@@ -22,6 +22,7 @@
 // alpha, g, tau) per channel (host and device).
 #pragma once
 
+#include "slab_spread.h"
 #include "thin_slab_data.h"
 #include "vecmath.h"
 
@@ -29,7 +30,8 @@ namespace rtsss {
 
 // kappa over (y, entry, w) for one material's ior and g:
 // kappa[y][entry][w][R or T], with its albedo nodes (a copy of kThinY, so that
-// device code reads only the struct) and its ior's critical cosine mu_c.
+// device code reads only the struct), its ior's critical cosine mu_c and
+// extrapolation z_b / D (slab_spread.h, for where the far side's light goes).
 // Entry 0 is diffuse light (the seed's cosine-lobe entry), 1..3 a collimated
 // beam inside at the cosines mu_c + (1 - mu_c) s, s = kThinEntry = 1, 0.55,
 // 0.1 (the refracted view of a dielectric interface, by reciprocity, which
@@ -37,6 +39,7 @@ namespace rtsss {
 struct ThinSlabTable {
     float y[kThinYs];
     float mu_c;
+    float extrapolation;
     float kappa[kThinYs][kThinMus][kThinVs][2];
 };
 
@@ -60,6 +63,7 @@ inline ThinSlabTable make_thin_slab_table(float ior, float g) {
     const float* c11 = at(i + 1, j + 1);
     for (int k = 0; k < kThinYs; ++k) t.y[k] = kThinY[k];
     t.mu_c = ior > 1.f ? sqrtf(1.f - 1.f / (ior * ior)) : 0.f;
+    t.extrapolation = slab_extrapolation(ior);
     float* out = &t.kappa[0][0][0][0];
     for (int k = 0; k < row; ++k)
         out[k] = (1.f - ti) * ((1.f - tg) * c00[k] + tg * c01[k]) + ti * ((1.f - tg) * c10[k] + tg * c11[k]);

@@ -241,6 +241,14 @@ _def("thin_slab_kappa", [_s("alpha", unit_interval), _g, _s("tau", nonnegative_o
      "a slab of optical thickness tau (inf: the half-space) reflects, and the fraction it transmits, under a smooth "
      "interface of index ior; mu = 0 diffuse light, else a beam inside at cosine mu (the refracted view; clamped "
      "to [mu_c + 0.1 (1 - mu_c), 1], mu_c the critical cosine).")
+_def("slab_extrapolation", [_ior], [("zb_over_D", 1)],
+     "The diffusion boundary's extrapolation z_b / D = 2 (1 + F_dr) / (1 - F_dr) of an interface of index ior "
+     "(slab_spread.h): 2 without one.")
+_def("slab_spread", MATERIAL + [_ior, _s("thickness", positive), _s("rho", positive), _s("r", nonnegative)],
+     [("T", 3)],
+     "Where a slab of the material, of that thickness, behind an interface of index ior, lets out the light it "
+     "carries through (slab_spread.h): the density per unit area of the far face at distance r from the axis, "
+     "normalised over the disk of radius rho.", **_MAT)
 _def("profile_length_factor", [Arg("c", 1, unit_interval), _g, _ior], [("factor", 1)],
      "How much wider than the Christensen-Burley fit's d the profile of colour c is behind a dielectric of index "
      "ior (profile_length.h: the searchlight walk's mean exit radius behind it over the same without; 1 at ior 1).")

@@ -154,6 +154,10 @@ const std::map<std::string, Kernel> kTable = {
     K(thin_slab_kappa, 5, 2,
       const ThinSlabKappa k = thin_slab_kappa(thin_slab_table_for(a[3], a[1]), a[0], a[1], a[2], a[4]);
       o[0] = k.R; o[1] = k.T),
+    K(slab_extrapolation, 1, 1, o[0] = slab_extrapolation(a[0])),
+    K(slab_spread, 12, 3,
+      const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[8], a[7]));
+      W(o, make_slab_spread(k, slab_extrapolation(a[8]), a[9], a[10]).eval(a[11]))),
     K(surface_albedo_from_coefficients, 2, 1, o[0] = surface_albedo_from_coefficients(a[0], a[1])),
     K(profile_length_factor, 3, 1, o[0] = make_profile_length_row(a[2], a[1]).factor(a[0])),
     // -------------------------------------------------------------- profile

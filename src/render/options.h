@@ -116,6 +116,9 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
     B(thin_slab, true, "rtsss",                                                                                    \
       "the profile corrected for the local thickness: near-side probe hits scaled by kappa_R, far-side hits "      \
       "weighted by kappa_T (docs/theory.md §7.2)")                                                                 \
+    B(thin_slab_spread, true, "rtsss",                                                                             \
+      "with thin_slab, the far side's light spread as a slab of the part's thickness transmits it (multipole "     \
+      "diffusion, about the thickness wide; docs/theory.md §7.2); false spreads it as the half-space's profile")  \
     B(gap_detour, true, "rtsss",                                                                                   \
       "probe hits reached from the shading point only through air (a concave part) weighted by the profile at "    \
       "the chord plus the way round through the medium (docs/theory.md §7.4); one more traversal per probe hit "  \

@@ -158,6 +158,7 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, const Integrat
         m.profile_length = make_profile_length_row(mapping_ior(iface, m.ior), m.sss.anisotropy);
     m.profile = make_diffusion_profile(m.coeffs, fit, true, 0.999f, r_max, m.ss_scale, &m.profile_length);
     m.profile.subtracted_scale = subtracted_profile_scale(m.profile);
+    m.profile.subtracted_per_albedo = m.ss_scale * m.ss_normal;
     m.profile_full = make_diffusion_profile(m.coeffs, fit, false, 0.999f, r_max, 1.f, &m.profile_length);
     // Textured materials: a radius that covers the widest colour of the texture too.
     if (m.texture.image >= 0 && r_max <= 0.f) {

@@ -100,23 +100,29 @@ RTSSS_HD inline ProbeFrame screen_frame(ScreenKernel kernel, Vec3 p, Vec3 ng, Ve
                             ng, to_camera, prof);
 }
 
-// R / (pdf_disk(r) J) for a surface point q (normal nq) on the camera ray w through the disk point X of
-// radius r (the file comment), R at `dist` (|q - p|, or the far-side distance of the thin-slab correction).
-RTSSS_HD inline Spectrum screen_hit_weight(const DiffusionProfile& prof, const ProbeFrame& f, Vec3 cam, Vec3 X,
-                                           float r, Vec3 w, Vec3 q, Vec3 nq, float dist) {
+// pdf_disk(r) J: the density per unit area of a surface point q (normal nq) on the camera ray w through the
+// disk point X of radius r (the file comment); 0 where the ray grazes either.
+RTSSS_HD inline float screen_hit_pdf(const DiffusionProfile& prof, const ProbeFrame& f, Vec3 cam, Vec3 X, float r,
+                                     Vec3 w, Vec3 q, Vec3 nq) {
     const float cos_x = fabsf(dot(f.axis[0].n, w));
     const float cos_q = fabsf(dot(nq, w));
-    if (!(cos_x > 1e-4f) || !(cos_q > 1e-6f)) return Spectrum(0.f);
+    if (!(cos_x > 1e-4f) || !(cos_q > 1e-6f)) return 0.f;
     const float J = (cos_q / cos_x) * (length_squared(X - cam) / fmaxf(length_squared(q - cam), 1e-30f));
     const float floor_r = profile_radius_floor(prof);  // (profile.h: R and the density at one floor)
-    const float pdf = pdf_profile_area(prof, fmaxf(r, floor_r)) * J;
+    return pdf_profile_area(prof, fmaxf(r, floor_r)) * J;
+}
+// R / (pdf_disk(r) J) for such a point, R at `dist` (|q - p|, or the far-side distance of the thin-slab
+// correction).
+RTSSS_HD inline Spectrum screen_hit_weight(const DiffusionProfile& prof, const ProbeFrame& f, Vec3 cam, Vec3 X,
+                                           float r, Vec3 w, Vec3 q, Vec3 nq, float dist) {
+    const float pdf = screen_hit_pdf(prof, f, cam, X, r, w, q, nq);
     if (!(pdf > 0.f)) return Spectrum(0.f);
-    return eval_profile(prof, fmaxf(dist, floor_r)) / pdf;
+    return eval_profile(prof, fmaxf(dist, profile_radius_floor(prof))) / pdf;
 }
 
 // The distance R is evaluated at for a hit q (normal nq) of the shading point p (normal n): |q - p| on
 // the near side; with the thin-slab correction, on the far side, the distance from the line through p along
-// n (probe.h, probe_far_hit_weight).
+// n (probe.h, probe_far_hit_weight; ThinSlabAt::far_weight).
 RTSSS_HD inline float profile_distance(Vec3 p, Vec3 n, Vec3 q, bool far_side) {
     const Vec3 d = q - p;
     if (!far_side) return length(d);
@@ -131,34 +137,54 @@ RTSSS_HD inline float profile_distance(Vec3 p, Vec3 n, Vec3 q, bool far_side) {
 struct ThinSlabAt {
     Spectrum kR = Spectrum(1.f), kT = Spectrum(0.f);
     float thickness = 0.f;
-    const ThinSlabTable* table = nullptr;  // (with k and entry_mu: for far() below the far side)
+    const ThinSlabTable* table = nullptr;  // (with k and entry_mu: for the far side's points at their depth)
     const SubsurfaceCoefficients* k = nullptr;
     float entry_mu = 0.f;
+    // Option thin_slab_spread: every far-side point is weighted as the far face of a slab as deep as it lies
+    // (its kappa_T and where that slab lets its light out, slab_spread.h over the probe disk of radius r_max);
+    // without it, the profile at its distance from the normal line times kappa_T (the part's, or deeper than
+    // the part at its own depth: far()).
+    bool spread = false;
+    float r_max = 0.f;
+    // kappa_T of the slab of thickness z.
+    RTSSS_HD Spectrum kappa_T(float z) const {
+        Spectrum t;
+        for (int c = 0; c < 3; ++c) t[c] = thin_slab_kappa(*table, k->albedo[c], k->g, z * k->sigma_t[c], entry_mu).T;
+        return t;
+    }
     // kappa_T for a far-side point at depth z below the shading point's tangent plane: the part's own where
     // z is within its thickness; deeper, the slab's of thickness z. A point deeper than the far side lies
     // beyond it (across air, as the inner wall of a hollow head's far side does for its cheek), or on a far
     // side that bends away; either way its light crosses at least z of medium, not the thickness.
     RTSSS_HD Spectrum far(float z) const {
         if (!(z > thickness) || is_black(kT)) return kT;
-        Spectrum t;
-        for (int c = 0; c < 3; ++c) t[c] = thin_slab_kappa(*table, k->albedo[c], k->g, z * k->sigma_t[c], entry_mu).T;
-        return t;
+        return kappa_T(z);
     }
-    // The factor of a hit q of shading point sh: kR on the near side, far() at q's depth on the far side.
-    RTSSS_HD Spectrum at(const SurfaceHit& sh, Vec3 q, bool far_side) const {
-        return far_side ? far(dot(sh.p - q, sh.ng)) : kR;
+    // The weight of a far-side point q of shading point sh found with density pdf (per unit area): with the
+    // spread, kappa_T(z) profile_mass spread_z(r_n) / pdf for its depth z and distance r_n from the normal line
+    // (0 at or above the tangent plane: no medium lies between along the normal); without, far(z) R(r_n) / pdf.
+    RTSSS_HD Spectrum far_weight(const DiffusionProfile& prof, const SurfaceHit& sh, Vec3 q, float pdf) const {
+        if (!(pdf > 0.f)) return Spectrum(0.f);
+        const float z = dot(sh.p - q, sh.ng);
+        const float r_n = profile_distance(sh.p, sh.ng, q, true);
+        if (!spread) return far(z) * (eval_profile(prof, fmaxf(r_n, profile_radius_floor(prof))) / pdf);
+        if (!(z > 0.f)) return Spectrum(0.f);
+        const SlabSpread sp = make_slab_spread(*k, table->extrapolation, z, r_max);
+        return kappa_T(z) * (profile_mass(prof) * sp.eval(r_n) / pdf);
     }
 };
 
 // The weight of a surface point q (normal nq) on the camera ray w through the disk sample pr of shading point
-// sh, found by the screen or by hybrid's traced ray: screen_hit_weight with R at the near-side distance, or
-// with the thin-slab correction on a far-side point at the far-side one, then times kR (near) or kT (far).
+// sh, found by the screen or by hybrid's traced ray: screen_hit_weight with R at the near-side distance, times
+// kR with the thin-slab correction; on the far side with it, ThinSlabAt::far_weight at the screen's density.
 RTSSS_HD inline Spectrum screen_exit_weight(const SceneView& s, const SurfaceHit& sh, const ProbeFrame& f,
                                             const DiffusionProfile& prof, const ProbeRay& pr, Vec3 w, Vec3 q, Vec3 nq,
                                             bool far_side, bool thin_slab, const ThinSlabAt& ts) {
-    const Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq,
-                                          profile_distance(sh.p, sh.ng, q, thin_slab && far_side));
-    return !thin_slab ? pw : pw * ts.at(sh, q, far_side);
+    if (!(thin_slab && far_side)) {
+        const Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq, length(q - sh.p));
+        return !thin_slab ? pw : pw * ts.kR;
+    }
+    return ts.far_weight(prof, sh, q, screen_hit_pdf(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq));
 }
 
 // What the screen answers for one disk sample.

@@ -28,6 +28,7 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
                                       &m.profile_length);
         prof.ss_table = m.profile.ss_table;  // g is not textured: the material's table holds
         prof.subtracted_scale = m.profile.subtracted_scale;  // (the material's colour's, per channel)
+        prof.subtracted_per_albedo = m.profile.subtracted_per_albedo;
     }
     CenterLight cl;
     if (it.rtxcr_center_light()) cl = center_light(it, sh.p, sh.ng, rng);

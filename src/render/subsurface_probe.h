@@ -10,10 +10,12 @@
 namespace rtsss::render {
 
 // The thin-slab correction at a shading point (ThinSlabAt, screen_space.h): the thickness from one ray
-// along the inward normal to the far side of the same object.
+// along the inward normal to the far side of the same object (and the probe disk prof's far-side spreads are
+// normalised over: ThinSlabAt::far_weight).
 template <class Tracer, class Policy>
 RTSSS_HD ThinSlabAt thin_slab_weights(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
-                                      const SubsurfaceCoefficients& k, const ThinSlabTable& table, float entry_mu) {
+                                      const SubsurfaceCoefficients& k, const DiffusionProfile& prof,
+                                      const ThinSlabTable& table, float entry_mu) {
     ThinSlabAt ts;
     ts.table = &table;
     ts.k = &k;
@@ -32,6 +34,8 @@ RTSSS_HD ThinSlabAt thin_slab_weights(const Integrator<Tracer, Policy>& it, cons
     // (every part thicker than a few diffusion lengths), its hits are dropped:
     // they would each cost a light sample for nothing visible.
     if (max_component(ts.kT) < 1e-3f) ts.kT = Spectrum(0.f);
+    ts.spread = it.opt.thin_slab_spread;
+    ts.r_max = prof.r_max;
     return ts;
 }
 
@@ -110,22 +114,21 @@ RTSSS_HD Spectrum gap_detour_factor(const Integrator<Tracer, Policy>& it, const 
 
 // The weight of probe hit e of shading point sh, found by the probe ray pr (direction rd): the probe MIS
 // weight, on a screen kernel's camera chord the screen's (screen_space.h); with the thin-slab correction
-// times kR on the near side, and on the far side (n_q . n < 0) kT at the hit's depth with the far-side
-// weight (ThinSlabAt::far, probe_far_hit_weight).
+// times kR on the near side, and on the far side (n_q . n < 0) ThinSlabAt::far_weight at the probe density.
 RTSSS_HD inline Spectrum probe_exit_weight(const SceneView& s, const SurfaceHit& sh, const ProbeFrame& f,
                                            const DiffusionProfile& prof, const ProbeRay& pr, Vec3 rd,
                                            const ExitVertex& e, bool on_screen, bool thin_slab, const ThinSlabAt& ts) {
     const bool far_side = dot(e.ng, sh.ng) < 0.f;
     if (on_screen) return screen_exit_weight(s, sh, f, prof, pr, rd, e.q, e.ng, far_side, thin_slab, ts);
     if (!thin_slab) return probe_hit_weight(f, prof, e.q, e.ng);
-    return ts.at(sh, e.q, far_side) * (far_side ? probe_far_hit_weight(f, prof, e.q, e.ng, sh.ng)
-                                                : probe_hit_weight(f, prof, e.q, e.ng));
+    return far_side ? ts.far_weight(prof, sh, e.q, pdf_probe_hit(f, prof, e.q, e.ng))
+                    : ts.kR * probe_hit_weight(f, prof, e.q, e.ng);
 }
 
 // Diffusion profile: probe rays through a disk sample (probe.h), every hit on
 // the same material an exit vertex weighted by the BSSRDF and the probe MIS.
 // With the thin-slab correction, near-side hits are scaled by kR and far-side
-// hits weighted by kT at their depth (ThinSlabAt::far, probe_far_hit_weight); without it, far_side_hits says
+// hits weighted by ThinSlabAt::far_weight; without it, far_side_hits says
 // whether far-side hits count at all. At a camera-visible point of a Screen kernel (screen: its buffers are
 // there) the screen answers the disk samples instead (screen_space.h), accepted ones lit by emit_lit.
 template <class Tracer, class Policy, class Emit, class EmitLit>
@@ -144,7 +147,7 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
     const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip ||
                                               (opt.far_side_hits == FarSide::automatic &&
                                                (opt.transmission || opt.single_scattering)));
-    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, thin, entry_mu) : ThinSlabAt();
+    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu) : ThinSlabAt();
     // hybrid traces a thin part's far side, out of the screen's sight.
     const bool trace_far = on_screen && opt.diffusion_lookup == DiffusionLookup::hybrid && thin_slab && !is_black(ts.kT);
     for (int i = 0; i < opt.probe_samples; ++i) {

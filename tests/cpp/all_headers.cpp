@@ -41,6 +41,17 @@ RTSSS_HD void exercise_thin_slab(Acc& acc, Vec3 n, Vec3 wo, float u0, float u1) 
 
 // The diffuse boundary, and the one behind a rough specular layer (bssrdf.h) on a transmittance table filled
 // by hand.
+// Where a slab lets the light it carries through out (slab_spread.h), and the far-side probe weight with it.
+RTSSS_HD void exercise_slab_spread(Acc& acc, const ProbeFrame& pf, const DiffusionProfile& prof, Vec3 q, Vec3 n) {
+    SubsurfaceCoefficients kc;
+    kc.sigma_s = Spectrum(90.f);
+    kc.sigma_a = Spectrum(1.f, 2.f, 3.f);
+    kc.sigma_t = kc.sigma_s + kc.sigma_a;
+    kc.g = 0.2f;
+    const SlabSpread spread = make_slab_spread(kc, slab_extrapolation(1.4f), 0.05f, 0.2f);
+    acc += spread.eval(0.01f).x + probe_far_hit_weight(pf, prof, q, -n, n, spread).z + profile_mass(prof).y;
+}
+
 RTSSS_HD void exercise_boundaries(Acc& acc, float u0, float u1, float u2) {
     acc += SubsurfaceBoundary::diffuse().entry_lobe(0.5f);
     float table[17];
@@ -92,7 +103,6 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     acc += eval_lambert_transmission(Vec3(0.5f), Vec3(0, 0, 1), Vec3(0, 0, -1)).x +
            pdf_lambert_transmission(Vec3(0, 0, 1), Vec3(0, 0, -1)) +
            sample_lambert_transmission(Vec3(0, 0, 1), u0, u1).z;
-
     exercise_microfacet(acc, f.to_local(wo), u0, u1);
 
     float hg_pdf_value = 0.f;
@@ -125,6 +135,7 @@ RTSSS_HD float exercise(float u0, float u1, float u2, float u3, float* terms = n
     const ProbeRay ray = sample_probe(pf, prof, u0, u1, u2, u3);
     acc += ray.t_max + pdf_probe_hit(pf, prof, ray.disk_point, n) + probe_hit_weight(pf, prof, ray.disk_point, n).x +
            probe_far_hit_weight(pf, prof, ray.disk_point, -n, n).y;
+    exercise_slab_spread(acc, pf, prof, ray.disk_point, n);
     exercise_thin_slab(acc, n, wo, u0, u1);
 
     const SubsurfaceBoundary b = SubsurfaceBoundary::dielectric(1.4f);
