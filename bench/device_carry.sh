@@ -50,7 +50,16 @@ for w in ${@:-devo dev whl devassets baseline}; do
         rm -rf "$TMP/oidn" && mkdir -p "$TMP/oidn/site" .oidn
         pipdl -d "$TMP/oidn" pyoidn==2.5.1; pipdl -d .oidn cffi pycparser
         "$PY" -m zipfile -e "$TMP"/oidn/pyoidn-*.whl "$TMP/oidn/site"
-        find "$TMP/oidn/site" \( -name '*sycl*' -o -name '*hip*' \) -name '*.so*' -delete
+        # Only the CPU and CUDA devices: no SYCL or HIP device, nor SYCL's Unified Runtime (libur_*, level zero,
+        # libumf) and TBB's optional NUMA binders; the wheel's copies of one library under three names become links.
+        find "$TMP/oidn/site" \( -name '*sycl*' -o -name '*hip*' -o -name 'libur_*' -o -name 'libumf*' \
+             -o -name 'libtbbbind*' \) -name '*.so*' -delete
+        for d in $(find "$TMP/oidn/site" -name 'libOpenImageDenoise_core.so*' -printf '%h\n' | sort -u); do
+          (cd "$d" && for f in libtbb libOpenImageDenoise; do
+             full=$(ls $f.so.*.* 2>/dev/null | grep -v _ | head -1) || true; [ -n "$full" ] || continue
+             for n in $f.so $f.so.[0-9]*; do [ "$n" = "$full" ] || [ ! -f "$n" ] || ln -sf "$full" "$n"; done
+           done)
+        done
         (cd "$TMP/oidn/site" && xz_tar "$ROOT/.oidn/pyoidn.tar.xz" .)
       fi; du -sh .oidn ;;
     ray) [ -f .ray/ray.tar.xz ] || { pipdl -d "$TMP" ray==2.61.0; "$PY" bench/strip_ray_wheel.py \
