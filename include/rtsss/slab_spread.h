@@ -6,11 +6,11 @@
 // thin_slab.h's kappa_T says how much of the profile's light a thin part's far
 // side gets; this says where. The half-space's profile spreads over a few
 // diffusion widths whatever the thickness, but what a slab transmits spreads
-// by about its thickness as well: through a 12.5 mm wall of skin (red) the
-// light reaching one point of the near face enters the far face at 11 mm from
-// it on average, against the profile's 5 mm, so a wall 15 mm wide passes 62%
-// of what an infinite one does (the walk measured 60%), where the profile's
-// spread passed 96%.
+// by about its thickness as well: through a 12.5 mm wall of skin (red, mfp
+// 1 mm) the light reaching one point of the near face enters the far face
+// 10 mm from it on average (the multipole: 11 mm), against the profile's 5 mm.
+// A wall 15 x 40 mm across then passes 66% of what a wide one does in red, the
+// walk 47-51%, the profile's spread 85% (docs/validation.md §3).
 //
 // Diffusion theory (Donner and Jensen 2005, the multipole): a point source at
 // depth l = 1/sigma_t' below the near face, both faces extrapolated by
@@ -46,9 +46,11 @@
 // mass on a vanishing disk, while its far-side hits off the axis still
 // counted.)
 //
-// Usage: per shading point, make_slab_spread(k, extrapolation, L, r_max) with
-// extrapolation = slab_extrapolation(ior) (once per material: ThinSlabTable
-// keeps it); eval(r) per far-side hit, r its distance from the normal line.
+// Usage: for a far-side probe hit at depth z below the shading point's tangent
+// plane, make_slab_spread(k, extrapolation, z, r_max) with extrapolation =
+// slab_extrapolation(ior) (once per material: ThinSlabTable keeps it), and
+// eval(r_n), r_n its distance from the normal line (probe.h's
+// probe_far_hit_weight; docs/library.md §4.16).
 #pragma once
 
 #include "fresnel.h"
