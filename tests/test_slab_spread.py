@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -67,10 +68,7 @@ def test_spread_follows_the_converged_multipole_where_diffusion_holds(rng):
         albedo = 1 - 10 ** rng.uniform(-5, math.log10(0.04))
         g = float(rng.uniform(-0.3, 0.8))
         ior = float(rng.choice([1.0, 1.33, 1.4, 1.5]))
-        k = type("K", (), {})()
-        k.sigma_s = [albedo * sigma_t] * 3
-        k.sigma_a = [(1 - albedo) * sigma_t] * 3
-        k.g = g
+        k = SimpleNamespace(sigma_s=[albedo * sigma_t] * 3, sigma_a=[(1 - albedo) * sigma_t] * 3, g=g)
         stp = k.sigma_a[0] + (1 - g) * k.sigma_s[0]
         L = float(rng.uniform(5, 25)) / stp
         rho = 3 * L
@@ -107,8 +105,7 @@ def test_lib_spread_is_the_headers_formula(rng):
         r = np.geomspace(1e-4 * L, rho, 400)
         T = lib.slab_spread(**m, thickness=L, rho=rho, r=r).T
         for c in range(3):
-            kc = type("K", (), {})()
-            kc.sigma_a, kc.sigma_s, kc.g = [float(k.sigma_a[c])], [float(k.sigma_s[c])], m["anisotropy"]
+            kc = SimpleNamespace(sigma_a=[float(k.sigma_a[c])], sigma_s=[float(k.sigma_s[c])], g=m["anisotropy"])
             shape = _spread_from_coefficients(kc, m["ior"], L, rho, r)
             fine = np.geomspace(1e-6 * L, rho, 4001)
             full = _spread_from_coefficients(kc, m["ior"], L, rho, fine)

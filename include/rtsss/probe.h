@@ -121,24 +121,36 @@ RTSSS_FN Spectrum probe_hit_weight(const ProbeFrame& f, const DiffusionProfile& 
     return eval_profile(prof, fmaxf(length(q - f.center), profile_radius_floor(prof))) / pdf;
 }
 
+// The distance of a point q from the line through p along the unit vector n:
+// where on a thin part's far side q lies, seen from the shading point p of
+// normal n (the far-side weights below and the renderer's screen lookups).
+RTSSS_FN float normal_line_distance(Vec3 p, Vec3 n, Vec3 q) {
+    const Vec3 d = q - p;
+    const float z = dot(d, n);
+    return safe_sqrt(length_squared(d) - z * z);
+}
+
+// Per unit area, what a far-side point at distance r_n from the normal line
+// gets of the profile before kappa_T (thin_slab.h, docs/theory.md §7.2): the
+// profile's mass spread as a slab lets its light out, profile_mass(prof)
+// spread.eval(r_n) (slab_spread.h, made for the slab the point sees, with the
+// probe disk's radius r_max); without a valid spread, R(r_n), the transmitted
+// light spread as the reflected one (the same mass; as before slab_spread.h).
+RTSSS_FN Spectrum far_hit_profile(const DiffusionProfile& prof, float r_n, const SlabSpread& spread = SlabSpread()) {
+    if (spread.valid) return profile_mass(prof) * spread.eval(r_n);
+    return eval_profile(prof, fmaxf(r_n, profile_radius_floor(prof)));
+}
+
 // The weight of a probe hit on the object's far side (n_q . n < 0) for the
-// thin-slab correction (thin_slab.h, docs/theory.md §7.2), with r_n the
-// distance of q from the line through the shading point along its normal n:
-// profile_mass(prof) spread.eval(r_n) / pdf_A(q), the light a slab transmits
-// spread as slab_spread.h has it (made for the slab the hit sees, with the
-// probe disk's radius r_max). Summed over a flat slab's far face it gives the
-// profile's whole mass (within the probe ball), which kappa_T then scales.
-// Without a valid spread, R(r_n) / pdf_A(q): the transmitted light spread as
-// the reflected one (the same mass; as before slab_spread.h).
+// thin-slab correction: far_hit_profile at q's distance from the normal line
+// through the shading point, over pdf_A(q). Summed over a flat slab's far face
+// it gives the profile's whole mass (within the probe ball), which kappa_T then
+// scales.
 RTSSS_FN Spectrum probe_far_hit_weight(const ProbeFrame& f, const DiffusionProfile& prof, Vec3 q, Vec3 n_q, Vec3 n,
                                        const SlabSpread& spread = SlabSpread()) {
     const float pdf = pdf_probe_hit(f, prof, q, n_q);
     if (!(pdf > 0.f)) return Spectrum(0.f);
-    const Vec3 d = q - f.center;
-    const float z = dot(d, n);
-    const float r_n = safe_sqrt(length_squared(d) - z * z);
-    if (spread.valid) return profile_mass(prof) * spread.eval(r_n) / pdf;
-    return eval_profile(prof, fmaxf(r_n, profile_radius_floor(prof))) / pdf;
+    return far_hit_profile(prof, normal_line_distance(f.center, n, q), spread) / pdf;
 }
 
 }  // namespace rtsss

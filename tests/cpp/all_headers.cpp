@@ -49,7 +49,8 @@ RTSSS_HD void exercise_slab_spread(Acc& acc, const ProbeFrame& pf, const Diffusi
     kc.sigma_t = kc.sigma_s + kc.sigma_a;
     kc.g = 0.2f;
     const SlabSpread spread = make_slab_spread(kc, slab_extrapolation(1.4f), 0.05f, 0.2f);
-    acc += spread.eval(0.01f).x + probe_far_hit_weight(pf, prof, q, -n, n, spread).z + profile_mass(prof).y;
+    acc += spread.eval(0.01f).x + probe_far_hit_weight(pf, prof, q, -n, n, spread).z + profile_mass(prof).y +
+           far_hit_profile(prof, normal_line_distance(pf.center, n, q), spread).x;
 }
 
 RTSSS_HD void exercise_boundaries(Acc& acc, float u0, float u1, float u2) {
