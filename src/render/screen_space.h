@@ -111,12 +111,23 @@ RTSSS_HD inline float screen_hit_pdf(const DiffusionProfile& prof, const ProbeFr
     const float floor_r = profile_radius_floor(prof);  // (profile.h: R and the density at one floor)
     return pdf_profile_area(prof, fmaxf(r, floor_r)) * J;
 }
-// R(|q - p|) / (pdf_disk(r) J) for such a point, p the disk's centre (the shading point).
+// R / (pdf_disk(r) J) for such a point, R at `dist` (|q - p|, or the far-side distance of the thin-slab
+// correction).
 RTSSS_HD inline Spectrum screen_hit_weight(const DiffusionProfile& prof, const ProbeFrame& f, Vec3 cam, Vec3 X,
-                                           float r, Vec3 w, Vec3 q, Vec3 nq) {
+                                           float r, Vec3 w, Vec3 q, Vec3 nq, float dist) {
     const float pdf = screen_hit_pdf(prof, f, cam, X, r, w, q, nq);
     if (!(pdf > 0.f)) return Spectrum(0.f);
-    return eval_profile(prof, fmaxf(length(q - f.center), profile_radius_floor(prof))) / pdf;
+    return eval_profile(prof, fmaxf(dist, profile_radius_floor(prof))) / pdf;
+}
+
+// The distance R is evaluated at for a hit q (normal nq) of the shading point p (normal n): |q - p| on
+// the near side; with the thin-slab correction, on the far side, the distance from the line through p along
+// n (probe.h, probe_far_hit_weight; ThinSlabAt::far_weight).
+RTSSS_HD inline float profile_distance(Vec3 p, Vec3 n, Vec3 q, bool far_side) {
+    const Vec3 d = q - p;
+    if (!far_side) return length(d);
+    const float z = dot(d, n);
+    return safe_sqrt(length_squared(d) - z * z);
 }
 
 // The thin-slab correction at a shading point (thin_slab.h, docs/theory.md §7.2; subsurface_probe.h's
@@ -152,13 +163,16 @@ struct ThinSlabAt {
     // The weight of a far-side point q of shading point sh found with density pdf (per unit area): with the
     // spread, kappa_T(z) profile_mass spread_z(r_n) / pdf for its depth z and distance r_n from the normal line
     // (0 at or above the tangent plane: no medium lies between along the normal); without, far(z) R(r_n) / pdf.
+    // (The numerator is probe.h's far_hit_profile, written out: calling it, and normal_line_distance, changed the
+    // kernels' code and cost the GPU's traced frames 2-3.5% in one H200 lease, bench/RESULTS.md.)
     RTSSS_HD Spectrum far_weight(const DiffusionProfile& prof, const SurfaceHit& sh, Vec3 q, float pdf) const {
         if (!(pdf > 0.f)) return Spectrum(0.f);
         const float z = dot(sh.p - q, sh.ng);
-        const float r_n = normal_line_distance(sh.p, sh.ng, q);
-        if (!spread) return far(z) * (far_hit_profile(prof, r_n) / pdf);
+        const float r_n = profile_distance(sh.p, sh.ng, q, true);
+        if (!spread) return far(z) * (eval_profile(prof, fmaxf(r_n, profile_radius_floor(prof))) / pdf);
         if (!(z > 0.f)) return Spectrum(0.f);
-        return kappa_T(z) * (far_hit_profile(prof, r_n, make_slab_spread(*k, table->extrapolation, z, r_max)) / pdf);
+        const SlabSpread sp = make_slab_spread(*k, table->extrapolation, z, r_max);
+        return kappa_T(z) * (profile_mass(prof) * sp.eval(r_n) / pdf);
     }
 };
 
@@ -169,7 +183,7 @@ RTSSS_HD inline Spectrum screen_exit_weight(const SceneView& s, const SurfaceHit
                                             const DiffusionProfile& prof, const ProbeRay& pr, Vec3 w, Vec3 q, Vec3 nq,
                                             bool far_side, bool thin_slab, const ThinSlabAt& ts) {
     if (!(thin_slab && far_side)) {
-        const Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq);
+        const Spectrum pw = screen_hit_weight(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq, length(q - sh.p));
         return !thin_slab ? pw : pw * ts.kR;
     }
     return ts.far_weight(prof, sh, q, screen_hit_pdf(prof, f, s.cam_pos, pr.disk_point, pr.r, w, q, nq));
@@ -212,7 +226,7 @@ RTSSS_HD inline ScreenLookup screen_lookup(const SceneView& s, const ScreenTexel
 
 // The camera ray through the disk point X, as the chord (origin o, direction d, length t) of the probe
 // ball around p (radius r_max) it crosses: what hybrid traces for a sample the screen cannot answer. Its
-// hits are weighted as screen hits (screen_exit_weight, with this d), so both answers estimate one
+// hits are weighted as screen hits (screen_hit_weight, with this d), so both answers estimate one
 // integral; false when the ray misses the ball.
 RTSSS_HD inline bool camera_chord(const SceneView& s, Vec3 p, float r_max, Vec3 X, Vec3& o, Vec3& d, float& t) {
     d = normalize(X - s.cam_pos);
