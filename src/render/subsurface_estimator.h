@@ -47,7 +47,7 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
         res.add(e, rng.next());
     };
     if (Policy::walk) {  // (the RandomWalk kernel is the one that runs integrator randomwalk)
-        randomwalk_exit(it, sh, m, sb, k, wo, rng, emit);
+        randomwalk_exit(it, sh, m, sb, k, wo, ps.beta, rng, emit);
     } else {
         const Spectrum w_out(sb.exit_weight(dot(ng, wo)));
         const bool screen = Policy::screen && depth == 0 && it.screen != nullptr;

@@ -2,6 +2,16 @@
 // (docs/theory.md §8), the ground truth the rtsss estimators are judged by.
 // One path inside the object: analog in direction (HG), one-sample spectral
 // MIS in distance, through the chosen interface, ending where it leaves.
+// The channel that samples each free flight is drawn in proportion to the
+// whole path's throughput (the path's beta times the walk's own), as Cycles'
+// random walk does: drawn by the walk's throughput alone, each walk could
+// raise its surviving channel up to the sum of its entry weight's three (3x
+// in red once green and blue are absorbed), and behind a bounce that gain
+// compounded: paths of red throughput 200-400 at depth 3-4 (green 1e-20),
+// one sample worth 1e5 on the front-lit head, and batch means skewed 2.8
+// (docs/validation.md §3 "5."). Any channel probabilities give an unbiased
+// estimate; these keep the path's throughput within its sum at the walk's
+// start. At the camera vertex (beta 1) the draw is the same as before.
 #pragma once
 
 #include "subsurface.h"
@@ -74,7 +84,8 @@ RTSSS_HD Spectrum medium_delta_light(const Integrator<Tracer, Policy>& it, Vec3 
 
 template <class Tracer, class Policy, class Emit>
 RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
-                              const SubsurfaceBoundary& b, const SubsurfaceCoefficients& k, Vec3 wo, Sampler& rng, const Emit& emit) {
+                              const SubsurfaceBoundary& b, const SubsurfaceCoefficients& k, Vec3 wo, Spectrum path_beta,
+                              Sampler& rng, const Emit& emit) {
     const InterfaceModel interface = it.walk_interface(m);
     const bool matched = interface == InterfaceModel::index_matched;
     const bool smooth = interface == InterfaceModel::smooth_dielectric;
@@ -89,10 +100,11 @@ RTSSS_HD void randomwalk_exit(const Integrator<Tracer, Policy>& it, const Surfac
         tmin = 0.f;
         if (!h.valid()) return;  // leaked out of a non-closed mesh
         const float L = h.t;
-        // Channel by throughput; untruncated free flight; one-sample MIS.
-        const Spectrum P = discrete3_probabilities(T);
+        // Channel by the path's throughput; untruncated free flight; one-sample MIS.
+        const Spectrum W = path_beta * T;
+        const Spectrum P = discrete3_probabilities(W);
         float uc = rng.next(), prob;
-        const int c = sample_discrete3(T, uc, prob);
+        const int c = sample_discrete3(W, uc, prob);
         const float t = sample_exponential(rng.next(), k.sigma_t[c]);
         if (t < L) {  // scatter inside
             const Spectrum tr_t = beer_lambert(k.sigma_t, t);
