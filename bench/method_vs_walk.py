@@ -14,13 +14,21 @@ reflection), the specular layer on in both, on
   and front-lit.
 
 For each: per-channel error of the object's mean radiance (pixels where the
-camera hits the object), the chromaticity error (distance between the
+camera hits the object) with its standard error, the chromaticity error (distance between the
 rg-chromaticities of those means), and the per-pixel relative RMSE after
 4 x 4 downsampling (blocks entirely on the object), with the walk's own
 noise in the same metric for scale.
 
+Both renderers run in --batches independent seeds (--walk-spp and --spp are
+the totals): each error's standard error comes from the spread of the batch
+means, the walk's and the method's together. Two renders' halves are not
+enough for that: the walk through a rough interface under small lights is
+heavy-tailed (most of a pixel's light comes in a few samples), and on the
+front-lit head two 1024-spp walks agreed to 0.4% where 100 batches put their
+mean 1.2% off (docs/validation.md §3, "5.").
+
     .venv/bin/python bench/method_vs_walk.py [--quick] [--meshes] [--no-slabs] [--options JSON] [--walk-spp N]
-        [--spp N] [--json out.json]
+        [--spp N] [--batches B] [--json out.json]
 """
 
 from __future__ import annotations
@@ -89,6 +97,28 @@ def mask_of(res):
     return np.isfinite(dep) & (dep > 0)
 
 
+def batched(core, integrator, spp, batches, seed, opts):
+    """`batches` renders of spp // batches each, seeds seed, seed + 1, ...: their images, the object mask (from
+    the first), each batch's object mean, and the seconds in all."""
+    imgs, secs = [], 0.0
+    for i in range(batches):
+        r = render(CoreScene(core), spp=max(1, spp // batches), integrator=integrator, seed=seed + i,
+                   max_depth=4, **opts)
+        if i == 0:
+            mask = mask_of(r)
+        imgs.append(r.color)
+        secs += r.seconds
+    imgs = np.array(imgs)
+    return imgs, mask, imgs[:, mask].mean(axis=1), secs
+
+
+def ratio_se(bm, br):
+    """The standard error of mean(bm) / mean(br) - 1 from two independent sets of batch means."""
+    m, r = bm.mean(axis=0), br.mean(axis=0)
+    sm, sr = bm.std(axis=0, ddof=1) / math.sqrt(len(bm)), br.std(axis=0, ddof=1) / math.sqrt(len(br))
+    return (m / r) * np.sqrt((sm / m) ** 2 + (sr / r) ** 2)
+
+
 def metrics(img, ref, ref2, mask):
     m, r = img[mask].mean(axis=0), ref[mask].mean(axis=0)
     chrom = lambda c: c[:2] / c.sum()  # noqa: E731
@@ -130,33 +160,39 @@ def main(argv=None):
     ap.add_argument("--walk-spp", type=int, default=256)
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--slab-spp", type=int, default=1024)
+    ap.add_argument("--batches", type=int, default=8, help="independent seeds per renderer (at least 2)")
     ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
     ap.add_argument("--meshes", action="store_true", help="also the bunny and the dragon, backlit and front-lit")
     ap.add_argument("--no-slabs", action="store_true", help="skip the thick slabs")
     ap.add_argument("--options", default="{}", help="JSON: extra rtsss options (e.g. '{\"gap_detour\": false}')")
     ap.add_argument("--json")
     a = ap.parse_args(argv)
+    if a.batches < 2 or min(a.walk_spp, a.spp) < a.batches:
+        ap.error(f"--batches must be at least 2 and at most --spp and --walk-spp (got {a.batches})")
     t0 = time.time()
     print("| scene | method | error of the mean, % R / G / B |\n|---|---|---|")
     rows = [] if a.no_slabs else slab_rows(a.slab_spp, a.seed)
     extra = json.loads(a.options)
-    table = ["| scene | method | mean error, % R / G / B | chromaticity error | rRMSE 4x4, % R / G / B | "
-             "walk noise in it, % |", "|---|---|---|---|---|---|"]
-    for name, core in scenes(a.quick, a.meshes).items():
-        ref = render(CoreScene(core), spp=a.walk_spp, integrator="randomwalk", seed=a.seed, max_depth=4, **WALK)
-        ref2 = render(CoreScene(core), spp=a.walk_spp, integrator="randomwalk", seed=a.seed + 1, max_depth=4, **WALK)
-        mask = mask_of(ref)
-        walk = 0.5 * (ref.color + ref2.color)
-        for mname, opts in METHODS.items():
-            r = render(CoreScene(core), spp=a.spp, integrator="rtsss", seed=a.seed + 2, max_depth=4, **opts, **extra)
-            mt = metrics(r.color, walk, ref2.color, mask)
-            rows.append(dict(scene=name, method=mname, walk_seconds=ref.seconds, seconds=r.seconds, **mt))
+    table = ["| scene | method | mean error, % R / G / B | its standard error, % | chromaticity error | "
+             "rRMSE 4x4, % R / G / B | walk noise in it, % |", "|---|---|---|---|---|---|---|"]
+    B = a.batches
+    for si, (name, core) in enumerate(scenes(a.quick, a.meshes).items()):
+        imgs, mask, wb, wsec = batched(core, "randomwalk", a.walk_spp, B, a.seed + 1000 * (2 * si + 1), WALK)
+        walk, half = imgs.mean(axis=0), imgs[B // 2:].mean(axis=0)  # (half: the walk's noise in the rRMSE)
+        for mi, (mname, opts) in enumerate(METHODS.items()):
+            mimgs, _, mb, msec = batched(core, "rtsss", a.spp, B, a.seed + 1000 * (2 * si + 2) + 100 * mi,
+                                         {**opts, **extra})
+            mt = metrics(mimgs.mean(axis=0), walk, half, mask)
+            mt["rel_se"] = ratio_se(mb, wb).tolist()
+            rows.append(dict(scene=name, method=mname, walk_seconds=wsec, seconds=msec, **mt))
             table.append(f"| {name} | {mname} | " + " / ".join(f"{100 * e:+.1f}" for e in mt["rel"])
+                         + " | " + " / ".join(f"{100 * e:.1f}" for e in mt["rel_se"])
                          + f" | {mt['chroma']:.4f} | " + " / ".join(f"{100 * e:.1f}" for e in mt["rrmse"])
                          + " | " + " / ".join(f"{100 * e:.1f}" for e in mt["walk_noise"]) + " |")
             print(table[-1], flush=True)
     print("\n" + "\n".join(table))
-    print(f"\n{time.time() - t0:.0f} s; walk {a.walk_spp} spp x 2, method {a.spp} spp, seed {a.seed}")
+    print(f"\n{time.time() - t0:.0f} s; walk {a.walk_spp} spp, method {a.spp} spp, each in {B} batches; "
+          f"seed {a.seed}")
     if a.json:
         Path(a.json).write_text(json.dumps(rows, indent=1))
 
