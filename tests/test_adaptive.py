@@ -53,11 +53,19 @@ def test_each_pixel_is_a_fixed_spp_render_of_its_own_count(rng):
             assert np.array_equal(fixed.aovs[layer][m], a.aovs[layer][m]), (k, layer)
 
 
-def test_stopped_pixels_meet_the_threshold_against_a_converged_reference(rng):
+# Seeds of this test's rng on which a pixel stopped far too bright under the earlier error estimate (one draw:
+# half the difference of the even and odd passes' means), each of its two halves holding one firefly: at seed
+# 2781279143053322202 an edge pixel stopped after 80 passes 48% above the reference (RMS 0.062 against the bound
+# 0.043); they failed in 3 of 43 fresh seeds. Kept as a regression check beside a fresh seed.
+KNOWN_BAD = [2781279143053322202, 55, 5678]
+
+
+@pytest.mark.parametrize("known", [None] + KNOWN_BAD)
+def test_stopped_pixels_meet_the_threshold_against_a_converged_reference(known, rng):
     """The relative RMS error of the pixels stopped before the last pass, against a 2048-spp reference, is at
     most the threshold (in quadrature with the reference's own error, measured from two half references)."""
     s = scene(32, 24)
-    s1, s2, s3 = seeds(rng, 3)
+    s1, s2, s3 = seeds(rng if known is None else np.random.default_rng(known), 3)
     h1, h2 = render(s, spp=1024, seed=s1).color.sum(-1), render(s, spp=1024, seed=s2).color.sum(-1)
     ref = 0.5 * (h1 + h2)
     lit = ref > 0.01 * ref.mean()

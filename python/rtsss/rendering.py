@@ -201,8 +201,9 @@ def _warn_idle_adaptive(opts):
 # Peak host memory of a render per pixel: 300 bytes measured at 2048 x 2048 on the CPU for every integrator,
 # in Python and through the CLI with its EXR and PNG (bench/RESULTS.md, "Memory"); 320 with a margin.
 BYTES_PER_PIXEL = 320
-# Adaptive sampling's buffers (src/render/render.cpp): the even passes' colour (24 bytes), two activity masks (2),
-# the errors (4), the sample counts (4) and their output layer (4 + 4 in Python): 42, 48 with a margin.
+# Adaptive sampling's buffers (src/render/render.cpp): the samples' squared sums (8 bytes; 24 for the even passes'
+# colour before), two activity masks (2), the errors (4), the sample counts (4) and their output layer (4 + 4 in
+# Python): 26, kept at 48.
 ADAPTIVE_BYTES_PER_PIXEL = 48
 # Screen-space diffusion's buffers (diffusion_lookup screen or hybrid): a 72-byte texel (ScreenTexel) and two
 # 8-byte counters per pixel on the CPU.

@@ -21,9 +21,9 @@ namespace gpu {
 
 struct Accum {
     float *color, *albedo, *normal, *emission, *depth, *comp;  // comp: 4 x 3 per pixel
-    // Adaptive sampling only (else null): the colour of the even passes, which pixels sample on, the last
-    // error of each pixel and the passes each stopped pixel got (adaptive.h).
-    float* even = nullptr;
+    // Adaptive sampling only (else null): each pixel's samples' squared channel sums, summed; which pixels sample
+    // on, the last error of each pixel and the passes each stopped pixel got (adaptive.h).
+    float* sq = nullptr;
     unsigned char* active = nullptr;
     float* err = nullptr;
     int* samples = nullptr;
@@ -90,7 +90,6 @@ __global__ void render_pass(SceneView s, Tracer tracer, IntegratorOptions opt, u
         acc.traced[pix] += (unsigned long long)ps.screen_traced;
     }
     for (int c = 0; c < 3; ++c) {
-        if (acc.even && (pass & 1) == 0) acc.even[3 * pix + c] += ps.color[c];
         acc.color[3 * pix + c] += ps.color[c];
         acc.albedo[3 * pix + c] += ps.albedo[c];
         acc.normal[3 * pix + c] += ps.normal[c];
@@ -98,6 +97,10 @@ __global__ void render_pass(SceneView s, Tracer tracer, IntegratorOptions opt, u
         for (int k = 0; k < 4; ++k) acc.comp[(size_t(k) * size_t(s.width) * size_t(s.height) + pix) * 3 + c] += ps.component[k][c];
     }
     acc.depth[pix] += ps.depth;
+    if (acc.sq) {
+        const float v = ps.color[0] + ps.color[1] + ps.color[2];
+        acc.sq[pix] += v * v;
+    }
 }
 
 // One pass that only counts the queries (its image is discarded); screen: its pass 1's buffers.

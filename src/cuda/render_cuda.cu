@@ -20,7 +20,7 @@ __global__ void adaptive_errors(Accum acc, int W, int H, int n, double floor) {
     const int x = int(blockIdx.x * blockDim.x + threadIdx.x), y = int(blockIdx.y * blockDim.y + threadIdx.y);
     if (x >= W || y >= H) return;
     const size_t p = size_t(y) * size_t(W) + size_t(x);
-    if (acc.active[p] != kPixelStopped) acc.err[p] = adaptive_pixel_error(acc.color + 3 * p, acc.even + 3 * p, n, floor);
+    if (acc.active[p] != kPixelStopped) acc.err[p] = adaptive_pixel_error(acc.color + 3 * p, acc.sq[p], n, floor);
 }
 
 __global__ void adaptive_stops(Accum acc, int W, int H, int n, float threshold, unsigned* n_active) {
@@ -86,11 +86,11 @@ Accum alloc_accum(DeviceArena& arena, size_t N, bool screen) {
 
 // Adaptive sampling's buffers (adaptive.h): every pixel sampling, no error yet.
 void alloc_adaptive(DeviceArena& arena, Accum& acc, size_t N) {
-    acc.even = arena.alloc<float>(3 * N);
+    acc.sq = arena.alloc<float>(N);
     acc.active = arena.alloc<unsigned char>(N);
     acc.err = arena.alloc<float>(N);
     acc.samples = arena.alloc<int>(N);
-    check(cudaMemset(acc.even, 0, 3 * N * sizeof(float)), "cudaMemset");
+    check(cudaMemset(acc.sq, 0, N * sizeof(float)), "cudaMemset");
     check(cudaMemset(acc.active, kPixelSampling, N), "cudaMemset");
     check(cudaMemset(acc.err, 0x7f, N * sizeof(float)), "cudaMemset");  // 3.4e38: above any threshold
     check(cudaMemset(acc.samples, 0, N * sizeof(int)), "cudaMemset");

@@ -2,29 +2,29 @@
 // (render_cuda.cu), so that both stop the same pixels by the same rule
 // (docs/renderer.md, "Adaptive sampling").
 //
-// Every pixel keeps, besides its colour sum S over n passes, the sum E over
-// its even passes (0, 2, 4, ...); the odd passes' sum is O = S - E. The two
-// half means a = 2E/n and b = 2O/n are independent estimates of the pixel,
-// each with twice the variance of the full mean I = S/n, so |a - b| / 2 is a
-// draw of the full mean's error, of expected value sqrt(2/pi) sigma_I for
-// Gaussian noise. The pixel's relative error
+// Every pixel keeps, besides its colour sums S_c over n passes, the sum Q of
+// the squares of its samples' channel sums (x_i = sum_c L_ic, Q = sum_i x_i^2).
+// With S = sum_c S_c, the sample variance of x is (Q - S^2/n) / (n - 1), and
+// the pixel's relative error
 //
-//     err = sqrt(pi/2) * sum_c |E_c - O_c| / (sum_c S_c + 3 n floor)
+//     err = sqrt((n Q - S^2) / (n - 1)) / (S + 3 n floor)
 //
-// is then, on average, its relative standard error sum_c sigma_c / sum_c I_c
+// is the relative standard error of its mean, sigma(x) / (sqrt(n) mean(x))
 // (floor: a radiance below which the error is measured against floor instead
 // of the pixel, so that near-black pixels are not sampled for ever; it is
-// 1% of the image's mean at the first check). One draw per pixel is a
-// noisy estimate: two half means that agree by chance (a pixel on an edge
-// whose halves saw as many hits) give an error of 0, and a rule tested
-// again and again stops such pixels early. So a pixel stops only when it
-// and its 8 neighbours are below the threshold at two checks in a row (its
-// neighbours: as Cycles dilates its unconverged pixels), and the checks are
-// spaced geometrically (n grows by a quarter each time: a dozen checks from
-// 16 to 256 passes, not sixty). A stopped pixel stays stopped: its passes
-// are its first n passes, the same samples (the same random streams,
-// path.h) as a render of n spp without adaptive sampling, so its value is
-// that render's to the last bit (CPU).
+// 1% of the image's mean at the first check). An earlier rule took one draw
+// of that error, half the difference of the even and the odd passes' means:
+// an estimate of one degree of freedom, below a tenth of the truth one time
+// in twelve, so that a pixel whose two halves each held one firefly could
+// stop 48% bright (tests/test_adaptive.py). The sample variance has n - 1.
+// What no pixel estimate can see is a tail none of its samples has reached,
+// so a pixel still stops only when it and its 8 neighbours are below the
+// threshold at two checks in a row (its neighbours: as Cycles dilates its
+// unconverged pixels), and the checks are spaced geometrically (n grows by a
+// quarter each time: a dozen checks from 16 to 256 passes, not sixty). A
+// stopped pixel stays stopped: its passes are its first n passes, the same
+// samples (the same random streams, path.h) as a render of n spp without
+// adaptive sampling, so its value is that render's to the last bit (CPU).
 //
 // Checks are due at n = min_spp, then at next_check(n), n always even.
 #pragma once
@@ -63,18 +63,16 @@ inline AdaptiveSchedule adaptive_schedule(float threshold, int min_spp, int spp)
     return s;
 }
 
-// The relative error of one pixel after n passes (above); sum and even: its 3 channel sums.
+// The relative error of one pixel after n passes (above); sum: its 3 channel sums, sq: Q, its samples' squared
+// channel sums summed.
 template <class T>
-RTSSS_HD inline float adaptive_pixel_error(const T* sum, const T* even, int n, double floor) {
-    double diff = 0.0, total = 0.0;
-    for (int c = 0; c < 3; ++c) {
-        const double s = double(sum[c]), e = double(even[c]);
-        diff += fabs(2.0 * e - s);  // |E - O|, O = S - E
-        total += s;
-    }
-    const double denom = total + 3.0 * double(n) * floor;
-    if (!(denom > 0.0)) return 0.f;  // a black pixel (floor 0 in a black image) has converged
-    return float(1.2533141373155003 * diff / denom);  // sqrt(pi / 2)
+RTSSS_HD inline float adaptive_pixel_error(const T* sum, T sq, int n, double floor) {
+    const double S = double(sum[0]) + double(sum[1]) + double(sum[2]);
+    const double denom = S + 3.0 * double(n) * floor;
+    if (n < 2) return INFINITY;       // (no variance from one sample; checks come at 2 passes or more)
+    if (!(denom > 0.0)) return 0.f;   // a black pixel (floor 0 in a black image) has converged
+    const double spread = double(n) * double(sq) - S * S;  // n (n - 1) times the sample variance (rounding: >= 0)
+    return float(sqrt(fmax(spread, 0.0) / double(n - 1)) / denom);
 }
 
 // Whether pixel (x, y) is below the threshold at this check: every pixel of its 3 x 3 neighbourhood (clipped at

@@ -161,7 +161,7 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
       "after the timed passes, one untimed pass that counts the traversal queries (closest-hit, shadow, probe) "   \
       "into the render's stats")                                                                                   \
     F(adaptive_threshold, 0.0, 0.0, "all",                                                                         \
-      "adaptive sampling: a pixel stops once its relative noise, estimated from two half-buffers, and its "        \
+      "adaptive sampling: a pixel stops once its relative noise, estimated from its samples' variance, and its "  \
       "neighbours' are below this (e.g. 0.02; 0: off; docs/renderer.md, \"Adaptive sampling\")")                  \
     I(adaptive_min_spp, 0, 0, 1000000, "all",                                                                      \
       "adaptive sampling: passes every pixel gets before it may stop (0: spp / 8, at least 16)")                   \

@@ -16,22 +16,23 @@ namespace rtsss::render {
 
 namespace {
 
-// The film's sums over the passes, in double; even: the colour of the even passes only (adaptive sampling).
+// The film's sums over the passes, in double; sq: each pixel's samples' squared channel sums, summed (adaptive
+// sampling).
 // A session keeps one between renders (CpuScene::accumulate): `passes` counts what it holds.
 struct CpuFilm {
     size_t N;
     int passes = 0;
-    std::vector<double> color, albedo, normal, emission, depth, comp[4], even;
+    std::vector<double> color, albedo, normal, emission, depth, comp[4], sq;
     std::vector<uint64_t> lookups, fallbacks, traced;  // per pixel, Screen policies only (screen_space.h)
     explicit CpuFilm(size_t n, bool adaptive) : N(n) {
         for (auto* v : {&color, &albedo, &normal, &emission, &comp[0], &comp[1], &comp[2], &comp[3]})
             v->assign(3 * N, 0.0);
         depth.assign(N, 0.0);
-        if (adaptive) even.assign(3 * N, 0.0);
+        if (adaptive) sq.assign(N, 0.0);
     }
     void count_screen() { lookups.assign(N, 0); fallbacks.assign(N, 0); traced.assign(N, 0); }
     void clear() {
-        for (auto* v : {&color, &albedo, &normal, &emission, &depth, &comp[0], &comp[1], &comp[2], &comp[3], &even})
+        for (auto* v : {&color, &albedo, &normal, &emission, &depth, &comp[0], &comp[1], &comp[2], &comp[3], &sq})
             std::fill(v->begin(), v->end(), 0.0);
         std::fill(lookups.begin(), lookups.end(), uint64_t(0));
         std::fill(fallbacks.begin(), fallbacks.end(), uint64_t(0));
@@ -46,7 +47,10 @@ struct CpuFilm {
             normal[i] += ps.normal[c];
             emission[i] += ps.emission[c];
             for (int k = 0; k < 4; ++k) comp[k][i] += ps.component[k][c];
-            if (!even.empty() && (pass & 1) == 0) even[i] += ps.color[c];
+        }
+        if (!sq.empty()) {
+            const double x = double(ps.color[0]) + double(ps.color[1]) + double(ps.color[2]);
+            sq[pix] += x * x;
         }
         depth[pix] += ps.depth;
         if (!lookups.empty()) {
@@ -112,7 +116,7 @@ struct CpuAdaptive {
         const size_t N = film.N;
         arena.execute([&] {
             tbb::parallel_for(size_t(0), N, [&](size_t p) {
-                if (active[p]) err[p] = adaptive_pixel_error(&film.color[3 * p], &film.even[3 * p], done, floor);
+                if (active[p]) err[p] = adaptive_pixel_error(&film.color[3 * p], film.sq[p], done, floor);
             });
         });
         std::vector<unsigned char> next(active);
