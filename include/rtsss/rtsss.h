@@ -16,6 +16,7 @@
 //   slab_spread.h        where a slab lets the light it carries through out (multipole diffusion)
 //   thin_slab.h          the profile on finite thickness (kappa_R, kappa_T)
 //   bssrdf.h             boundary model, BSSRDF evaluation
+//   far_entry.h          a thin part's far side: the light's incidence there
 //   transmission.h       refraction sampling, boundary term
 //   single_scattering.h  distance sampling, single-scattering contribution
 //   deprecated.h         the function names before 0.2, forwarding (with a warning)
@@ -41,6 +42,7 @@
 #include "slab_spread.h"
 #include "thin_slab.h"
 #include "bssrdf.h"
+#include "far_entry.h"
 #include "transmission.h"
 #include "single_scattering.h"
 #include "deprecated.h"  // the names before 0.2, forwarding to the new ones

@@ -119,6 +119,10 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
     B(thin_slab_spread, true, "rtsss",                                                                             \
       "with thin_slab, the far side's light spread as a slab of the part's thickness transmits it (multipole "     \
       "diffusion, about the thickness wide; docs/theory.md §7.2); false spreads it as the half-space's profile")  \
+    B(thin_slab_incidence, true, "rtsss",                                                                          \
+      "with thin_slab and the dielectric interface, a far-side hit's light weighted by its direction there: a "    \
+      "beam refracted in along the normal goes deeper than diffuse light and more of it gets through (diffusion: "\
+      "the depth plus the extrapolation length; docs/theory.md §7.2); diffuse light is unchanged")                 \
     B(gap_detour, true, "rtsss",                                                                                   \
       "probe hits reached from the shading point only through air (a concave part) weighted by the profile at "    \
       "the chord plus the way round through the medium (docs/theory.md §7.4); one more traversal per probe hit "  \

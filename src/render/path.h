@@ -18,7 +18,7 @@ enum class Next : int { stop, bounce, delta_exit };  // delta_exit: no Russian r
 template <class Tracer, class Policy>
 RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const SurfaceBsdf& bsdf,
                             const ExitReservoir& res, const SubsurfaceBoundary& sb, bool subsurface, int depth,
-                            Sampler& rng, PathState& ps) {
+                            Sampler& rng, PathState& ps, const FarEntry& far) {
     const float p_surface = bsdf.any() ? (res.count > 0 ? (bsdf.has_diffuse ? 0.5f : clampf(bsdf.F_o * 2.f, 0.1f, 0.5f))
                                                          : 1.f)
                                        : 0.f;
@@ -60,7 +60,10 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
     const Vec3 wl = sample_cosine_hemisphere(u1, u2);
     const Vec3 wi = fe.to_world(wl);
     if (dot(wi, e.ng) <= 0.f || wl.z <= 0.f) return Next::stop;
-    ps.beta = ps.beta * e.weight * (sb.entry_weight(wl.z) / p_pick);
+    // (a far-side hit's lobe takes its incidence factor, as its light sample does: far_entry.h)
+    const float w_in = e.far_side && far.norm > 0.f ? sb.entry_weight(wl.z) * far_entry_factor(far, wl.z)
+                                                    : sb.entry_weight(wl.z);
+    ps.beta = ps.beta * e.weight * (w_in / p_pick);
     // A fixed-light vertex has no MIS partner: emitters found next carry no weight.
     ps.prev_pdf = (Policy::study && e.fixed_light) ? 0.f : wl.z * kInvPi;
     ps.prev_delta = false;
@@ -126,7 +129,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
             subsurface_exits(it, sh, m, sb, color, ng, wo, ps, depth, last, rng, out, res);
         }
         if (last) break;
-        const Next next = continue_path(it, sh, bsdf, res, sb, subsurface, depth, rng, ps);
+        const Next next = continue_path(it, sh, bsdf, res, sb, subsurface, depth, rng, ps, m.far_entry);
         if (next == Next::stop || !is_finite(ps.beta)) break;
         if (next == Next::bounce && !russian_roulette(ps, depth, rng)) break;
     }

@@ -39,7 +39,7 @@ struct CpuFilm {
         std::fill(traced.begin(), traced.end(), uint64_t(0));
         passes = 0;
     }
-    void add(size_t pix, const PixelSample& ps, int pass) {
+    void add(size_t pix, const PixelSample& ps) {
         for (int c = 0; c < 3; ++c) {
             const size_t i = 3 * pix + size_t(c);
             color[i] += ps.color[c];
@@ -172,7 +172,7 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
         if (Policy::screen)
             each_pixel([&](int x, int y, size_t pix) { screen[pix] = screen_texel(integ, x, y, seed, p); });
         each_pixel([&](int x, int y, size_t pix) {
-            if (!adaptive.skips(pix)) film.add(pix, render_pixel_sample(integ, x, y, seed, p), p);
+            if (!adaptive.skips(pix)) film.add(pix, render_pixel_sample(integ, x, y, seed, p));
         });
         done = pass + 1;
         ++film.passes;  // counted before progress runs: an exception there leaves the film consistent

@@ -150,6 +150,14 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, const Integrat
             m.spec_t_d = rough_transmittance_average(m.spec_transmit, Material::kRoughNodes);
         }
     }
+    // The far side's incidence (far_entry.h), through the boundary Integrator::boundary gives the method's
+    // dielectric: the rough layer's transmittance, or Fresnel's.
+    if (io.type == IntegratorType::rtsss && !io.any_rtxcr() && io.thin_slab && io.thin_slab_incidence &&
+        iface == InterfaceModel::dielectric)
+        m.far_entry = make_far_entry(m.spec_t_d > 0.f ? SubsurfaceBoundary::rough_dielectric(
+                                                            m.ior, m.spec_transmit, Material::kRoughNodes, m.spec_t_d)
+                                                      : SubsurfaceBoundary::dielectric(m.ior),
+                                     m.thin_slab.extrapolation);
     m.coeffs = compute_coefficients(m.sss, m.albedo_map);
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
     // The profile spreads as far as the medium behind the interface carries light (profile_length.h); the

@@ -28,6 +28,8 @@ struct ExitVertex {
     // randomwalk, index_matched: a scattering vertex's delta-light sample, already
     // shadowed and weighted (`weight` is the contribution); lit, never continued from.
     bool medium_lit = false;
+    // rtsss, thin_slab: a far-side probe hit, lit through the entry lobe times far_entry_factor (far_entry.h).
+    bool far_side = false;
 };
 
 RTSSS_HD inline ExitVertex make_exit(Vec3 q, Vec3 ng, Vec3 ns, Spectrum w, int comp) {
@@ -127,7 +129,7 @@ using WalkedMaterial = std::conditional_t<Policy::walk, const Material*, NoWalke
 template <class Tracer, class Policy>
 RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const ExitVertex& e,
                                     const SubsurfaceBoundary& b, Sampler& rng, bool use_mis, const CenterLight& cl,
-                                    WalkedMaterial<Policy> walked = {}) {
+                                    WalkedMaterial<Policy> walked = {}, const FarEntry& far = FarEntry{}) {
     if (Policy::walk && e.medium_lit) return e.weight;
     if (Policy::rough && e.straight) return Spectrum(0.f);  // a delta lobe (or a rough exit already lit)
     if (Policy::rough && e.rough) {  // light from outside through the rough interface, seen from inside along -dir
@@ -153,11 +155,12 @@ RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const 
         if (!cl.valid || c <= 0.f) return Spectrum(0.f);
         return e.weight * cl.Li_over_pdf * (c * b.entry_lobe(c));
     }
+    const bool far_factor = e.far_side && far.norm > 0.f;  // (far_entry.h)
     auto eval = [&](Vec3 wi) {
         BsdfEval be;
         const float c = dot(e.ns, wi);
         if (c <= 0.f || dot(e.ng, wi) <= 0.f) { be.f_cos = Spectrum(0.f); be.pdf = 0.f; return be; }
-        be.f_cos = Spectrum(c * b.entry_lobe(c));
+        be.f_cos = Spectrum(far_factor ? c * b.entry_lobe(c) * far_entry_factor(far, c) : c * b.entry_lobe(c));
         be.pdf = c * kInvPi;
         return be;
     };

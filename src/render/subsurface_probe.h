@@ -205,6 +205,7 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             if (is_black(pw)) continue;
             ExitVertex x = make_exit(e.q, e.ng, e.ns, pw * w_out * inv, kDiffusion);
             x.fixed_light = it.rtxcr_center_light();
+            x.far_side = thin_slab && dot(e.ng, sh.ng) < 0.f;
             emit(x);
         }
     }
