@@ -30,9 +30,9 @@ from numpy.polynomial.legendre import leggauss
 from rtsss import lib, validation
 
 
-def legendre(f, n_terms: int, nodes: int = 6000):
-    """Legendre coefficients of f(theta) on [0, pi] (quadrature graded in theta, kernels peak at theta = 0),
-    with the polynomials and weights at the nodes."""
+def legendre_basis(n_terms: int, nodes: int = 6000):
+    """Gauss-Legendre nodes on [0, pi] in theta (kernels peak at theta = 0): theta, cos theta, the weights of
+    d cos theta, and the Legendre polynomials P_n(cos theta), n < n_terms, at the nodes."""
     x, w = leggauss(nodes)
     th = (x + 1) * np.pi / 2
     wt = w * np.pi / 2 * np.sin(th)
@@ -42,21 +42,25 @@ def legendre(f, n_terms: int, nodes: int = 6000):
     P[1] = mu
     for n in range(2, n_terms):
         P[n] = ((2 * n - 1) * mu * P[n - 1] - (n - 1) * P[n - 2]) / n
-    fv = f(th)
-    return np.array([(2 * n + 1) / 2 * np.sum(wt * fv * P[n]) for n in range(n_terms)]), P, mu, wt
+    return th, mu, wt, P
 
 
-def laid_means(kernel, rho: float) -> tuple[float, float]:
-    """L(p) for kernel(r) laid on a sphere of radius rho: the visible disk's mean front-lit, and its value
-    under uniform light (E = 1 everywhere: the zeroth Legendre term)."""
+def laid_means(kernels, rho: float) -> list[tuple[float, float]]:
+    """For each kernel(r) laid on a sphere of radius rho, L(p): the visible disk's mean front-lit, and its value
+    under uniform light (E = 1 everywhere: the zeroth Legendre term). One basis and one lighting for all."""
     n_terms = int(min(1200, 12 * rho + 60))
-    k, P, mu, wt = legendre(lambda th: kernel(2 * rho * np.sin(th / 2)), n_terms)
-    e, _, _, _ = legendre(lambda th: np.maximum(np.cos(th), 0.0), n_terms)
+    th, mu, wt, P = legendre_basis(n_terms)
     m = np.arange(n_terms)
-    L = (e * k * 2 * np.pi * rho ** 2 * 2 / (2 * m + 1)) @ P  # Funk-Hecke: zonal kernel times each degree
+    coeffs = lambda fv: (2 * m + 1) / 2 * (P @ (wt * fv))  # noqa: E731  (Legendre coefficients of fv)
+    e = coeffs(np.maximum(mu, 0.0))
     vis = mu > 0
-    return (float(np.sum(wt[vis] * mu[vis] * L[vis]) / np.sum(wt[vis] * mu[vis])),
-            float(k[0] * 4 * np.pi * rho ** 2))
+    out = []
+    for kernel in kernels:
+        k = coeffs(kernel(2 * rho * np.sin(th / 2)))
+        L = (e * k * 2 * np.pi * rho ** 2 * 2 / (2 * m + 1)) @ P  # Funk-Hecke: zonal kernel times each degree
+        out.append((float(np.sum(wt[vis] * mu[vis] * L[vis]) / np.sum(wt[vis] * mu[vis])),
+                    float(k[0] * 4 * np.pi * rho ** 2)))
+    return out
 
 
 def main(argv=None):
@@ -74,12 +78,11 @@ def main(argv=None):
     walk_k = lambda r: np.interp(r, sl.r_mid, sl.R, right=0.0)  # noqa: E731
     p = lib.diffusion_profile((a.colour,) * 3, (1.0,) * 3, 1.0, 0.0, ior=a.ior)
     d, A, r_max = float(np.asarray(p.d)[0]), float(np.asarray(p.A)[0]), float(np.asarray(p.r_max))
-    burley_k = lambda r: np.where(r < r_max, A * (np.exp(-r / d) + np.exp(-r / (3 * d)))  # noqa: E731
-                                  / (8 * np.pi * d * np.maximum(r, 1e-6)), 0.0)
+    burley_k = lambda r: np.where(r < r_max, lib.burley_profile(r, A, d), 0.0)  # noqa: E731
     l_d = 1.0 / np.sqrt(3.0 * (1.0 - alb))
     print(f"colour {a.colour}, ior {a.ior}: albedo {alb:.5f}, diffusion length {l_d:.1f} mfp; searchlight seed "
           f"{a.seed}, {a.photons} photons; the method's d {d:.3f} mfp, r_max {r_max:.1f} mfp")
-    vals = {rho: (laid_means(walk_k, rho), laid_means(burley_k, rho)) for rho in radii}
+    vals = {rho: laid_means((walk_k, burley_k), rho) for rho in radii}
     (wf, ws), (bf, bs) = vals[radii[-1]]
     print("| radius, mfp | radius / l_d | front-lit: the medium's kernel laid, over the largest sphere's | "
           "the method's kernel | sky: the medium's kernel | the method's kernel |")
