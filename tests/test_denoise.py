@@ -89,6 +89,27 @@ def test_gpu_denoiser_agrees_with_the_cpu_one():
     assert rel_rms(r.aovs["denoised"], cpu) < 0.02
 
 
+@pytest.mark.skipif(not (_core.cuda_available()[0] and pyoidn.Device.is_cuda_available(0)),
+                    reason="needs a CUDA GPU that OIDN supports")
+def test_the_kept_gpu_filter_gives_what_a_fresh_one_gives(rng):
+    """The CUDA device and filter are kept between calls (denoiser._CudaFilter). The same image twice comes back
+    the same from the kept filter as from a new one; an image of another size, or with other inputs, gets a
+    filter of its own: it agrees with the CPU's denoiser as a new filter does (a filter kept with the previous
+    call's size or inputs would read the wrong pixels)."""
+    seed = int(rng.integers(2**31))
+    imgs = []
+    for w, h in ((64, 48), (40, 24)):
+        r = render(scene(w, h), spp=4, seed=seed)
+        imgs.append((r.color, r.aovs["albedo"], r.aovs["normal"]))
+    (c1, a1, n1), (c2, a2, n2) = imgs
+    denoiser._CudaFilter.release_all()
+    fresh = denoiser.denoise(c1, a1, n1, device="cuda")
+    kept = denoiser.denoise(c1, a1, n1, device="cuda")
+    assert np.allclose(kept, fresh, rtol=1e-5, atol=1e-6)
+    for args in ((c2, a2, n2), (c1,), (c1, a1, n1)):   # another size, other inputs, and back
+        assert rel_rms(denoiser.denoise(*args, device="cuda"), denoiser.denoise(*args)) < 0.02, [a.shape for a in args]
+
+
 def test_missing_pyoidn_is_one_clear_error_before_rendering(monkeypatch, tmp_path):
     block_imports(monkeypatch, "pyoidn")
     calls = []

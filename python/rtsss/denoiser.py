@@ -19,6 +19,8 @@ installs it). Without it, asking to denoise is an error that says so.
 
 from __future__ import annotations
 
+import atexit
+import threading
 import time
 import warnings
 
@@ -57,45 +59,95 @@ def _image(name: str, image, shape=None) -> np.ndarray:
     return np.ascontiguousarray(np.nan_to_num(a, nan=0.0, posinf=0.0, neginf=0.0))
 
 
-def _denoise_cuda(pyoidn, images: dict, quality: str) -> np.ndarray | None:
-    """OIDN's CUDA device on the host arrays (copied to device buffers and back), or None where this OIDN build
-    or machine has no CUDA device."""
-    if not pyoidn.Device.is_cuda_available(0):
-        return None
-    from pyoidn.denoise import _QUALITIES
-    nbytes = images["color"].nbytes
-    device = pyoidn.Device(pyoidn.OIDN_DEVICE_TYPE_CUDA)
-    buffers = []
-    try:
-        device.commit()
-        if device.get_error():
-            return None
-        h, w = images["color"].shape[:2]
-        flt = pyoidn.Filter(device, pyoidn.OIDN_FILTER_TYPE_RT)
-        try:
-            for name, a in dict(images, output=images["color"]).items():
-                buf = pyoidn.Buffer(device, nbytes)
-                buffers.append(buf)
-                if name != "output":
-                    buf.write(0, nbytes, a)
-                flt.set_image(name, buf, pyoidn.OIDN_FORMAT_FLOAT3, w, h)
-            flt.set_bool("hdr", True)
-            flt.set_quality(_QUALITIES[quality])
-            flt.commit()
-            flt.execute()
-            out = np.empty_like(images["color"])
-            buffers[-1].read(0, nbytes, out)
-            device.wait()
-        finally:
-            flt.release()
-        error = device.get_error()
+class _NoCuda(Exception):
+    """OIDN's CUDA device did not start here."""
+
+
+class _CudaFilter:
+    """OIDN's CUDA device, its RT filter and the filter's device buffers, kept for the next image of the same
+    size, inputs and quality: a device and a committed filter cost more than denoising a 1080p frame (measured
+    on an H200: 35-42 ms a call when each call made its own, bench/RESULTS.md), so a viewer denoising frame
+    after frame pays them once. One at a time (the lock); released at exit, or when the key changes."""
+
+    _lock = threading.Lock()
+    _current: "_CudaFilter | None" = None
+
+    def __init__(self, pyoidn, key):
+        self.pyoidn, self.key = pyoidn, key
+        self.device = pyoidn.Device(pyoidn.OIDN_DEVICE_TYPE_CUDA)
+        self.filter, self.buffers = None, {}
+        self.device.commit()
+        if self.device.get_error():
+            self.release()
+            raise _NoCuda
+        (h, w), names, quality = key
+        from pyoidn.denoise import _QUALITIES
+        nbytes = h * w * 3 * 4
+        self.filter = pyoidn.Filter(self.device, pyoidn.OIDN_FILTER_TYPE_RT)
+        for name in names + ("output",):
+            self.buffers[name] = pyoidn.Buffer(self.device, nbytes)
+            self.filter.set_image(name, self.buffers[name], pyoidn.OIDN_FORMAT_FLOAT3, w, h)
+        self.filter.set_bool("hdr", True)
+        self.filter.set_quality(_QUALITIES[quality])
+        self.filter.commit()
+
+    def run(self, images: dict) -> np.ndarray:
+        nbytes = images["color"].nbytes
+        for name, a in images.items():
+            self.buffers[name].write(0, nbytes, a)
+        self.filter.execute()
+        out = np.empty_like(images["color"])
+        self.buffers["output"].read(0, nbytes, out)
+        self.device.wait()
+        error = self.device.get_error()
         if error:
             raise OSError(f"denoise: Open Image Denoise (CUDA) failed: {error}")   # a device error: one line
         return out
-    finally:
-        for buf in buffers:
+
+    def release(self):
+        if self.filter is not None:
+            self.filter.release()
+        for buf in self.buffers.values():
             buf.release()
-        device.release()
+        self.device.release()
+        self.filter, self.buffers = None, {}
+
+    @classmethod
+    def denoise(cls, pyoidn, images: dict, quality: str) -> np.ndarray:
+        key = (images["color"].shape[:2], tuple(images), quality)
+        with cls._lock:
+            if cls._current is not None and cls._current.key != key:
+                cls._current.release()
+                cls._current = None
+            if cls._current is None:
+                cls._current = cls(pyoidn, key)
+            try:
+                return cls._current.run(images)
+            except BaseException:   # a failed device is not kept
+                cls._current.release()
+                cls._current = None
+                raise
+
+    @classmethod
+    def release_all(cls):
+        with cls._lock:
+            if cls._current is not None:
+                cls._current.release()
+                cls._current = None
+
+
+atexit.register(_CudaFilter.release_all)
+
+
+def _denoise_cuda(pyoidn, images: dict, quality: str) -> np.ndarray | None:
+    """OIDN's CUDA device on the host arrays (copied to the kept filter's device buffers and back), or None
+    where this OIDN build or machine has no CUDA device."""
+    if not pyoidn.Device.is_cuda_available(0):
+        return None
+    try:
+        return _CudaFilter.denoise(pyoidn, images, quality)
+    except _NoCuda:
+        return None
 
 
 def denoise(color, albedo=None, normal=None, *, device: str = "cpu", quality: str = "high",
