@@ -3,8 +3,10 @@ adding-doubling's UR1 at the albedos of the boundary-aware colour map, ior
 1.4, specular layer on (docs/validation.md §2).
 
 Issue 10's target is 5% per channel: measured +0.8 / +2.3 / +3.2% at g = 0
-and +0.8 / +2.6 / +3.9% at g = 0.8 (what is left is mostly the exit weight
-1 - F(mu_o), flatter than the true exit distribution). Before the
+and +0.8 / +2.6 / +3.9% at g = 0.8 with the separable BSSRDF, whose exit
+weight 1 - F(mu_o) is flatter than the true exit distribution; with the near
+side's incidence factor (near_entry.h, option near_side_incidence) +0.3 / +0.2
+/ +0.2% and +0.2 / -0.0 / +0.4% (one seed, standard errors 0.25%). Before the
 single-scattering subtraction was renormalised (subtracted_profile_scale,
 profile.h) the bluest channel at g = 0 was +6.2%. Bound: 5% plus 3
 standard errors (64 independent pixels). rtsss's image does not depend on
@@ -30,10 +32,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from slab_scenes import albedo, slab_scene  # noqa: E402
 
 
-def method_error(g, seed):
+def method_error(g, seed, **opts):
     pytest.importorskip("iadpython")
     want = np.array([exact.slab(a, g, math.inf, 1.4, quad_pts=16).UR1 for a in albedo(g, 1.4)])
-    r = run(slab_scene(math.inf, g, 1.4, "R"), "rtsss", 4096, seed=seed, interface="dielectric", max_depth=64)
+    r = run(slab_scene(math.inf, g, 1.4, "R"), "rtsss", 4096, seed=seed, interface="dielectric", max_depth=64,
+            **opts)
     px = r.color.reshape(-1, 3).astype(np.float64)
     mean, se = px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px))
     return mean, se, want
@@ -44,6 +47,19 @@ def test_thick_slab_within_five_percent(g, rng):
     mean, se, want = method_error(g, int(rng.integers(2**62)))
     ok = np.abs(mean - want) <= 0.05 * want + 3 * se
     assert np.all(ok), f"g={g}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)}"
+
+
+@pytest.mark.parametrize("g", [0.0, 0.8])
+def test_thick_slab_within_one_percent_with_the_near_side_incidence(g, rng):
+    """The near side's incidence (near_entry.h): a beam along the normal first scatters deeper than diffuse
+    light, and less of it comes back; by reciprocity the camera along the normal under the sky sees that. Bound:
+    1% plus 3 standard errors (the profile's cut at its 0.999 quantile and the diffusion shape's error, 0.1-0.7%
+    against adding-doubling's normal-to-diffuse ratio at albedos 0.9-0.999, are below it). Mutation check:
+    with near_side_incidence off the same seeds are +1.4 / +3.1 / +4.2% (g 0) and +1.2 / +2.8 / +4.3% (g 0.8),
+    and fail."""
+    mean, se, want = method_error(g, int(rng.integers(2**62)))
+    ok = np.abs(mean - want) <= 0.01 * want + 3 * se
+    assert np.all(ok), f"g={g}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)} (+- {np.round(se, 4)})"
 
 
 @pytest.mark.parametrize("roughness", [0.0, 0.8])

@@ -43,6 +43,7 @@
 #include "thin_slab.h"
 #include "bssrdf.h"
 #include "far_entry.h"
+#include "near_entry.h"
 #include "transmission.h"
 #include "single_scattering.h"
 #include "deprecated.h"  // the names before 0.2, forwarding to the new ones

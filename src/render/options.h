@@ -123,6 +123,10 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
       "with thin_slab and the dielectric interface, a far-side hit's light weighted by its direction there: a "    \
       "beam refracted in along the normal goes deeper than diffuse light and more of it gets through (diffusion: "\
       "the depth plus the extrapolation length; docs/theory.md §7.2); diffuse light is unchanged")                 \
+    B(near_side_incidence, true, "rtsss",                                                                          \
+      "with the dielectric interface, the profile's light weighted by the directions it enters and leaves by: a "  \
+      "beam refracted in along the normal first scatters deeper than diffuse light and less of it comes back "     \
+      "(diffusion: 1 / (1 + s mu); docs/theory.md §5.5); diffuse light is unchanged")                              \
     B(gap_detour, true, "rtsss",                                                                                   \
       "probe hits reached from the shading point only through air (a concave part) weighted by the profile at "    \
       "the chord plus the way round through the medium (docs/theory.md §7.4); one more traversal per probe hit "  \

@@ -18,7 +18,7 @@ enum class Next : int { stop, bounce, delta_exit };  // delta_exit: no Russian r
 template <class Tracer, class Policy>
 RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const SurfaceBsdf& bsdf,
                             const ExitReservoir& res, const SubsurfaceBoundary& sb, bool subsurface, int depth,
-                            Sampler& rng, PathState& ps, const FarEntry& far) {
+                            Sampler& rng, PathState& ps, const FarEntry& far, const NearEntry& near) {
     const float p_surface = bsdf.any() ? (res.count > 0 ? (bsdf.has_diffuse ? 0.5f : clampf(bsdf.F_o * 2.f, 0.1f, 0.5f))
                                                          : 1.f)
                                        : 0.f;
@@ -63,7 +63,9 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
     // (a far-side hit's lobe takes its incidence factor, as its light sample does: far_entry.h)
     const float w_in = e.far_side && far.norm > 0.f ? sb.entry_weight(wl.z) * far_entry_factor(far, wl.z)
                                                     : sb.entry_weight(wl.z);
-    ps.beta = ps.beta * e.weight * (w_in / p_pick);
+    // (a near-side profile sample's takes the near side's, as its light sample does: near_entry.h)
+    ps.beta = near_entry_applies(e, near) ? ps.beta * e.weight * (near_entry_factor(near, wl.z) * (w_in / p_pick))
+                                          : ps.beta * e.weight * (w_in / p_pick);
     // A fixed-light vertex has no MIS partner: emitters found next carry no weight.
     ps.prev_pdf = (Policy::study && e.fixed_light) ? 0.f : wl.z * kInvPi;
     ps.prev_delta = false;
@@ -129,7 +131,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
             subsurface_exits(it, sh, m, sb, color, ng, wo, ps, depth, last, rng, out, res);
         }
         if (last) break;
-        const Next next = continue_path(it, sh, bsdf, res, sb, subsurface, depth, rng, ps, m.far_entry);
+        const Next next = continue_path(it, sh, bsdf, res, sb, subsurface, depth, rng, ps, m.far_entry, m.near_entry);
         if (next == Next::stop || !is_finite(ps.beta)) break;
         if (next == Next::bounce && !russian_roulette(ps, depth, rng)) break;
     }

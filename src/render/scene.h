@@ -57,6 +57,7 @@ struct Material {
     int profile_fit = 1;               // rtsss::ProfileFit
     float ss_scale = 1.f;              // single_scattering_diffuse_scale(anisotropy)
     FarEntry far_entry;                // the far side's incidence (far_entry.h; norm 0: none)
+    NearEntry near_entry;              // the near side's incidence (near_entry.h; mean 0: none)
     // randomwalk's rough dielectric: the energy compensation of its lobes, at
     // kRoughNodes cosines uniform in [0, 1] (rough_interface_pair_solve,
     // microsurface.h; docs/theory.md §8): [0][0] the outside reflection's

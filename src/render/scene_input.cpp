@@ -159,6 +159,13 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, const Integrat
                                                       : SubsurfaceBoundary::dielectric(m.ior),
                                      m.thin_slab.extrapolation);
     m.coeffs = compute_coefficients(m.sss, m.albedo_map);
+    // The near side's incidence (near_entry.h), through the same boundary; a texture keeps its material's.
+    if (io.type == IntegratorType::rtsss && !io.any_rtxcr() && io.near_side_incidence &&
+        iface == InterfaceModel::dielectric)
+        m.near_entry = make_near_entry(m.spec_t_d > 0.f ? SubsurfaceBoundary::rough_dielectric(
+                                                              m.ior, m.spec_transmit, Material::kRoughNodes, m.spec_t_d)
+                                                        : SubsurfaceBoundary::dielectric(m.ior),
+                                       m.coeffs.albedo, m.sss.anisotropy);
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
     // The profile spreads as far as the medium behind the interface carries light (profile_length.h); the
     // rtxcr study keeps RTXCR's profile, and without an interface (mapping ior 1) the row is 1.

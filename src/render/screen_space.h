@@ -88,7 +88,8 @@ RTSSS_HD ScreenTexel screen_texel(const Integrator<Tracer, Policy>& it, int x, i
     t.material = sh.material;
     Sampler light_rng{screen_light_stream(seed, pix, pass)};
     const ExitVertex e = make_exit(sh.p, sh.ng, sh.ns, Spectrum(1.f), kDiffusion);
-    t.E = exit_vertex_light(it, e, it.boundary(m), light_rng, it.opt.max_depth > 0, CenterLight{});
+    t.E = exit_vertex_light(it, e, it.boundary(m), light_rng, it.opt.max_depth > 0, CenterLight{},
+                            WalkedMaterial<Policy>{}, FarEntry{}, m.near_entry);
     if (!is_finite(t.E)) t.E = Spectrum(0.f);
     return t;
 }

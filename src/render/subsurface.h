@@ -118,6 +118,13 @@ RTSSS_HD bool rough_boundary(const Material& m, const ExitVertex& e, Spectrum& T
     return false;
 }
 
+// Whether exit vertex e takes the near side's incidence factor (near_entry.h): a profile sample on the near
+// side (not a far-side hit, which takes far_entry.h's, nor a transmission or single-scattering exit, whose
+// directions are traced), where the material has the factor.
+RTSSS_HD inline bool near_entry_applies(const ExitVertex& e, const NearEntry& near) {
+    return !e.far_side && e.component == kDiffusion && near.mean > 0.f;
+}
+
 // Light arriving from outside at exit vertex e, through the cosine-weighted
 // entry lobe of boundary b (walked: the random walk's material, whose rough
 // transmission lobe takes its outside direction's factor here; for the other
@@ -129,7 +136,8 @@ using WalkedMaterial = std::conditional_t<Policy::walk, const Material*, NoWalke
 template <class Tracer, class Policy>
 RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const ExitVertex& e,
                                     const SubsurfaceBoundary& b, Sampler& rng, bool use_mis, const CenterLight& cl,
-                                    WalkedMaterial<Policy> walked = {}, const FarEntry& far = FarEntry{}) {
+                                    WalkedMaterial<Policy> walked = {}, const FarEntry& far = FarEntry{},
+                                    const NearEntry& near = NearEntry{}) {
     if (Policy::walk && e.medium_lit) return e.weight;
     if (Policy::rough && e.straight) return Spectrum(0.f);  // a delta lobe (or a rough exit already lit)
     if (Policy::rough && e.rough) {  // light from outside through the rough interface, seen from inside along -dir
@@ -156,11 +164,13 @@ RTSSS_HD Spectrum exit_vertex_light(const Integrator<Tracer, Policy>& it, const 
         return e.weight * cl.Li_over_pdf * (c * b.entry_lobe(c));
     }
     const bool far_factor = e.far_side && far.norm > 0.f;  // (far_entry.h)
+    const bool near_factor = near_entry_applies(e, near);
     auto eval = [&](Vec3 wi) {
         BsdfEval be;
         const float c = dot(e.ns, wi);
         if (c <= 0.f || dot(e.ng, wi) <= 0.f) { be.f_cos = Spectrum(0.f); be.pdf = 0.f; return be; }
         be.f_cos = Spectrum(far_factor ? c * b.entry_lobe(c) * far_entry_factor(far, c) : c * b.entry_lobe(c));
+        if (near_factor) be.f_cos = be.f_cos * near_entry_factor(near, c);
         be.pdf = c * kInvPi;
         return be;
     };

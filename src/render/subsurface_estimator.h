@@ -36,7 +36,7 @@ RTSSS_HD void subsurface_exits(const Integrator<Tracer, Policy>& it, const Surfa
         if (is_black(e.weight) || !is_finite(e.weight)) return;
         WalkedMaterial<Policy> walked{};
         if constexpr (Policy::walk) walked = &m;
-        accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl, walked, m.far_entry),
+        accumulate(out, ps.beta * exit_vertex_light(it, e, sb, rng, !last, cl, walked, m.far_entry, m.near_entry),
                    depth == 0 ? e.component : ps.comp);
         if (!(Policy::rough && e.light_only)) res.add(e, rng.next());
     };

@@ -126,7 +126,10 @@ RTSSS_HD inline Spectrum probe_exit_weight(const SceneView& s, const SurfaceHit&
 }
 
 // Diffusion profile: probe rays through a disk sample (probe.h), every hit on
-// the same material an exit vertex weighted by the BSSRDF and the probe MIS.
+// the same material an exit vertex weighted by the BSSRDF and the probe MIS,
+// times the view's exit weight: w_out for the near side's hits (and the
+// screen's), w_far for the far side's (rtsss_exits: they differ by the near
+// side's incidence, near_entry.h).
 // With the thin-slab correction, near-side hits are scaled by kR and far-side
 // hits weighted by ThinSlabAt::far_weight; without it, far_side_hits says
 // whether far-side hits count at all. At a camera-visible point of a Screen kernel (screen: its buffers are
@@ -134,7 +137,7 @@ RTSSS_HD inline Spectrum probe_exit_weight(const SceneView& s, const SurfaceHit&
 template <class Tracer, class Policy, class Emit, class EmitLit>
 RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const DiffusionProfile& prof,
                           const ThinSlabTable& thin, const SubsurfaceCoefficients& k, float entry_mu, Vec3 wo,
-                          Spectrum w_out, Sampler& rng, const Emit& emit, bool screen, PixelSample& out,
+                          Spectrum w_out, Spectrum w_far, Sampler& rng, const Emit& emit, bool screen, PixelSample& out,
                           const EmitLit& emit_lit) {
     const SceneView& s = it.s;
     const IntegratorOptions& opt = it.opt;
@@ -203,9 +206,10 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             if (is_black(pw)) continue;
             if (it.opt.gap_detour && !on_screen) pw *= gap_detour_factor(it, sh, prof, k, e.q, e.ng);
             if (is_black(pw)) continue;
-            ExitVertex x = make_exit(e.q, e.ng, e.ns, pw * w_out * inv, kDiffusion);
+            const bool far_exit = thin_slab && dot(e.ng, sh.ng) < 0.f;
+            ExitVertex x = make_exit(e.q, e.ng, e.ns, pw * (far_exit ? w_far : w_out) * inv, kDiffusion);
             x.fixed_light = it.rtxcr_center_light();
-            x.far_side = thin_slab && dot(e.ng, sh.ng) < 0.f;
+            x.far_side = far_exit;
             emit(x);
         }
     }
@@ -267,16 +271,18 @@ RTSSS_HD inline float refracted_view_cosine(const SubsurfaceBoundary& b, Vec3 ng
 // reflection keeps part of it in), so it returns alpha T_F(mu_t)
 // (Material::ss_incidence) instead of the diffuse entry's s alpha T(1), which
 // the subtracted profile was normalised to leave out (subtracted_profile_scale).
-// This rescales the profile per channel to A - alpha T_F(mu_t), so that the two
-// still sum to A (docs/theory.md §7.1); 1 without the subtraction.
-RTSSS_HD inline Spectrum view_profile_scale(const Material& m, const DiffusionProfile& prof, float mu_t) {
-    if (!prof.subtract_single_scattering) return Spectrum(1.f);
+// This rescales the profile per channel to A h - alpha T_F(mu_t), so that the two
+// still sum to A h (docs/theory.md §7.1), h the view's near-side incidence
+// factor (near_entry.h; 1 without it); h without the subtraction.
+RTSSS_HD inline Spectrum view_profile_scale(const Material& m, const DiffusionProfile& prof, float mu_t,
+                                           Spectrum h = Spectrum(1.f)) {
+    if (!prof.subtract_single_scattering) return h;
     const float t_view = m.ss_at_incidence(mu_t);
     const float t_diffuse = prof.single_scattering_scale * m.ss_normal;
     Spectrum f(1.f);
     for (int c = 0; c < 3; ++c) {
         const float have = prof.A[c] - t_diffuse * prof.albedo[c];
-        if (have > 1e-6f) f[c] = fmaxf(prof.A[c] - t_view * prof.albedo[c], 0.f) / have;
+        if (have > 1e-6f) f[c] = fmaxf(prof.A[c] * h[c] - t_view * prof.albedo[c], 0.f) / have;
     }
     return f;
 }
@@ -357,7 +363,13 @@ RTSSS_HD void rtsss_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         const bool view = refracts_view(b, Policy::rough && !Policy::walk);
         const float mu_t = view ? refracted_view_cosine(b, sh.ng, wo) : 0.f;
         const Spectrum wv = view ? w_out * view_profile_scale(m, prof, mu_t) : w_out;
-        probe_exits(it, sh, prof, m.thin_slab, k, mu_t, wo, wv, rng, emit, screen, out, emit_lit);
+        // The view's exit of the near side's light takes the near side's incidence (near_entry.h): the whole,
+        // the profile and single scattering together, comes to A h(mu_t). The far side's light reaches the
+        // view from deep inside, as no half-space's reflection does, and keeps wv (with h, the exact slabs'
+        // transmission at 1-5 mfp came out 1-4% darker).
+        const Spectrum h = near_entry_factor(m.near_entry, dot(sh.ng, wo));
+        const Spectrum wn = view && m.near_entry.mean > 0.f ? w_out * view_profile_scale(m, prof, mu_t, h) : wv;
+        probe_exits(it, sh, prof, m.thin_slab, k, mu_t, wo, wn, wv, rng, emit, screen, out, emit_lit);
     }
     if ((opt.transmission || opt.single_scattering) && opt.transmission_samples > 0)
         transmission_exits(it, sh, m, k, b, wo, rng, emit);
