@@ -4,6 +4,8 @@ and prints (or compares) a SHA-256 of every output layer.
 
     python bench/image_hashes.py > before.json          # on the old commit
     python bench/image_hashes.py --compare before.json  # on the new one
+    python bench/image_hashes.py --compare before.json --rtsss-options '{"near_side_incidence": false}'
+                                                        # a new option off against the commit before it
 
 A refactor that claims "images bit-identical" runs this on both sides; any
 layer whose hash differs is listed, with the largest pixel difference of its
@@ -92,9 +94,11 @@ CASES = [
 ]
 
 
-def run(device="cpu"):
+def run(device="cpu", rtsss_options=None):
     out = {}
     for name, make, integ, spp, opts in CASES:
+        if integ == "rtsss" and rtsss_options:   # e.g. a new option switched off, against the commit before it
+            opts = {**opts, **rtsss_options}
         if device != "cpu":
             opts = {k: v for k, v in opts.items() if k != "tracer"}
             opts["device"] = device
@@ -112,8 +116,17 @@ def main():
     ap.add_argument("--compare", help="a JSON file from an earlier run: list the layers that differ")
     ap.add_argument("--device", default="cpu", help="cpu (default) or cuda")
     ap.add_argument("--out", help="write the hashes to this JSON file as well")
+    ap.add_argument("--rtsss-options", default="{}",
+                    help="JSON: options added to every rtsss case (a new option off, to compare with the commit "
+                         "before it)")
     a = ap.parse_args()
-    now = run(a.device)
+    try:
+        extra = json.loads(a.rtsss_options)
+    except json.JSONDecodeError as e:
+        ap.error(f"--rtsss-options {a.rtsss_options!r}: not JSON ({e.msg})")
+    if not isinstance(extra, dict):
+        ap.error(f"--rtsss-options {a.rtsss_options!r}: expected a JSON object of options")
+    now = run(a.device, extra)
     if a.out:
         with open(a.out, "w") as f:
             json.dump(now, f, indent=1)

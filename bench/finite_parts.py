@@ -1,0 +1,156 @@
+#!/usr/bin/env python3
+"""Small parts of the head's skin against the walk, by band across the image (docs/validation.md §3 "8."): the
+method's error where a part is smaller than red's diffusion length (68 mm), each part alone under one directional
+light, the camera along -z, max_depth 0 by default.
+
+    .venv/bin/python bench/finite_parts.py block|ridge|plate|ball [--light-deg A] [--batches 32] [--spp 64]
+        [--pixels 40] [--max-depth 0] [--radius 50] [--seed S] [--options JSON]
+
+  block  100 x 80 x 60 mm, its top facing the camera (the method's flat bias, and the block's finite size in red)
+  ridge  the same block with a ridge 24 mm wide and 20 mm high along its top (a nose seen from the front)
+  plate  a plate 6 x 30 x 50 mm seen face on (an ear)
+  ball   a sphere of --radius mm (icosphere, 5 subdivisions)
+
+The light runs along (-0.25, -0.1, -1) unless --light-deg A tilts it A degrees from the camera's axis towards -x.
+Prints the walk's mean per band and rtsss's error with its standard error from both sets of batch means.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+import asset_scenes  # noqa: E402
+import method_vs_walk as mvw  # noqa: E402
+from method_vs_walk import CoreScene, render  # noqa: E402
+
+MM = 1e-3
+
+
+def prism(poly, y0, y1, centre):
+    """A closed prism, outward wound: the (x, z) polygon (mm, star-shaped about `centre`) extruded from y0 to y1."""
+    n = len(poly)
+    v = [(x, y0, z) for x, z in poly] + [(x, y1, z) for x, z in poly] + [(centre[0], y0, centre[1]),
+                                                                          (centre[0], y1, centre[1])]
+    v = np.array(v, np.float64) * MM
+    faces = []
+    for i in range(n):
+        j = (i + 1) % n
+        faces += [(i, j, n + j), (i, n + j, n + i), (2 * n, j, i), (2 * n + 1, n + i, n + j)]
+    out = []
+    for a, b, d in faces:  # wind each face away from the prism's axis (sides) or its middle (caps)
+        cen = (v[a] + v[b] + v[d]) / 3
+        cap = abs(cen[1] - y0 * MM) < 1e-9 or abs(cen[1] - y1 * MM) < 1e-9
+        inside = (np.array([cen[0], 0.5 * (y0 + y1) * MM, cen[2]]) if cap
+                  else np.array([centre[0] * MM, cen[1], centre[1] * MM]))
+        out.append((a, b, d) if np.dot(np.cross(v[b] - v[a], v[d] - v[a]), cen - inside) > 0 else (a, d, b))
+    return v.astype(np.float32), np.array(out, np.int32)
+
+
+def part_scene(kind, pixels, light_deg=None, radius_mm=50.0):
+    if kind == "ball":
+        import trimesh
+        s = trimesh.creation.icosphere(5, radius=radius_mm * MM)
+        pos, idx, half = s.vertices.astype(np.float32), s.faces.astype(np.int32), 1.02 * radius_mm
+    elif kind == "plate":
+        (pos, idx), half = prism([(-25, -3), (25, -3), (25, 3), (-25, 3)], -15, 15, (0, 0)), 30.0
+    else:
+        top = [(12, 0), (0, 20), (-12, 0)] if kind == "ridge" else []
+        (pos, idx), half = prism([(-50, -60), (50, -60), (50, 0)] + top + [(-50, 0)], -40, 40, (0, -30)), 50.0
+    sk = asset_scenes.SKIN
+    mat = {"type": "subsurface", "transmission_color": sk["transmission_color"],
+           "scattering_color": sk["scattering_color"], "scale": sk["scale"], "anisotropy": 0.0,
+           "roughness": sk["roughness"], "ior": sk["ior"]}
+    if light_deg is None:
+        d = np.array([-0.25, -0.1, -1.0])
+    else:
+        a = math.radians(light_deg)
+        d = np.array([-math.sin(a), 0.0, -math.cos(a)])
+    dist = 0.6
+    fov = 2 * math.degrees(math.atan(half * MM / dist))
+    mesh = {"positions": pos, "indices": idx, "normals": None, "uvs": None, "material": 0, "object": 0,
+            "emission": [0.0, 0.0, 0.0]}
+    return ({"camera": {"position": [0.0, 0.0, dist], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": fov,
+                        "width": pixels, "height": pixels},
+             "materials": [mat], "meshes": [mesh],
+             "lights": [{"type": "directional", "direction": (d / np.linalg.norm(d)).tolist(),
+                         "irradiance": [1.0, 1.0, 1.0]}]}, half)
+
+
+def band_edges(kind, half):
+    if kind == "plate":
+        return [-26, -22, -15, -5, 5, 15, 22, 26]
+    if kind == "ball":
+        return list(np.round(np.linspace(-half, half, 7), 1))
+    return [-50, -30, -12, -4, 4, 12, 30, 50]
+
+
+def band_means(core, integrator, batches, spp, seed, depth, bands, opts):
+    out = []
+    for i in range(batches):
+        r = render(CoreScene(core), spp=spp, integrator=integrator, seed=seed + i, max_depth=depth, **opts)
+        out.append([r.color[b].mean(axis=0) for b in bands])
+    return np.array(out)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("part", choices=("block", "ridge", "plate", "ball"))
+    ap.add_argument("--light-deg", type=float, default=None, help="the light's angle from the camera's axis")
+    ap.add_argument("--batches", type=int, default=32)
+    ap.add_argument("--spp", type=int, default=64)
+    ap.add_argument("--pixels", type=int, default=40)
+    ap.add_argument("--max-depth", type=int, default=0)
+    ap.add_argument("--radius", type=float, default=50.0, help="the ball's radius, mm")
+    ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
+    ap.add_argument("--options", default="{}", help="JSON: extra rtsss options")
+    a = ap.parse_args(argv)
+    if a.batches < 2:
+        ap.error(f"--batches {a.batches}: expected at least 2 (the standard error needs two batch means)")
+    if a.light_deg is not None and not 0.0 <= a.light_deg < 90.0:
+        ap.error(f"--light-deg {a.light_deg}: expected an angle in [0, 90) degrees")
+    if not a.radius > 0:
+        ap.error(f"--radius {a.radius}: expected a positive radius in mm")
+    try:
+        extra = json.loads(a.options)
+    except json.JSONDecodeError as e:
+        ap.error(f"--options {a.options!r}: not JSON ({e.msg})")
+    if not isinstance(extra, dict):
+        ap.error(f"--options {a.options!r}: expected a JSON object of rtsss options")
+    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius)
+    first = render(CoreScene(core), spp=1, integrator="rtsss", seed=1, max_depth=0)
+    mask = mvw.mask_of(first)
+    x = ((np.arange(a.pixels) + 0.5) / a.pixels * 2 - 1) * half  # mm across the view
+    X = np.broadcast_to(x[None, :], mask.shape)
+    edges = band_edges(a.part, half)
+    bands, names = [], []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        b = mask & (X >= lo) & (X < hi)
+        if b.any():
+            bands.append(b)
+            names.append(f"x in [{lo:g}, {hi:g}) mm")
+    w = band_means(core, "randomwalk", a.batches, a.spp, a.seed, a.max_depth, bands, mvw.WALK)
+    m = band_means(core, "rtsss", a.batches, a.spp, a.seed + 10000, a.max_depth, bands, dict(mvw.METHODS["rtsss"],
+                                                                                                **extra))
+    wm, mm = w.mean(axis=0), m.mean(axis=0)
+    se = (mm / wm) * np.sqrt((w.std(axis=0, ddof=1) / wm) ** 2 / a.batches +
+                             (m.std(axis=0, ddof=1) / mm) ** 2 / a.batches)
+    light = "along (-0.25, -0.1, -1)" if a.light_deg is None else f"{a.light_deg:g} degrees off the axis"
+    print(f"{a.part}, light {light}, max_depth {a.max_depth}, seed {a.seed}, {a.batches} batches of {a.spp} spp, "
+          f"rtsss options {extra}")
+    print("| band | walk, R / G / B | rtsss error, % | its standard error, % |\n|---|---|---|---|")
+    for j, name in enumerate(names):
+        print(f"| {name} | " + " / ".join(f"{v:.4f}" for v in wm[j]) + " | " +
+              " / ".join(f"{100 * v:+.1f}" for v in mm[j] / wm[j] - 1) + " | " +
+              " / ".join(f"{100 * v:.1f}" for v in se[j]) + " |")
+
+
+if __name__ == "__main__":
+    main()
