@@ -31,11 +31,11 @@ def tilted(core, mu):
     return core
 
 
-def uru(core, spp, seed, integrator="randomwalk", interface="rough_dielectric"):
-    """(URU, its standard error) per channel."""
+def uru(core, spp, seed, integrator="randomwalk", interface="rough_dielectric", **opts):
+    """(URU, its standard error) per channel; opts: more render options."""
     means, ses = [], []
     for k, mu in enumerate(MU):
-        r = run(tilted(core, mu), integrator, spp, seed=seed + k, interface=interface, max_depth=64)
+        r = run(tilted(core, mu), integrator, spp, seed=seed + k, interface=interface, max_depth=64, **opts)
         px = r.color.reshape(-1, 3).astype(np.float64)
         means.append(px.mean(0))
         ses.append(px.std(0, ddof=1) / np.sqrt(len(px)))

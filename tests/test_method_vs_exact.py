@@ -62,6 +62,30 @@ def test_thick_slab_within_one_percent_with_the_near_side_incidence(g, rng):
     assert np.all(ok), f"g={g}: rtsss {np.round(mean, 4)} exact {np.round(want, 4)} (+- {np.round(se, 4)})"
 
 
+def test_the_near_side_factor_keeps_the_colour(rng):
+    """near_entry.h's factor averages to one over the entry lobe, so a thick slab under uniform light (URU, by
+    reciprocity from 4 camera angles: the colour's meaning, docs/theory.md §2.3) returns what it returned without
+    it, while a beam along the normal returns 1-4% less (the test above). Paired renders (the same seeds: the
+    factor changes weights, not random numbers); bound 4 standard errors of the paired difference, from the 64
+    pixels of each view, or 0.2%. Measured: +0.02 / +0.08 / +0.14% (each view alone moves by 1-3%). Mutation check:
+    normalised at the normal's cosine instead of the lobe's mean, the slab's URU rises by 1.9 / 5.2 / 7.0% and
+    fails."""
+    from rough_colour import MU, W, tilted
+    seed = int(rng.integers(2**40))
+    core = slab_scene(math.inf, 0.0, 1.4, "R")
+    diffs = []
+    for k, mu in enumerate(MU):
+        px = [run(tilted(core, mu), "rtsss", 256, seed=seed + k, interface="dielectric", max_depth=64,
+                  near_side_incidence=on).color.reshape(-1, 3).astype(np.float64) for on in (True, False)]
+        diffs.append(px[0] - px[1])
+    d = np.array(diffs)                                        # view, pixel, channel
+    w = (2 * W * MU)[:, None]
+    mean = np.sum(w * d.mean(axis=1), axis=0)
+    se = np.sqrt(np.sum((w * d.std(axis=1, ddof=1) / math.sqrt(d.shape[1])) ** 2, axis=0))
+    ref = np.array(slab_scene(math.inf, 0.0, 1.4, "R")["materials"][0]["transmission_color"])
+    assert np.all(np.abs(mean) <= np.maximum(4 * se, 0.002 * ref)), (mean, se)
+
+
 @pytest.mark.parametrize("roughness", [0.0, 0.8])
 def test_lossless_thick_slab_returns_all_light(roughness, rng):
     """A furnace for the method's interface: a thick slab of colour 1 (albedo 1) under a uniform sky, behind
