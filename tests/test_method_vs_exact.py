@@ -5,8 +5,8 @@ adding-doubling's UR1 at the albedos of the boundary-aware colour map, ior
 Issue 10's target is 5% per channel: measured +0.8 / +2.3 / +3.2% at g = 0
 and +0.8 / +2.6 / +3.9% at g = 0.8 with the separable BSSRDF, whose exit
 weight 1 - F(mu_o) is flatter than the true exit distribution; with the near
-side's incidence factor (near_entry.h, option near_side_incidence) +0.3 / +0.2
-/ +0.2% and +0.2 / -0.0 / +0.4% (one seed, standard errors 0.25%). Before the
+side's incidence factor (near_entry.h, option near_side_incidence) +0.4 / +0.6
+/ +0.9% and +0.2 / +0.0 / +0.4% (one seed, standard errors 0.25%). Before the
 single-scattering subtraction was renormalised (subtracted_profile_scale,
 profile.h) the bluest channel at g = 0 was +6.2%. Bound: 5% plus 3
 standard errors (64 independent pixels). rtsss's image does not depend on

@@ -271,9 +271,10 @@ RTSSS_HD inline float refracted_view_cosine(const SubsurfaceBoundary& b, Vec3 ng
 // reflection keeps part of it in), so it returns alpha T_F(mu_t)
 // (Material::ss_incidence) instead of the diffuse entry's s alpha T(1), which
 // the subtracted profile was normalised to leave out (subtracted_profile_scale).
-// This rescales the profile per channel to A h - alpha T_F(mu_t), so that the two
-// still sum to A h (docs/theory.md §7.1), h the view's near-side incidence
-// factor (near_entry.h; 1 without it); h without the subtraction.
+// This rescales the profile per channel to A - alpha T_F(mu_t), so that the two
+// still sum to A (docs/theory.md §7.1), times h, the view's near-side incidence
+// factor for the multiply scattered light (near_entry.h; 1 without it); h
+// without the subtraction.
 RTSSS_HD inline Spectrum view_profile_scale(const Material& m, const DiffusionProfile& prof, float mu_t,
                                            Spectrum h = Spectrum(1.f)) {
     if (!prof.subtract_single_scattering) return h;
@@ -282,7 +283,7 @@ RTSSS_HD inline Spectrum view_profile_scale(const Material& m, const DiffusionPr
     Spectrum f(1.f);
     for (int c = 0; c < 3; ++c) {
         const float have = prof.A[c] - t_diffuse * prof.albedo[c];
-        if (have > 1e-6f) f[c] = fmaxf(prof.A[c] * h[c] - t_view * prof.albedo[c], 0.f) / have;
+        if (have > 1e-6f) f[c] = h[c] * fmaxf(prof.A[c] - t_view * prof.albedo[c], 0.f) / have;
     }
     return f;
 }
@@ -363,8 +364,8 @@ RTSSS_HD void rtsss_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         const bool view = refracts_view(b, Policy::rough && !Policy::walk);
         const float mu_t = view ? refracted_view_cosine(b, sh.ng, wo) : 0.f;
         const Spectrum wv = view ? w_out * view_profile_scale(m, prof, mu_t) : w_out;
-        // The view's exit of the near side's light takes the near side's incidence (near_entry.h): the whole,
-        // the profile and single scattering together, comes to A h(mu_t). The far side's light reaches the
+        // The view's exit of the near side's light takes the near side's incidence (near_entry.h) on the
+        // profile's part; single scattering keeps its exact angular share. The far side's light reaches the
         // view from deep inside, as no half-space's reflection does, and keeps wv (with h, the exact slabs'
         // transmission at 1-5 mfp came out 1-4% darker).
         const Spectrum h = near_entry_factor(m.near_entry, dot(sh.ng, wo));
