@@ -67,7 +67,7 @@ def test_the_near_side_factor_keeps_the_colour(rng):
     reciprocity from 4 camera angles: the colour's meaning, docs/theory.md §2.3) returns what it returned without
     it, while a beam along the normal returns 1-4% less (the test above). Paired renders (the same seeds: the
     factor changes weights, not random numbers); bound 4 standard errors of the paired difference, from the 64
-    pixels of each view, or 0.2%. Measured: +0.02 / +0.08 / +0.14% (each view alone moves by 1-3%). Mutation check:
+    pixels of each view, or 0.2%. Measured: +0.02 / +0.07 / +0.11% (each view alone moves by 1-3%). Mutation check:
     normalised at the normal's cosine instead of the lobe's mean, the slab's URU rises by 1.9 / 5.2 / 7.0% and
     fails."""
     from rough_colour import MU, W, tilted
