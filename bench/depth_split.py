@@ -15,7 +15,6 @@ far-side probe hits: docs/validation.md §3 "8." split the front-lit head's red 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -25,18 +24,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 import method_vs_walk as mvw  # noqa: E402
-from method_vs_walk import CoreScene, render  # noqa: E402
 
 
 def batches(core, integrator, depth, n, spp, seed, opts):
-    """n renders of spp each at max_depth `depth`, seeds seed, seed + 1, ...: the images and the object mask."""
-    imgs, mask = [], None
-    for i in range(n):
-        r = render(CoreScene(core), spp=spp, integrator=integrator, seed=seed + i, max_depth=depth, **opts)
-        if mask is None:
-            mask = mvw.mask_of(r)
-        imgs.append(r.color.astype(np.float64))
-    return np.array(imgs), mask
+    """n renders of spp each at max_depth `depth`, seeds seed, seed + 1, ...: the images and the object mask
+    (method_vs_walk.batched's)."""
+    imgs, mask, _, _ = mvw.batched(core, integrator, spp * n, n, seed, opts, max_depth=depth)
+    return imgs.astype(np.float64), mask
 
 
 def mean_se(imgs, mask):
@@ -74,12 +68,7 @@ def main(argv=None):
         ap.error(f"--depths {a.depths!r}: expected distinct max_depth values of at least 0, increasing")
     if a.batches < 2 or a.walk_batches < 2:
         ap.error(f"--batches {a.batches} / --walk-batches {a.walk_batches}: expected at least 2 each")
-    try:
-        extra = json.loads(a.options)
-    except json.JSONDecodeError as e:
-        ap.error(f"--options {a.options!r}: not JSON ({e.msg})")
-    if not isinstance(extra, dict):
-        ap.error(f"--options {a.options!r}: expected a JSON object of rtsss options")
+    extra = mvw.json_options(ap, "--options", a.options)
     avail = mvw.scenes(False, meshes=True)
     names = [k for k in avail if k.startswith(a.scene.strip())]
     if not names:

@@ -18,7 +18,6 @@ Prints the walk's mean per band and rtsss's error with its standard error from b
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -118,12 +117,7 @@ def main(argv=None):
         ap.error(f"--light-deg {a.light_deg}: expected an angle in [0, 90) degrees")
     if not a.radius > 0:
         ap.error(f"--radius {a.radius}: expected a positive radius in mm")
-    try:
-        extra = json.loads(a.options)
-    except json.JSONDecodeError as e:
-        ap.error(f"--options {a.options!r}: not JSON ({e.msg})")
-    if not isinstance(extra, dict):
-        ap.error(f"--options {a.options!r}: expected a JSON object of rtsss options")
+    extra = mvw.json_options(ap, "--options", a.options)
     core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius)
     first = render(CoreScene(core), spp=1, integrator="rtsss", seed=1, max_depth=0)
     mask = mvw.mask_of(first)

@@ -97,19 +97,31 @@ def mask_of(res):
     return np.isfinite(dep) & (dep > 0)
 
 
-def batched(core, integrator, spp, batches, seed, opts):
+def batched(core, integrator, spp, batches, seed, opts, max_depth=4):
     """`batches` renders of spp // batches each, seeds seed, seed + 1, ...: their images, the object mask (from
     the first), each batch's object mean, and the seconds in all."""
     imgs, secs = [], 0.0
     for i in range(batches):
         r = render(CoreScene(core), spp=max(1, spp // batches), integrator=integrator, seed=seed + i,
-                   max_depth=4, **opts)
+                   max_depth=max_depth, **opts)
         if i == 0:
             mask = mask_of(r)
         imgs.append(r.color)
         secs += r.seconds
     imgs = np.array(imgs)
     return imgs, mask, imgs[:, mask].mean(axis=1), secs
+
+
+def json_options(ap, flag, text):
+    """The JSON object of render options given as `flag` (a bench script's --options), or one clear argparse
+    error naming the flag and the text."""
+    try:
+        extra = json.loads(text)
+    except json.JSONDecodeError as e:
+        ap.error(f"{flag} {text!r}: not JSON ({e.msg})")
+    if not isinstance(extra, dict):
+        ap.error(f"{flag} {text!r}: expected a JSON object of rtsss options")
+    return extra
 
 
 def ratio_se(bm, br):

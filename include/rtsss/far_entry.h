@@ -52,15 +52,12 @@ RTSSS_FN float far_entry_factor(const FarEntry& f, float cos_out) {
     return (far_entry_cosine(fminf(fmaxf(cos_out, 0.f), 1.f), f.eta) + f.zb) / f.norm;
 }
 
-// Host, once per material: boundary b's lobe (entry_weight, which averages to
-// one against 2 cos dcos) and the slab's extrapolation z_b / D. The mean is
-// integrated by the midpoint rule over 512 cosines (entry_weight is piecewise
-// linear in the cosine for a rough table; the error is below 1e-5).
-inline FarEntry make_far_entry(const SubsurfaceBoundary& b, float extrapolation) {
-    FarEntry f;
-    if (!b.fresnel) return f;  // the diffuse boundary: a cosine lobe whatever the light's direction
-    f.eta = b.eta;
-    f.zb = extrapolation / 3.f;
+// Host: the mean refracted cosine inside of light entering through boundary b's
+// lobe (entry_weight, which averages to one against 2 cos dcos), by the
+// midpoint rule over 512 cosines (entry_weight is piecewise linear in the
+// cosine for a rough table; the error is below 1e-5). far_entry.h's and
+// near_entry.h's factors both average to one over the lobe through it.
+inline float entry_lobe_mean_cosine(const SubsurfaceBoundary& b) {
     const int n = 512;
     double mean = 0.0, lobe = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -69,7 +66,16 @@ inline FarEntry make_far_entry(const SubsurfaceBoundary& b, float extrapolation)
         mean += w * double(far_entry_cosine(c, b.eta));
         lobe += w;
     }
-    f.norm = float(mean / lobe) + f.zb;
+    return float(mean / lobe);
+}
+
+// Host, once per material: boundary b's lobe and the slab's extrapolation z_b / D.
+inline FarEntry make_far_entry(const SubsurfaceBoundary& b, float extrapolation) {
+    FarEntry f;
+    if (!b.fresnel) return f;  // the diffuse boundary: a cosine lobe whatever the light's direction
+    f.eta = b.eta;
+    f.zb = extrapolation / 3.f;
+    f.norm = entry_lobe_mean_cosine(b) + f.zb;
     return f;
 }
 

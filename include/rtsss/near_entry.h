@@ -61,9 +61,9 @@ RTSSS_FN Spectrum near_entry_factor(const NearEntry& n, float cos_out) {
     return f;
 }
 
-// Host, once per material: boundary b's lobe (entry_weight, which averages to
-// one against 2 cos dcos; the mean by the midpoint rule over 512 cosines, as
-// make_far_entry's), and the medium's single-scattering albedo and anisotropy.
+// Host, once per material: boundary b's lobe (its mean inside cosine,
+// entry_lobe_mean_cosine, far_entry.h), and the medium's single-scattering
+// albedo and anisotropy.
 inline NearEntry make_near_entry(const SubsurfaceBoundary& b, Spectrum albedo, float g) {
     NearEntry n;
     if (!b.fresnel) return n;  // the diffuse boundary: a cosine lobe whatever the light's direction
@@ -73,15 +73,7 @@ inline NearEntry make_near_entry(const SubsurfaceBoundary& b, Spectrum albedo, f
         const float reduced = a * (1.f - g) / fmaxf(1.f - a * g, 1e-6f);
         n.s[c] = sqrtf(fmaxf(3.f * (1.f - reduced), 0.f));
     }
-    const int steps = 512;
-    double mean = 0.0, lobe = 0.0;
-    for (int i = 0; i < steps; ++i) {
-        const float c = (float(i) + 0.5f) / float(steps);
-        const double w = double(b.entry_weight(c)) * 2.0 * double(c) / double(steps);
-        mean += w * double(far_entry_cosine(c, b.eta));
-        lobe += w;
-    }
-    n.mean = float(mean / lobe);
+    n.mean = entry_lobe_mean_cosine(b);
     return n;
 }
 

@@ -150,22 +150,18 @@ void prepare_subsurface(Material& m, const MaterialOptions& opts, const Integrat
             m.spec_t_d = rough_transmittance_average(m.spec_transmit, Material::kRoughNodes);
         }
     }
-    // The far side's incidence (far_entry.h), through the boundary Integrator::boundary gives the method's
-    // dielectric: the rough layer's transmittance, or Fresnel's.
-    if (io.type == IntegratorType::rtsss && !io.any_rtxcr() && io.thin_slab && io.thin_slab_incidence &&
-        iface == InterfaceModel::dielectric)
-        m.far_entry = make_far_entry(m.spec_t_d > 0.f ? SubsurfaceBoundary::rough_dielectric(
-                                                            m.ior, m.spec_transmit, Material::kRoughNodes, m.spec_t_d)
-                                                      : SubsurfaceBoundary::dielectric(m.ior),
-                                     m.thin_slab.extrapolation);
     m.coeffs = compute_coefficients(m.sss, m.albedo_map);
-    // The near side's incidence (near_entry.h), through the same boundary; a texture keeps its material's.
-    if (io.type == IntegratorType::rtsss && !io.any_rtxcr() && io.near_side_incidence &&
-        iface == InterfaceModel::dielectric)
-        m.near_entry = make_near_entry(m.spec_t_d > 0.f ? SubsurfaceBoundary::rough_dielectric(
-                                                              m.ior, m.spec_transmit, Material::kRoughNodes, m.spec_t_d)
-                                                        : SubsurfaceBoundary::dielectric(m.ior),
-                                       m.coeffs.albedo, m.sss.anisotropy);
+    // The far side's and the near side's incidence (far_entry.h, near_entry.h; a texture keeps its material's),
+    // through the boundary Integrator::boundary gives the method's dielectric: the rough layer's
+    // transmittance, or Fresnel's.
+    if (io.type == IntegratorType::rtsss && !io.any_rtxcr() && iface == InterfaceModel::dielectric) {
+        const SubsurfaceBoundary b =
+            m.spec_t_d > 0.f
+                ? SubsurfaceBoundary::rough_dielectric(m.ior, m.spec_transmit, Material::kRoughNodes, m.spec_t_d)
+                : SubsurfaceBoundary::dielectric(m.ior);
+        if (io.thin_slab && io.thin_slab_incidence) m.far_entry = make_far_entry(b, m.thin_slab.extrapolation);
+        if (io.near_side_incidence) m.near_entry = make_near_entry(b, m.coeffs.albedo, m.sss.anisotropy);
+    }
     m.ss_scale = single_scattering_diffuse_scale(m.sss.anisotropy);
     // The profile spreads as far as the medium behind the interface carries light (profile_length.h); the
     // rtxcr study keeps RTXCR's profile, and without an interface (mapping ior 1) the row is 1.
