@@ -24,3 +24,15 @@ cat /tmp/nvcc_check.log |
                                     s = "0"; if (match($0, /[0-9]+ bytes cumulative stack/)) s = substr($0, RSTART, RLENGTH - 23);
                                     printf "%-72s %4s registers %6s bytes stack\n", k, r, s; k = "" }' |
   sed -E "s/^(screen_pass[A-Za-z0-9_]*)CountingTracer[A-Za-z0-9_]*/\1 (counted)/; s/INS0_6MethodILb([01])ELb([01])EE[A-Za-z0-9_]*/<Method<\1,\2>>/; s/INS0_10(RandomWalk|RtxcrStudy)E[A-Za-z0-9_]*/<\1>/"
+# The device functions ptxas kept as calls (its "Function properties" lines, the kernels' own left out), one line
+# each with its policy and the number of tracer instantiations: where the call boundaries of the rough kernels fall
+# decides 13-34% of a traced frame (bench/RESULTS.md, the nineteenth session), so a change that moves one shows here.
+echo "functions left as calls (policy: count over the tracers):"
+CPPFILT="$(command -v c++filt || true)"
+grep -h "Function properties for" /tmp/nvcc_check_*.cu.log | sed -E 's/.*Function properties for //' |
+  { if [ -n "$CPPFILT" ]; then "$CPPFILT"; else cat; fi; } |
+  grep -v -E "^(void )?rtsss::render::gpu::" |  # (the kernels)
+  sed -E 's/\(.*//; s/^(.* )?rtsss::render::([a-z_]+)$/\2/' |
+  sed -E 's/^.* rtsss::render::([a-z_]+)<.*(Method<(true|false), (true|false)>|RandomWalk|RtxcrStudy).*/\1 \2/' |
+  sed -E 's/Method<true, /Method<1,/; s/Method<false, /Method<0,/; s/,true>/,1>/; s/,false>/,0>/' | sort | uniq -c |
+  awk '{ printf "  %-28s %-14s x%s\n", $2, $3, $1 }'

@@ -121,6 +121,37 @@ unsigned adaptive_check(DeviceArena& arena, const Accum& acc, int W, int H, int 
     return h;
 }
 
+// The screen lookups' three per-pixel counts summed on the device (sums of integers: the same in any order),
+// so that a frame downloads 24 bytes of them instead of 24 bytes a pixel (50 MB at 1080p).
+__global__ void sum_screen_counts(const unsigned long long* l, const unsigned long long* f, const unsigned long long* t,
+                                  size_t n, unsigned long long* total) {
+    unsigned long long s[3] = {0ull, 0ull, 0ull};
+    for (size_t i = size_t(blockIdx.x) * blockDim.x + threadIdx.x; i < n; i += size_t(gridDim.x) * blockDim.x) {
+        s[0] += l[i];
+        s[1] += f[i];
+        s[2] += t[i];
+    }
+    for (int k = 0; k < 3; ++k) {
+        for (int o = 16; o > 0; o >>= 1) s[k] += __shfl_down_sync(0xffffffffu, s[k], o);
+        if ((threadIdx.x & 31u) == 0u) atomicAdd(total + k, s[k]);
+    }
+}
+
+void download_screen_counts(const Accum& acc, size_t N, RenderOutput& out) {
+    unsigned long long* d = nullptr;
+    check(cudaMalloc(&d, 3 * sizeof(unsigned long long)), "cudaMalloc");
+    check(cudaMemset(d, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
+    sum_screen_counts<<<264, 256>>>(acc.lookups, acc.fallbacks, acc.traced, N, d);  // (blocks of whole warps)
+    check(cudaGetLastError(), "count sum kernel launch");
+    unsigned long long h[3];
+    const cudaError_t e = cudaMemcpy(h, d, sizeof(h), cudaMemcpyDeviceToHost);
+    cudaFree(d);
+    check(e, "cudaMemcpy to host");
+    out.screen_lookups = h[0];
+    out.screen_fallbacks = h[1];
+    out.screen_traced = h[2];
+}
+
 // The accumulators, averaged over `done` passes (with adaptive sampling: each pixel over its own passes),
 // into the host image: the layers asked for (RenderLayer bits).
 RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stopped, unsigned layers) {
@@ -165,17 +196,7 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
         for (int k = 0; k < 4; ++k)
             out.component[k].assign(comp.begin() + long(3 * N * size_t(k)), comp.begin() + long(3 * N * size_t(k + 1)));
     }
-    if (acc.lookups) {
-        std::vector<unsigned long long> l(N), f(N), t(N);
-        check(cudaMemcpy(l.data(), acc.lookups, N * sizeof(l[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
-        check(cudaMemcpy(f.data(), acc.fallbacks, N * sizeof(f[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
-        check(cudaMemcpy(t.data(), acc.traced, N * sizeof(t[0]), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
-        for (size_t p = 0; p < N; ++p) {
-            out.screen_lookups += l[p];
-            out.screen_fallbacks += f[p];
-            out.screen_traced += t[p];
-        }
-    }
+    if (acc.lookups) download_screen_counts(acc, N, out);
     return out;
 }
 
