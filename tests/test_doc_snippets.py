@@ -2,16 +2,25 @@
 walkthrough of docs/library.md §5 compiles and runs (the other C++ blocks
 of library.md are reference listings of declarations, not programs).
 
-Each block runs in a fresh process in a temporary directory that holds one
-small scene file, `scene.json` (a subsurface sphere on a plane, two lights),
-the file the snippets read where they say "any scene file". A block that
-raises, or prints a traceback, fails; so does a doc that loses its blocks.
+Each block runs in a fresh process whose working directory stands for the
+repository root: a temporary directory holding a copy of examples/, the
+shipped files the blocks read, at the paths they have from the root, and
+nothing else (no stand-in scene: a block that reads a file the repository
+does not ship fails). A block writes its outputs under out/ there, never
+into the repository; a file it leaves anywhere else fails the test. A block
+that raises, or prints a traceback, fails; so does a doc that loses its
+blocks.
+
+Mutation check (run by hand): with docs/scene.md's first block loading
+"scene.json" again, test_block_runs[docs/scene.md#0] fails (FileNotFoundError);
+with docs/renderer.md's EXR written to "result.exr", test_block_runs[docs/renderer.md#3]
+fails on the stray file.
 """
 
 from __future__ import annotations
 
-import json
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -20,17 +29,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-SCENE = {
-    "camera": {"position": [0.0, 0.3, 1.2], "look_at": [0.0, 0.1, 0.0], "fov": 30},
-    "film": {"width": 24, "height": 24, "spp": 4},
-    "materials": {"skin": {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45],
-                           "scattering_color": [1.0, 0.35, 0.2], "scale": 0.02},
-                  "floor": {"type": "diffuse", "color": [0.5, 0.5, 0.5]}},
-    "shapes": [{"type": "sphere", "center": [0, 0.1, 0], "radius": 0.1, "material": "skin"},
-               {"type": "plane", "center": [0, 0, 0], "size": [2, 2], "material": "floor"}],
-    "lights": [{"type": "directional", "direction": [-0.3, -1.0, -0.5], "irradiance": [2, 2, 2]},
-               {"type": "constant", "radiance": [0.3, 0.3, 0.3]}],
-}
 
 
 def blocks():
@@ -56,11 +54,11 @@ def test_block_runs(code, tmp_path):
         for module in first[len("# needs: "):].split(","):
             if importlib.util.find_spec(module.strip()) is None:
                 pytest.skip(f"needs {module.strip()}, not installed")
-    (tmp_path / "scene.json").write_text(json.dumps(SCENE))
-    import shutil
     shutil.copytree(ROOT / "examples", tmp_path / "examples")   # the shipped examples, as from the repository root
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0 and "Traceback" not in r.stderr, r.stdout[-2000:] + r.stderr[-4000:]
+    stray = sorted(p.name for p in tmp_path.iterdir() if p.name not in ("examples", "out"))
+    assert not stray, f"the block wrote {stray} beside out/ (a reader running it from the root would find them there)"
 
 
 # The library walkthrough (docs/library.md §5): its C++ blocks, in order, are

@@ -159,3 +159,40 @@ def test_null_beside_a_preset_means_absent():
     m = load(d).materials["skin"]
     jade = presets.lookup("jade")
     assert m["roughness"] == jade["roughness"] and m["ior"] == jade["ior"]
+
+
+@pytest.mark.parametrize("key,source", [("radius", "Cycles' Subsurface Radius"),
+                                        ("subsurface_radius", "Cycles' Subsurface Radius"),
+                                        ("mfp", "pbrt-v4's mfp")])
+def test_keys_from_cycles_and_pbrt_name_what_they_are_here(key, source):
+    """Cycles' radius and pbrt-v4's mfp in a subsurface material: one error naming the key, what it is in rtsss
+    (scattering_color times scale), docs/materials.md and every key a subsurface material takes, preset and
+    units included; the same beside a preset and through Scene.add_material. Mutation check: with the hint
+    table emptied, the error is the bare "unknown key 'radius' (known: ...)" on materials.skin, and this fails."""
+    for material in ({"type": "subsurface", key: [1.0, 0.2, 0.1]}, {"preset": "skin1", key: 0.004}):
+        d = base_dict()
+        d["materials"]["skin"] = material
+        with pytest.raises(SceneError) as e:
+            load(d)
+        text = str(e.value)
+        assert e.value.path == f"materials.skin.{key}" and text.startswith(f"materials.skin.{key}: unknown key"), text
+        assert source in text and "scattering_color times scale" in text and "docs/materials.md" in text, text
+        assert text.endswith("known keys: type, transmission_color, scattering_color, scale, anisotropy, roughness, "
+                             "ior, preset, units)"), text
+    with pytest.raises(SceneError, match=source):
+        Scene().add_material("skin", "subsurface", **{key: 0.5})
+
+
+def test_an_unknown_subsurface_key_lists_preset_and_units():
+    """The list of known keys an unknown key of a subsurface material gets names preset and units too (they are
+    keys of a subsurface material as written). Mutation check: checking the keys against the schema's table
+    alone (before the preset is applied) drops them from the list, and this fails."""
+    d = base_dict()
+    d["materials"]["skin"] = {"type": "subsurface", "sigma_x": 1.0}
+    with pytest.raises(SceneError) as e:
+        load(d)
+    assert str(e.value) == ("materials.skin: unknown key 'sigma_x' (known: type, transmission_color, "
+                            "scattering_color, scale, anisotropy, roughness, ior, preset, units)"), str(e.value)
+    d["materials"]["skin"] = {"type": "subsurface", "unit": "mm", "preset": "skin1"}
+    with pytest.raises(SceneError, match=r"unknown key 'unit' \(did you mean 'units'\?\)"):
+        load(d)

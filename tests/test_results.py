@@ -156,3 +156,87 @@ def test_render_a_bare_mesh(tmp_path):
     (tmp_path / "s.json").write_text(json.dumps(SCENE))
     assert cli.main(["render", str(tmp_path / "s.json"), "--material", '{"type": "diffuse"}', "-o",
                      str(tmp_path / "y.exr")]) == 2
+
+
+def small_scene(spp=4):
+    return Scene.from_dict(dict(SCENE, film={"width": 16, "height": 16, "spp": spp}))
+
+
+def test_time_limit_without_spp_renders_until_the_limit(tmp_path, capsys):
+    """Without spp, time_limit renders passes until the limit, not the scene's spp (the README's
+    `--time-limit 10` stopped at the scene's 16 spp after 0.2 s); with spp too, the first reached stops it.
+    Mutation check: with render's until_limit (and cmd_render's) always False, the render stops at the scene's
+    4 spp and the assertions on spp fail; with the adaptive_min_spp line removed, the adaptive render runs
+    to its 20 s limit (first check after 10^6 / 8 passes) and fails on stopped."""
+    scene = small_scene()
+    t0 = time.perf_counter()
+    r = render(scene, time_limit=1.5)
+    elapsed = time.perf_counter() - t0
+    assert r.stopped and r.spp > 4 and r.seconds >= 1.5 and elapsed < 6, (r.spp, r.seconds, elapsed)
+    both = render(scene, spp=6, time_limit=60)
+    assert both.spp == 6 and not both.stopped
+    adaptive = render(scene, time_limit=20, adaptive_threshold=0.5)   # every pixel stops long before 20 s
+    assert not adaptive.stopped and 16 <= adaptive.spp < 1000 and adaptive.seconds < 15, adaptive
+    (tmp_path / "s.json").write_text(json.dumps(dict(SCENE, film={"width": 16, "height": 16, "spp": 4})))
+    assert cli.main(["render", str(tmp_path / "s.json"), "-o", str(tmp_path / "o.exr"), "--time-limit", "1"]) == 0
+    meta = imageio.read_exr_metadata(tmp_path / "o.exr")
+    assert meta["rtsss:stopped"] == 1 and meta["rtsss:spp"] > 4 and meta["rtsss:seconds"] >= 1
+    err = capsys.readouterr().err
+    assert f"time limit of 1 s reached after {meta['rtsss:spp']} samples per pixel" in err, err
+
+
+def fake_tqdm(monkeypatch, terminal: bool):
+    """tqdm.auto replaced (sys.modules) by a recorder of the bars made; like tqdm's, a bar of disable=None is
+    disabled where the output is no terminal."""
+    import sys
+    import types
+    bars = []
+
+    class Bar:
+        def __init__(self, total=None, disable=False, **kwargs):
+            self.total, self.n, self.closed, self.asked = total, 0, False, disable
+            self.disable = (not terminal) if disable is None else disable
+            bars.append(self)
+
+        def update(self, k):
+            self.n += k
+
+        def close(self):
+            self.closed = True
+
+    auto = types.ModuleType("tqdm.auto")
+    auto.tqdm = Bar
+    package = types.ModuleType("tqdm")
+    package.auto = auto
+    monkeypatch.setitem(sys.modules, "tqdm", package)
+    monkeypatch.setitem(sys.modules, "tqdm.auto", auto)
+    return bars
+
+
+def test_the_default_progress_is_a_tqdm_bar_where_there_is_a_terminal(monkeypatch):
+    """progress=None (the default) draws a tqdm.auto bar, asked with disable=None (tqdm then draws nothing
+    without a terminal, and Jupyter's widget in a notebook); progress=False and a callback use no tqdm; a
+    render until its time limit has a bar without an end. Mutation checks: with the default path only for
+    progress=True, no bar is made and the first assertion fails; with progress=False taken as None, a bar is
+    made for it; with disable=False always, the bar is asked with False, not None (and the real tqdm then
+    writes to the stream below)."""
+    scene = small_scene(spp=3)
+    bars = fake_tqdm(monkeypatch, terminal=True)
+    render(scene)
+    assert len(bars) == 1 and bars[0].asked is None and bars[0].total == 16 * 16 * 3, bars
+    assert bars[0].n == 16 * 16 * 3 and bars[0].closed
+    render(scene, progress=False)
+    seen = []
+    render(scene, progress=lambda done, total: seen.append(done))
+    assert len(bars) == 1 and seen[-1] == 16 * 16 * 3
+    render(scene, time_limit=0.2)
+    assert len(bars) == 2 and bars[1].total is None and bars[1].n >= 16 * 16 and bars[1].closed
+    bars = fake_tqdm(monkeypatch, terminal=False)
+    assert render(scene).spp == 3 and len(bars) == 1 and bars[0].n == 0 and bars[0].closed
+    monkeypatch.undo()
+    pytest.importorskip("tqdm")
+    import io
+    import sys
+    stream = io.StringIO()   # no terminal, whatever runs the tests: the real tqdm draws nothing
+    monkeypatch.setattr(sys, "stderr", stream)
+    assert render(scene).spp == 3 and stream.getvalue() == ""

@@ -27,17 +27,31 @@ def format_rate(per_second: float) -> str:
     return f"{per_second:.0f}"
 
 
+def progress_fraction(done: int, total: int, elapsed: float, time_limit: float | None = None) -> float:
+    """The share of the render done, in [0, 1]: of its samples, or with a time limit of its time where that is
+    ahead (a render until the clock stops it counts towards a sample count it will not reach)."""
+    fraction = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
+    if time_limit:
+        fraction = max(fraction, min(max(elapsed / time_limit, 0.0), 1.0))
+    return fraction
+
+
 def format_progress(done: int, total: int, elapsed: float, samples_per_unit: float = 1.0,
-                    bar_width: int = 24) -> str:
+                    bar_width: int = 24, time_limit: float | None = None) -> str:
     """One progress line: bar (omitted when bar_width is 0), percent, pixel
     samples per second, elapsed and estimated time left.
 
     ``done`` and ``total`` are in the units of the render's progress callback;
-    ``samples_per_unit`` converts them to pixel samples.
+    ``samples_per_unit`` converts them to pixel samples. With ``time_limit``
+    (seconds), the percent and the time left are the clock's where the limit
+    comes before the last sample.
     """
-    fraction = min(max(done / total, 0.0), 1.0) if total > 0 else 1.0
+    fraction = progress_fraction(done, total, elapsed, time_limit)
     rate = done * samples_per_unit / elapsed if elapsed > 0 else 0.0
     left = elapsed * (total - done) / done if done > 0 else None
+    if time_limit:
+        clock = max(time_limit - elapsed, 0.0)
+        left = clock if left is None else min(left, clock)
     text = (f"{100 * fraction:3.0f}%  {format_rate(rate)} samples/s  elapsed {format_duration(elapsed)}"
             f"  left {format_duration(left)}")
     if bar_width <= 0:
@@ -54,10 +68,14 @@ class ProgressReporter:
     (stop) once ``stop()`` is true. ``pixel_samples`` is the whole render's
     number of pixel samples (width x height x spp): whatever unit ``done`` and
     ``total`` count in (pixel samples, passes), the rate is in pixel samples.
+    ``time_limit`` (seconds): the render's, whose clock the percent follows
+    where it comes first (format_progress).
     """
 
-    def __init__(self, stream, pixel_samples: int, stop=lambda: False, clock=time.perf_counter):
+    def __init__(self, stream, pixel_samples: int, stop=lambda: False, clock=time.perf_counter,
+                 time_limit: float | None = None):
         self.stream, self.pixel_samples, self.stop, self.clock = stream, pixel_samples, stop, clock
+        self.time_limit = time_limit
         self.tty = bool(getattr(stream, "isatty", lambda: False)())
         self.start = clock()
         self.last_draw = -math.inf
@@ -70,15 +88,15 @@ class ProgressReporter:
         per_unit = self.pixel_samples / total if total > 0 else 0.0
         if self.tty:
             if now - self.last_draw >= 0.1 or done >= total:
-                line = "rtsss: " + format_progress(done, total, elapsed, per_unit)
+                line = "rtsss: " + format_progress(done, total, elapsed, per_unit, time_limit=self.time_limit)
                 self.stream.write("\r" + line.ljust(self.width))
                 self.stream.flush()
                 self.width, self.last_draw = len(line), now
         else:
-            decile = int(10 * done / total) if total > 0 else 10
+            decile = int(10 * progress_fraction(done, total, elapsed, self.time_limit))
             if decile > self.last_decile:
                 self.last_decile = decile
-                line = format_progress(done, total, elapsed, per_unit, bar_width=0)
+                line = format_progress(done, total, elapsed, per_unit, bar_width=0, time_limit=self.time_limit)
                 self.stream.write(f"rtsss: {line}\n")
                 self.stream.flush()
         return not self.stop()

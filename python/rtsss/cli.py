@@ -173,7 +173,9 @@ def _add_render_parser(sub):
     render.add_argument("--width", type=_positive_int, metavar="W", help="override the film width")
     render.add_argument("--height", type=_positive_int, metavar="H", help="override the film height")
     render.add_argument("--time-limit", type=_positive_float, default=None, metavar="SECONDS",
-                        help="stop after this many seconds (at least one pass) and write what was rendered")
+                        help="render for this many seconds (at least one pass) and write what was rendered: "
+                             "without --spp, passes until the limit (up to 10^6 spp), not the scene's spp; with "
+                             "--spp, whichever comes first")
     render.add_argument("--adaptive", type=_positive_float, default=None, metavar="THRESHOLD",
                         help="adaptive sampling: a pixel stops once its relative noise is below THRESHOLD (e.g. "
                              "0.02), up to --spp samples (the option adaptive_threshold)")
@@ -382,6 +384,7 @@ def cmd_render(args) -> int:
     from . import imageio
 
     from .batches import batch_metadata, batch_range
+    from .options import MAX_SPP
 
     options = _render_options(args)
     batch, exr_path, png_path = _render_outputs(args)
@@ -395,21 +398,23 @@ def cmd_render(args) -> int:
     Interrupts.check()
     override_film(scene, args.width, args.height)
     check_outputs([p for p in (exr_path, png_path) if p is not None], getattr(scene, "input_files", ()))
-    spp = args.spp if args.spp is not None else int(scene.spp)
+    until_limit = args.time_limit is not None and args.spp is None and not batch   # passes until the clock stops
+    spp = MAX_SPP if until_limit else args.spp if args.spp is not None else int(scene.spp)
     width, height = int(scene.width), int(scene.height)
     spp_total = spp
     if batch:   # passes [first_pass, first_pass + spp) of the spp_total-pass render (rtsss.batches)
         options["first_pass"], spp = batch_range(*batch, spp_total)
 
     with StopOnCtrlC() as ctrl_c:
-        progress = ProgressReporter(sys.stderr, width * height * spp, stop=lambda: ctrl_c.requested)
+        progress = ProgressReporter(sys.stderr, width * height * spp, stop=lambda: ctrl_c.requested,
+                                    time_limit=args.time_limit)
         try:
             if args.checkpoint:   # rtsss.checkpoint: chunks of passes, a checkpoint after each
                 from .checkpoint import render_checkpointed as render
                 render = functools.partial(render, folder=args.checkpoint, resume=args.resume,
                                            every=args.checkpoint_every, interval=args.checkpoint_interval)
-            result = render(scene, spp=spp, integrator=args.integrator, seed=args.seed, threads=args.threads,
-                            progress=progress, **({"denoise": True} if args.denoise else {}),
+            result = render(scene, spp=None if until_limit else spp, integrator=args.integrator, seed=args.seed,
+                            threads=args.threads, progress=progress, **({"denoise": True} if args.denoise else {}),
                             **({"time_limit": args.time_limit} if args.time_limit else {}),
                             **(dict(options, device="cuda") if args.device == "cuda" else options))
         finally:
@@ -428,15 +433,16 @@ def cmd_render(args) -> int:
             imageio.write_hdr(png_path, result.image)
         else:
             imageio.write_png_srgb8(png_path, png)
-    print_summary(result, exr_path, png_path, spp)
+    print_summary(result, exr_path, png_path, result.spp if until_limit else spp)
     if args.checkpoint and not result.stopped:
         from .checkpoint import finish
         finish(args.checkpoint)
+    of = "" if until_limit else f" of {spp}"
     if result.stopped and args.time_limit is not None and not ctrl_c.requested:
-        print(f"rtsss: time limit of {args.time_limit:g} s reached after {result.spp} of {spp} samples per pixel",
+        print(f"rtsss: time limit of {args.time_limit:g} s reached after {result.spp}{of} samples per pixel",
               file=sys.stderr)
     elif result.stopped:
-        print(f"rtsss: stopped after {result.spp} of {spp} samples per pixel", file=sys.stderr)
+        print(f"rtsss: stopped after {result.spp}{of} samples per pixel", file=sys.stderr)
         return EXIT_STOPPED
     if Interrupts.requested:
         print("rtsss: interrupted after the outputs were written", file=sys.stderr)

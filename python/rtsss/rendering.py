@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .options import (DEFAULT_OPTIONS, DEPRECATED_ALIASES, ENUM_NAMES, INTEGRATORS,  # noqa: F401 (re-exported)
-                      RTXCR_SWITCHES, check_options)
+                      MAX_SPP, RTXCR_SWITCHES, check_options)
 
 PROBE_KERNELS = ENUM_NAMES["probe_kernel"]
 INTERFACES = ENUM_NAMES["interface"]
@@ -282,16 +282,22 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
 
     spp and integrator default to the scene's film and integrator settings;
     further keyword arguments are integrator options (see DEFAULT_OPTIONS)
-    and override the scene's. ``progress(done_samples, total_samples)`` is
-    called from the calling thread during rendering; returning False stops
-    the render after the pass in progress, and the result then holds the
-    passes completed so far (``result.stopped`` is True). ``time_limit``
+    and override the scene's. ``progress``: None (the default) draws a
+    progress bar through ``tqdm.auto`` where tqdm is installed and the output
+    is a terminal or a notebook (a widget in Jupyter; tqdm's own
+    ``disable=None`` leaves it out elsewhere, as under pytest or in a log);
+    True draws it wherever the output goes (tqdm must be installed); False
+    draws none; a callable ``progress(done_samples, total_samples)`` is
+    called from the calling thread during rendering instead, and returning
+    False stops the render after the pass in progress: the result then holds
+    the passes completed so far (``result.stopped`` is True). ``time_limit``
     (seconds) stops it the same way once that much time has passed: passes
-    of one sample per pixel are rendered until the limit (at least one) or
-    until spp. ``progress=True`` draws a progress bar through ``tqdm.auto``
-    (a widget in Jupyter; tqdm must be installed). The image is a pure
-    function of (scene, options, seed, passes done): the thread count does
-    not change it. ``denoise=True`` runs Intel
+    of one sample per pixel are rendered until the limit (at least one). With
+    spp given too, the first of the two reached stops the render; without
+    spp, passes go on until the limit (up to MAX_SPP), not the scene's spp,
+    and adaptive sampling's ``adaptive_min_spp`` 0 counts from the scene's
+    spp. The image is a pure function of (scene, options, seed, passes done):
+    the thread count does not change it. ``denoise=True`` runs Intel
     Open Image Denoise (``rtsss.denoiser``, needs pyoidn) on the colour with
     the albedo and normal AOVs, on the render's device, into the extra layer
     ``denoised``; ``color`` stays raw, and ``result.image`` is the denoised
@@ -301,11 +307,14 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     """
     from . import _core
 
-    opts = render_options(scene, spp, integrator, seed, threads, options)
-    integ = opts["integrator"]
     if time_limit is not None and not (isinstance(time_limit, (int, float)) and not isinstance(time_limit, bool)
                                        and math.isfinite(time_limit) and time_limit > 0):
         raise ValueError(f"time_limit = {time_limit!r} is out of range: expected seconds, finite, > 0")
+    until_limit = time_limit is not None and spp is None   # passes until the clock stops them
+    opts = render_options(scene, MAX_SPP if until_limit else spp, integrator, seed, threads, options)
+    if until_limit and opts["adaptive_threshold"] > 0 and opts["adaptive_min_spp"] == 0:
+        opts["adaptive_min_spp"] = max(16, int(getattr(scene, "spp", 16)) // 8)   # not MAX_SPP / 8
+    integ = opts["integrator"]
     check_denoise(denoise)
     core = scene.to_core()
     check_memory(core["camera"]["width"], core["camera"]["height"], adaptive=opts["adaptive_threshold"] > 0,
@@ -314,8 +323,11 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     _warn_inside_media(core, getattr(scene, "shapes", None))
     _warn_idle_adaptive(opts)
     bar = None
-    if progress is True:   # a progress bar: tqdm.auto (Jupyter's widget, else text on stderr)
-        progress, bar = _tqdm_progress(core["camera"]["width"] * core["camera"]["height"] * opts["spp"])
+    if progress is None or progress is True:   # a progress bar: tqdm.auto (Jupyter's widget, else text on stderr)
+        total = None if until_limit else core["camera"]["width"] * core["camera"]["height"] * opts["spp"]
+        progress, bar = _tqdm_progress(total, required=progress is True)
+    elif progress is False:
+        progress = None
     t0 = time.perf_counter()
     if time_limit is not None:
         progress = _with_time_limit(progress, t0 + float(time_limit))
@@ -364,17 +376,26 @@ def _stats(out: dict) -> dict:
     return stats
 
 
-def _tqdm_progress(total: int):
-    """(a progress callback, its bar) drawing through tqdm.auto, which must be installed."""
+def _tqdm_progress(total: int | None, required: bool):
+    """(a progress callback, its bar) drawing through tqdm.auto; total None: a count without an end (a render
+    until its time limit). required (progress=True): tqdm must be installed, and the bar is drawn wherever the
+    output goes; else (None, None) without tqdm, and no bar where tqdm's disable=None finds no terminal."""
     try:
         from tqdm.auto import tqdm
     except ImportError:
+        if not required:
+            return None, None
         raise ImportError("progress=True draws a progress bar with tqdm, which is not installed (pip install "
                           "tqdm); or pass a callback progress(done, total)") from None
-    bar = tqdm(total=int(total), unit="sample", unit_scale=True, desc="rtsss", leave=False)
+    bar = tqdm(total=None if total is None else int(total), unit="sample", unit_scale=True, desc="rtsss",
+               leave=False, disable=False if required else None)
+    if bar.disable:   # (not a terminal, nor a notebook)
+        bar.close()
+        return None, None
 
-    def callback(done, _total):
-        bar.update(int(done) - bar.n)
+    def callback(done, total):
+        if bar.total is not None or done < total:   # (an endless count skips adaptive sampling's "all done")
+            bar.update(int(done) - bar.n)
     return callback, bar
 
 

@@ -29,7 +29,7 @@ from .geometry import (_Geometry, _check_indices, _check_unit_normals, _check_wo
 from .gltf import gltf_scene_dict
 from .volumes import VolumeChecks
 from .schema import (_check_envmap_peak, _check_mean_free_path, _renamed_envmap_key, _CAMERA, _FILM, _LIGHTS,
-                     _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys,
+                     _MATERIALS, _SHAPES, _TOP, DEFAULT_FOV, MAX_PIXELS, UNIT, _check_keys, _check_subsurface_keys,
                      _check_range, _choice, _expect_list, _expect_object, _Range, _read_object, _read_typed,
                      _TextureRef)
 
@@ -293,9 +293,9 @@ class Scene(VolumeChecks):
             _invalid(path, name, "a non-empty string as material name", wrong_type=True)
         if name in self.materials:
             _error(path, "a material of this name is already defined")
-        if isinstance(value, dict) and value.get("type") == "subsurface" and "name" in value:
-            _error(_join(path, "name"), "unknown key: a named medium (pbrt's \"name\") is \"preset\" here, e.g. "
-                                        "{\"type\": \"subsurface\", \"preset\": \"skin1\"} (rtsss presets lists them)")
+        if isinstance(value, dict) and (value.get("type") == "subsurface" or
+                                        (value.get("type") is None and value.get("preset") is not None)):
+            _check_subsurface_keys(value, path)   # (a preset's material is subsurface)
         if isinstance(value, dict) and ("preset" in value or "units" in value):
             from ..presets import resolve
             try:

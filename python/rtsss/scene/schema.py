@@ -411,6 +411,31 @@ _MATERIALS = {
                        "roughness": _Field(_number(UNIT), _MD["plastic"]["roughness"]),
                        "ior": _Field(_number(_Range(1, 3)), _MD["plastic"]["ior"])}),
 }
+# Keys of other renderers' subsurface materials, each with what it is here (docs/materials.md has the tables).
+_CYCLES_RADIUS = ("Cycles' Subsurface Radius (RGB) times Subsurface Scale, the mean free path per channel, is "
+                  "rtsss's scattering_color times scale")
+_FOREIGN_SUBSURFACE_KEYS = {
+    "radius": _CYCLES_RADIUS,
+    "subsurface_radius": _CYCLES_RADIUS,
+    "mfp": "pbrt-v4's mfp, the mean free path per channel, is rtsss's scattering_color times scale, and its "
+           "reflectance is transmission_color",
+    "name": "a named medium (pbrt's \"name\") is \"preset\" here, e.g. {\"type\": \"subsurface\", \"preset\": "
+            "\"skin1\"}; rtsss presets lists them",
+}
+# The keys a subsurface material may have as written: the schema's, and the preset it starts from, in its units.
+SUBSURFACE_KEYS = (*_MATERIALS["subsurface"], "preset", "units")
+
+
+def _check_subsurface_keys(value: Mapping, path: str):
+    """Rejects a key a subsurface material (as written, before its preset is applied) does not have: one from
+    Cycles or pbrt-v4 with what it is in rtsss, any other with the closest key or the list of keys."""
+    for key, hint in _FOREIGN_SUBSURFACE_KEYS.items():
+        if key in value:
+            _error(_join(path, key), f"unknown key in a subsurface material: {hint} (docs/materials.md; known "
+                                     f"keys: {', '.join(SUBSURFACE_KEYS)})")
+    _check_keys(value, path, SUBSURFACE_KEYS)
+
+
 _SHAPE_COMMON = {
     "material": _Field(_string),
     "transform": _Field(_read_transform, None),
