@@ -70,25 +70,36 @@ def scenes(quick: bool, meshes: bool = False):
     sh = shell_scene(1e-3, pixels=px)
     sh["materials"] = [dict(SKIN_MFP)]
     out["shell, backlit"] = sh
-    for name, back in (("head, front-lit", False), ("head, backlit", True)):
-        d = asset_scenes.head_scene(px, px, env=False)
-        if d is None:
-            continue
-        if not back:  # the sphere light moved to the camera's side
-            d["lights"][0]["center"] = [0.35, 0.2, 0.45]
-        out[name] = Scene.from_dict(d).to_core()
-    if meshes:  # two more meshes (skin and jade), each under the asset scene's own rig and front-lit
-        for mesh, make in (("bunny", asset_scenes.bunny_scene), ("dragon", asset_scenes.dragon_scene)):
-            for back in (True, False):
-                d = make(px, px, env=False)
-                if d is None:
-                    continue
-                d["shapes"] = [s for s in d["shapes"] if s["type"] == "mesh"]  # the object alone (no floor)
-                if not back:  # the sphere light near the camera, a little above it
-                    cam, at = np.array(d["camera"]["position"]), np.array(d["camera"]["look_at"])
-                    d["lights"][0]["center"] = (at + 0.9 * (cam - at) + np.array([0.05, 0.15, 0.0])).tolist()
-                out[f"{mesh}, {'backlit' if back else 'front-lit'}"] = Scene.from_dict(d).to_core()
+    names = ["head, front-lit", "head, backlit"]
+    if meshes:
+        names += ["bunny, backlit", "bunny, front-lit", "dragon, backlit", "dragon, front-lit"]
+    for name in names:
+        d = mesh_scene_dict(name, px)
+        if d is not None:
+            out[name] = Scene.from_dict(d).to_core()
     return out
+
+
+def mesh_scene_dict(name, px):
+    """The scene dict of one of the mesh scenes ("head, front-lit", "dragon, backlit", ...), or None without
+    its mesh. The head as the asset scene (its sphere light moved to the camera's side when front-lit); the
+    bunny (skin) and the dragon (jade) alone (no floor) under their asset scene's rig, front-lit with the sphere
+    light near the camera, a little above it."""
+    mesh, lit = name.split(", ")
+    make = {"head": asset_scenes.head_scene, "bunny": asset_scenes.bunny_scene,
+            "dragon": asset_scenes.dragon_scene}[mesh]
+    d = make(px, px, env=False)
+    if d is None:
+        return None
+    if mesh == "head":
+        if lit == "front-lit":
+            d["lights"][0]["center"] = [0.35, 0.2, 0.45]
+        return d
+    d["shapes"] = [s for s in d["shapes"] if s["type"] == "mesh"]
+    if lit == "front-lit":
+        cam, at = np.array(d["camera"]["position"]), np.array(d["camera"]["look_at"])
+        d["lights"][0]["center"] = (at + 0.9 * (cam - at) + np.array([0.05, 0.15, 0.0])).tolist()
+    return d
 
 
 def mask_of(res):
