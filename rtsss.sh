@@ -17,7 +17,7 @@ VENV="${RTSSS_VENV:-$ROOT/.venv}"
 APT_PACKAGES=(g++ cmake ninja-build python3 python3-venv python3-dev libembree-dev libtbb-dev)
 PY_DEPS=("numpy>=1.22" "trimesh>=4.0" "OpenEXR>=3.2" "Pillow>=9" "flip-evaluator>=1.5" "pyoidn>=2.4" "tqdm>=4" "ray>=2.9"
          "nanobind>=2.0" "scikit-build-core>=0.9" "pytest>=7" "scipy>=1.8" "iadpython==0.5.3"
-         "mitsuba==3.9.1")
+         "mitsuba==3.9.1" "pygltflib>=1.16")
 
 log() { printf '[rtsss] %s\n' "$*" >&2; }
 
