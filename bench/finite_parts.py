@@ -4,7 +4,7 @@ method's error where a part is smaller than red's diffusion length (68 mm), each
 light, the camera along -z, max_depth 0 by default.
 
     .venv/bin/python bench/finite_parts.py block|ridge|plate|ball [--light-deg A] [--batches 32] [--spp 64]
-        [--pixels 40] [--max-depth 0] [--radius 50] [--seed S] [--options JSON]
+        [--pixels 40] [--max-depth 0] [--radius 50] [--seed S] [--options JSON] [--material skin|jade]
 
   block  100 x 80 x 60 mm, its top facing the camera (the method's flat bias, and the block's finite size in red)
   ridge  the same block with a ridge 24 mm wide and 20 mm high along its top (a nose seen from the front)
@@ -53,7 +53,7 @@ def prism(poly, y0, y1, centre):
     return v.astype(np.float32), np.array(out, np.int32)
 
 
-def part_scene(kind, pixels, light_deg=None, radius_mm=50.0):
+def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin"):
     if kind == "ball":
         import trimesh
         s = trimesh.creation.icosphere(5, radius=radius_mm * MM)
@@ -63,9 +63,9 @@ def part_scene(kind, pixels, light_deg=None, radius_mm=50.0):
     else:
         top = [(12, 0), (0, 20), (-12, 0)] if kind == "ridge" else []
         (pos, idx), half = prism([(-50, -60), (50, -60), (50, 0)] + top + [(-50, 0)], -40, 40, (0, -30)), 50.0
-    sk = asset_scenes.SKIN
+    sk = {"skin": asset_scenes.SKIN, "jade": asset_scenes.JADE}[material]
     mat = {"type": "subsurface", "transmission_color": sk["transmission_color"],
-           "scattering_color": sk["scattering_color"], "scale": sk["scale"], "anisotropy": 0.0,
+           "scattering_color": sk["scattering_color"], "scale": sk["scale"], "anisotropy": sk["anisotropy"],
            "roughness": sk["roughness"], "ior": sk["ior"]}
     if light_deg is None:
         d = np.array([-0.25, -0.1, -1.0])
@@ -110,6 +110,8 @@ def main(argv=None):
     ap.add_argument("--radius", type=float, default=50.0, help="the ball's radius, mm")
     ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
     ap.add_argument("--options", default="{}", help="JSON: extra rtsss options")
+    ap.add_argument("--material", default="skin", choices=("skin", "jade"),
+                    help="the head's skin or the dragon's jade (bench/asset_scenes.py)")
     a = ap.parse_args(argv)
     if a.batches < 2:
         ap.error(f"--batches {a.batches}: expected at least 2 (the standard error needs two batch means)")
@@ -118,7 +120,7 @@ def main(argv=None):
     if not a.radius > 0:
         ap.error(f"--radius {a.radius}: expected a positive radius in mm")
     extra = mvw.json_options(ap, "--options", a.options)
-    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius)
+    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius, a.material)
     first = render(CoreScene(core), spp=1, integrator="rtsss", seed=1, max_depth=0)
     mask = mvw.mask_of(first)
     x = ((np.arange(a.pixels) + 0.5) / a.pixels * 2 - 1) * half  # mm across the view

@@ -29,9 +29,10 @@ cat /tmp/nvcc_check.log |
 # decides 13-34% of a traced frame (bench/RESULTS.md, the nineteenth session), so a change that moves one shows here.
 echo "functions left as calls (policy: count over the tracers):"
 CPPFILT="$(command -v c++filt || true)"
+[ -n "$CPPFILT" ] || echo "  (no c++filt: the names below are mangled, and counted one per instantiation)"
 grep -h "Function properties for" /tmp/nvcc_check_*.cu.log | sed -E 's/.*Function properties for //' |
   { if [ -n "$CPPFILT" ]; then "$CPPFILT"; else cat; fi; } |
-  grep -v -E "^(void )?rtsss::render::gpu::" |  # (the kernels)
+  { grep -v -E "^(void )?rtsss::render::gpu::[a-z_]+(<|\(|$)" || true; } |  # (the kernels; none kept: no lines)
   sed -E 's/\(.*//; s/^(.* )?rtsss::render::([a-z_]+)$/\2/' |
   sed -E 's/^.* rtsss::render::([a-z_]+)<.*(Method<(true|false), (true|false)>|RandomWalk|RtxcrStudy).*/\1 \2/' |
   sed -E 's/Method<true, /Method<1,/; s/Method<false, /Method<0,/; s/,true>/,1>/; s/,false>/,0>/' | sort | uniq -c |

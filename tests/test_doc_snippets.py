@@ -55,10 +55,15 @@ def test_block_runs(code, tmp_path):
             if importlib.util.find_spec(module.strip()) is None:
                 pytest.skip(f"needs {module.strip()}, not installed")
     shutil.copytree(ROOT / "examples", tmp_path / "examples")   # the shipped examples, as from the repository root
+    shipped = sorted(str(p.relative_to(tmp_path)) for p in (tmp_path / "examples").rglob("*"))
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0 and "Traceback" not in r.stderr, r.stdout[-2000:] + r.stderr[-4000:]
     stray = sorted(p.name for p in tmp_path.iterdir() if p.name not in ("examples", "out"))
     assert not stray, f"the block wrote {stray} beside out/ (a reader running it from the root would find them there)"
+    now = sorted(str(p.relative_to(tmp_path)) for p in (tmp_path / "examples").rglob("*")
+                 if "__pycache__" not in p.parts)
+    assert now == [x for x in shipped if "__pycache__" not in x], \
+        f"the block wrote into examples/: {sorted(set(now) - set(shipped))}"
 
 
 # The library walkthrough (docs/library.md §5): its C++ blocks, in order, are

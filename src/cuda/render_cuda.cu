@@ -137,16 +137,17 @@ __global__ void sum_screen_counts(const unsigned long long* l, const unsigned lo
     }
 }
 
+constexpr unsigned kCountSumThreads = 256;
+static_assert(kCountSumThreads % 32 == 0, "sum_screen_counts' full-mask shuffle needs blocks of whole warps");
+
 void download_screen_counts(const Accum& acc, size_t N, RenderOutput& out) {
-    unsigned long long* d = nullptr;
-    check(cudaMalloc(&d, 3 * sizeof(unsigned long long)), "cudaMalloc");
+    DeviceArena scratch;  // the three totals (freed on every path out, a throw's too)
+    unsigned long long* d = scratch.alloc<unsigned long long>(3);
     check(cudaMemset(d, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
-    sum_screen_counts<<<264, 256>>>(acc.lookups, acc.fallbacks, acc.traced, N, d);  // (blocks of whole warps)
+    sum_screen_counts<<<264, kCountSumThreads>>>(acc.lookups, acc.fallbacks, acc.traced, N, d);
     check(cudaGetLastError(), "count sum kernel launch");
     unsigned long long h[3];
-    const cudaError_t e = cudaMemcpy(h, d, sizeof(h), cudaMemcpyDeviceToHost);
-    cudaFree(d);
-    check(e, "cudaMemcpy to host");
+    check(cudaMemcpy(h, d, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
     out.screen_lookups = h[0];
     out.screen_fallbacks = h[1];
     out.screen_traced = h[2];
