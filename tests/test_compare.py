@@ -87,10 +87,11 @@ def test_side_by_side_tone_maps_as_render_and_labels_its_panels(rng):
     c = compare_images(t, r, with_flip=False)
     img = side_by_side(t, r, exposure=-1.0, comparison=c)
     head = 14
-    assert np.array_equal(img[head:head + 40, :64], imageio.to_srgb8(t, exposure=-1.0))
-    assert np.array_equal(img[head:head + 40, 66:130], imageio.to_srgb8(r, exposure=-1.0))
+    assert np.array_equal(img[head:head + 40, :64], imageio.to_srgb8(r, exposure=-1.0))      # the reference first
+    assert np.array_equal(img[head:head + 40, 66:130], imageio.to_srgb8(t, exposure=-1.0))
     assert np.array_equal(img[head:head + 40, 132:196], error_heatmap(t, r))
     assert len(np.unique(img[:head].reshape(-1, 3), axis=0)) > 2          # label text
+    assert img.shape[0] == head + 40 + 22 + 3 * 14                        # the caption, a metric a line at 196 px
     assert len(np.unique(img[-14:].reshape(-1, 3), axis=0)) > 2           # metrics caption
     bar = img[head + 40 + 2:head + 40 + 10, 132:196]
     assert bar[:, 0].max() < 10 and bar[:, -1].min() > 245                # black (0) to white (vmax)
@@ -125,3 +126,14 @@ def test_compare_refuses_and_warns_as_a_user_needs(tmp_path):
     c = compare_images(a, black, with_flip=False)
     assert c.mean_relative_error_all == float("inf") and json.loads(c.to_json())["mean_relative_error_all"] is None
     assert compare_images(black, black, with_flip=False).mean_relative_error_all == 0
+
+
+def test_side_by_side_labels_fit_their_panels(rng):
+    """Found in review: at 128 px the error panel's label ran past its panel's edge into the margin."""
+    t = rng.uniform(0, 1, (16, 128, 3))
+    img = side_by_side(t, t)
+    w = 128
+    assert img.shape[1] == 3 * w + 4
+    for x0 in (w, 2 * w + 2, 3 * w + 2):   # the label row holds no text in the 2 pixels after each panel
+        gap = img[:14, x0:x0 + 2]
+        assert len(np.unique(gap.reshape(-1, 3), axis=0)) == 1, x0

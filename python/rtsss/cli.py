@@ -282,7 +282,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--json", action="store_true", help="print the metrics as JSON")
     cmp.add_argument("--heatmap", metavar="PNG", help="write the per-pixel relative error as a PNG")
     cmp.add_argument("--side-by-side", metavar="PNG",
-                     help="write labelled panels (test | reference | relative error, tone-mapped as render does, "
+                     help="write labelled panels (reference | test | relative error, tone-mapped as render does, "
                           "with a colour bar and the metrics) as a PNG")
     cmp.add_argument("--vmax", type=_positive_float, default=0.5, help="relative error shown as white (default 0.5)")
     cmp.add_argument("--exposure", type=_exposure, default=0.0, help="exposure of the side-by-side, stops")

@@ -152,19 +152,25 @@ def _ramp(x):
 
 def side_by_side(test, reference, vmax: float = 0.5, exposure: float = 0.0, tonemap: str = "aces",
                  comparison: Comparison | None = None) -> np.ndarray:
-    """Three labelled panels, test | reference | relative error, tone-mapped as ``rtsss render`` does, with
-    the error's colour bar (0 to vmax) and, given a Comparison, its metrics in a caption line."""
+    """Three labelled panels, reference | test | relative error (as Mitsuba's and Cycles' users read a
+    comparison: the truth first), tone-mapped as ``rtsss render`` does, with the error's colour bar (0 to vmax)
+    and, given a Comparison, its metrics in a caption, on as many lines as the width needs. Each label is the
+    longest of its forms that fits its panel (the default font is 6 pixels a character)."""
     from PIL import Image, ImageDraw, ImageFont
 
-    panels = [tonemap_srgb8(test, exposure, tonemap), tonemap_srgb8(reference, exposure, tonemap),
+    panels = [tonemap_srgb8(reference, exposure, tonemap), tonemap_srgb8(test, exposure, tonemap),
               error_heatmap(test, reference, vmax)]
     h, w = panels[0].shape[:2]
-    head, bar, foot = 14, 22, 14 if comparison is not None else 0
+    captions = _caption_lines(comparison, 3 * w + 4) if comparison is not None else []
+    head, bar, foot = 14, 22, 14 * len(captions)
     canvas = Image.new("RGB", (3 * w + 4, head + h + bar + foot), (32, 32, 32))
     draw = ImageDraw.Draw(canvas)
     font = ImageFont.load_default()
-    for k, (panel, label) in enumerate(zip(panels, ("test", "reference", "relative error |t - r| / (|r| + 0.01)"))):
+    labels = (("reference", "ref", "r"), ("test", "t"),
+              ("relative error |t - r| / (|r| + 0.01)", "relative error", "rel. error", "err"))
+    for k, (panel, forms) in enumerate(zip(panels, labels)):
         canvas.paste(Image.fromarray(panel), (k * (w + 2), head))
+        label = next((f for f in forms if 6 * len(f) + 2 <= w), forms[-1])
         draw.text((k * (w + 2) + 2, 1), label, fill=(230, 230, 230), font=font)
     x0 = 2 * (w + 2)
     ramp = (_ramp(np.linspace(0, 1, max(w, 2)))[None] * 255 + 0.5).astype(np.uint8)
@@ -173,11 +179,18 @@ def side_by_side(test, reference, vmax: float = 0.5, exposure: float = 0.0, tone
         x = x0 + int(frac * (w - 1))
         text = f"{frac * vmax:g}"
         draw.text((min(x, x0 + w - 6 * len(text)), head + h + 10), text, fill=(230, 230, 230), font=font)
-    if comparison is not None:
-        flip = f"{comparison.flip:.4f}" if comparison.flip is not None else "n/a"
-        draw.text((2, head + h + bar), f"relative RMSE {comparison.relative_rmse_all:.4f}   mean relative error "
-                  f"{comparison.mean_relative_error_all:.4f}   HDR-FLIP {flip}", fill=(230, 230, 230), font=font)
+    for i, line in enumerate(captions):
+        draw.text((2, head + h + bar + 14 * i), line, fill=(230, 230, 230), font=font)
     return np.asarray(canvas)
+
+
+def _caption_lines(comparison: Comparison, width: int) -> list[str]:
+    """The metrics' caption: one line where it fits `width` pixels, else one metric a line."""
+    flip = f"{comparison.flip:.4f}" if comparison.flip is not None else "n/a"
+    parts = [f"relative RMSE {comparison.relative_rmse_all:.4f}",
+             f"mean relative error {comparison.mean_relative_error_all:.4f}", f"HDR-FLIP {flip}"]
+    one = "   ".join(parts)
+    return [one] if 6 * len(one) + 4 <= width else parts
 
 
 def run_command(args) -> int:
