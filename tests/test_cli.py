@@ -448,3 +448,40 @@ def test_render_preset_realtime_and_opt_override(tmp_path, fake, capsys):
     from rtsss.rendering import check_options
     for name, opts in cli.PRESETS.items():
         check_options("rtsss", 1, 0, 0, dict(opts))
+
+
+def test_progress_reporter_clock_starts_with_the_passes():
+    """Found in review: the CLI made its reporter before the scene was converted, so under --time-limit its
+    percent ran ahead by the conversion's time. rtsss.render calls begin() when its passes (and its limit's
+    clock) start."""
+    import numpy as np
+
+    stream, clock = FakeStream(tty=False), FakeClock()
+    report = cli.ProgressReporter(stream, pixel_samples=100, clock=clock, time_limit=10.0)
+    clock.now += 5.0              # loading the scene
+    report.begin()
+    clock.now += 1.0              # the first pass
+    report(1, 1000)
+    assert stream.text.splitlines()[-1].startswith("rtsss:  10%"), stream.text
+    # and render calls it: a callable with begin() gets it once, before the first pass
+    import rtsss
+    from rtsss.scene import Scene
+
+    calls = []
+
+    class Probe:
+        def begin(self):
+            calls.append("begin")
+
+        def __call__(self, done, total):
+            calls.append(done)
+            return True
+
+    s = Scene()
+    s.set_camera(position=[0, 0, 3], look_at=[0, 0, 0])
+    s.set_film(width=8, height=8, spp=2)
+    s.add_material("d", type="diffuse")
+    s.add_shape("sphere", material="d")
+    s.add_light("constant", radiance=[1, 1, 1])
+    rtsss.render(s, spp=2, integrator="path", progress=Probe())
+    assert calls[0] == "begin" and calls.count("begin") == 1 and np.all([c != "begin" for c in calls[1:]])

@@ -82,6 +82,11 @@ class ProgressReporter:
         self.last_decile = 0
         self.width = 0
 
+    def begin(self):
+        """Restarts the clock: rtsss.render calls it when its passes start (and its time limit's clock), so the
+        scene's loading and conversion before them count neither in the rate nor against the limit."""
+        self.start = self.clock()
+
     def __call__(self, done, total) -> bool:
         now = self.clock()
         elapsed = now - self.start

@@ -329,6 +329,9 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     elif progress is False:
         progress = None
     t0 = time.perf_counter()
+    begin = getattr(progress, "begin", None)   # a reporter with a clock (the CLI's): its clock starts with t0's
+    if callable(begin):
+        begin()
     if time_limit is not None:
         progress = _with_time_limit(progress, t0 + float(time_limit))
     try:
