@@ -4,13 +4,12 @@ its subsurface media (docs/scene.md "glTF materials with subsurface media"); and
 rtsss.scene.gltf_materials.export_gltf writes, extension by extension. tests/test_gltf_media.py's files come from
 trimesh with their extension JSON added by our own packer; these do not."""
 
-import warnings
-
 import numpy as np
 import pytest
 
 from rtsss.scene import Scene, SceneError
 from rtsss.scene.gltf_materials import export_gltf
+from test_gltf_media import load   # (a scene and the warnings its reading gave)
 
 pygltflib = pytest.importorskip("pygltflib")
 trimesh = pytest.importorskip("trimesh")
@@ -45,13 +44,6 @@ def pygltflib_glb(path, extensions, required=(), roughness=0.3):
     gltf.set_binary_blob(blob)
     gltf.save_binary(str(path))
     return path
-
-
-def load(f):
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        s = Scene.from_file(f)
-    return s, [str(w.message) for w in caught]
 
 
 def test_a_pygltflib_file_with_a_scattering_medium_is_a_subsurface_material(tmp_path):

@@ -383,19 +383,16 @@ def _tqdm_progress(total: int | None, required: bool):
     """(a progress callback, its bar) drawing through tqdm.auto; total None: a count without an end (a render
     until its time limit). required (progress=True): tqdm must be installed, and the bar is drawn wherever the
     output goes; else (None, None) without tqdm, and no bar where tqdm's disable=None finds no terminal."""
-    try:
-        with warnings.catch_warnings():
-            if not required:   # (tqdm.auto in Jupyter without ipywidgets warns, and draws text: not unasked)
-                warnings.simplefilter("ignore")
-            from tqdm.auto import tqdm
-    except ImportError:
-        if not required:
-            return None, None
-        raise ImportError("progress=True draws a progress bar with tqdm, which is not installed (pip install "
-                          "tqdm); or pass a callback progress(done, total)") from None
     with warnings.catch_warnings():
-        if not required:
+        if not required:   # (tqdm.auto in Jupyter without ipywidgets warns, and draws text: not unasked)
             warnings.simplefilter("ignore")
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:
+            if not required:
+                return None, None
+            raise ImportError("progress=True draws a progress bar with tqdm, which is not installed (pip install "
+                              "tqdm); or pass a callback progress(done, total)") from None
         bar = tqdm(total=None if total is None else int(total), unit="sample", unit_scale=True, desc="rtsss",
                    leave=False, disable=False if required else None)
     if bar.disable:   # (not a terminal, nor a notebook)
