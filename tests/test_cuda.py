@@ -45,6 +45,28 @@ def test_gpu_matches_cpu_within_noise(integrator, opts):
 
 
 @needs_gpu
+@pytest.mark.parametrize("roughness", [0.0, 0.3])
+def test_gpu_glass_matches_cpu_and_the_exact_slab(roughness):
+    """The dielectric material on the GPU: the same image as the CPU's within noise (a glass sphere on the
+    default scene's floor), and a smooth absorbing slab's transmittance as its Fresnel series says."""
+    import test_dielectric as td
+    s = small_scene(48)
+    s.add_material("glass", "dielectric", ior=1.5, roughness=roughness, attenuation_color=(0.5, 0.8, 0.9),
+                   attenuation_distance=0.1)
+    s.add_shape("sphere", center=(0.05, 0.06, 0.05), radius=0.05, material="glass", subdivisions=4)
+    a = render(s, spp=64, integrator="path", seed=1, device="cpu", max_depth=32).color.mean(axis=2).ravel()
+    b = render(s, spp=64, integrator="path", seed=2, device="cuda", max_depth=32).color.mean(axis=2).ravel()
+    d = a - b
+    assert abs(d.mean()) < 5 * d.std(ddof=1) / np.sqrt(d.size)
+    if roughness == 0.0:
+        r = render(td.slab_scene(1.5, (0.5, 0.7, 0.9), 0.5, degrees=55.0), spp=1024, integrator="path", seed=3,
+                   device="cuda", max_depth=64)
+        got, se = td.mean_and_se(r)
+        want = td.exact_transmittance(1.5, (0.5, 0.7, 0.9), 0.5, degrees=55.0)
+        assert np.all(np.abs(got - want) < 4 * se + 1e-6), (got, want, se)
+
+
+@needs_gpu
 def test_gpu_screen_lookups_match_the_cpu():
     """The same seed: the CPU's BVH tracer and the GPU draw the same disk samples, and the screen rejects the
     same share of them (within a few texels whose float rounding differs)."""

@@ -201,6 +201,26 @@ def test_subsurface_medium(interface):
     print(f"subsurface {interface}: ours / Mitsuba - 1 = {100 * rel:+.2f}%")
 
 
+@pytest.mark.parametrize("roughness,colour", [(0.0, (1.0, 1.0, 1.0)), (0.0, (0.4, 0.7, 0.95)), (0.3, (0.6, 0.8, 1.0))])
+def test_glass_sphere(roughness, colour):
+    """A dielectric (glass) sphere on a diffuse floor, under a sky and a sphere light: Mitsuba's (rough)dielectric
+    with its absorbing interior (volpath) and ours see the same object, refraction, caustic and shadow."""
+    s = Scene()
+    s.add_material("glass", "dielectric", ior=1.5, roughness=roughness, attenuation_color=colour,
+                   attenuation_distance=1.0)
+    s.add_material("floor", "diffuse", color=(0.6, 0.6, 0.6))
+    s.add_shape("sphere", center=(0, 0, 0), radius=1.0, material="glass", subdivisions=4)
+    s.add_shape("plane", center=(0, -1.0, 0), size=(8, 8), material="floor")
+    s.add_light("constant", radiance=(0.5, 0.5, 0.5))
+    s.add_light("sphere", center=(2.0, 3.0, 1.5), radius=0.8, radiance=(6.0, 6.0, 6.0))
+    s.set_camera(position=(0, 1.0, 4), look_at=(0, -0.2, 0), fov=40)
+    s.set_film(24, 24, 64)
+    a = ours(s, 64, "path", max_depth=32)
+    b = theirs(s, 64, max_depth=34)
+    rel = assert_agree(a, b, f"glass roughness {roughness}", grid=3)
+    print(f"glass roughness {roughness} colour {colour}: ours / Mitsuba - 1 = {100 * rel:+.2f}%")
+
+
 # ------------------------------------------------------------------------------------------------ files and warnings
 def rich_scene(tmp_path):
     s = diffuse_sphere_scene(LIGHTS["spot"], 16, 12)

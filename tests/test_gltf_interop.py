@@ -60,11 +60,28 @@ def test_a_pygltflib_file_with_a_scattering_medium_is_a_subsurface_material(tmp_
     assert np.allclose(np.ptp(np.asarray(mesh["positions"]), axis=0), 0.1, atol=1e-6)
 
 
+def test_a_pygltflib_file_with_clear_transmission_into_a_volume_is_glass(tmp_path):
+    """KHR_materials_transmission into a KHR_materials_volume of thickness > 0 with no scattering: a dielectric,
+    absorbing attenuationColor over attenuationDistance; required, it is honoured."""
+    ext = {"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_ior": {"ior": 1.45},
+           "KHR_materials_volume": {"thicknessFactor": 0.1, "attenuationColor": [0.5, 0.8, 0.9],
+                                    "attenuationDistance": 0.05}}
+    s, warned = load(pygltflib_glb(tmp_path / "glass.glb", ext, required=sorted(ext), roughness=0.05))
+    m = s.materials["m"]
+    assert m["type"] == "dielectric" and not warned, warned
+    assert m["ior"] == pytest.approx(1.45) and m["roughness"] == pytest.approx(0.05)
+    assert np.allclose(m["attenuation_color"], [0.5, 0.8, 0.9]) and m["attenuation_distance"] == pytest.approx(0.05)
+    clear = {k: v for k, v in ext.items()}
+    clear["KHR_materials_volume"] = {"thicknessFactor": 0.1}   # glTF's default distance: infinite, no absorption
+    s, _ = load(pygltflib_glb(tmp_path / "clear.glb", clear))
+    assert np.allclose(s.materials["m"]["attenuation_color"], 1.0)
+
+
 def test_a_pygltflib_file_requiring_what_rtsss_cannot_honour_is_refused(tmp_path):
     glass = {"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_ior": {"ior": 1.5}}
     s, warned = load(pygltflib_glb(tmp_path / "glass.glb", glass))
     assert s.materials["m"]["type"] == "diffuse"
-    assert any("KHR_materials_volume_scatter" in w and "material 'm'" in w for w in warned), warned
+    assert any("thin-walled" in w and "material 'm'" in w for w in warned), warned   # (no volume: thin-walled)
     with pytest.raises(SceneError, match="requires"):
         Scene.from_file(pygltflib_glb(tmp_path / "glass_required.glb", glass, required=sorted(glass)))
 
@@ -92,3 +109,21 @@ def test_pygltflib_reads_rtsss_exports_extension_by_extension(tmp_path):
     start = view.byteOffset + (acc.byteOffset or 0)
     pos = np.frombuffer(blob[start:start + 12 * acc.count], dtype=np.float32).reshape(-1, 3)
     assert acc.count > 100 and np.all(np.abs(pos) <= 0.0501)
+
+
+@pytest.mark.parametrize("extras", [True, False])
+def test_glass_goes_to_gltf_and_back(tmp_path, extras):
+    """A dielectric exported (transmission, volume, ior) reads back as the same glass, with or without its
+    extras, and pygltflib reads the extensions it was written with."""
+    s = Scene()
+    s.add_material("glass", "dielectric", ior=1.45, roughness=0.1, attenuation_color=(0.5, 0.8, 0.9),
+                   attenuation_distance=0.2)
+    s.add_shape("sphere", center=[0, 0, 0], radius=0.1, material="glass", subdivisions=2)
+    f = export_gltf(s, tmp_path / "glass.glb", extras=extras)
+    ext = pygltflib.GLTF2().load(str(f)).materials[0].extensions
+    assert ext["KHR_materials_transmission"]["transmissionFactor"] == 1.0 and "KHR_materials_volume_scatter" not in ext
+    back, warned = load(f)
+    assert not warned, warned
+    b = back.materials["glass"]
+    assert b["type"] == "dielectric" and b["ior"] == pytest.approx(1.45) and b["roughness"] == pytest.approx(0.1)
+    assert np.allclose(b["attenuation_color"], (0.5, 0.8, 0.9)) and b["attenuation_distance"] == pytest.approx(0.2)

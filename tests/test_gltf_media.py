@@ -68,8 +68,9 @@ def test_specular_is_folded_into_the_ior():
 
 
 @pytest.mark.parametrize("ext,why", [
-    ({"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_volume": {"thicknessFactor": 1}},
-     "without KHR_materials_volume_scatter"),
+    ({"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_volume": {"thicknessFactor": 0}},
+     "thin-walled clear surface"),
+    ({"KHR_materials_transmission": {"transmissionFactor": 1.0}}, "thin-walled clear surface"),
     ({"KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 0.5}}, "thin translucent"),
     ({**SKIN, "KHR_materials_volume": {"thicknessFactor": 0.0, "attenuationDistance": 0.01,
                                        "attenuationColor": [0.5, 0.5, 0.5]}}, "thin-walled"),

@@ -140,7 +140,8 @@ class _Exporter:
     def build(self) -> dict:
         core = self.core
         out = {"type": "scene"}
-        has_volume = any(m["type"] == "subsurface" for m in core["materials"])
+        has_volume = any(m["type"] == "subsurface" or (m["type"] == "dielectric" and _absorbs(m))
+                         for m in core["materials"])
         if self.integrator not in MITSUBA_INTEGRATORS:
             raise ExportError(f"integrator = {self.integrator!r}: expected one of {', '.join(MITSUBA_INTEGRATORS)}")
         if self.max_depth is None:
@@ -150,7 +151,8 @@ class _Exporter:
             self.max_depth = -1 if has_volume else ours + 2
         integ = {"type": self.integrator, "max_depth": int(self.max_depth)}
         if has_volume and self.integrator == "path":
-            self.warn("integrator 'path' ignores media: subsurface materials render as their boundary only")
+            self.warn("integrator 'path' ignores media: subsurface materials render as their boundary only, "
+                      "and dielectric ones without their absorption")
         out["integrator"] = integ
         out["sensor"] = self.sensor(core["camera"])
         for i, m in enumerate(core["meshes"]):
@@ -202,6 +204,11 @@ class _Exporter:
             return b
         if t == "subsurface":
             return self.boundary(m, where)
+        if t == "dielectric":   # the same GGX single-scattering interface (roughness 0: Mitsuba's smooth one)
+            if m["roughness"] <= 0:
+                return {"type": "dielectric", "int_ior": float(m["ior"]), "ext_ior": 1.0}
+            return {"type": "roughdielectric", "distribution": "ggx", "alpha": _alpha(m["roughness"]),
+                    "int_ior": float(m["ior"]), "ext_ior": 1.0}
         raise ExportError(f"{where}.type = {t!r}: no Mitsuba counterpart")
 
     def boundary(self, m, where):
@@ -254,6 +261,17 @@ class _Exporter:
         return {"type": "homogeneous", "sigma_t": _rgb(sigma_t / top), "albedo": _rgb(albedo), "scale": top,
                 "phase": {"type": "hg", "g": float(m["anisotropy"])}}
 
+    def absorbing_medium(self, m):
+        """A dielectric's Beer-Lambert inside: a homogeneous medium that only absorbs (albedo 0), sigma_t the
+        material's -ln(attenuation_color) / attenuation_distance per Mitsuba unit."""
+        sigma_a = -np.log(np.asarray(m["attenuation_color"], float)) / float(m["attenuation_distance"]) / self.k
+        top = float(sigma_a.max())
+        # A channel that does not absorb gets 1e-6 of the largest: Mitsuba's chromatic media sample distances by
+        # one channel and divide by the others' density, and a density of 0 gave NaN (volpath) or half the
+        # light (volpathmis) on a clear channel. 1e-6 of the strongest absorption is far below any test's noise.
+        sigma_a = np.maximum(sigma_a, 1e-6 * top)
+        return {"type": "homogeneous", "sigma_t": _rgb(sigma_a / top), "albedo": _rgb(0.0), "scale": top}
+
     # -- shapes
     def shape(self, i, mesh):
         where = f"meshes[{i}]"
@@ -276,6 +294,8 @@ class _Exporter:
         s["bsdf"] = self.bsdf(mid, m, mwhere)
         if m["type"] == "subsurface":
             s["interior"] = self.medium(m, mwhere)
+        elif m["type"] == "dielectric" and _absorbs(m):
+            s["interior"] = self.absorbing_medium(m)
         return s
 
     # -- lights
@@ -374,6 +394,11 @@ class MitsubaScene(dict):
 
     warnings: list
     directory: str
+
+
+def _absorbs(m) -> bool:
+    """Whether a dielectric material absorbs inside (an attenuation_color below 1)."""
+    return bool(np.any(np.asarray(m["attenuation_color"], float) < 1.0))
 
 
 def to_mitsuba(scene, *, interface=None, integrator="volpathmis", max_depth=None, spp=None, directory=None,

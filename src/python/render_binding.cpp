@@ -451,7 +451,7 @@ nb::dict limits_py() {
 
 nb::dict material_defaults_py() {
     nb::dict out;
-    for (int t = 0; t < 4; ++t) {
+    for (int t = 0; t < kMaterialTypes; ++t) {
         const MaterialDesc m = default_material(MaterialType(t));
         nb::dict d;
         if (m.type == MaterialType::subsurface) {
@@ -459,11 +459,14 @@ nb::dict material_defaults_py() {
             d["scattering_color"] = spectrum(m.sss.scattering_color);
             d["scale"] = m.sss.scale;
             d["anisotropy"] = m.sss.anisotropy;
+        } else if (m.type == MaterialType::dielectric) {
+            d["attenuation_color"] = spectrum(m.attenuation_color);
+            d["attenuation_distance"] = m.attenuation_distance;
         } else {
             d["color"] = spectrum(m.color);
         }
         if (m.type != MaterialType::diffuse) d["roughness"] = m.roughness;
-        if (m.type == MaterialType::subsurface || m.type == MaterialType::plastic) d["ior"] = m.ior;
+        if (m.type != MaterialType::diffuse && m.type != MaterialType::conductor) d["ior"] = m.ior;
         out[kMaterialTypeNames[t]] = d;
     }
     return out;

@@ -78,6 +78,11 @@ Material material(nb::handle d, const std::string& path, std::vector<std::vector
         m.roughness = number(d, "roughness", path);
         m.ior = number(d, "ior", path);
         if (has(d, "transmission_texture")) m.texture = image(item(d, "transmission_texture", path), images, path + ".transmission_texture");
+    } else if (t == MaterialType::dielectric) {
+        m.ior = number(d, "ior", path);
+        m.roughness = number(d, "roughness", path);
+        m.attenuation_color = vec3(d, "attenuation_color", path);
+        m.attenuation_distance = number(d, "attenuation_distance", path);
     } else {
         m.color = vec3(d, "color", path);
         if (t == MaterialType::diffuse && has(d, "texture")) m.texture = image(item(d, "texture", path), images, path + ".texture");

@@ -23,6 +23,19 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
                                                          : 1.f)
                                        : 0.f;
     const float u = rng.next();
+    if (bsdf.has_glass) {  // (p_surface is 1: no exits) reflected or refracted, never lit by a light sample there
+        const float u1 = rng.next(), u2 = rng.next();
+        const DielectricSample ds = bsdf.sample_glass(u1, u2, rng.next());
+        const bool through = !ds.reflected;
+        if (!ds.valid || !(dot(ds.wi, bsdf.ng) * (through ? -1.f : 1.f) > 0.f)) return Next::stop;
+        ps.beta = ps.beta * ds.weight;
+        ps.prev_pdf = ds.pdf;
+        ps.prev_delta = through || ds.delta;  // light samples take its reflection only (SurfaceBsdf::eval)
+        ps.prev_p = sh.p;
+        ps.o = it.offset(sh.p, through ? -bsdf.ng : bsdf.ng);
+        ps.d = ds.wi;
+        return Next::bounce;
+    }
     if (u < p_surface) {
         const float u1 = rng.next(), u2 = rng.next();
         Vec3 wi;
@@ -110,6 +123,9 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         const Vec3 ng = front ? sh.ng : -sh.ng;
         Vec3 ns = front ? sh.ns : -sh.ns;
         if (dot(ns, wo) <= 0.f) ns = ng;  // shading normal facing away: fall back
+        // Inside a dielectric (its back face reached): Beer-Lambert over the chord. (An emitter inside one is
+        // not attenuated: what holds it is not known at the emitter's hit.)
+        if (m.type == MaterialType::dielectric && !front) ps.beta = ps.beta * exp(-m.absorption * h.t);
         const Spectrum color = base_color(m, sh);
         if (depth == 0) {
             out.albedo = color;
@@ -118,7 +134,8 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         }
         const bool subsurface = m.type == MaterialType::subsurface;
         const bool sss_here = runs_subsurface(it, m, front, depth);
-        const SurfaceBsdf bsdf = surface_lobes(it, m, color, ns, ng, wo, sss_here);
+        SurfaceBsdf bsdf = surface_lobes(it, m, color, ns, ng, wo, sss_here);
+        if (bsdf.has_glass && !front) bsdf.eta = 1.f / m.ior;  // leaving the dielectric
         const bool last = depth >= it.opt.max_depth;
         if (bsdf.any()) {  // direct light through the surface lobes
             const Spectrum Ld = ps.beta * next_event(it, sh.p, ng, [&](Vec3 wi) { return bsdf.eval(wi); }, rng, !last);

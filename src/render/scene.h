@@ -12,7 +12,9 @@ namespace rtsss::render {
 RTSSS_HD inline int imin(int a, int b) { return a < b ? a : b; }
 RTSSS_HD inline int imax(int a, int b) { return a > b ? a : b; }
 
-enum class MaterialType : int { subsurface = 0, diffuse = 1, conductor = 2, plastic = 3 };
+// dielectric: a clear solid behind a GGX (smooth at roughness 0) interface of index `ior`, which reflects and
+// refracts (microfacet.h's rough dielectric), absorbing inside by Beer-Lambert (Material::absorption).
+enum class MaterialType : int { subsurface = 0, diffuse = 1, conductor = 2, plastic = 3, dielectric = 4 };
 
 struct Texture {
     const float* data = nullptr;  // RGB float, row-major, top row first
@@ -46,6 +48,7 @@ struct Material {
     Texture texture;                  // replaces `color` where the mesh has UVs
     float roughness = 0.4f;
     float ior = 1.4f;
+    Spectrum absorption = Spectrum(0.f);  // dielectric: sigma_a per scene unit (-ln(attenuation_color) / distance)
     // Subsurface only: coefficients and profile from the material library.
     SubsurfaceMaterial sss;
     AlbedoMap albedo_map;              // colour -> albedo under the material's interface

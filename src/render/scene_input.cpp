@@ -204,6 +204,11 @@ MaterialDesc default_material(MaterialType type) {
             d.roughness = D.plastic_roughness;
             d.ior = D.plastic_ior;
             break;
+        case MaterialType::dielectric:
+            d.color = Spectrum(1.f);
+            d.roughness = D.dielectric_roughness;
+            d.ior = D.dielectric_ior;
+            break;
     }
     return d;
 }
@@ -225,6 +230,18 @@ Material prepare_material(const MaterialDesc& d, const RenderSettings& rs, const
         // (A dielectric of ior exactly 1 is no interface: the GGX sampler passes light straight through,
         // microfacet.h, and the walk takes it as index_matched, Integrator::walk_interface.)
         prepare_subsurface(m, rs.material, rs.integrator, path);
+    }
+    if (d.type == MaterialType::dielectric) {
+        const float dist = d.attenuation_distance;
+        check_finite(dist, path + ".attenuation_distance");
+        if (!(dist > 0.f)) fail(path + ".attenuation_distance", show(dist) + " is out of range: expected > 0");
+        for (int i = 0; i < 3; ++i) {
+            const float c = d.attenuation_color[i];
+            const std::string at = path + ".attenuation_color[" + std::to_string(i) + "]";
+            check_finite(c, at);
+            if (!(c > 0.f && c <= 1.f)) fail(at, show(c) + " is out of range: expected in (0, 1] (1: no absorption)");
+            m.absorption[i] = -logf(c) / dist;
+        }
     }
     return m;
 }

@@ -15,7 +15,8 @@
 namespace rtsss::render {
 
 // The names of MaterialType's and LightType's values (scene.h), in order.
-inline constexpr const char* kMaterialTypeNames[] = {"subsurface", "diffuse", "conductor", "plastic"};
+inline constexpr const char* kMaterialTypeNames[] = {"subsurface", "diffuse", "conductor", "plastic", "dielectric"};
+inline constexpr int kMaterialTypes = 5;
 inline constexpr const char* kLightTypeNames[] = {"directional", "point", "spot", "sphere", "constant", "envmap",
                                                   "mesh"};
 
@@ -30,6 +31,7 @@ struct MaterialDefaults {
     float plastic_roughness = 0.3f, plastic_ior = 1.5f;
     SubsurfaceMaterial subsurface;  // transmission_color, scattering_color, scale, anisotropy
     float subsurface_roughness = 0.4f, subsurface_ior = 1.4f;
+    float dielectric_roughness = 0.f, dielectric_ior = 1.5f;  // glass; attenuation: none (colour 1 over 1 unit)
 };
 inline constexpr MaterialDefaults kMaterialDefaults{};
 
@@ -43,6 +45,9 @@ struct MaterialDesc {
     float roughness = kMaterialDefaults.subsurface_roughness;
     float ior = kMaterialDefaults.subsurface_ior;
     Texture texture;
+    // dielectric: what is left of light after attenuation_distance (scene units) inside, per channel
+    Spectrum attenuation_color = Spectrum(1.f);
+    float attenuation_distance = 1.f;
 };
 
 // The defaults of a material of this type.

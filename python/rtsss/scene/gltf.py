@@ -112,7 +112,7 @@ def _gltf_material(gm: dict, tm_material, where: str = "material", notes: list |
         return {"type": "subsurface", **block}
     kind = "subsurface" if block is None or block.get("type") is None else block["type"]
     medium = None
-    if block is None or kind == "subsurface":
+    if block is None or kind in ("subsurface", "dielectric"):
         medium, why = subsurface_from_gltf(gm, where, image)
         if notes is not None:
             notes.extend(why)
@@ -124,6 +124,8 @@ def _gltf_material(gm: dict, tm_material, where: str = "material", notes: list |
     if block is None:
         return dict(medium) if medium is not None else {"type": "diffuse", "color": colour}
     out = {**(medium or {}), "type": "subsurface", **block}
+    if out["type"] == "dielectric":   # (glass has no colour: its block, or its extensions' medium, is all of it)
+        return out
     key = "transmission_color" if out["type"] == "subsurface" else "color"
     if out["type"] in ("conductor", "plastic") and isinstance(colour, dict):
         colour = tuple(factor)

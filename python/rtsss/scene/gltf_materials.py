@@ -148,10 +148,14 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
     notes = [(name, f"{name}.{tex} is not supported (its factor is used)") for name, tex in _TEXTURES
              if tex in ext.get(name, {}) and not (name == SCATTER and scatter_texture is not None)]
     if SCATTER not in ext:
+        glass = _dielectric_from_gltf(gm, ext, where, notes)
+        if glass is not None:
+            return glass, notes
         for name, key in ((TRANSMISSION, "transmissionFactor"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionFactor")):
             if name in ext and _number(ext[name].get(key), 0.0, f"{where}.extensions.{name}.{key}") > 0:
-                notes.append((name, f"{name} without {SCATTER} (a clear or thin translucent material) is not "
-                                    f"supported"))
+                why = (f"without {VOLUME} of thicknessFactor > 0 (a thin-walled clear surface) or {SCATTER}"
+                       if name == TRANSMISSION else f"without {SCATTER} (a thin translucent material)")
+                notes.append((name, f"{name} {why} is not supported"))
         return None, notes
     volume, scatter = ext.get(VOLUME), ext[SCATTER]
     if volume is None:
@@ -210,6 +214,45 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
     return m, notes
 
 
+def _dielectric_from_gltf(gm: dict, ext: dict, where: str, notes: list) -> dict | None:
+    """The dielectric (glass) material of a glTF material whose KHR_materials_transmission lets light into a
+    KHR_materials_volume of thicknessFactor > 0 with no scattering (no KHR_materials_volume_scatter): its ior,
+    roughness and Beer-Lambert attenuation (attenuationColor over attenuationDistance; glTF's default distance,
+    infinity, absorbs nothing). None for any other material (thin-walled transmission among them)."""
+    factor = _number(ext.get(TRANSMISSION, {}).get("transmissionFactor"), 0.0,
+                     f"{where}.extensions.{TRANSMISSION}.transmissionFactor")
+    volume = ext.get(VOLUME)
+    if TRANSMISSION not in ext or not factor > 0 or volume is None:
+        return None
+    thickness = _number(volume.get("thicknessFactor"), 0.0, f"{where}.extensions.{VOLUME}.thicknessFactor")
+    if thickness < 0:
+        raise ValueError(f"{where}.extensions.{VOLUME}.thicknessFactor = {thickness:g}: expected >= 0")
+    if thickness == 0:
+        return None
+    if not factor <= 1:
+        raise ValueError(f"{where}.extensions.{TRANSMISSION}.transmissionFactor = {factor:g}: expected a factor in "
+                         f"[0, 1]")
+    if factor < 1:
+        notes.append((TRANSMISSION, f"{TRANSMISSION}.transmissionFactor {factor:g} is rendered as 1 (a dielectric "
+                                    f"refracts all the light its surface does not reflect)"))
+    if DIFFUSE_TRANSMISSION in ext:
+        notes.append((DIFFUSE_TRANSMISSION, f"{DIFFUSE_TRANSMISSION} beside {TRANSMISSION} without {SCATTER} is not "
+                                            f"supported (rendered as clear glass)"))
+    colour = _vec3(volume.get("attenuationColor"), (1, 1, 1), f"{where}.extensions.{VOLUME}.attenuationColor")
+    if np.any(colour <= 0) or np.any(colour > 1):
+        raise ValueError(f"{where}.extensions.{VOLUME}.attenuationColor = {colour.tolist()}: expected each channel "
+                         f"in (0, 1]")
+    distance = _number(volume.get("attenuationDistance"), math.inf, f"{where}.extensions.{VOLUME}.attenuationDistance")
+    if not distance > 0:
+        raise ValueError(f"{where}.extensions.{VOLUME}.attenuationDistance = {distance:g}: expected > 0")
+    if not math.isfinite(distance):   # (no absorption: colour 1 over any distance)
+        colour, distance = np.ones(3), 1.0
+    pbr = gm.get("pbrMetallicRoughness") or {}
+    roughness = _number(pbr.get("roughnessFactor"), 1.0, f"{where}.pbrMetallicRoughness.roughnessFactor")
+    return {"type": "dielectric", "ior": _ior(ext, where, notes), "roughness": min(max(roughness, 0.0), 1.0),
+            "attenuation_color": tuple(float(c) for c in colour), "attenuation_distance": float(distance)}
+
+
 def _entry(ext: dict, where: str) -> tuple[float, str | None, str | None]:
     """(the share of light the surface lets into the volume, the extension and key that say so): the larger of
     KHR_materials_diffuse_transmission's and KHR_materials_transmission's factors (glTF's default 0; without
@@ -231,6 +274,17 @@ def gltf_material(m: dict, name: str) -> dict:
     keys = {k: (list(v) if isinstance(v, (tuple, np.ndarray)) else v) for k, v in m.items()
             if v is not None and not k.endswith("texture")}
     out = {"name": name, "extras": {"rtsss": keys}}
+    if m["type"] == "dielectric":   # glass: clear transmission into an absorbing volume
+        out["pbrMetallicRoughness"] = {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0,
+                                       "roughnessFactor": float(m.get("roughness", 0.0))}
+        out["extensions"] = {
+            TRANSMISSION: {"transmissionFactor": 1.0},
+            VOLUME: {"thicknessFactor": 1.0, "attenuationDistance": float(m.get("attenuation_distance", 1.0)),
+                     "attenuationColor": [float(c) for c in np.broadcast_to(
+                         np.asarray(m.get("attenuation_color", (1.0, 1.0, 1.0)), float), 3)]},
+            IOR: {"ior": float(m.get("ior", 1.5))},
+        }
+        return out
     if m["type"] != "subsurface":
         colour = keys.get("color", [0.5, 0.5, 0.5])
         colour = [colour] * 3 if isinstance(colour, (int, float)) else colour

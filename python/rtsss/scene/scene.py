@@ -521,6 +521,7 @@ _CORE_MATERIAL_KEYS = {
     "diffuse": ("color", "texture"),
     "conductor": ("color", "roughness"),
     "plastic": ("color", "roughness", "ior"),
+    "dielectric": ("ior", "roughness", "attenuation_color", "attenuation_distance"),
 }
 _CORE_LIGHT_KEYS = {
     "directional": ("direction", "irradiance"),

@@ -410,6 +410,13 @@ _MATERIALS = {
     "plastic": _typed({"color": _Field(_rgb(UNIT), tuple(_MD["plastic"]["color"])),
                        "roughness": _Field(_number(UNIT), _MD["plastic"]["roughness"]),
                        "ior": _Field(_number(_Range(1, 3)), _MD["plastic"]["ior"])}),
+    # glass: a clear solid behind its interface, absorbing to attenuation_color over attenuation_distance
+    "dielectric": _typed({"ior": _Field(_number(_Range(1, 3)), _MD["dielectric"]["ior"]),
+                          "roughness": _Field(_number(UNIT), _MD["dielectric"]["roughness"]),
+                          "attenuation_color": _Field(_rgb(_Range(0, 1, lo_open=True)),
+                                                      tuple(_MD["dielectric"]["attenuation_color"])),
+                          "attenuation_distance": _Field(_number(LENGTH),
+                                                         _MD["dielectric"]["attenuation_distance"])}),
 }
 # Keys of other renderers' subsurface materials, each with what it is here (docs/materials.md has the tables).
 _CYCLES_RADIUS = ("Cycles' Subsurface Radius (RGB) times Subsurface Scale, the mean free path per channel, is "
