@@ -23,7 +23,7 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
                                                          : 1.f)
                                        : 0.f;
     const float u = rng.next();
-    if (bsdf.has_glass) {  // (p_surface is 1: no exits) reflected or refracted, never lit by a light sample there
+    if (bsdf.has_glass()) {  // (p_surface is 1: no exits) reflected or refracted, never lit by a light sample there
         const float u1 = rng.next(), u2 = rng.next();
         const DielectricSample ds = bsdf.sample_glass(u1, u2, rng.next());
         const bool through = !ds.reflected;
@@ -135,7 +135,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         const bool subsurface = m.type == MaterialType::subsurface;
         const bool sss_here = runs_subsurface(it, m, front, depth);
         SurfaceBsdf bsdf = surface_lobes(it, m, color, ns, ng, wo, sss_here);
-        if (bsdf.has_glass && !front) bsdf.eta = 1.f / m.ior;  // leaving the dielectric
+        if (bsdf.has_glass() && !front) bsdf.ior = 1.f / m.ior;  // leaving the dielectric (its ior seen from wo)
         const bool last = depth >= it.opt.max_depth;
         if (bsdf.any()) {  // direct light through the surface lobes
             const Spectrum Ld = ps.beta * next_event(it, sh.p, ng, [&](Vec3 wi) { return bsdf.eval(wi); }, rng, !last);

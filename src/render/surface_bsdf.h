@@ -44,10 +44,12 @@ struct SurfaceBsdf {
     float diffuse_scale;  // plastic: (1 - F_o); else 1
     float p_spec;         // probability of sampling the specular lobe
     float spec_scale;     // over a rough interface (the walk's, rtsss's dielectric): its compensation at wo; else 1
-    bool has_glass;       // the dielectric material: GGX reflection and refraction (microfacet.h), alone
-    float eta;            // its index across the surface seen from wo: ior from outside, 1 / ior from inside
+    // The dielectric material (type): GGX reflection and refraction (microfacet.h), alone, of index `ior`
+    // across the surface as seen from wo (the material's from outside, its inverse from inside: trace_path).
+    // No fields of its own: a larger SurfaceBsdf cost every GPU kernel 16 bytes of stack.
+    RTSSS_HD bool has_glass() const { return type == MaterialType::dielectric; }
 
-    RTSSS_HD bool any() const { return has_spec || has_diffuse || has_glass; }
+    RTSSS_HD bool any() const { return has_spec || has_diffuse || has_glass(); }
 
     RTSSS_STEP BsdfEval eval(Vec3 wi) const {
         BsdfEval be;
@@ -55,9 +57,9 @@ struct SurfaceBsdf {
         be.pdf = 0.f;
         const Vec3 wil = fr.to_local(wi);
         if (wil.z <= 0.f || dot(wi, ng) <= 0.f) return be;
-        if (has_glass) {  // light samples see its reflection; what it refracts is found by sample_glass alone
-            be.f_cos = Spectrum(eval_ggx_dielectric(ggx, eta, wol, wil) * wil.z);
-            be.pdf = pdf_ggx_dielectric(ggx, eta, wol, wil);
+        if (has_glass()) {  // light samples see its reflection; what it refracts is found by sample_glass alone
+            be.f_cos = Spectrum(eval_ggx_dielectric(ggx, ior, wol, wil) * wil.z);
+            be.pdf = pdf_ggx_dielectric(ggx, ior, wol, wil);
             return be;
         }
         if (has_spec) {
@@ -92,7 +94,7 @@ struct SurfaceBsdf {
     // The dielectric's continuation: a visible normal, then reflection with probability F, else refraction
     // (sample_ggx_dielectric), its direction in world space.
     RTSSS_HD DielectricSample sample_glass(float u1, float u2, float u_lobe) const {
-        DielectricSample s = sample_ggx_dielectric(ggx, eta, wol, u1, u2, u_lobe);
+        DielectricSample s = sample_ggx_dielectric(ggx, ior, wol, u1, u2, u_lobe);
         s.wi = fr.to_world(s.wi);
         return s;
     }
@@ -118,8 +120,6 @@ RTSSS_HD inline SurfaceBsdf make_surface_bsdf(const Material& m, Spectrum color,
     b.diffuse_scale = m.type == MaterialType::plastic ? (1.f - b.F_o) : 1.f;
     b.p_spec = has_spec ? (has_diffuse ? clampf(b.F_o * 2.f + 0.1f, 0.1f, 0.9f) : 1.f) : 0.f;
     b.spec_scale = 1.f;
-    b.has_glass = false;
-    b.eta = m.ior;
     return b;
 }
 
@@ -153,7 +153,6 @@ RTSSS_HD SurfaceBsdf surface_lobes(const Integrator<Tracer, Policy>& it, const M
     const bool has_diffuse = m.type == MaterialType::diffuse || m.type == MaterialType::plastic ||
                              (subsurface && !sss_here);
     SurfaceBsdf b = make_surface_bsdf(m, color, ns, ng, wo, has_spec, has_diffuse);
-    b.has_glass = m.type == MaterialType::dielectric;  // (its side, and so eta, is the path's: trace_path)
     // The layer over a rough interface reflects what the whole microsurface does: the walk's rough
     // dielectric, and rtsss's dielectric (spec_t_d > 0: prepared for it), whose entry and exit take the rest
     // (boundary()).

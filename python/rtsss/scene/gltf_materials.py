@@ -148,15 +148,7 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
     notes = [(name, f"{name}.{tex} is not supported (its factor is used)") for name, tex in _TEXTURES
              if tex in ext.get(name, {}) and not (name == SCATTER and scatter_texture is not None)]
     if SCATTER not in ext:
-        glass = _dielectric_from_gltf(gm, ext, where, notes)
-        if glass is not None:
-            return glass, notes
-        for name, key in ((TRANSMISSION, "transmissionFactor"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionFactor")):
-            if name in ext and _number(ext[name].get(key), 0.0, f"{where}.extensions.{name}.{key}") > 0:
-                why = (f"without {VOLUME} of thicknessFactor > 0 (a thin-walled clear surface) or {SCATTER}"
-                       if name == TRANSMISSION else f"without {SCATTER} (a thin translucent material)")
-                notes.append((name, f"{name} {why} is not supported"))
-        return None, notes
+        return _without_scatter(gm, ext, where, notes), notes
     volume, scatter = ext.get(VOLUME), ext[SCATTER]
     if volume is None:
         return None, notes + [(SCATTER, f"{SCATTER} without {VOLUME} gives no extinction")]
@@ -212,6 +204,20 @@ def subsurface_from_gltf(gm: dict, where: str, image=None) -> tuple[dict | None,
                               0.0), 1.0),
          "ior": _ior(ext, where, notes)}
     return m, notes
+
+
+def _without_scatter(gm: dict, ext: dict, where: str, notes: list) -> dict | None:
+    """A glTF material with no KHR_materials_volume_scatter: glass (a dielectric) where clear transmission enters a
+    volume, else None, with a note for each transmission that cannot be honoured."""
+    glass = _dielectric_from_gltf(gm, ext, where, notes)
+    if glass is not None:
+        return glass
+    for name, key in ((TRANSMISSION, "transmissionFactor"), (DIFFUSE_TRANSMISSION, "diffuseTransmissionFactor")):
+        if name in ext and _number(ext[name].get(key), 0.0, f"{where}.extensions.{name}.{key}") > 0:
+            why = (f"without {VOLUME} of thicknessFactor > 0 (a thin-walled clear surface) or {SCATTER}"
+                   if name == TRANSMISSION else f"without {SCATTER} (a thin translucent material)")
+            notes.append((name, f"{name} {why} is not supported"))
+    return None
 
 
 def _dielectric_from_gltf(gm: dict, ext: dict, where: str, notes: list) -> dict | None:
