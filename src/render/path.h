@@ -30,7 +30,7 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
         if (!ds.valid || !(dot(ds.wi, bsdf.ng) * (through ? -1.f : 1.f) > 0.f)) return Next::stop;
         ps.beta = ps.beta * ds.weight;
         ps.prev_pdf = ds.pdf;
-        ps.prev_delta = through || ds.delta;  // light samples take its reflection only (SurfaceBsdf::eval)
+        ps.prev_delta = true;  // no light sample competes for the light it finds (trace_path lights no glass vertex)
         ps.prev_p = sh.p;
         ps.o = it.offset(sh.p, through ? -bsdf.ng : bsdf.ng);
         ps.d = ds.wi;
@@ -125,7 +125,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         if (dot(ns, wo) <= 0.f) ns = ng;  // shading normal facing away: fall back
         // Inside a dielectric (its back face reached): Beer-Lambert over the chord. (An emitter inside one is
         // not attenuated: what holds it is not known at the emitter's hit.)
-        if (m.type == MaterialType::dielectric && !front) ps.beta = ps.beta * exp(-m.absorption * h.t);
+        if (m.type == MaterialType::dielectric && !front) ps.beta = ps.beta * exp(-m.coeffs.sigma_a * h.t);
         const Spectrum color = base_color(m, sh);
         if (depth == 0) {
             out.albedo = color;
@@ -137,7 +137,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         SurfaceBsdf bsdf = surface_lobes(it, m, color, ns, ng, wo, sss_here);
         if (bsdf.has_glass() && !front) bsdf.ior = 1.f / m.ior;  // leaving the dielectric (its ior seen from wo)
         const bool last = depth >= it.opt.max_depth;
-        if (bsdf.any()) {  // direct light through the surface lobes
+        if (bsdf.any() && !bsdf.has_glass()) {  // direct light through the surface lobes (glass: its own sample)
             const Spectrum Ld = ps.beta * next_event(it, sh.p, ng, [&](Vec3 wi) { return bsdf.eval(wi); }, rng, !last);
             accumulate(out, Ld, depth == 0 && subsurface ? kSpecular : ps.comp);
         }

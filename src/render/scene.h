@@ -48,12 +48,11 @@ struct Material {
     Texture texture;                  // replaces `color` where the mesh has UVs
     float roughness = 0.4f;
     float ior = 1.4f;
-    Spectrum absorption = Spectrum(0.f);  // dielectric: sigma_a per scene unit (-ln(attenuation_color) / distance)
     // Subsurface only: coefficients and profile from the material library.
     SubsurfaceMaterial sss;
     AlbedoMap albedo_map;              // colour -> albedo under the material's interface
     ThinSlabTable thin_slab;           // kappa_R, kappa_T under the same interface (thin_slab.h)
-    SubsurfaceCoefficients coeffs;
+    SubsurfaceCoefficients coeffs;     // (a dielectric's: sigma_a = -ln(attenuation_color) / distance, the rest 0)
     DiffusionProfile profile;          // with single scattering subtracted
     DiffusionProfile profile_full;     // without
     ProfileLengthRow profile_length;   // the profile's widening behind the interface (1: none; profile_length.h)

@@ -240,7 +240,7 @@ Material prepare_material(const MaterialDesc& d, const RenderSettings& rs, const
             const std::string at = path + ".attenuation_color[" + std::to_string(i) + "]";
             check_finite(c, at);
             if (!(c > 0.f && c <= 1.f)) fail(at, show(c) + " is out of range: expected in (0, 1] (1: no absorption)");
-            m.absorption[i] = -logf(c) / dist;
+            m.coeffs.sigma_a[i] = m.coeffs.sigma_t[i] = -logf(c) / dist;
         }
     }
     return m;

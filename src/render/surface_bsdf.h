@@ -31,6 +31,21 @@ RTSSS_HD inline Spectrum eval_ggx_conductor(const GGX& g, Spectrum f0, Vec3 wo, 
     return F * (g.D(wm) * g.G(wo, wi) / (4.f * wo.z * wi.z));
 }
 
+// The dielectric material's sampler, kept out of line on the GPU, and no light samples at its vertices (the
+// path's own sample finds the light through it and off it): a first version that lit its reflection by light
+// samples added about 1000 instructions to every kernel, whose frames ran 4-10% slower with no dielectric in the
+// scene (bench/RESULTS.md, the nineteenth session).
+#ifdef __CUDACC__
+#define RTSSS_GLASS_CALL __noinline__
+#else
+#define RTSSS_GLASS_CALL
+#endif
+
+RTSSS_HD RTSSS_GLASS_CALL inline DielectricSample sample_glass_local(const GGX& g, float eta, Vec3 wol, float u1,
+                                                                     float u2, float u_lobe) {
+    return sample_ggx_dielectric(g, eta, wol, u1, u2, u_lobe);
+}
+
 struct SurfaceBsdf {
     Frame fr;        // around the shading normal, on wo's side
     Vec3 ng;         // geometric normal on wo's side
@@ -57,11 +72,6 @@ struct SurfaceBsdf {
         be.pdf = 0.f;
         const Vec3 wil = fr.to_local(wi);
         if (wil.z <= 0.f || dot(wi, ng) <= 0.f) return be;
-        if (has_glass()) {  // light samples see its reflection; what it refracts is found by sample_glass alone
-            be.f_cos = Spectrum(eval_ggx_dielectric(ggx, ior, wol, wil) * wil.z);
-            be.pdf = pdf_ggx_dielectric(ggx, ior, wol, wil);
-            return be;
-        }
         if (has_spec) {
             const Spectrum fs = type == MaterialType::conductor ? eval_ggx_conductor(ggx, color, wol, wil)
                                                                 : Spectrum(eval_ggx_reflection(ggx, ior, wol, wil));
@@ -94,7 +104,7 @@ struct SurfaceBsdf {
     // The dielectric's continuation: a visible normal, then reflection with probability F, else refraction
     // (sample_ggx_dielectric), its direction in world space.
     RTSSS_HD DielectricSample sample_glass(float u1, float u2, float u_lobe) const {
-        DielectricSample s = sample_ggx_dielectric(ggx, ior, wol, u1, u2, u_lobe);
+        DielectricSample s = sample_glass_local(ggx, ior, wol, u1, u2, u_lobe);
         s.wi = fr.to_world(s.wi);
         return s;
     }
