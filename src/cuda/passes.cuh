@@ -231,10 +231,15 @@ int render_with(DeviceArena& arena, const SceneView& v, const Tracer& bv, const 
 }
 
 // The policies the kernels are compiled for (integrator.h's with_policy), and one explicit instantiation of
-// the passes: render_cuda_cwbvh.cu makes those of CwbvhTracer, render_cuda.cu declares them extern.
+// the passes. One translation unit each, compiled side by side: render_cuda.cu (BvhTracer), render_cuda_cwbvh.cu
+// (CwbvhTracer), and their glass-capable twins render_cuda_glass.cu and render_cuda_cwbvh_glass.cu (WithGlass,
+// for scenes that hold a dielectric); render_cuda.cu declares the other three's extern.
 #define RTSSS_CUDA_POLICIES(X, T) \
     X(Production, T) X(ProductionRough, T) X(ProductionScreen, T) X(ProductionRoughScreen, T) X(RandomWalk, T) \
     X(RtxcrStudy, T)
+#define RTSSS_CUDA_GLASS_POLICIES(X, T)                                                                       \
+    X(WithGlass<Production>, T) X(WithGlass<ProductionRough>, T) X(WithGlass<ProductionScreen>, T)             \
+    X(WithGlass<ProductionRoughScreen>, T) X(WithGlass<RandomWalk>, T) X(WithGlass<RtxcrStudy>, T)
 #define RTSSS_CUDA_RENDER_WITH(P, T)                                                                               \
     template int render_with<P, T>(DeviceArena&, const SceneView&, const T&, const IntegratorOptions&,             \
                                    const AdaptiveSchedule&, int, uint64_t, const std::function<bool(int, int)>&,   \

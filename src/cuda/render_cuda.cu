@@ -201,8 +201,10 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
     return out;
 }
 
-// The wide BVH's passes are compiled in render_cuda_cwbvh.cu.
+// The wide BVH's passes are compiled in render_cuda_cwbvh.cu, the glass-capable ones in the *_glass.cu twins.
 RTSSS_CUDA_POLICIES(RTSSS_CUDA_EXTERN_RENDER_WITH, CwbvhTracer)
+RTSSS_CUDA_GLASS_POLICIES(RTSSS_CUDA_EXTERN_RENDER_WITH, BvhTracer)
+RTSSS_CUDA_GLASS_POLICIES(RTSSS_CUDA_EXTERN_RENDER_WITH, CwbvhTracer)
 
 }  // namespace gpu
 
@@ -276,8 +278,8 @@ RenderOutput CudaScene::render(const SceneData& scene, const IntegratorOptions& 
     Accum acc = alloc_accum(film, N, uses_screen_kernel(options));
     if (sched.on()) alloc_adaptive(film, acc, N);
     bool stopped = false;
-    // The kernel of the options, as render.cpp picks it (integrator.h, with_policy).
-    const int done = with_policy(options, [&](auto policy) {
+    // The kernel of the options, as render.cpp picks it (integrator.h, with_policy), glass-capable for glass.
+    const int done = with_policy(options, scene.holds_dielectric(), [&](auto policy) {
         return impl_->bvh.with_tracer([&](const auto& tracer) {
             return render_with<decltype(policy)>(film, v, tracer, options, sched, spp, seed, progress, st,
                                                  count_queries, first_pass, acc, stopped);
@@ -306,7 +308,7 @@ RenderOutput CudaScene::accumulate(const SceneData& scene, const IntegratorOptio
     DeviceArena scratch;  // what the passes allocate besides the film
     bool stopped = false;
     const int first = first_pass + I.passes;
-    with_policy(options, [&](auto policy) {
+    with_policy(options, scene.holds_dielectric(), [&](auto policy) {
         return I.bvh.with_tracer([&](const auto& tracer) {
             return render_with<decltype(policy)>(scratch, v, tracer, options, AdaptiveSchedule{}, spp, seed, progress,
                                                  st, false, first, I.acc, stopped, &I.passes);

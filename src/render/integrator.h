@@ -99,6 +99,7 @@ struct Method {
     static constexpr bool walk = false;
     static constexpr bool rough = Rough;
     static constexpr bool screen = Screen;  // the depth-0 profile looks up the screen (screen_space.h)
+    static constexpr bool glass = false;
 };
 using Production = Method<false, false>;
 using ProductionRough = Method<true, false>;
@@ -109,12 +110,22 @@ struct RandomWalk {
     static constexpr bool walk = true;
     static constexpr bool rough = true;
     static constexpr bool screen = false;
+    static constexpr bool glass = false;
 };
 struct RtxcrStudy {
     static constexpr bool study = true;
     static constexpr bool walk = false;
     static constexpr bool rough = false;
     static constexpr bool screen = false;
+    static constexpr bool glass = false;
+};
+// Any of the above in a scene that holds a dielectric material (glass): its reflection and refraction
+// (path.h) are compiled into these kernels alone. In every other kernel they are constant false: with them in,
+// the GPU frames of scenes without glass ran 4-10% slower (bench/RESULTS.md, the nineteenth session's glass).
+// The CPU compiles only these (render.cpp): one build of each estimator, no slower there (bench/RESULTS.md).
+template <class Base>
+struct WithGlass : Base {
+    static constexpr bool glass = true;
 };
 
 // rtsss with the dielectric interface runs ProductionRough (the caller has
@@ -130,14 +141,19 @@ RTSSS_HD inline bool uses_screen_kernel(const IntegratorOptions& o) {
 
 // Calls f(Policy{}) with the policy (kernel) of the options: the study's when any rtxcr_* switch is on, the
 // random walk's for randomwalk, else the method's, rough with the dielectric interface and Screen with a
-// screen-space lookup. The CPU loop (render.cpp) and the CUDA one (render_cuda.cu) both pick through this.
+// screen-space lookup. with_policy adds WithGlass where the scene holds a dielectric (the CUDA loop,
+// render_cuda.cu); the CPU loop (render.cpp) wraps every one in WithGlass itself.
 template <class F>
-auto with_policy(const IntegratorOptions& o, F&& f) {
+auto with_base_policy(const IntegratorOptions& o, F&& f) {
     if (o.any_rtxcr()) return f(RtxcrStudy{});
     if (o.type == IntegratorType::randomwalk) return f(RandomWalk{});
     const bool screen = uses_screen_kernel(o);
     if (uses_rough_kernel(o)) return screen ? f(ProductionRoughScreen{}) : f(ProductionRough{});
     return screen ? f(ProductionScreen{}) : f(Production{});
+}
+template <class F>
+auto with_policy(const IntegratorOptions& o, bool glass, F&& f) {
+    return with_base_policy(o, [&](auto p) { return glass ? f(WithGlass<decltype(p)>{}) : f(p); });
 }
 
 // What every step of a path reads: the scene, the tracer, the options. The

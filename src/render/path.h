@@ -23,7 +23,9 @@ RTSSS_HD Next continue_path(const Integrator<Tracer, Policy>& it, const SurfaceH
                                                          : 1.f)
                                        : 0.f;
     const float u = rng.next();
-    if (bsdf.has_glass()) {  // (p_surface is 1: no exits) reflected or refracted, never lit by a light sample there
+    // Glass (p_surface is 1: no exits): reflected or refracted, never lit by a light sample there. Compiled only
+    // into the kernels of scenes with a dielectric (Policy::glass, integrator.h's WithGlass).
+    if (Policy::glass && bsdf.has_glass()) {
         const float u1 = rng.next(), u2 = rng.next();
         const DielectricSample ds = bsdf.sample_glass(u1, u2, rng.next());
         const bool through = !ds.reflected;
@@ -125,7 +127,8 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         if (dot(ns, wo) <= 0.f) ns = ng;  // shading normal facing away: fall back
         // Inside a dielectric (its back face reached): Beer-Lambert over the chord. (An emitter inside one is
         // not attenuated: what holds it is not known at the emitter's hit.)
-        if (m.type == MaterialType::dielectric && !front) ps.beta = ps.beta * exp(-m.coeffs.sigma_a * h.t);
+        const bool glass = Policy::glass && m.type == MaterialType::dielectric;  // (only WithGlass kernels meet one)
+        if (glass && !front) ps.beta = ps.beta * exp(-m.coeffs.sigma_a * h.t);
         const Spectrum color = base_color(m, sh);
         if (depth == 0) {
             out.albedo = color;
@@ -135,9 +138,9 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         const bool subsurface = m.type == MaterialType::subsurface;
         const bool sss_here = runs_subsurface(it, m, front, depth);
         SurfaceBsdf bsdf = surface_lobes(it, m, color, ns, ng, wo, sss_here);
-        if (bsdf.has_glass() && !front) bsdf.ior = 1.f / m.ior;  // leaving the dielectric (its ior seen from wo)
+        if (glass && !front) bsdf.ior = 1.f / m.ior;  // leaving the dielectric (its ior seen from wo)
         const bool last = depth >= it.opt.max_depth;
-        if (bsdf.any() && !bsdf.has_glass()) {  // direct light through the surface lobes (glass: its own sample)
+        if (bsdf.any() && !glass) {  // direct light through the surface lobes (glass: its own sample)
             const Spectrum Ld = ps.beta * next_event(it, sh.p, ng, [&](Vec3 wi) { return bsdf.eval(wi); }, rng, !last);
             accumulate(out, Ld, depth == 0 && subsurface ? kSpecular : ps.comp);
         }

@@ -194,14 +194,15 @@ RenderOutput render_with(const SceneData& scene, const Tracer& tracer, const Int
     return out;
 }
 
-// The kernel of the options (integrator.h, with_policy).
+// The kernel of the options (integrator.h, with_base_policy), glass-capable always: the CPU builds one kernel of each
+// estimator, no slower without glass in the scene (bench/RESULTS.md).
 template <class Tracer>
 RenderOutput render_policy(const SceneData& scene, const Tracer& tracer, const IntegratorOptions& options,
                            const AdaptiveSchedule& sched, int spp, uint64_t seed, int threads,
                            const std::function<bool(int, int)>& progress, int first_pass, CpuFilm& film,
                            std::vector<ScreenTexel>& screen, unsigned layers) {
-    return with_policy(options, [&](auto policy) {
-        return render_with<Tracer, decltype(policy)>(scene, tracer, options, sched, spp, seed, threads, progress,
+    return with_base_policy(options, [&](auto policy) {
+        return render_with<Tracer, WithGlass<decltype(policy)>>(scene, tracer, options, sched, spp, seed, threads, progress,
                                                      first_pass, film, screen, layers);
     });
 }

@@ -37,6 +37,12 @@ public:
     SceneData& operator=(const SceneData&) = delete;
 
     SceneView view() const;
+    // Whether a material is a dielectric (glass): its kernels are integrator.h's WithGlass ones.
+    bool holds_dielectric() const {
+        for (const Material& m : materials)
+            if (m.type == MaterialType::dielectric) return true;
+        return false;
+    }
     // A new camera (checked as the constructor checks it): a session's view moves; the geometry stays.
     void set_camera(const CameraInput& camera);
 
