@@ -6,7 +6,9 @@ means and rtsss's error with its standard error (from the batch means). docs/val
 front-lit head and dragon this way: the error is a size effect, small parts against the diffusion length.
 
     .venv/bin/python bench/scale_sweep.py "head, front-lit" [--factors 0.25,0.5,1,2,4] [--depth 0] [--batches 16]
-        [--walk-batches 24] [--spp 64] [--seed S]
+        [--walk-batches 24] [--spp 64] [--seed S] [--device cuda] [--options '{"gap_detour": false}']
+
+--options: extra rtsss options (the walk's are kept); --device: both integrators' device (cuda: the GPU).
 """
 
 from __future__ import annotations
@@ -44,7 +46,10 @@ def main(argv=None):
     ap.add_argument("--spp", type=int, default=64, help="samples per pixel of each batch")
     ap.add_argument("--pixels", type=int, default=64)
     ap.add_argument("--seed", type=int, default=int(time.time()) % 100000)
+    ap.add_argument("--device", choices=("cpu", "cuda"), default="cpu")
+    ap.add_argument("--options", default="{}", help="a JSON object of extra rtsss options")
     args = ap.parse_args(argv)
+    extra = mvw.json_options(ap, "--options", args.options)
     try:
         factors = [float(x) for x in args.factors.split(",")]
     except ValueError:
@@ -55,14 +60,17 @@ def main(argv=None):
     if base is None:
         sys.exit(f"{args.scene}: its mesh is not in ../shared/assets (or $RTSSS_ASSETS)")
     print(f"{args.scene}: max_depth {args.depth}, seed {args.seed} (the walk) and {args.seed + 1000} (rtsss), "
-          f"rtsss {args.batches} and the walk {args.walk_batches} batches of {args.spp} spp")
+          f"rtsss {args.batches} and the walk {args.walk_batches} batches of {args.spp} spp, {args.pixels} px, "
+          f"{args.device}" + (f", rtsss options {extra}" if extra else ""))
+    walk_opts = dict(mvw.WALK, device=args.device)
+    rtsss_opts = dict(mvw.METHODS["rtsss"], device=args.device, **extra)
     print("| scale factor | walk, R / G / B | rtsss | rtsss error, % | its standard error, % |\n|---|---|---|---|---|")
     for f in factors:
         core = Scene.from_dict(scaled(base, f)).to_core()
         _, _, bw, _ = mvw.batched(core, "randomwalk", args.spp * args.walk_batches, args.walk_batches, args.seed,
-                                  mvw.WALK, max_depth=args.depth)
+                                  walk_opts, max_depth=args.depth)
         _, _, br, _ = mvw.batched(core, "rtsss", args.spp * args.batches, args.batches, args.seed + 1000,
-                                  mvw.METHODS["rtsss"], max_depth=args.depth)
+                                  rtsss_opts, max_depth=args.depth)
         err, se = 100 * (br.mean(0) / bw.mean(0) - 1), 100 * mvw.ratio_se(br, bw)
         fmt = lambda v, n: " / ".join(f"{x:+.{n}f}" if n == 1 else f"{x:.{n}f}" for x in v)  # noqa: E731
         print(f"| {f:g} | {fmt(bw.mean(0), 4)} | {fmt(br.mean(0), 4)} | {fmt(err, 1)} | "
