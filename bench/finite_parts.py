@@ -3,15 +3,17 @@
 method's error where a part is smaller than red's diffusion length (68 mm), each part alone under one directional
 light, the camera along -z, max_depth 0 by default.
 
-    .venv/bin/python bench/finite_parts.py block|ridge|plate|ball [--light-deg A] [--batches 32] [--spp 64]
-        [--pixels 40] [--max-depth 0] [--radius 50] [--seed S] [--options JSON] [--material skin|jade]
+    .venv/bin/python bench/finite_parts.py block|ridge|plate|ball [--light-deg A] [--view-deg V] [--batches 32]
+        [--spp 64] [--pixels 40] [--max-depth 0] [--radius 50] [--seed S] [--options JSON] [--material skin|jade]
 
   block  100 x 80 x 60 mm, its top facing the camera (the method's flat bias, and the block's finite size in red)
   ridge  the same block with a ridge 24 mm wide and 20 mm high along its top (a nose seen from the front)
   plate  a plate 6 x 30 x 50 mm seen face on (an ear)
   ball   a sphere of --radius mm (icosphere, 5 subdivisions)
 
-The light runs along (-0.25, -0.1, -1) unless --light-deg A tilts it A degrees from the camera's axis towards -x.
+The light runs along (-0.25, -0.1, -1) unless --light-deg A tilts it A degrees from the z axis towards -x (it comes
+from the +x side). --view-deg V moves the camera V degrees from the z axis to the +x side, looking at the origin (the
+top's centre): with A = V the light comes from the camera (a grazing retro-reflection where both are large).
 Prints the walk's mean per band and rtsss's error with its standard error from both sets of batch means.
 """
 
@@ -53,7 +55,7 @@ def prism(poly, y0, y1, centre):
     return v.astype(np.float32), np.array(out, np.int32)
 
 
-def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin"):
+def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", view_deg=0.0):
     if kind == "ball":
         import trimesh
         s = trimesh.creation.icosphere(5, radius=radius_mm * MM)
@@ -76,7 +78,9 @@ def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin"):
     fov = 2 * math.degrees(math.atan(half * MM / dist))
     mesh = {"positions": pos, "indices": idx, "normals": None, "uvs": None, "material": 0, "object": 0,
             "emission": [0.0, 0.0, 0.0]}
-    return ({"camera": {"position": [0.0, 0.0, dist], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": fov,
+    v = math.radians(view_deg)
+    cam = [dist * math.sin(v), 0.0, dist * math.cos(v)]
+    return ({"camera": {"position": cam, "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": fov,
                         "width": pixels, "height": pixels},
              "materials": [mat], "meshes": [mesh],
              "lights": [{"type": "directional", "direction": (d / np.linalg.norm(d)).tolist(),
@@ -103,6 +107,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("part", choices=("block", "ridge", "plate", "ball"))
     ap.add_argument("--light-deg", type=float, default=None, help="the light's angle from the camera's axis")
+    ap.add_argument("--view-deg", type=float, default=0.0, help="the camera's angle from the z axis")
     ap.add_argument("--batches", type=int, default=32)
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--pixels", type=int, default=40)
@@ -117,10 +122,12 @@ def main(argv=None):
         ap.error(f"--batches {a.batches}: expected at least 2 (the standard error needs two batch means)")
     if a.light_deg is not None and not 0.0 <= a.light_deg < 90.0:
         ap.error(f"--light-deg {a.light_deg}: expected an angle in [0, 90) degrees")
+    if not 0.0 <= a.view_deg < 90.0:
+        ap.error(f"--view-deg {a.view_deg}: expected an angle in [0, 90) degrees")
     if not a.radius > 0:
         ap.error(f"--radius {a.radius}: expected a positive radius in mm")
     extra = mvw.json_options(ap, "--options", a.options)
-    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius, a.material)
+    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius, a.material, a.view_deg)
     first = render(CoreScene(core), spp=1, integrator="rtsss", seed=1, max_depth=0)
     mask = mvw.mask_of(first)
     x = ((np.arange(a.pixels) + 0.5) / a.pixels * 2 - 1) * half  # mm across the view
@@ -139,7 +146,7 @@ def main(argv=None):
     se = (mm / wm) * np.sqrt((w.std(axis=0, ddof=1) / wm) ** 2 / a.batches +
                              (m.std(axis=0, ddof=1) / mm) ** 2 / a.batches)
     light = "along (-0.25, -0.1, -1)" if a.light_deg is None else f"{a.light_deg:g} degrees off the axis"
-    print(f"{a.part}, light {light}, max_depth {a.max_depth}, seed {a.seed}, {a.batches} batches of {a.spp} spp, "
+    print(f"{a.part}, light {light}, camera {a.view_deg:g} degrees off the axis, max_depth {a.max_depth}, seed {a.seed}, {a.batches} batches of {a.spp} spp, "
           f"rtsss options {extra}")
     print("| band | walk, R / G / B | rtsss error, % | its standard error, % |\n|---|---|---|---|")
     for j, name in enumerate(names):

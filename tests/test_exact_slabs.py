@@ -135,11 +135,3 @@ def test_index_matched_has_no_specular_layer():
     a = run(core, "randomwalk", 16, seed=3, interface="index_matched", specular=True)
     b = run(core, "randomwalk", 16, seed=3, interface="index_matched", specular=False)
     assert np.array_equal(a.color, b.color)
-
-
-def test_slab_refuses_oblique_incidence():
-    """Found in review: exact.slab(mu0=0.6) died inside iadpython 0.5.3 with an AttributeError (it has no
-    oblique incidence); it is now one error naming mu0."""
-    from rtsss import exact
-    with pytest.raises(ValueError, match="mu0 = 0.6"):
-        exact.slab(0.9, 0.0, 1.0, 1.4, mu0=0.6)

@@ -20,6 +20,7 @@ sky of radiance 1 sees ``UR1`` in reflection and ``UT1`` from behind.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,23 +76,45 @@ def slab(albedo: float, g: float, optical_thickness: float, ior: float = 1.0, qu
     between two media of index 1, its own index ``ior``, single-scattering
     albedo ``albedo`` and Henyey-Greenstein ``g``, by adding-doubling
     (iadpython). The interfaces are smooth (Fresnel) unless ``ior`` is 1.
-    ``UR1``/``UT1`` are for collimated light at normal incidence (``mu0`` 1,
-    outside); by reciprocity, what a camera along the normal sees under a
-    uniform sky. iadpython 0.5.3 computes normal incidence only: another
-    ``mu0`` is refused (it raised an AttributeError inside iadpython; found in
-    review). The oblique half-space is ``half_space_reflectance`` and the H-function."""
-    if mu0 != 1.0:
-        raise ValueError(f"mu0 = {mu0!r}: rtsss.exact.slab computes normal incidence only (iadpython 0.5.3 has no "
-                         f"oblique incidence); for the index-matched half-space at any angle use the H-function "
-                         f"(rtsss.exact)")
+    ``UR1``/``UT1`` are for collimated light at direction cosine ``mu0``
+    outside (1: normal incidence); by reciprocity, what a camera at that
+    cosine sees under a uniform sky.
+
+    Oblique incidence: iadpython 0.5.3's ``rt_matrices`` refuses a cone of
+    incidence (``nu_0`` other than 1), but its reflection and transmission
+    matrices hold every quadrature angle's column. So the quadrature is made
+    with ``nu_0`` = ``mu0`` (it then holds mu0's refracted cosine), and the
+    matrices with ``nu_0`` 1; UR1 and UT1 are the sums of that column, as
+    iadpython's ``UX1_and_UXU`` sums the normal's. Checked against the
+    H-function at ior 1 (to 1e-7) and against Fresnel's reflectance at albedo
+    0 (tests/test_exact_oblique.py)."""
+    if not (0.0 < float(mu0) <= 1.0):
+        raise ValueError(f"mu0 = {mu0!r} is out of range: expected a direction cosine in (0, 1]")
     try:
         import iadpython
     except ImportError as e:  # pragma: no cover - the test extra installs it
         raise ImportError("rtsss.exact.slab needs iadpython (pip install 'rtsss[test]')") from e
-    s = iadpython.Sample(a=float(albedo), b=float(optical_thickness), g=float(g), n=float(ior), n_above=1.0,
-                         n_below=1.0, quad_pts=quad_pts)
-    ur1, ut1, uru, utu = s.rt()
-    return SlabResult(float(ur1), float(ut1), float(uru), float(utu))
+    b = float(optical_thickness)
+    if mu0 != 1.0 and math.isinf(b):
+        b = 1e6   # (the oblique path builds the matrices itself; iadpython's doubling takes a finite thickness)
+    if mu0 != 1.0:
+        quad_pts = -(-int(quad_pts) // 6) * 6   # (a cone's quadrature splits them in thirds, or halves at ior 1)
+    s = iadpython.Sample(a=float(albedo), b=b, g=float(g), n=float(ior), n_above=1.0, n_below=1.0, quad_pts=quad_pts)
+    if mu0 == 1.0:
+        ur1, ut1, uru, utu = s.rt()
+        return SlabResult(float(ur1), float(ut1), float(uru), float(utu))
+    s.nu_0 = float(mu0)
+    s.update_quadrature()    # quadrature angles that include mu0's cosine inside the slab
+    s.nu_0 = 1.0             # (rt_matrices returns zeros for a cone; the matrices are the same for every column)
+    R, _, T, _ = s.rt_matrices()
+    k = int(np.min(np.where(s.nu > s.nu_c()))) if float(ior) != 1.0 else 0
+    ur, ut = np.dot(s.twonuw[k:], R[k:, k:]), np.dot(s.twonuw[k:], T[k:, k:])
+    nu_in = iadpython.fresnel.cos_snell(1.0, float(mu0), float(ior))
+    j = int(np.argmin(np.abs(s.nu[k:] - nu_in)))
+    assert abs(s.nu[k + j] - nu_in) < 1e-9, "iadpython's quadrature lost the incidence cosine"
+    uru = float(np.dot(s.twonuw[k:], ur)) * float(ior) ** 2
+    utu = float(np.dot(s.twonuw[k:], ut)) * float(ior) ** 2
+    return SlabResult(float(ur[j]), float(ut[j]), uru, utu)
 
 
 @dataclass(frozen=True)
