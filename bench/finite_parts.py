@@ -5,11 +5,15 @@ light, the camera along -z, max_depth 0 by default.
 
     .venv/bin/python bench/finite_parts.py block|ridge|plate|ball [--light-deg A] [--view-deg V] [--batches 32]
         [--spp 64] [--pixels 40] [--max-depth 0] [--radius 50] [--seed S] [--options JSON] [--material skin|jade]
+        [--interface diffuse] [--edge-lean D]
 
   block  100 x 80 x 60 mm, its top facing the camera (the method's flat bias, and the block's finite size in red)
   ridge  the same block with a ridge 24 mm wide and 20 mm high along its top (a nose seen from the front)
   plate  a plate 6 x 30 x 50 mm seen face on (an ear)
   ball   a sphere of --radius mm (icosphere, 5 subdivisions)
+
+--edge-lean D moves the bottom of the block's +x side face D mm out (D < 0: in, the top's edge acute), so that
+the side face's normal tilts against the top's: the method's near/far split of probe hits (n_q . n < 0) flips there.
 
 The light runs along (-0.25, -0.1, -1) unless --light-deg A tilts it A degrees from the z axis towards -x (it comes
 from the +x side). --view-deg V moves the camera V degrees from the z axis to the +x side, looking at the origin (the
@@ -55,7 +59,7 @@ def prism(poly, y0, y1, centre):
     return v.astype(np.float32), np.array(out, np.int32)
 
 
-def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", view_deg=0.0):
+def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", view_deg=0.0, edge_lean=0.0):
     if kind == "ball":
         import trimesh
         s = trimesh.creation.icosphere(5, radius=radius_mm * MM)
@@ -64,7 +68,8 @@ def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", vi
         (pos, idx), half = prism([(-25, -3), (25, -3), (25, 3), (-25, 3)], -15, 15, (0, 0)), 30.0
     else:
         top = [(12, 0), (0, 20), (-12, 0)] if kind == "ridge" else []
-        (pos, idx), half = prism([(-50, -60), (50, -60), (50, 0)] + top + [(-50, 0)], -40, 40, (0, -30)), 50.0
+        (pos, idx), half = prism([(-50, -60), (50 + edge_lean, -60), (50, 0)] + top + [(-50, 0)], -40, 40,
+                                 (0, -30)), 50.0
     sk = {"skin": asset_scenes.SKIN, "jade": asset_scenes.JADE}[material]
     mat = {"type": "subsurface", "transmission_color": sk["transmission_color"],
            "scattering_color": sk["scattering_color"], "scale": sk["scale"], "anisotropy": sk["anisotropy"],
@@ -117,6 +122,10 @@ def main(argv=None):
     ap.add_argument("--options", default="{}", help="JSON: extra rtsss options")
     ap.add_argument("--material", default="skin", choices=("skin", "jade"),
                     help="the head's skin or the dragon's jade (bench/asset_scenes.py)")
+    ap.add_argument("--edge-lean", type=float, default=0.0, help="block/ridge: the +x side face's bottom moved, mm")
+    ap.add_argument("--interface", choices=("dielectric", "diffuse"), default="dielectric",
+                    help="diffuse: both renderers behind the diffuse boundary (no internal reflection) instead of "
+                         "rtsss's dielectric and the walk's rough_dielectric")
     a = ap.parse_args(argv)
     if a.batches < 2:
         ap.error(f"--batches {a.batches}: expected at least 2 (the standard error needs two batch means)")
@@ -127,7 +136,11 @@ def main(argv=None):
     if not a.radius > 0:
         ap.error(f"--radius {a.radius}: expected a positive radius in mm")
     extra = mvw.json_options(ap, "--options", a.options)
-    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius, a.material, a.view_deg)
+    if a.edge_lean and a.part not in ("block", "ridge"):
+        ap.error(f"--edge-lean {a.edge_lean}: only the block and the ridge have the side face it moves")
+    if not -20.0 < a.edge_lean < 20.0:
+        ap.error(f"--edge-lean {a.edge_lean}: expected a shift in (-20, 20) mm")
+    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius, a.material, a.view_deg, a.edge_lean)
     first = render(CoreScene(core), spp=1, integrator="rtsss", seed=1, max_depth=0)
     mask = mvw.mask_of(first)
     x = ((np.arange(a.pixels) + 0.5) / a.pixels * 2 - 1) * half  # mm across the view
@@ -139,14 +152,16 @@ def main(argv=None):
         if b.any():
             bands.append(b)
             names.append(f"x in [{lo:g}, {hi:g}) mm")
-    w = band_means(core, "randomwalk", a.batches, a.spp, a.seed, a.max_depth, bands, mvw.WALK)
-    m = band_means(core, "rtsss", a.batches, a.spp, a.seed + 10000, a.max_depth, bands, dict(mvw.METHODS["rtsss"],
-                                                                                                **extra))
+    walk_opts, method_opts = dict(mvw.WALK), dict(mvw.METHODS["rtsss"], **extra)
+    if a.interface == "diffuse":
+        walk_opts["interface"] = method_opts["interface"] = "diffuse"
+    w = band_means(core, "randomwalk", a.batches, a.spp, a.seed, a.max_depth, bands, walk_opts)
+    m = band_means(core, "rtsss", a.batches, a.spp, a.seed + 10000, a.max_depth, bands, method_opts)
     wm, mm = w.mean(axis=0), m.mean(axis=0)
     se = (mm / wm) * np.sqrt((w.std(axis=0, ddof=1) / wm) ** 2 / a.batches +
                              (m.std(axis=0, ddof=1) / mm) ** 2 / a.batches)
     light = "along (-0.25, -0.1, -1)" if a.light_deg is None else f"{a.light_deg:g} degrees off the axis"
-    print(f"{a.part}, light {light}, camera {a.view_deg:g} degrees off the axis, max_depth {a.max_depth}, seed {a.seed}, {a.batches} batches of {a.spp} spp, "
+    print(f"{a.part}, light {light}, camera {a.view_deg:g} degrees off the axis, edge lean {a.edge_lean:g} mm, interface {a.interface}, max_depth {a.max_depth}, seed {a.seed}, {a.batches} batches of {a.spp} spp, "
           f"rtsss options {extra}")
     print("| band | walk, R / G / B | rtsss error, % | its standard error, % |\n|---|---|---|---|")
     for j, name in enumerate(names):
