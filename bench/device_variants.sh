@@ -42,8 +42,9 @@ python3 bench/frame_ab.py --base $B:$S --new $S --rounds ${ROUNDS:-1} --logs $OU
 show() { { grep -E "_(frame_ms|rays_split_closest_shadow_probe|rays_per_pixel) \|" "$1" || tail -3 "$1"; } |
          sed -E 's/^\| //; s/ \| /=/; s/ \|$//; s/_frame_ms//' | tr '\n' ' '; echo; }
 IFS=';' read -ra SETS <<< "${OPTION_SETS:-}"
+i=0
 for o in "${SETS[@]}"; do
-  f=$OUT/frames_$(echo "$o" | tr -cd 'a-z_').log
+  i=$((i + 1)); f=$OUT/frames_set${i}_$(echo "$o" | tr -cd 'a-z_').log  # (the index: sets differing in numbers only)
   RTSSS_BENCH_OPTIONS="$o" timeout 90 python3 bench/bench_gpu.py --frames-only > "$f" 2>&1 || true
   echo "tree $o:"; show "$f"
 done
