@@ -3,7 +3,6 @@ answers estimate the same profile integral as the probe rays wherever the camera
 lookups it must reject are rejected, `hybrid` traces what `screen` loses, and bad values are refused.
 Thresholds are the comparisons' own standard errors (independent seeds)."""
 
-import math
 import warnings
 from pathlib import Path
 
@@ -115,36 +114,6 @@ def test_hybrid_traces_the_far_side_of_a_thin_part():
     screen = seed_means(sc, 2, INTERIOR, diffusion_lookup="screen", **PROFILE_ONLY)
     assert np.all(np.abs(z(hybrid, trace)) < 4.5), hybrid.mean(0) / trace.mean(0)
     assert np.all(screen.mean(0) < 0.05 * trace.mean(0))  # the far side is all there is: screen loses it
-
-
-def test_hybrid_far_samples_trace_fewer_far_sides_for_the_same_mean():
-    """hybrid_far_samples 1 of probe_samples 4: each accepted sample of the backlit sheet (its far side all the
-    light there is) traces its far side with probability 1/4, weighted 4, so the mean is hybrid's (z < 4.5
-    over 6 seeds each; measured 1.002 / 1.001 / 0.999) with a quarter of the far chords traced (binomial, within
-    5 of its standard deviations; the rejected samples are traced either way). Mutation check: without the
-    weight 4 the sheet keeps a quarter of its light and fails."""
-    sheet = dict(box([-4, -0.004, -4], [4, 0, 4]), material="skin")
-    sc = scene([sheet], [{"type": "directional", "direction": [0, 1, 0], "irradiance": 1.0}])
-    opts = dict(PROFILE_ONLY, diffusion_lookup="hybrid", probe_samples=4)
-    every = seed_means(sc, 6, INTERIOR, **opts)
-    some = np.array([rtsss.render(sc, spp=16, seed=9100 + 13 * i, hybrid_far_samples=1, **opts)
-                     .aovs["diffusion"][INTERIOR].reshape(-1, 3).mean(0) for i in range(6)])
-    assert np.all(np.abs(z(some, every)) < 4.5), some.mean(0) / every.mean(0)
-    a = rtsss.render(sc, spp=2, seed=5, **opts).stats
-    b = rtsss.render(sc, spp=2, seed=5, hybrid_far_samples=1, **opts).stats
-    far = a["screen_traced"] - a["screen_fallbacks"]   # (the rejected samples are traced either way)
-    want = b["screen_fallbacks"] + far / 4
-    assert far > 1000 and abs(b["screen_traced"] - want) < 5 * math.sqrt(far * 3 / 16), (a, b)
-
-
-@pytest.mark.parametrize("opts, message", [
-    ({"hybrid_far_samples": 1, "probe_samples": 4}, "diffusion_lookup is 'trace', not 'hybrid'"),
-    ({"hybrid_far_samples": 4, "probe_samples": 4, "diffusion_lookup": "hybrid"}, "not fewer than probe_samples"),
-])
-def test_idle_hybrid_far_samples_are_named(opts, message):
-    sc = scene([slab()], SUN, size=8)
-    with pytest.warns(RuntimeWarning, match=message):
-        rtsss.render(sc, spp=1, **opts)
 
 
 def test_screen_lookups_in_the_full_integrator_keep_the_image_close():

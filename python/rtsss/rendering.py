@@ -198,17 +198,6 @@ def _warn_idle_adaptive(opts):
                       f"after {second}); give more spp or a smaller adaptive_min_spp", RuntimeWarning, stacklevel=3)
 
 
-def _warn_idle_far_samples(opts):
-    """hybrid_far_samples where it cannot act (another lookup, or not fewer than the probe samples): named."""
-    n, probes = int(opts["hybrid_far_samples"]), int(opts["probe_samples"])
-    if n > 0 and opts["diffusion_lookup"] != "hybrid":
-        warnings.warn(f"hybrid_far_samples = {n} has no effect: diffusion_lookup is {opts['diffusion_lookup']!r}, "
-                      f"not 'hybrid'", RuntimeWarning, stacklevel=3)
-    elif n >= probes > 0:
-        warnings.warn(f"hybrid_far_samples = {n} has no effect: not fewer than probe_samples ({probes}), every "
-                      f"sample traces its far side", RuntimeWarning, stacklevel=3)
-
-
 # Peak host memory of a render per pixel: 300 bytes measured at 2048 x 2048 on the CPU for every integrator,
 # in Python and through the CLI with its EXR and PNG (bench/RESULTS.md, "Memory"); 320 with a margin.
 BYTES_PER_PIXEL = 320
@@ -333,7 +322,6 @@ def render(scene, *, spp: int | None = None, integrator: str | None = None, seed
     _warn_blind_delta_lights(core, opts)
     _warn_inside_media(core, getattr(scene, "shapes", None))
     _warn_idle_adaptive(opts)
-    _warn_idle_far_samples(opts)
     bar = None
     if progress is None or progress is True:   # a progress bar: tqdm.auto (Jupyter's widget, else text on stderr)
         total = None if until_limit else core["camera"]["width"] * core["camera"]["height"] * opts["spp"]

@@ -110,10 +110,6 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
       "docs/renderer.md, \"Screen-space diffusion\")")                                                            \
     E(screen_kernel, ScreenKernel, camera_facing, kScreenKernelNames, "rtsss",                                     \
       "the disk of the screen-space lookups: `camera_facing` (the seed's) or `normal` (the tangent plane)")         \
-    I(hybrid_far_samples, 0, 0, 1024, "rtsss",                                                                     \
-      "with diffusion_lookup `hybrid`, how many of a thin part's probe samples (on average) trace its far side: "  \
-      "0 every one; n each with probability n / probe_samples, weighted by its inverse (unbiased, noisier far "   \
-      "side; fewer rays)")                                                                                         \
     E(far_side_hits, FarSide, automatic, kFarSideNames, "rtsss",                                                   \
       "probe hits on the object's far side: `auto` (skipped while transmission or single scattering is on), "      \
       "`keep`, `skip` (read only with `thin_slab` off)")                                                           \

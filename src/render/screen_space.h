@@ -243,27 +243,17 @@ RTSSS_HD inline bool camera_chord(const SceneView& s, Vec3 p, float r_max, Vec3 
     return true;
 }
 
-// hybrid_far_samples n below probe_samples N: the chance n / N that an accepted sample of a thin part traces its
-// far side (screen_sample); 1 otherwise.
-RTSSS_HD inline float far_trace_probability(const IntegratorOptions& o) {
-    return o.hybrid_far_samples > 0 && o.hybrid_far_samples < o.probe_samples
-               ? float(o.hybrid_far_samples) / float(o.probe_samples)
-               : 1.f;
-}
-
 // One disk sample pr of shading point sh, asked of the screen (the file comment). Accepted: an exit vertex
 // at its texel, lit by the texel's cached irradiance (emit_lit(exit, E)). Returns whether the camera ray
 // through the sample must be traced (camera_chord; probe_exits traces it): `hybrid` for a rejected sample,
 // and, with trace_far (a thin part), for an accepted one too, then for its far-side hits alone (far_only).
 // `screen` drops rejected samples. The counts: out.screen_lookups, out.screen_fallbacks (rejected),
 // out.screen_traced (the samples whose chord is traced, either way).
-// With trace_far, an accepted sample's far side is traced with probability p_far (hybrid_far_samples; 1: always),
-// its hits then weighted far_scale = 1 / p_far: the screen leaves a far-facing texel to the chord either way.
 template <class Tracer, class Policy, class EmitLit>
 RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const ProbeFrame& f,
                             const DiffusionProfile& prof, const ProbeRay& pr, bool thin_slab, bool skip_far_side,
-                            bool trace_far, float p_far, const ThinSlabAt& ts, Spectrum w, PixelSample& out,
-                            const EmitLit& emit_lit, Sampler& rng, bool& far_only, float& far_scale) {
+                            bool trace_far, const ThinSlabAt& ts, Spectrum w, PixelSample& out,
+                            const EmitLit& emit_lit, bool& far_only) {
     const SceneView& s = it.s;
     ++out.screen_lookups;
     const ScreenLookup L = screen_lookup(s, it.screen, sh.p, f.r_max, sh.object, sh.material, pr.disk_point);
@@ -281,10 +271,6 @@ RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceH
         if (!is_black(pw)) emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);
     }
     far_only = true;
-    if (trace_far && p_far < 1.f) {  // (one draw, only then: every other image keeps its random numbers)
-        if (!(rng.next() < p_far)) return false;
-        far_scale = 1.f / p_far;
-    }
     out.screen_traced += trace_far ? 1 : 0;
     return trace_far;
 }

@@ -147,12 +147,12 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
     const ProbeFrame pf = on_screen ? screen_frame(opt.screen_kernel, sh.p, sh.ng, wo, prof)
                                     : make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
     const bool thin_slab = opt.thin_slab && !it.rtxcr_first_hit();
-    const bool auto_skip = opt.far_side_hits == FarSide::automatic && (opt.transmission || opt.single_scattering);
-    const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip || auto_skip);
+    const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip ||
+                                              (opt.far_side_hits == FarSide::automatic &&
+                                               (opt.transmission || opt.single_scattering)));
     const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu) : ThinSlabAt();
-    // hybrid traces a thin part's far side, out of the screen's sight (with hybrid_far_samples, at odds p_far).
+    // hybrid traces a thin part's far side, out of the screen's sight.
     const bool trace_far = on_screen && opt.diffusion_lookup == DiffusionLookup::hybrid && thin_slab && !is_black(ts.kT);
-    const float p_far = trace_far ? far_trace_probability(opt) : 1.f;
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -163,11 +163,11 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
                                  wo, prof);
         const ProbeRay pr = sample_probe(f, prof, u0, u1, u2, u3);
         Vec3 ro = pr.origin, rd = pr.dir;
-        float rt = pr.t_max, far_scale = 1.f;  // (far_scale: a far-only chord's hits weigh 1 / p_far)
+        float rt = pr.t_max;
         bool far_only = false;
         if (on_screen) {  // the screen answers, or names the camera ray through the sample to trace
-            if (!screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, p_far, ts, w_out * inv, out,
-                               emit_lit, rng, far_only, far_scale) ||
+            if (!screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, ts, w_out * inv, out,
+                               emit_lit, far_only) ||
                 !camera_chord(s, sh.p, f.r_max, pr.disk_point, ro, rd, rt))
                 continue;
         }
@@ -207,7 +207,7 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
             if (it.opt.gap_detour && !on_screen) pw *= gap_detour_factor(it, sh, prof, k, e.q, e.ng);
             if (is_black(pw)) continue;
             const bool far_exit = thin_slab && dot(e.ng, sh.ng) < 0.f;
-            ExitVertex x = make_exit(e.q, e.ng, e.ns, pw * (far_exit ? w_far : w_out) * (inv * far_scale), kDiffusion);
+            ExitVertex x = make_exit(e.q, e.ng, e.ns, pw * (far_exit ? w_far : w_out) * inv, kDiffusion);
             x.fixed_light = it.rtxcr_center_light();
             x.far_side = far_exit;
             emit(x);
