@@ -22,7 +22,8 @@ from render_util import run
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from rough_colour import tilted  # noqa: E402
-from slab_scenes import albedo, slab_scene  # noqa: E402
+from slab_scenes import MFP, albedo, slab_scene  # noqa: E402
+from render_util import camera  # noqa: E402
 
 
 def fresnel(mu: float, n: float) -> float:
@@ -89,7 +90,8 @@ def test_walk_and_method_seen_at_a_slant(mu, n, g, walk_interface, method_interf
     """A thick slab (colour 0.8 / 0.5 / 0.35) seen at cosine mu under a uniform sky: UR1(mu) by reciprocity.
     Measured (seeds of 2026-12-25, 256 spp): the walk within 0.5% (z up to 2.5 at 256 spp, within 4.5 at the
     test's), rtsss within 0.7% at ior 1.5 and mu 1 to 0.2. Mutation check: rtsss with near_side_incidence off
-    (its exit's cosine weighted as the lobe's) fails at ior 1.5 [measured below]."""
+    (its exit's cosine weighted as the lobe's) moves it 1-1.6% and stays within the bound; with the view's exit
+    transmittance taken at the normal's cosine it is +4% at mu 0.5 and +17% at mu 0.25 and fails."""
     core = slab_scene(math.inf, g, n, "R", roughness=0.0)
     want = np.array([exact.slab(a, g, math.inf, n, quad_pts=24, mu0=mu).UR1 for a in albedo(g, n)])
     seed = int(rng.integers(2**40))
@@ -101,3 +103,32 @@ def test_walk_and_method_seen_at_a_slant(mu, n, g, walk_interface, method_interf
     m, se = _view(core, mu, "rtsss", 1024, seed + 1, interface=method_interface, specular=True)
     ok = np.abs(m - want) <= 0.01 * want + 3 * se
     assert np.all(ok), f"rtsss at mu {mu}: {np.round(m, 5)} +- {np.round(se, 5)}, exact {np.round(want, 5)}"
+
+
+def tilted_below(core, b, mu):
+    """The camera of a slab b mfp thick (slab_scene's "T") moved to cosine mu below its lower face: it sees
+    UT1(mu) by reciprocity."""
+    s, t = math.sqrt(max(0.0, 1 - mu * mu)), b * MFP
+    return dict(core, camera=camera((50 * MFP * s, -t - 50 * MFP * mu, 0), (0, -t, 0), 8, 8, fov=0.5, up=(0, 0, 1)))
+
+
+@pytest.mark.parametrize("mu", [0.5, 0.25])
+def test_walk_and_method_through_a_slab_at_a_slant(mu, rng):
+    """A 2 mfp slab (ior 1.5, g 0.2, smooth) seen from below at cosine mu under the upper sky: UT1(mu). The walk
+    as in reflection; rtsss as tests/test_thin_slab.py holds it at the normal (10% plus 3 standard errors, the
+    issue's bound for thin slabs). Measured (bench/oblique_slabs.py --transmission 1,2,5 --mu 1,0.5,0.25, 512
+    spp, ior 1.4 and 1.5): the walk within 1.9% (|z| <= 2.4), rtsss within 2.1 / 5.7 / 7.7% at mu 1 / 0.5 / 0.25
+    (its transmission darker at a slant). Mutation check: the exit transmittance at the normal's cosine (as above)
+    puts rtsss +22 / +18 / +18% at mu 0.25 and fails (at mu 0.5 it stays within the bound)."""
+    n, g, b = 1.5, 0.2, 2.0
+    core = tilted_below(slab_scene(b, g, n, "T", roughness=0.0), b, mu)
+    want = np.array([exact.slab(a, g, b, n, quad_pts=24, mu0=mu).UT1 for a in albedo(g, n)])
+    seed = int(rng.integers(2**40))
+    r = run(core, "randomwalk", 1024, seed=seed, threads=0, max_depth=64, interface="smooth_dielectric", specular=False)
+    px = r.color.reshape(-1, 3).astype(np.float64)
+    m, se = px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px))
+    assert np.all(np.abs(m - want) <= np.maximum(4.5 * se, 0.005 * want)), f"walk at mu {mu}: {m} +- {se}, exact {want}"
+    r = run(core, "rtsss", 1024, seed=seed + 1, threads=0, max_depth=64, interface="dielectric", specular=True)
+    px = r.color.reshape(-1, 3).astype(np.float64)
+    m, se = px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px))
+    assert np.all(np.abs(m - want) <= 0.10 * want + 3 * se), f"rtsss at mu {mu}: {m} +- {se}, exact {want}"
