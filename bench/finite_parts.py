@@ -12,8 +12,11 @@ light, the camera along -z, max_depth 0 by default.
   plate  a plate 6 x 30 x 50 mm seen face on (an ear)
   ball   a sphere of --radius mm (icosphere, 5 subdivisions)
 
---edge-lean D moves the bottom of the block's +x side face D mm out (D < 0: in, the top's edge acute), so that
-the side face's normal tilts against the top's: the method's near/far split of probe hits (n_q . n < 0) flips there.
+--edge-lean D moves the bottom of the block's +x side face D mm out (D < 0: in, the top's edge acute, the side
+face's normal then facing away from the top's, n_q . n < 0, so that the method counts its probe hits as the far
+side's; D > 0: obtuse, near side's, as at D = 0). The bands are in the image plane, mm across the view at the
+origin's distance: with --view-deg V the top's x is foreshortened by cos V and the +x side face comes into view
+(at V = 70 the top spans about [-17, 19) mm and the side face the rest).
 
 The light runs along (-0.25, -0.1, -1) unless --light-deg A tilts it A degrees from the z axis towards -x (it comes
 from the +x side). --view-deg V moves the camera V degrees from the z axis to the +x side, looking at the origin (the
@@ -111,7 +114,7 @@ def band_means(core, integrator, batches, spp, seed, depth, bands, opts):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("part", choices=("block", "ridge", "plate", "ball"))
-    ap.add_argument("--light-deg", type=float, default=None, help="the light's angle from the camera's axis")
+    ap.add_argument("--light-deg", type=float, default=None, help="the light's angle from the z axis (from +x)")
     ap.add_argument("--view-deg", type=float, default=0.0, help="the camera's angle from the z axis")
     ap.add_argument("--batches", type=int, default=32)
     ap.add_argument("--spp", type=int, default=64)
@@ -151,7 +154,9 @@ def main(argv=None):
         b = mask & (X >= lo) & (X < hi)
         if b.any():
             bands.append(b)
-            names.append(f"x in [{lo:g}, {hi:g}) mm")
+            names.append(f"x in [{lo:g}, {hi:g}) mm" + (" (image plane)" if a.view_deg else ""))
+    if a.interface == "diffuse" and "interface" in extra:
+        ap.error(f"--interface diffuse and --options {a.options!r}: give the interface once")
     walk_opts, method_opts = dict(mvw.WALK), dict(mvw.METHODS["rtsss"], **extra)
     if a.interface == "diffuse":
         walk_opts["interface"] = method_opts["interface"] = "diffuse"

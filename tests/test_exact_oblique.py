@@ -67,7 +67,7 @@ def test_oblique_slab_keeps_the_diffuse_values():
     assert abs(ref.URU - obl.URU) <= 1e-4 and abs(ref.UTU - obl.UTU) <= 1e-4, (ref, obl)
 
 
-@pytest.mark.parametrize("mu0", [0.0, -0.5, 1.5, float("nan")])
+@pytest.mark.parametrize("mu0", [0.0, 1e-4, -0.5, 1.5, float("nan")])
 def test_oblique_slab_refuses_a_cosine_out_of_range(mu0):
     with pytest.raises(ValueError, match="mu0 = "):
         exact.slab(0.9, 0.0, 1.0, 1.4, mu0=mu0)

@@ -87,16 +87,21 @@ def slab(albedo: float, g: float, optical_thickness: float, ior: float = 1.0, qu
     matrices with ``nu_0`` 1; UR1 and UT1 are the sums of that column, as
     iadpython's ``UX1_and_UXU`` sums the normal's. Checked against the
     H-function at ior 1 (to 1e-7) and against Fresnel's reflectance at albedo
-    0 (tests/test_exact_oblique.py)."""
-    if not (0.0 < float(mu0) <= 1.0):
-        raise ValueError(f"mu0 = {mu0!r} is out of range: expected a direction cosine in (0, 1]")
+    0 (tests/test_exact_oblique.py). Between 24 and 48 quadrature points
+    thick slabs' UR1 moves by up to 5e-4 (relative) near mu0 = 1 (a third of
+    the points fall in the narrow interval above mu0's refracted cosine),
+    2e-4 at 0.7, 7e-5 at 0.5 and 3e-5 or less from 0.25 to 0.1; mu0 below
+    0.001 is refused."""
+    if not (1e-3 <= float(mu0) <= 1.0):
+        raise ValueError(f"mu0 = {mu0!r} is out of range: expected a direction cosine in [0.001, 1] (more grazing, "
+                         f"the cone's quadrature collapses)")
     try:
         import iadpython
     except ImportError as e:  # pragma: no cover - the test extra installs it
         raise ImportError("rtsss.exact.slab needs iadpython (pip install 'rtsss[test]')") from e
     b = float(optical_thickness)
     if mu0 != 1.0 and math.isinf(b):
-        b = 1e6   # (the oblique path builds the matrices itself; iadpython's doubling takes a finite thickness)
+        b = 1e6   # (iadpython's largest thickness, AD_MAX_THICKNESS: UR1 within 2e-6 of the half-space's at albedo 1)
     if mu0 != 1.0:
         quad_pts = -(-int(quad_pts) // 6) * 6   # (a cone's quadrature splits them in thirds, or halves at ior 1)
     s = iadpython.Sample(a=float(albedo), b=b, g=float(g), n=float(ior), n_above=1.0, n_below=1.0, quad_pts=quad_pts)
