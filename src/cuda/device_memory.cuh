@@ -4,6 +4,7 @@
 
 #include <cuda_runtime.h>
 
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -43,7 +44,22 @@ struct DeviceArena {
     }
     template <class T>
     T* upload(const std::vector<T>& v) { return upload(v.data(), v.size()); }
+    // n values of 0 (counters a kernel adds to).
+    template <class T>
+    T* zeros(size_t n) {
+        T* d = alloc<T>(n);
+        if (n) check(cudaMemset(d, 0, n * sizeof(T)), "cudaMemset");
+        return d;
+    }
 };
+
+// N values back from the device (a kernel's totals).
+template <class T, size_t N>
+std::array<T, N> download_array(const T* d) {
+    std::array<T, N> h;
+    check(cudaMemcpy(h.data(), d, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+    return h;
+}
 
 // Device copies of a BVH's arrays (Bvh or Cwbvh: nodes, triangles, their global indices).
 template <class B>

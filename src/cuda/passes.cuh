@@ -197,8 +197,7 @@ int timed_passes(DeviceArena& arena, const SceneView& v, const Tracer& bv, const
 template <class Policy, class Tracer>
 void count_queries_pass(DeviceArena& arena, const SceneView& v, const Tracer& bv, const IntegratorOptions& options,
                         uint64_t seed, ScreenTexel* screen, CudaStats& st) {
-    unsigned long long* counts = arena.alloc<unsigned long long>(3);
-    check(cudaMemset(counts, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
+    unsigned long long* counts = arena.zeros<unsigned long long>(3);
     const dim3 block(16, 8);
     const dim3 grid(unsigned((v.width + 15) / 16), unsigned((v.height + 7) / 8));
     if constexpr (Policy::screen) {
@@ -208,8 +207,7 @@ void count_queries_pass(DeviceArena& arena, const SceneView& v, const Tracer& bv
     }
     count_pass<Policy, Tracer><<<grid, block>>>(v, bv, options, seed, 0, counts, screen);
     check(cudaGetLastError(), "count kernel launch");
-    unsigned long long h[3];
-    check(cudaMemcpy(h, counts, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+    const auto h = download_array<unsigned long long, 3>(counts);
     st.rays_closest = h[0];
     st.rays_shadow = h[1];
     st.rays_all = h[2];

@@ -142,12 +142,10 @@ static_assert(kCountSumThreads % 32 == 0, "sum_screen_counts' full-mask shuffle 
 
 void download_screen_counts(const Accum& acc, size_t N, RenderOutput& out) {
     DeviceArena scratch;  // the three totals (freed on every path out, a throw's too)
-    unsigned long long* d = scratch.alloc<unsigned long long>(3);
-    check(cudaMemset(d, 0, 3 * sizeof(unsigned long long)), "cudaMemset");
+    unsigned long long* d = scratch.zeros<unsigned long long>(3);
     sum_screen_counts<<<264, kCountSumThreads>>>(acc.lookups, acc.fallbacks, acc.traced, N, d);
     check(cudaGetLastError(), "count sum kernel launch");
-    unsigned long long h[3];
-    check(cudaMemcpy(h, d, sizeof(h), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+    const auto h = download_array<unsigned long long, 3>(d);
     out.screen_lookups = h[0];
     out.screen_fallbacks = h[1];
     out.screen_traced = h[2];

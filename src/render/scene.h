@@ -13,7 +13,7 @@ RTSSS_HD inline int imin(int a, int b) { return a < b ? a : b; }
 RTSSS_HD inline int imax(int a, int b) { return a > b ? a : b; }
 
 // dielectric: a clear solid behind a GGX (smooth at roughness 0) interface of index `ior`, which reflects and
-// refracts (microfacet.h's rough dielectric), absorbing inside by Beer-Lambert (Material::absorption).
+// refracts (microfacet.h's rough dielectric), absorbing inside by Beer-Lambert (its coeffs.sigma_a).
 enum class MaterialType : int { subsurface = 0, diffuse = 1, conductor = 2, plastic = 3, dielectric = 4 };
 
 struct Texture {

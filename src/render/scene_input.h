@@ -16,7 +16,7 @@ namespace rtsss::render {
 
 // The names of MaterialType's and LightType's values (scene.h), in order.
 inline constexpr const char* kMaterialTypeNames[] = {"subsurface", "diffuse", "conductor", "plastic", "dielectric"};
-inline constexpr int kMaterialTypes = 5;
+inline constexpr int kMaterialTypes = int(sizeof(kMaterialTypeNames) / sizeof(kMaterialTypeNames[0]));
 inline constexpr const char* kLightTypeNames[] = {"directional", "point", "spot", "sphere", "constant", "envmap",
                                                   "mesh"};
 

@@ -32,9 +32,9 @@ RTSSS_HD inline Spectrum eval_ggx_conductor(const GGX& g, Spectrum f0, Vec3 wo, 
 }
 
 // The dielectric material's sampler, kept out of line on the GPU, and no light samples at its vertices (the
-// path's own sample finds the light through it and off it): a first version that lit its reflection by light
-// samples added about 1000 instructions to every kernel, whose frames ran 4-10% slower with no dielectric in the
-// scene (bench/RESULTS.md, the nineteenth session).
+// path's own sample finds the light through it and off it). Only the kernels of scenes with a dielectric
+// compile it (integrator.h's WithGlass): in every kernel, its first versions ran the frames of scenes without
+// glass 4-10% slower (bench/RESULTS.md, the nineteenth and twentieth sessions).
 #ifdef __CUDACC__
 #define RTSSS_GLASS_CALL __noinline__
 #else
