@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from render_util import camera, run  # noqa: E402
-from rough_colour import tilted  # noqa: E402
-from slab_scenes import MFP, albedo, slab_scene  # noqa: E402
+from render_util import run  # noqa: E402
+from rough_colour import tilted, tilted_below  # noqa: E402
+from slab_scenes import albedo, slab_scene  # noqa: E402
 
 from rtsss import exact  # noqa: E402
 
@@ -34,14 +34,8 @@ CASES = [(1.0, 0.0, "index_matched", None), (1.4, 0.0, "smooth_dielectric", "die
          (1.5, 0.2, "smooth_dielectric", "dielectric")]
 
 
-def below(core, b, mu):
-    """The camera at cosine mu below the lower face of a slab b mfp thick (slab_scene's "T")."""
-    s, t = math.sqrt(max(0.0, 1 - mu * mu)), b * MFP
-    return dict(core, camera=camera((50 * MFP * s, -t - 50 * MFP * mu, 0), (0, -t, 0), 8, 8, fov=0.5, up=(0, 0, 1)))
-
-
 def view(core, mu, integrator, spp, seed, interface, b=None):
-    c = tilted(core, mu) if b is None else below(core, b, mu)
+    c = tilted(core, mu) if b is None else tilted_below(core, b, mu)
     r = run(c, integrator, spp, seed=seed, threads=0, max_depth=64, interface=interface,
             specular=integrator == "rtsss")
     px = r.color.reshape(-1, 3).astype(np.float64)

@@ -31,6 +31,13 @@ def tilted(core, mu):
     return core
 
 
+def tilted_below(core, b, mu):
+    """The camera of a slab b mfp thick (slab_scene's "T") at cosine mu below its lower face, 50 mfp away: it
+    sees UT1(mu) by reciprocity (tilted's twin from below)."""
+    s, t = np.sqrt(max(0.0, 1 - mu * mu)), b * MFP
+    return dict(core, camera=camera((50 * MFP * s, -t - 50 * MFP * mu, 0), (0, -t, 0), 8, 8, fov=0.5, up=(0, 0, 1)))
+
+
 def uru(core, spp, seed, integrator="randomwalk", interface="rough_dielectric", **opts):
     """(URU, its standard error) per channel; opts: more render options."""
     means, ses = [], []

@@ -21,9 +21,8 @@ from rtsss import exact
 from render_util import run
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-from rough_colour import tilted  # noqa: E402
-from slab_scenes import MFP, albedo, slab_scene  # noqa: E402
-from render_util import camera  # noqa: E402
+from rough_colour import tilted, tilted_below  # noqa: E402
+from slab_scenes import albedo, slab_scene  # noqa: E402
 
 
 def fresnel(mu: float, n: float) -> float:
@@ -73,8 +72,9 @@ def test_oblique_slab_refuses_a_cosine_out_of_range(mu0):
         exact.slab(0.9, 0.0, 1.0, 1.4, mu0=mu0)
 
 
-def _view(core, mu, integrator, spp, seed, **opts):
-    r = run(tilted(core, mu), integrator, spp, seed=seed, threads=0, max_depth=64, **opts)
+def _measure(core, integrator, spp, seed, **opts):
+    """The image's mean per channel and its standard error (the 64 pixels are independent estimates)."""
+    r = run(core, integrator, spp, seed=seed, threads=0, max_depth=64, **opts)
     px = r.color.reshape(-1, 3).astype(np.float64)
     return px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px))
 
@@ -95,21 +95,14 @@ def test_walk_and_method_seen_at_a_slant(mu, n, g, walk_interface, method_interf
     core = slab_scene(math.inf, g, n, "R", roughness=0.0)
     want = np.array([exact.slab(a, g, math.inf, n, quad_pts=24, mu0=mu).UR1 for a in albedo(g, n)])
     seed = int(rng.integers(2**40))
-    m, se = _view(core, mu, "randomwalk", 1024, seed, interface=walk_interface, specular=False)
+    m, se = _measure(tilted(core, mu), "randomwalk", 1024, seed, interface=walk_interface, specular=False)
     ok = np.abs(m - want) <= np.maximum(4.5 * se, 0.005 * want)
     assert np.all(ok), f"walk at mu {mu}: {np.round(m, 5)} +- {np.round(se, 5)}, exact {np.round(want, 5)}"
     if method_interface is None:
         return
-    m, se = _view(core, mu, "rtsss", 1024, seed + 1, interface=method_interface, specular=True)
+    m, se = _measure(tilted(core, mu), "rtsss", 1024, seed + 1, interface=method_interface, specular=True)
     ok = np.abs(m - want) <= 0.01 * want + 3 * se
     assert np.all(ok), f"rtsss at mu {mu}: {np.round(m, 5)} +- {np.round(se, 5)}, exact {np.round(want, 5)}"
-
-
-def tilted_below(core, b, mu):
-    """The camera of a slab b mfp thick (slab_scene's "T") moved to cosine mu below its lower face: it sees
-    UT1(mu) by reciprocity."""
-    s, t = math.sqrt(max(0.0, 1 - mu * mu)), b * MFP
-    return dict(core, camera=camera((50 * MFP * s, -t - 50 * MFP * mu, 0), (0, -t, 0), 8, 8, fov=0.5, up=(0, 0, 1)))
 
 
 @pytest.mark.parametrize("mu", [0.5, 0.25])
@@ -124,11 +117,7 @@ def test_walk_and_method_through_a_slab_at_a_slant(mu, rng):
     core = tilted_below(slab_scene(b, g, n, "T", roughness=0.0), b, mu)
     want = np.array([exact.slab(a, g, b, n, quad_pts=24, mu0=mu).UT1 for a in albedo(g, n)])
     seed = int(rng.integers(2**40))
-    r = run(core, "randomwalk", 1024, seed=seed, threads=0, max_depth=64, interface="smooth_dielectric", specular=False)
-    px = r.color.reshape(-1, 3).astype(np.float64)
-    m, se = px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px))
+    m, se = _measure(core, "randomwalk", 1024, seed, interface="smooth_dielectric", specular=False)
     assert np.all(np.abs(m - want) <= np.maximum(4.5 * se, 0.005 * want)), f"walk at mu {mu}: {m} +- {se}, exact {want}"
-    r = run(core, "rtsss", 1024, seed=seed + 1, threads=0, max_depth=64, interface="dielectric", specular=True)
-    px = r.color.reshape(-1, 3).astype(np.float64)
-    m, se = px.mean(axis=0), px.std(axis=0, ddof=1) / np.sqrt(len(px))
+    m, se = _measure(core, "rtsss", 1024, seed + 1, interface="dielectric", specular=True)
     assert np.all(np.abs(m - want) <= 0.10 * want + 3 * se), f"rtsss at mu {mu}: {m} +- {se}, exact {want}"

@@ -100,14 +100,14 @@ def slab(albedo: float, g: float, optical_thickness: float, ior: float = 1.0, qu
     except ImportError as e:  # pragma: no cover - the test extra installs it
         raise ImportError("rtsss.exact.slab needs iadpython (pip install 'rtsss[test]')") from e
     b = float(optical_thickness)
-    if mu0 != 1.0 and math.isinf(b):
-        b = 1e6   # (iadpython's largest thickness, AD_MAX_THICKNESS: UR1 within 2e-6 of the half-space's at albedo 1)
-    if mu0 != 1.0:
-        quad_pts = -(-int(quad_pts) // 6) * 6   # (a cone's quadrature splits them in thirds, or halves at ior 1)
-    s = iadpython.Sample(a=float(albedo), b=b, g=float(g), n=float(ior), n_above=1.0, n_below=1.0, quad_pts=quad_pts)
     if mu0 == 1.0:
-        ur1, ut1, uru, utu = s.rt()
+        ur1, ut1, uru, utu = iadpython.Sample(a=float(albedo), b=b, g=float(g), n=float(ior), n_above=1.0,
+                                              n_below=1.0, quad_pts=quad_pts).rt()
         return SlabResult(float(ur1), float(ut1), float(uru), float(utu))
+    # (a half-space as 1e6, iadpython's largest thickness, AD_MAX_THICKNESS: UR1 within 2e-6 of the half-space's
+    # at albedo 1; the quadrature points a multiple of 6, as a cone's splits them in thirds, or halves at ior 1)
+    s = iadpython.Sample(a=float(albedo), b=1e6 if math.isinf(b) else b, g=float(g), n=float(ior), n_above=1.0,
+                         n_below=1.0, quad_pts=-(-int(quad_pts) // 6) * 6)
     s.nu_0 = float(mu0)
     s.update_quadrature()    # quadrature angles that include mu0's cosine inside the slab
     s.nu_0 = 1.0             # (rt_matrices returns zeros for a cone; the matrices are the same for every column)
