@@ -443,7 +443,7 @@ def test_render_preset_realtime_and_opt_override(tmp_path, fake, capsys):
     rc = cli.main(["render", "-o", str(tmp_path / "img.exr"), "--settings", "realtime", "--opt", "max_depth=2"])
     assert rc == 0, capsys.readouterr().err
     assert calls[0]["options"] == {"probe_samples": 4, "transmission_samples": 1, "scattering_samples": 4,
-                                   "max_depth": 2, "sss_indirect": False, "diffusion_lookup": "hybrid"}
+                                   "max_depth": 2, "sss_indirect": False, "diffusion_lookup": "screen"}
     # Every preset is a valid set of integrator options.
     from rtsss.rendering import check_options
     for name, opts in cli.PRESETS.items():

@@ -35,6 +35,7 @@ def test_cuda_request_without_gpu_is_one_clear_error():
 @needs_gpu
 @pytest.mark.parametrize("integrator, opts", [("rtsss", {}), ("randomwalk", {}), ("path", {}),
                                              ("rtsss", {"diffusion_lookup": "screen"}),
+                                             ("rtsss", {"diffusion_lookup": "screen", "interface": "dielectric"}),
                                              ("rtsss", {"diffusion_lookup": "hybrid", "interface": "dielectric"})])
 def test_gpu_matches_cpu_within_noise(integrator, opts):
     s = small_scene(48)

@@ -103,17 +103,23 @@ def test_an_occluder_is_rejected_and_hybrid_traces_what_screen_loses():
     assert np.all(np.abs(z(hybrid, trace)) < 4.5), hybrid.mean(0) / trace.mean(0)
 
 
-def test_hybrid_traces_the_far_side_of_a_thin_part():
-    # A 4 mm sheet lit from behind: its diffusion comes through the far side (the thin-slab correction's
-    # kappa_T), which the screen cannot see.
-    sheet = dict(box([-4, -0.004, -4], [4, 0, 4]), material="skin")
+@pytest.mark.parametrize("thickness, radius, spread", [(0.004, 0.0, True), (0.012, 0.0, True), (0.012, 0.016, True),
+                                                       (0.012, 0.016, False)])
+def test_the_far_side_of_a_thin_part_hybrid_traces_and_screen_lights_at_one_point(thickness, radius, spread):
+    # A sheet lit from behind: its diffusion comes through the far side (the thin-slab correction's kappa_T),
+    # which the screen cannot see. hybrid traces it for every disk sample; screen lights it at the point the
+    # thickness ray found, weighted by the far face's whole weight (ThinSlabAt::far_mass), exact for this flat,
+    # evenly lit face. With the probe ball's radius (max_radius) near the thickness, the ball holds only part of
+    # the far face's spread (SlabSpread::mass_within), or without thin_slab_spread of the profile.
+    sheet = dict(box([-4, -thickness, -4], [4, 0, 4]), material="skin")
     sc = scene([sheet], [{"type": "directional", "direction": [0, 1, 0], "irradiance": 1.0}])
-    trace = seed_means(sc, 6, INTERIOR, probe_kernel="normal", **PROFILE_ONLY)
+    trace = seed_means(sc, 6, INTERIOR, probe_kernel="normal", max_radius=radius, thin_slab_spread=spread,
+                       **PROFILE_ONLY)
     assert trace.mean() > 0
-    hybrid = seed_means(sc, 6, INTERIOR, diffusion_lookup="hybrid", **PROFILE_ONLY)
-    screen = seed_means(sc, 2, INTERIOR, diffusion_lookup="screen", **PROFILE_ONLY)
-    assert np.all(np.abs(z(hybrid, trace)) < 4.5), hybrid.mean(0) / trace.mean(0)
-    assert np.all(screen.mean(0) < 0.05 * trace.mean(0))  # the far side is all there is: screen loses it
+    for lookup in ("hybrid", "screen"):
+        got = seed_means(sc, 6, INTERIOR, diffusion_lookup=lookup, max_radius=radius,
+                         thin_slab_spread=spread, **PROFILE_ONLY)
+        assert np.all(np.abs(z(got, trace)) < 4.5), (lookup, got.mean(0) / trace.mean(0))
 
 
 def test_screen_lookups_in_the_full_integrator_keep_the_image_close():

@@ -175,6 +175,6 @@ def test_the_realtime_settings_are_in_the_python_api():
     opts = rtsss.settings("realtime")
     assert opts == cli.PRESETS["realtime"] and opts is not cli.PRESETS["realtime"]
     s = rtsss.Session(Scene.from_dict(SCENE), **opts)
-    assert s.frame().stats["screen_lookups"] > 0   # hybrid lookups, as the settings ask
+    assert s.frame().stats["screen_lookups"] > 0   # screen lookups, as the settings ask
     with pytest.raises(ValueError, match="settings = 'fast'"):
         rtsss.settings("fast")

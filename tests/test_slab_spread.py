@@ -145,3 +145,21 @@ def test_a_finite_wall_loses_what_spreads_past_its_edges(rng):
     our_loss = 1 - ours(finite) / ours(wide)
     assert walk_loss > 0.3, walk_loss  # (the set-up: the wall really is narrow for its thickness)
     assert our_loss > 0.5 * walk_loss, (our_loss, walk_loss)
+
+
+def test_mass_within_is_the_spreads_integral_to_that_radius(rng):
+    """SlabSpread::mass_within, the closed form `screen` weights a thin part's far point by (renderer.md, "Thin
+    parts"), against the trapezoid integral of the density over the inner disk: 1 at rho, and below it the
+    share inside (a wrong share made the backlit sheet of tests/test_screen_space.py 1.2-1.7x too bright)."""
+    for _ in range(12):
+        m = _material(rng)
+        L = float(rng.uniform(0.3e-3, 30e-3))
+        rho = float(L * rng.uniform(0.5, 6.0))
+        np.testing.assert_allclose(lib.slab_spread_mass_within(**m, thickness=L, rho=rho, r=rho), 1.0,
+                                   rtol=1e-5)
+        for frac in (0.1, 0.5, 0.9):
+            r = np.geomspace(1e-6 * L, frac * rho, 4001)
+            T = lib.slab_spread(**m, thickness=L, rho=rho, r=r).T
+            want = np.trapezoid(T * 2 * np.pi * r * r, np.log(r), axis=1) + T[:, 0] * np.pi * r[0] ** 2
+            got = lib.slab_spread_mass_within(**m, thickness=L, rho=rho, r=frac * rho)
+            np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-6, err_msg=f"{m}, L {L}, rho {rho}, {frac}")

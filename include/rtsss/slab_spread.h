@@ -86,6 +86,22 @@ struct SlabSpread {
         }
         return t;
     }
+    // The share of the spread within radius rho of the axis (1 at the disk it
+    // was normalised over), per channel: the closed form above at rho, times
+    // scale, written as (u + h (1 - e^{-k u})) / D with u = D - h = rho^2 / (D + h),
+    // which keeps its digits where rho is small against h (1 - (h/D) e^{-k u}
+    // lost 4e-4 of a share of 0.01 in float). 0 where rho is not positive or the
+    // spread is invalid.
+    RTSSS_FN Spectrum mass_within(float rho) const {
+        Spectrum m(0.f);
+        if (!valid || !(rho > 0.f)) return m;
+        for (int c = 0; c < 3; ++c) {
+            const float D = sqrtf(rho * rho + h[c] * h[c]);
+            const float u = rho * rho / (D + h[c]);
+            m[c] = scale[c] * kTwoPi * (u - h[c] * expm1f(-kappa[c] * u)) / D;
+        }
+        return m;
+    }
 };
 
 // The spread of the coefficients k through a slab of thickness L behind an

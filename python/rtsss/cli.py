@@ -202,7 +202,7 @@ def _add_render_parser(sub):
                         help="integrator settings by name (--opt wins): realtime = the real-time configuration "
                              "of bench/RESULTS.md (4 probes, 1 transmission ray, 4 scattering samples, one bounce "
                              "with SSS at the first vertex only, the profile's samples answered by the screen "
-                             "where it can: diffusion_lookup=hybrid)")
+                             "where it can: diffusion_lookup=screen)")
     render.add_argument("--preset", choices=tuple(PRESETS), dest="old_preset", help=argparse.SUPPRESS)
     render.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
                         help="integrator option, VALUE a JSON literal (true, 4, 0.01, normal); repeatable; "
@@ -342,9 +342,10 @@ def _renderer():
 # Commands
 
 
-# Named integrator settings for `render --settings`. realtime's lookup: `hybrid`, the one screen-space
-# variant within 3 % of `trace` on every scene of docs/validation.md §5 (`screen` is on the head, but loses
-# 6-8 % on the default scene's thin part).
+# Named integrator settings for `render --settings`. realtime's lookup: `screen`, the faster screen-space
+# variant, within 3 % of `trace` at these settings on every scene of docs/validation.md §5 since it lights a thin
+# part's far side at one point (`hybrid`, which traces what the screen cannot see, costs about 4 ms more a
+# 1080p frame on the GPU).
 from ._settings import SETTINGS as PRESETS  # noqa: E402 - (the named option sets, rtsss.settings)
 
 

@@ -249,6 +249,10 @@ _def("slab_spread", MATERIAL + [_ior, _s("thickness", positive), _s("rho", posit
      "Where a slab of the material, of that thickness, behind an interface of index ior, lets out the light it "
      "carries through (slab_spread.h): the density per unit area of the far face at distance r from the axis, "
      "normalised over the disk of radius rho.", **_MAT)
+_def("slab_spread_mass_within", MATERIAL + [_ior, _s("thickness", positive), _s("rho", positive),
+                                            _s("r", nonnegative)], [("share", 3)],
+     "The share of slab_spread's density (normalised over the disk of radius rho) within radius r of the axis, in "
+     "closed form (SlabSpread::mass_within): 1 at r = rho.", **_MAT)
 _def("profile_length_factor", [Arg("c", 1, unit_interval), _g, _ior], [("factor", 1)],
      "How much wider than the Christensen-Burley fit's d the profile of colour c is behind a dielectric of index "
      "ior (profile_length.h: the searchlight walk's mean exit radius behind it over the same without; 1 at ior 1).")

@@ -29,7 +29,10 @@
 // silhouettes and of everything off-screen; `hybrid` traces the same camera ray through X instead, within
 // the probe ball, and takes every hit on the material (as a probe ray does). Where the part is thin (the
 // thin-slab correction's kappa_T > 0), its far side carries light the screen cannot see: `hybrid` traces the
-// same ray for the far-side hits alone, and `screen` loses them.
+// same ray for the far-side hits alone; `screen` lights the far side at the one point the thin-slab
+// correction's thickness ray found, weighted by what the far-side hits' weights integrate to over a flat far
+// face (ThinSlabAt::far_mass): one light sample per shading point instead of a chord per disk sample, exact
+// where the far face is flat and evenly lit over the probe disk.
 #pragma once
 
 #include "subsurface.h"
@@ -175,7 +178,38 @@ struct ThinSlabAt {
         const SlabSpread sp = make_slab_spread(*k, table->extrapolation, z, r_max);
         return kappa_T(z) * (profile_mass(prof) * sp.eval(r_n) / pdf);
     }
+    // What far_weight integrates to (times the density) over a flat far face at the part's thickness L, within
+    // the probe ball (r_n below sqrt(r_max^2 - L^2), where the probes find it): kappa_T times the profile's
+    // mass, times the share of the spread within that radius (SlabSpread::mass_within), or without the
+    // spread, of the profile (burley_cdf; the subtracted profile's share taken as the whole one's). `screen`
+    // weights the far side's one point by it (probe_exits). 0 where the part is thicker than the ball.
+    RTSSS_HD Spectrum far_mass(const DiffusionProfile& prof) const {
+        const float rho2 = r_max * r_max - thickness * thickness;
+        if (!(rho2 > 0.f) || is_black(kT)) return Spectrum(0.f);
+        const float rho = sqrtf(rho2);
+        Spectrum share;
+        if (spread) {
+            share = make_slab_spread(*k, table->extrapolation, thickness, r_max).mass_within(rho);
+        } else {
+            for (int c = 0; c < 3; ++c) share[c] = burley_cdf(rho, prof.d[c]);
+        }
+        return kT * profile_mass(prof) * share;
+    }
 };
+
+// `screen`'s answer for a thin part's far side: one exit vertex where the thickness ray met it (far), of the far
+// face's whole weight (ThinSlabAt::far_mass) times w_far, lit as a far-side hit.
+template <class Emit>
+RTSSS_HD void screen_far_point(const SceneView& s, const Hit& far, const ThinSlabAt& ts, const DiffusionProfile& prof,
+                               Spectrum w_far, const Emit& emit) {
+    if (!far.valid()) return;
+    const Spectrum fw = ts.far_mass(prof);
+    if (is_black(fw)) return;
+    const SurfaceHit sh = make_surface(s, far);
+    ExitVertex x = make_exit(sh.p, sh.ng, sh.ns, fw * w_far, kDiffusion);
+    x.far_side = true;
+    emit(x);
+}
 
 // The weight of a surface point q (normal nq) on the camera ray w through the disk sample pr of shading point
 // sh, found by the screen or by hybrid's traced ray: screen_hit_weight with R at the near-side distance, times

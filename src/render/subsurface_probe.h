@@ -15,7 +15,7 @@ namespace rtsss::render {
 template <class Tracer, class Policy>
 RTSSS_HD ThinSlabAt thin_slab_weights(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
                                       const SubsurfaceCoefficients& k, const DiffusionProfile& prof,
-                                      const ThinSlabTable& table, float entry_mu) {
+                                      const ThinSlabTable& table, float entry_mu, Hit* far_out = nullptr) {
     ThinSlabAt ts;
     ts.table = &table;
     ts.k = &k;
@@ -25,6 +25,7 @@ RTSSS_HD ThinSlabAt thin_slab_weights(const Integrator<Tracer, Policy>& it, cons
     if (!far.valid()) return ts;
     if (dot(triangle_normal(it.s, far.tri), d) <= 0.f) return ts;  // not a way out: inconsistent winding
     ts.thickness = far.t;
+    if (far_out) *far_out = far;
     for (int c = 0; c < 3; ++c) {
         const ThinSlabKappa kc = thin_slab_kappa(table, k.albedo[c], k.g, far.t * k.sigma_t[c], entry_mu);
         ts.kR[c] = kc.R;
@@ -147,12 +148,14 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
     const ProbeFrame pf = on_screen ? screen_frame(opt.screen_kernel, sh.p, sh.ng, wo, prof)
                                     : make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
     const bool thin_slab = opt.thin_slab && !it.rtxcr_first_hit();
-    const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip ||
-                                              (opt.far_side_hits == FarSide::automatic &&
-                                               (opt.transmission || opt.single_scattering)));
-    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu) : ThinSlabAt();
-    // hybrid traces a thin part's far side, out of the screen's sight.
-    const bool trace_far = on_screen && opt.diffusion_lookup == DiffusionLookup::hybrid && thin_slab && !is_black(ts.kT);
+    const bool auto_skip = opt.far_side_hits == FarSide::automatic && (opt.transmission || opt.single_scattering);
+    const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip || auto_skip);
+    Hit far_point;  // (where the thickness ray met the far side)
+    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu, &far_point) : ThinSlabAt();
+    // A thin part's far side, out of the screen's sight: hybrid traces it per disk sample, screen lights one point.
+    const bool thin_far = on_screen && thin_slab && !is_black(ts.kT);
+    const bool trace_far = thin_far && opt.diffusion_lookup == DiffusionLookup::hybrid;
+    if (thin_far && !trace_far) screen_far_point(s, far_point, ts, prof, w_far, emit);
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -165,12 +168,10 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         Vec3 ro = pr.origin, rd = pr.dir;
         float rt = pr.t_max;
         bool far_only = false;
-        if (on_screen) {  // the screen answers, or names the camera ray through the sample to trace
-            if (!screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, ts, w_out * inv, out,
-                               emit_lit, far_only) ||
-                !camera_chord(s, sh.p, f.r_max, pr.disk_point, ro, rd, rt))
-                continue;
-        }
+        if (on_screen && !(screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, ts, w_out * inv, out,
+                                         emit_lit, far_only) &&  // answered there, or its camera ray is traced
+                           camera_chord(s, sh.p, f.r_max, pr.disk_point, ro, rd, rt)))
+            continue;
         // All surfaces along the chord in one query, nearest first.
         Hit hits[kMaxProbeHits];
         const int n_hits = it.tr.intersect_all(ro, rd, 0.f, rt, hits, it.rtxcr_first_hit() ? 1 : kMaxProbeHits);
