@@ -205,9 +205,9 @@ BYTES_PER_PIXEL = 320
 # colour before), two activity masks (2), the errors (4), the sample counts (4) and their output layer (4 + 4 in
 # Python): 26, kept at 48.
 ADAPTIVE_BYTES_PER_PIXEL = 48
-# Screen-space diffusion's buffers (diffusion_lookup screen or hybrid): a 128-byte texel (ScreenTexel) and two
+# Screen-space diffusion's buffers (diffusion_lookup screen or hybrid): a 72-byte texel (ScreenTexel) and two
 # 8-byte counters per pixel on the CPU.
-SCREEN_BYTES_PER_PIXEL = 144
+SCREEN_BYTES_PER_PIXEL = 88
 
 
 def available_memory() -> int | None:

@@ -48,19 +48,12 @@ struct PixelSample {
 // One pixel of screen-space diffusion's buffers (screen_space.h), written by the first pass of each sample
 // pass: the G-buffer (the camera ray's hit, its point, outward geometric and shading normals, object and
 // material; object -1 where no subsurface point is there to look up) and the cached irradiance E, the light
-// entering the surface there through the material's boundary. The lookups of other pixels read these first
-// fields; the rest is the pixel's own: with the thin-slab correction, what its thickness ray found (the
-// thickness, kappa_R and kappa_T: ThinSlabAt, and the far side's point), and for `screen` the light a far-side
-// exit of unit weight receives at that point. 128 bytes.
+// entering the surface there through the material's boundary.
 struct ScreenTexel {
+    Hit hit;
     Vec3 q, ng, ns;
     Spectrum E;
     int object = -1, material = -1;
-    Hit hit;
-    float thickness = 0.f;
-    Spectrum kR = Spectrum(1.f), kT = Spectrum(0.f);
-    Hit far;
-    Spectrum far_E = Spectrum(0.f);
 };
 
 struct Sampler {

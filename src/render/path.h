@@ -100,11 +100,10 @@ RTSSS_HD inline bool russian_roulette(PathState& ps, int depth, Sampler& rng) {
     return true;
 }
 
-// One path from the camera ray (o, d); own: its pixel's texel where the screen's pass 1 wrote one (its first
-// hit, and what the subsurface estimator reads there).
+// One path from the camera ray (o, d); first: its first hit, where already traced (the screen's pass 1).
 template <class Tracer, class Policy>
 RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Vec3 d, Sampler& rng,
-                                const ScreenTexel* own = nullptr) {
+                                const Hit* first = nullptr) {
     const SceneView& s = it.s;
     PixelSample out;
     PathState ps;
@@ -112,7 +111,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
     ps.d = d;
     ps.prev_p = o;
     for (int depth = 0;; ++depth) {
-        const Hit h = depth == 0 && own ? own->hit : it.tr.intersect(ps.o, ps.d, 0.f, 1e30f);
+        const Hit h = depth == 0 && first ? *first : it.tr.intersect(ps.o, ps.d, 0.f, 1e30f);
         auto found = [&](Spectrum Le, float w) {
             accumulate(out, ps.beta * Le * w, ps.comp);
             if (depth == 0) out.emission += Le;
@@ -149,7 +148,7 @@ RTSSS_HD PixelSample trace_path(const Integrator<Tracer, Policy>& it, Vec3 o, Ve
         SubsurfaceBoundary sb = SubsurfaceBoundary::diffuse();
         if (sss_here) {
             sb = it.boundary(m);
-            subsurface_exits(it, sh, m, sb, color, ng, wo, ps, depth, last, rng, out, res, own);
+            subsurface_exits(it, sh, m, sb, color, ng, wo, ps, depth, last, rng, out, res);
         }
         if (last) break;
         const Next next = continue_path(it, sh, bsdf, res, sb, subsurface, depth, rng, ps, m.far_entry, m.near_entry);
@@ -169,8 +168,8 @@ RTSSS_HD PixelSample render_pixel_sample(const Integrator<Tracer, Policy>& it, i
     const size_t pix = size_t(y) * size_t(v.width) + size_t(x);
     Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
     const Vec3 dir = camera_ray(v, x, y, rng);
-    const ScreenTexel* own = Policy::screen && it.screen ? &it.screen[pix] : nullptr;
-    return trace_path(it, v.cam_pos, dir, rng, own);
+    const Hit* first = Policy::screen && it.screen ? &it.screen[pix].hit : nullptr;
+    return trace_path(it, v.cam_pos, dir, rng, first);
 }
 
 }  // namespace rtsss::render

@@ -32,8 +32,7 @@
 // same ray for the far-side hits alone; `screen` lights the far side at the one point the thin-slab
 // correction's thickness ray found, weighted by what the far-side hits' weights integrate to over a flat far
 // face (ThinSlabAt::far_mass): one light sample per shading point instead of a chord per disk sample, exact
-// where the far face is flat and evenly lit over the probe disk. Pass 1 traces that thickness ray (for both
-// lookups) and takes that light sample, so that pass 2 reads them from the pixel's own texel.
+// where the far face is flat and evenly lit over the probe disk.
 #pragma once
 
 #include "subsurface.h"
@@ -65,7 +64,38 @@ RTSSS_HD inline Pcg32 screen_light_stream(uint64_t seed, size_t pix, int pass) {
     return Pcg32::for_sample(seed ^ 0x5c5e3e5bd1ff05e1ull, pix, uint64_t(pass));
 }
 
-// Pass 1 itself (screen_texel) is in subsurface_estimator.h: it finds the thin-slab correction as probe_exits does.
+// Pass 1 at pixel (x, y) of sample pass `pass`: the camera ray (the same draws the path makes, so pass 2
+// reuses its hit), and at a front-facing subsurface point the G-buffer and the cached irradiance, the
+// light an exit vertex of unit weight there receives (exit_vertex_light, with MIS as a depth-0 exit has).
+template <class Tracer, class Policy>
+RTSSS_HD ScreenTexel screen_texel(const Integrator<Tracer, Policy>& it, int x, int y, uint64_t seed, int pass) {
+    const SceneView& s = it.s;
+    const size_t pix = size_t(y) * size_t(s.width) + size_t(x);
+    Sampler rng{Pcg32::for_sample(seed, pix, uint64_t(pass))};
+    const Vec3 d = camera_ray(s, x, y, rng);
+    ScreenTexel t;
+    t.hit = it.tr.intersect(s.cam_pos, d, 0.f, 1e30f);
+    if (!t.hit.valid()) return t;
+    for (int i = 0; i < s.light_count; ++i) {  // an analytic sphere light in front hides the surface
+        const Light& L = s.lights[i];
+        if (L.type == LightType::sphere && intersect_sphere(L.position, L.radius, s.cam_pos, d, 0.f, t.hit.t) > 0.f)
+            return t;
+    }
+    const SurfaceHit sh = make_surface(s, t.hit);
+    const Material& m = s.materials[sh.material];
+    if (!runs_subsurface(it, m, dot(sh.ng, d) <= 0.f, 0)) return t;
+    t.q = sh.p;
+    t.ng = sh.ng;
+    t.ns = sh.ns;
+    t.object = sh.object;
+    t.material = sh.material;
+    Sampler light_rng{screen_light_stream(seed, pix, pass)};
+    const ExitVertex e = make_exit(sh.p, sh.ng, sh.ns, Spectrum(1.f), kDiffusion);
+    t.E = exit_vertex_light(it, e, it.boundary(m), light_rng, it.opt.max_depth > 0, CenterLight{},
+                            WalkedMaterial<Policy>{}, FarEntry{}, m.near_entry);
+    if (!is_finite(t.E)) t.E = Spectrum(0.f);
+    return t;
+}
 
 // The disk of the screen lookups at shading point p: towards the camera, or the geometric normal.
 RTSSS_HD inline ProbeFrame screen_frame(ScreenKernel kernel, Vec3 p, Vec3 ng, Vec3 to_camera,
@@ -167,36 +197,18 @@ struct ThinSlabAt {
     }
 };
 
-// `screen`'s answer for a thin part's far side: one exit vertex where pass 1's thickness ray met it (t.far), of
-// the far face's whole weight (ThinSlabAt::far_mass) times w_far, lit by the light pass 1 found there (t.far_E).
-template <class EmitLit>
-RTSSS_HD void screen_far_point(const SceneView& s, const ScreenTexel& t, const ThinSlabAt& ts,
-                               const DiffusionProfile& prof, Spectrum w_far, const EmitLit& emit_lit) {
-    if (!t.far.valid()) return;
+// `screen`'s answer for a thin part's far side: one exit vertex where the thickness ray met it (far), of the far
+// face's whole weight (ThinSlabAt::far_mass) times w_far, lit as a far-side hit.
+template <class Emit>
+RTSSS_HD void screen_far_point(const SceneView& s, const Hit& far, const ThinSlabAt& ts, const DiffusionProfile& prof,
+                               Spectrum w_far, const Emit& emit) {
+    if (!far.valid()) return;
     const Spectrum fw = ts.far_mass(prof);
     if (is_black(fw)) return;
-    const SurfaceHit sh = make_surface(s, t.far);
+    const SurfaceHit sh = make_surface(s, far);
     ExitVertex x = make_exit(sh.p, sh.ng, sh.ns, fw * w_far, kDiffusion);
     x.far_side = true;
-    emit_lit(x, t.far_E);
-}
-
-// The thin-slab correction at a camera-visible point, from its own texel: what thin_slab_weights found there
-// in pass 1 (the same ray from the same point), without tracing it again.
-RTSSS_HD inline ThinSlabAt texel_thin_slab(const ScreenTexel& t, const SubsurfaceCoefficients& k,
-                                           const DiffusionProfile& prof, const ThinSlabTable& table, float entry_mu,
-                                           bool spread) {
-    ThinSlabAt ts;
-    ts.table = &table;
-    ts.k = &k;
-    ts.entry_mu = entry_mu;
-    if (!t.far.valid()) return ts;
-    ts.thickness = t.thickness;
-    ts.kR = t.kR;
-    ts.kT = t.kT;
-    ts.spread = spread;
-    ts.r_max = prof.r_max;
-    return ts;
+    emit(x);
 }
 
 // The weight of a surface point q (normal nq) on the camera ray w through the disk sample pr of shading point

@@ -133,30 +133,29 @@ RTSSS_HD inline Spectrum probe_exit_weight(const SceneView& s, const SurfaceHit&
 // side's incidence, near_entry.h).
 // With the thin-slab correction, near-side hits are scaled by kR and far-side
 // hits weighted by ThinSlabAt::far_weight; without it, far_side_hits says
-// whether far-side hits count at all. At a camera-visible point of a Screen kernel (own: its pixel's texel,
-// the buffers are there) the screen answers the disk samples instead (screen_space.h), accepted ones lit by
-// emit_lit.
+// whether far-side hits count at all. At a camera-visible point of a Screen kernel (screen: its buffers are
+// there) the screen answers the disk samples instead (screen_space.h), accepted ones lit by emit_lit.
 template <class Tracer, class Policy, class Emit, class EmitLit>
 RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const DiffusionProfile& prof,
                           const ThinSlabTable& thin, const SubsurfaceCoefficients& k, float entry_mu, Vec3 wo,
-                          Spectrum w_out, Spectrum w_far, Sampler& rng, const Emit& emit, const ScreenTexel* own,
-                          PixelSample& out, const EmitLit& emit_lit) {
+                          Spectrum w_out, Spectrum w_far, Sampler& rng, const Emit& emit, bool screen, PixelSample& out,
+                          const EmitLit& emit_lit) {
     const SceneView& s = it.s;
     const IntegratorOptions& opt = it.opt;
     const float inv = 1.f / float(opt.probe_samples);
-    const bool on_screen = Policy::screen && own != nullptr;
-    const ProbeFrame pf = on_screen ? screen_frame(opt.screen_kernel, sh.p, sh.ng, wo, prof)  // (screen_space.h)
-                                    : make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);  // the disk
+    const bool on_screen = Policy::screen && screen;
+    // The disk the samples are drawn on: the probe kernel's, or the screen kernel's (screen_space.h).
+    const ProbeFrame pf = on_screen ? screen_frame(opt.screen_kernel, sh.p, sh.ng, wo, prof)
+                                    : make_probe_frame(opt.probe_kernel, sh.p, sh.ng, wo, prof);
     const bool thin_slab = opt.thin_slab && !it.rtxcr_first_hit();
     const bool auto_skip = opt.far_side_hits == FarSide::automatic && (opt.transmission || opt.single_scattering);
     const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip || auto_skip);
-    const ThinSlabAt ts = !thin_slab ? ThinSlabAt()  // (on the screen: pass 1 traced the thickness ray)
-                          : on_screen ? texel_thin_slab(*own, k, prof, thin, entry_mu, opt.thin_slab_spread)
-                                      : thin_slab_weights(it, sh, k, prof, thin, entry_mu);
+    Hit far_point;  // (where the thickness ray met the far side)
+    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu, &far_point) : ThinSlabAt();
     // A thin part's far side, out of the screen's sight: hybrid traces it per disk sample, screen lights one point.
     const bool thin_far = on_screen && thin_slab && !is_black(ts.kT);
     const bool trace_far = thin_far && opt.diffusion_lookup == DiffusionLookup::hybrid;
-    if (thin_far && !trace_far) screen_far_point(s, *own, ts, prof, w_far, emit_lit);
+    if (thin_far && !trace_far) screen_far_point(s, far_point, ts, prof, w_far, emit);
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -355,13 +354,12 @@ RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const Sur
     }
 }
 
-// rtsss at one shading point: the three estimators in turn (the profile's from the screen where own, the
-// pixel's texel, is given).
+// rtsss at one shading point: the three estimators in turn (the profile's from the screen where `screen`).
 template <class Tracer, class Policy, class Emit, class EmitLit>
 RTSSS_HD void rtsss_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const SubsurfaceBoundary& b,
                           const SubsurfaceCoefficients& k, const DiffusionProfile& prof, const Material& m,
-                          Vec3 wo, Spectrum w_out, Sampler& rng, const Emit& emit, const ScreenTexel* own,
-                          PixelSample& out, const EmitLit& emit_lit) {
+                          Vec3 wo, Spectrum w_out, Sampler& rng, const Emit& emit, bool screen, PixelSample& out,
+                          const EmitLit& emit_lit) {
     const IntegratorOptions& opt = it.opt;
     if (opt.diffusion && opt.probe_samples > 0) {
         const bool view = refracts_view(b, Policy::rough && !Policy::walk);
@@ -373,7 +371,7 @@ RTSSS_HD void rtsss_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         // transmission at 1-5 mfp came out 1-4% darker).
         const Spectrum h = near_entry_factor(m.near_entry, dot(sh.ng, wo));
         const Spectrum wn = view && m.near_entry.mean > 0.f ? w_out * view_profile_scale(m, prof, mu_t, h) : wv;
-        probe_exits(it, sh, prof, m.thin_slab, k, mu_t, wo, wn, wv, rng, emit, own, out, emit_lit);
+        probe_exits(it, sh, prof, m.thin_slab, k, mu_t, wo, wn, wv, rng, emit, screen, out, emit_lit);
     }
     if ((opt.transmission || opt.single_scattering) && opt.transmission_samples > 0)
         transmission_exits(it, sh, m, k, b, wo, rng, emit);
