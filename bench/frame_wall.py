@@ -3,7 +3,7 @@ one pass a call, with the kernels' time (the core's event timer), the core's who
 download and averaging, the copy into numpy) and the Python call around it. Run it once per build to compare
 builds (PYTHONPATH picks the build); bench/RESULTS.md keeps the results.
 
-    python bench/frame_wall.py [--size 1920x1080] [--scenes head,dragon] [--frames 24] [--lookup hybrid]
+    python bench/frame_wall.py [--size 1920x1080] [--scenes head,dragon] [--frames 24] [--lookup screen]
 
 Needs a CUDA build and the meshes of bench/asset_scenes.py.
 """
@@ -51,7 +51,8 @@ def main(argv=None):
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--scenes", default="head,dragon")
     ap.add_argument("--frames", type=int, default=24)
-    ap.add_argument("--lookup", default="hybrid", choices=("trace", "screen", "hybrid"))
+    ap.add_argument("--lookup", default=PRESETS["realtime"]["diffusion_lookup"], choices=("trace", "screen", "hybrid"),
+                    help="the profile's lookup (default: the real-time settings', screen)")
     args = ap.parse_args(argv)
     w, h = map(int, args.size.split("x"))
     print(f"| scene ({args.size}, {args.lookup}) | kernels ms | core call ms | Session.frame ms |\n|---|---|---|---|")

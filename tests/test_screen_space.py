@@ -42,11 +42,17 @@ def slab(thickness=1.0):
 SUN = [{"type": "directional", "direction": [0.2, -1, 0.1], "irradiance": 1.0}]
 
 
+# Each lookup renders its own seeds, so that the comparisons of one lookup with another are independent (with the
+# same seeds, trace and a lookup drew the same camera rays: correlated, and z below overstated the noise).
+SEED_BASE = {"trace": 7000, "screen": 17000, "hybrid": 27000}
+
+
 def seed_means(sc, seeds, region, layer="diffusion", spp=16, **opts):
     """Per seed, the mean of `layer` over the pixels region (a numpy index), per channel."""
     out = []
+    base = SEED_BASE[opts.get("diffusion_lookup", "trace")]
     for s in range(seeds):
-        r = rtsss.render(sc, spp=spp, seed=7000 + 13 * s, **opts)
+        r = rtsss.render(sc, spp=spp, seed=base + 13 * s, **opts)
         out.append(r.aovs[layer][region].reshape(-1, 3).mean(0))
     return np.array(out)
 
@@ -103,22 +109,26 @@ def test_an_occluder_is_rejected_and_hybrid_traces_what_screen_loses():
     assert np.all(np.abs(z(hybrid, trace)) < 4.5), hybrid.mean(0) / trace.mean(0)
 
 
-@pytest.mark.parametrize("thickness, radius, spread", [(0.004, 0.0, True), (0.012, 0.0, True), (0.012, 0.016, True),
-                                                       (0.012, 0.016, False)])
-def test_the_far_side_of_a_thin_part_hybrid_traces_and_screen_lights_at_one_point(thickness, radius, spread):
+@pytest.mark.parametrize("thickness, radius, spread, interface", [
+    (0.004, 0.0, True, "diffuse"), (0.012, 0.0, True, "diffuse"), (0.012, 0.016, True, "diffuse"),
+    (0.012, 0.016, False, "diffuse"), (0.004, 0.0, True, "dielectric"), (0.012, 0.0, True, "dielectric")])
+def test_the_far_side_of_a_thin_part_hybrid_traces_and_screen_lights_at_one_point(thickness, radius, spread,
+                                                                                  interface):
     # A sheet lit from behind: its diffusion comes through the far side (the thin-slab correction's kappa_T),
     # which the screen cannot see. hybrid traces it for every disk sample; screen lights it at the point the
     # thickness ray found, weighted by the far face's whole weight (ThinSlabAt::far_mass), exact for this flat,
     # evenly lit face. With the probe ball's radius (max_radius) near the thickness, the ball holds only part of
-    # the far face's spread (SlabSpread::mass_within), or without thin_slab_spread of the profile.
+    # the far face's spread (SlabSpread::mass_within), or without thin_slab_spread of the profile. Behind the
+    # dielectric interface the far side's light takes the far side's view weight (w_far, not the near side's, which
+    # read 0.7-2 % more: 12 seeds of 32 spp put that at z 5-9).
     sheet = dict(box([-4, -thickness, -4], [4, 0, 4]), material="skin")
     sc = scene([sheet], [{"type": "directional", "direction": [0, 1, 0], "irradiance": 1.0}])
-    trace = seed_means(sc, 6, INTERIOR, probe_kernel="normal", max_radius=radius, thin_slab_spread=spread,
-                       **PROFILE_ONLY)
+    opts = dict(PROFILE_ONLY, max_radius=radius, thin_slab_spread=spread, interface=interface)
+    n, spp = (12, 32) if interface == "dielectric" else (6, 16)
+    trace = seed_means(sc, n, INTERIOR, spp=spp, probe_kernel="normal", **opts)
     assert trace.mean() > 0
     for lookup in ("hybrid", "screen"):
-        got = seed_means(sc, 6, INTERIOR, diffusion_lookup=lookup, max_radius=radius,
-                         thin_slab_spread=spread, **PROFILE_ONLY)
+        got = seed_means(sc, n, INTERIOR, spp=spp, diffusion_lookup=lookup, **opts)
         assert np.all(np.abs(z(got, trace)) < 4.5), (lookup, got.mean(0) / trace.mean(0))
 
 

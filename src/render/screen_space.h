@@ -198,20 +198,22 @@ struct ThinSlabAt {
 };
 
 // Kept out of line on the GPU: inlined, its light sample (a next-event estimate of its own) moved the compiler's
-// call boundaries, and with them the screen and hybrid frames 4-10% slower, hybrid's too although it never runs
-// it; out of line, screen's frames cost 0.4-4.9% more than without a far point and hybrid's 3-4% less (bench/
-// RESULTS.md, the twenty-first session, one H200 lease).
+// call boundaries in the screen kernels, and screen's real-time frames came out 8-10% slower than without a far
+// point, the head's hybrid 4% (which never runs it); out of line, screen's cost 0.3-4.7% more and hybrid's 3-4%
+// less (bench/RESULTS.md, the twenty-first session: an H200 and an H100, each against the landed commit).
 #ifdef __CUDACC__
 #define RTSSS_FAR_POINT_CALL __noinline__
 #else
 #define RTSSS_FAR_POINT_CALL
 #endif
-// `screen`'s answer for a thin part's far side: one exit vertex where the thickness ray met it (far), of the far
-// face's whole weight (ThinSlabAt::far_mass) times w_far, lit as a far-side hit.
+// `screen`'s answer for a thin part's far side: one exit vertex where the thickness ray met it (far; on the
+// shading point's material, as a probe hit must be), of the far face's whole weight (ThinSlabAt::far_mass)
+// times w_far, lit as a far-side hit.
 template <class Emit>
-RTSSS_HD RTSSS_FAR_POINT_CALL void screen_far_point(const SceneView& s, const Hit& far, const ThinSlabAt& ts, const DiffusionProfile& prof,
-                               Spectrum w_far, const Emit& emit) {
-    if (!far.valid()) return;
+RTSSS_HD RTSSS_FAR_POINT_CALL void screen_far_point(const SceneView& s, const Hit& far, int material,
+                                                    const ThinSlabAt& ts, const DiffusionProfile& prof, Spectrum w_far,
+                                                    const Emit& emit) {
+    if (!far.valid() || s.tri_material[far.tri] != material) return;
     const Spectrum fw = ts.far_mass(prof);
     if (is_black(fw)) return;
     const SurfaceHit sh = make_surface(s, far);

@@ -150,12 +150,12 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
     const bool thin_slab = opt.thin_slab && !it.rtxcr_first_hit();
     const bool auto_skip = opt.far_side_hits == FarSide::automatic && (opt.transmission || opt.single_scattering);
     const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip || auto_skip);
-    Hit far_point;  // (where the thickness ray met the far side)
-    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu, &far_point) : ThinSlabAt();
-    // A thin part's far side, out of the screen's sight: hybrid traces it per disk sample, screen lights one point.
+    Hit far_hit;  // (where the thickness ray met the far side)
+    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu, &far_hit) : ThinSlabAt();
+    // A thin part's far side, unseen: hybrid traces it per disk sample, screen lights one point for all of it.
     const bool thin_far = on_screen && thin_slab && !is_black(ts.kT);
-    const bool trace_far = thin_far && opt.diffusion_lookup == DiffusionLookup::hybrid;
-    if (thin_far && !trace_far) screen_far_point(s, far_point, ts, prof, w_far, emit);
+    const bool trace_far = thin_far && opt.diffusion_lookup == DiffusionLookup::hybrid, far_point = thin_far && !trace_far;
+    if (far_point) screen_far_point(s, far_hit, sh.material, ts, prof, w_far, emit);
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -168,8 +168,8 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         Vec3 ro = pr.origin, rd = pr.dir;
         float rt = pr.t_max;
         bool far_only = false;
-        if (on_screen && !(screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, ts, w_out * inv, out,
-                                         emit_lit, far_only) &&  // answered there, or its camera ray is traced
+        if (on_screen && !(screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side || far_point, trace_far, ts,
+                                         w_out * inv, out, emit_lit, far_only) &&  // answered, or its ray traced
                            camera_chord(s, sh.p, f.r_max, pr.disk_point, ro, rd, rt)))
             continue;
         // All surfaces along the chord in one query, nearest first.

@@ -1,0 +1,93 @@
+"""Where `screen`'s one far-side point holds and where it does not (issue 13): thin parts of skin (the head's, mean
+free path 4 / 1.4 / 0.8 mm), a flat sheet and round rods of several radii, lit from behind only, so that all the
+diffusion the camera sees comes through the far side. The diffusion layer of `screen` and `hybrid` against `trace`
+over the middle of the part's top, per channel, with the standard error over seeds.
+
+    python bench/screen_thin_parts.py [--seeds 6] [--spp 16] [--size 64]
+
+`screen` weights the one point where the thickness ray meets the far side by what a flat far face as wide as the
+probe ball would give (ThinSlabAt::far_mass, docs/renderer.md "Thin parts"); a rod's far face is only as wide as
+the rod, so there it is too bright where the far side's light is what the pixel sees. Results in docs/validation.md
+§5 and bench/RESULTS.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+import rtsss  # noqa: E402
+from rtsss.scene import Scene  # noqa: E402
+
+SKIN = {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45], "scattering_color": [1.0, 0.35, 0.2],
+        "scale": 0.004}
+PROFILE_ONLY = dict(specular=False, transmission=False, single_scattering=False, max_depth=0)
+
+
+def part(kind: str, size: float):
+    """A sheet `size` thick below the plane y = 0, or a rod of radius `size` along x with its top at y = 0."""
+    import trimesh
+    if kind == "sheet":
+        m = trimesh.creation.box(bounds=[[-4, -size, -4], [4, 0, 4]])
+    else:
+        m = trimesh.creation.cylinder(radius=size, height=8.0, sections=96)
+        m.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
+        m.apply_translation([0, -size, 0])
+    return {"type": "mesh", "positions": m.vertices.tolist(), "indices": m.faces.tolist(), "material": "skin"}
+
+
+def scene(kind: str, size: float, px: int):
+    # Looking straight down on the part's top, the frame 8 radii (or 2 cm) across; the light from below.
+    half = 4.0 * (size if kind == "rod" else 0.0025)
+    fov = float(np.degrees(2 * np.arctan(half / 0.5)))
+    d = {"camera": {"position": [0, 0.5, 1e-4], "look_at": [0, 0, 0], "fov": fov},
+         "film": {"width": px, "height": px, "spp": 4}, "integrator": {"type": "rtsss"},
+         "materials": {"skin": SKIN}, "shapes": [part(kind, size)],
+         "lights": [{"type": "directional", "direction": [0, 1, 0], "irradiance": 1.0}]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return Scene.from_dict(d)
+
+
+def means(sc, seeds, spp, base, region, **opts):
+    out = []
+    for s in range(seeds):
+        r = rtsss.render(sc, spp=spp, seed=base + 13 * s, **dict(PROFILE_ONLY, **opts))
+        out.append(r.aovs["diffusion"][region].reshape(-1, 3).mean(0))
+    return np.array(out)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=6)
+    ap.add_argument("--spp", type=int, default=16)
+    ap.add_argument("--size", type=int, default=64)
+    a = ap.parse_args(argv)
+    c, w = a.size // 2, max(1, a.size // 24)
+    region = np.s_[c - w:c + w, c - a.size // 4:c + a.size // 4]  # the rod's top: a third of its radius either side
+    print(f"# {a.size}x{a.size}, {a.spp} spp x {a.seeds} seeds, the diffusion layer of the middle "
+          f"{2 * w}x{a.size // 2} pixels, profile only, lit from below")
+    print("| part | screen / trace (R G B) | hybrid / trace (R G B) |")
+    print("|---|---|---|")
+    for kind, size in (("sheet", 0.002), ("rod", 0.001), ("rod", 0.002), ("rod", 0.004), ("rod", 0.008)):
+        sc = scene(kind, size, a.size)
+        tr = means(sc, a.seeds, a.spp, 7000, region, probe_kernel="normal")
+        cells = []
+        for k, lookup in enumerate(("screen", "hybrid")):
+            got = means(sc, a.seeds, a.spp, 17000 + 10000 * k, region, diffusion_lookup=lookup)
+            r = got.mean(0) / tr.mean(0)
+            se = r * np.sqrt(got.var(0, ddof=1) / got.mean(0) ** 2 / a.seeds
+                             + tr.var(0, ddof=1) / tr.mean(0) ** 2 / a.seeds)
+            cells.append(" ".join(f"{x:.2f}±{e:.2f}" for x, e in zip(r, se)))
+        name = f"{kind} {size * 1000:g} mm" + (" radius" if kind == "rod" else " thick")
+        print(f"| {name} | {cells[0]} | {cells[1]} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
