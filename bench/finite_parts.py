@@ -143,6 +143,8 @@ def main(argv=None):
         ap.error(f"--edge-lean {a.edge_lean}: only the block and the ridge have the side face it moves")
     if not -20.0 < a.edge_lean < 20.0:
         ap.error(f"--edge-lean {a.edge_lean}: expected a shift in (-20, 20) mm")
+    if a.interface == "diffuse" and "interface" in extra:
+        ap.error(f"--interface diffuse and --options {a.options!r}: give the interface once")
     core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius, a.material, a.view_deg, a.edge_lean)
     first = render(CoreScene(core), spp=1, integrator="rtsss", seed=1, max_depth=0)
     mask = mvw.mask_of(first)
@@ -155,8 +157,6 @@ def main(argv=None):
         if b.any():
             bands.append(b)
             names.append(f"x in [{lo:g}, {hi:g}) mm" + (" (image plane)" if a.view_deg else ""))
-    if a.interface == "diffuse" and "interface" in extra:
-        ap.error(f"--interface diffuse and --options {a.options!r}: give the interface once")
     walk_opts, method_opts = dict(mvw.WALK), dict(mvw.METHODS["rtsss"], **extra)
     if a.interface == "diffuse":
         walk_opts["interface"] = method_opts["interface"] = "diffuse"

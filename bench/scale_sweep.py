@@ -50,9 +50,9 @@ def main(argv=None):
     ap.add_argument("--options", default="{}", help="a JSON object of extra rtsss options")
     args = ap.parse_args(argv)
     extra = mvw.json_options(ap, "--options", args.options)
-    for k in ("device", "max_depth"):
+    for k, flag in (("device", "--device"), ("max_depth", "--depth")):
         if k in extra:
-            ap.error(f"--options {args.options!r}: {k} has its own flag (--{k.replace('_', '-').replace('max-', '')})")
+            ap.error(f"--options {args.options!r}: {k} has its own flag ({flag})")
     try:
         factors = [float(x) for x in args.factors.split(",")]
     except ValueError:

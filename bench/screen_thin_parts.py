@@ -22,12 +22,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-import rtsss  # noqa: E402
 from rtsss.scene import Scene  # noqa: E402
-
-SKIN = {"type": "subsurface", "transmission_color": [0.85, 0.55, 0.45], "scattering_color": [1.0, 0.35, 0.2],
-        "scale": 0.004}
-PROFILE_ONLY = dict(specular=False, transmission=False, single_scattering=False, max_depth=0)
+from test_screen_space import PROFILE_ONLY, SKIN, seed_means  # noqa: E402  (each lookup on seeds of its own)
 
 
 def part(kind: str, size: float):
@@ -48,19 +44,11 @@ def scene(kind: str, size: float, px: int):
     fov = float(np.degrees(2 * np.arctan(half / 0.5)))
     d = {"camera": {"position": [0, 0.5, 1e-4], "look_at": [0, 0, 0], "fov": fov},
          "film": {"width": px, "height": px, "spp": 4}, "integrator": {"type": "rtsss"},
-         "materials": {"skin": SKIN}, "shapes": [part(kind, size)],
+         "materials": {"skin": dict(SKIN, scale=0.004)}, "shapes": [part(kind, size)],
          "lights": [{"type": "directional", "direction": [0, 1, 0], "irradiance": 1.0}]}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return Scene.from_dict(d)
-
-
-def means(sc, seeds, spp, base, region, **opts):
-    out = []
-    for s in range(seeds):
-        r = rtsss.render(sc, spp=spp, seed=base + 13 * s, **dict(PROFILE_ONLY, **opts))
-        out.append(r.aovs["diffusion"][region].reshape(-1, 3).mean(0))
-    return np.array(out)
 
 
 def main(argv=None):
@@ -77,10 +65,10 @@ def main(argv=None):
     print("|---|---|---|")
     for kind, size in (("sheet", 0.002), ("rod", 0.001), ("rod", 0.002), ("rod", 0.004), ("rod", 0.008)):
         sc = scene(kind, size, a.size)
-        tr = means(sc, a.seeds, a.spp, 7000, region, probe_kernel="normal")
+        tr = seed_means(sc, a.seeds, region, spp=a.spp, probe_kernel="normal", **PROFILE_ONLY)
         cells = []
-        for k, lookup in enumerate(("screen", "hybrid")):
-            got = means(sc, a.seeds, a.spp, 17000 + 10000 * k, region, diffusion_lookup=lookup)
+        for lookup in ("screen", "hybrid"):
+            got = seed_means(sc, a.seeds, region, spp=a.spp, diffusion_lookup=lookup, **PROFILE_ONLY)
             r = got.mean(0) / tr.mean(0)
             se = r * np.sqrt(got.var(0, ddof=1) / got.mean(0) ** 2 / a.seeds
                              + tr.var(0, ddof=1) / tr.mean(0) ** 2 / a.seeds)

@@ -216,8 +216,8 @@ RTSSS_HD RTSSS_FAR_POINT_CALL void screen_far_point(const SceneView& s, const Hi
     if (!far.valid() || s.tri_material[far.tri] != material) return;
     const Spectrum fw = ts.far_mass(prof);
     if (is_black(fw)) return;
-    const SurfaceHit sh = make_surface(s, far);
-    ExitVertex x = make_exit(sh.p, sh.ng, sh.ns, fw * w_far, kDiffusion);
+    const ExitVertex e = exit_at(s, far);
+    ExitVertex x = make_exit(e.q, e.ng, e.ns, fw * w_far, kDiffusion);
     x.far_side = true;
     emit(x);
 }
