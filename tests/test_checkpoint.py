@@ -26,7 +26,18 @@ def command(f, out, ck, *extra):
             "--checkpoint", str(ck), *map(str, extra)]
 
 
+def wait_for_checkpoint(p, state):
+    """Poll until the render `p` has written `state` or has ended; the moment it was seen (perf_counter)."""
+    while p.poll() is None and not state.exists():
+        time.sleep(0.002)
+    return time.perf_counter()
+
+
 def test_sigkill_at_random_moments_then_resume_is_bit_identical(tmp_path, rng):
+    """Half the kills fall at a random moment of the whole process (start-up, a write, the end); the other half at a
+    random moment of the render after its first checkpoint, the span measured here by one checkpointed render
+    (on a 2-core machine the render is a quarter of the process, so kills over the process alone resumed a
+    checkpoint in about 5 of 20 trials, and a bound of 5 failed half the time)."""
     f = scene_file(tmp_path)
     plain = tmp_path / "plain.exr"
     t0 = time.perf_counter()
@@ -34,17 +45,28 @@ def test_sigkill_at_random_moments_then_resume_is_bit_identical(tmp_path, rng):
                            str(plain)], capture_output=True).returncode == 0
     run_time = time.perf_counter() - t0
     expect = imageio.read_exr(plain)
-    killed_with_checkpoint = 0
+    ck = tmp_path / "ck_span"
+    p = subprocess.Popen(command(f, tmp_path / "span.exr", ck), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    seen = wait_for_checkpoint(p, ck / "checkpoint.npz")
+    p.wait()
+    span = time.perf_counter() - seen   # from the first checkpoint to the render's end
+    mid_render_trials = killed_mid_render = 0
     for trial in range(20):
         ck, out = tmp_path / f"ck{trial}", tmp_path / f"out{trial}.exr"
+        state = ck / "checkpoint.npz"
         every_chunk = ["--checkpoint-interval", "0"] if trial % 2 else []   # both write schedules
+        mid_render = trial // 2 % 2 == 1
         p = subprocess.Popen(command(f, out, ck, *every_chunk), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(float(rng.uniform(0.1, 1.1)) * run_time)
+        if mid_render:
+            mid_render_trials += 1
+            wait_for_checkpoint(p, state)
+            time.sleep(float(rng.uniform(0.0, 0.8)) * span)
+        else:
+            time.sleep(float(rng.uniform(0.1, 1.1)) * run_time)
         p.send_signal(signal.SIGKILL)
         p.wait()
-        state = ck / "checkpoint.npz"
         if state.exists():   # whatever the moment, the checkpoint there is whole
-            killed_with_checkpoint += 1
+            killed_mid_render += mid_render
             with np.load(state) as z:
                 assert 1 <= json.loads(bytes(z["meta"]).decode())["done"] <= 60
         resume = ["--resume"] if state.exists() else []
@@ -55,7 +77,9 @@ def test_sigkill_at_random_moments_then_resume_is_bit_identical(tmp_path, rng):
             assert np.array_equal(got[name], expect[name]), (trial, name)
         leftovers = [x.name for x in (list(ck.iterdir()) if ck.exists() else []) + list(tmp_path.glob(f".out{trial}*"))]
         assert leftovers == [] and not ck.exists(), (trial, leftovers)   # checkpoint and folder removed, no temporaries
-    assert killed_with_checkpoint >= 5   # most kills fell mid-render
+    # Each kill timed inside the measured span finds a checkpoint unless that render ran 25 % faster than the
+    # measuring one; half of them is a bound that only a render writing no checkpoint (or removing it early) fails.
+    assert killed_mid_render >= mid_render_trials // 2, (killed_mid_render, mid_render_trials, span)
 
 
 def test_ctrl_c_keeps_the_checkpoint_and_resume_finishes(tmp_path):
