@@ -93,6 +93,26 @@ RTSSS_FN Spectrum single_scattering_weight(Spectrum sigma_s, Spectrum sigma_t, f
     return sigma_s * exp(-sigma_t * (t + h)) * (phase_over_pdf / pdf_t);
 }
 
+// Russian roulette on a sample whose weight falls with the distance h still to travel, w_c(h) = w0_c
+// exp(-sigma_t[c] h) per channel (a single-scattering sample's before its ray to the boundary, w0 its weight at
+// h = 0; docs/theory.md §7.5). With u uniform in [0, 1) and threshold tau, the sample lives iff max_c w_c(h) >= u
+// tau, i.e. iff h <= roulette_reach(w0, sigma_t, u * tau): the ray need not be traced past that reach (nor at
+// all when it is negative), and a sample that lives is divided by its probability, min(1, max_c w_c(h) / tau),
+// roulette_boost below. Unbiased for every tau >= 0 and every u (the samples of weight above tau always live).
+RTSSS_FN float roulette_reach(Spectrum w0, Spectrum sigma_t, float cut) {
+    float reach = -1.f;
+    for (int c = 0; c < 3; ++c) {
+        if (!(w0[c] >= cut) || !(w0[c] > 0.f)) continue;  // this channel is below the cut already at h = 0
+        if (!(sigma_t[c] > 0.f)) return INFINITY;         // (no extinction: its weight never falls)
+        reach = fmaxf(reach, logf(w0[c] / cut) / sigma_t[c]);
+    }
+    return reach;
+}
+
+// The factor 1 / min(1, w / tau) by which a sample of largest channel w that lived through the roulette is
+// weighted (1 for tau 0, the roulette off).
+RTSSS_FN float roulette_boost(float w, float tau) { return w < tau && w > 0.f ? tau / w : 1.f; }
+
 // Full contribution of one single-scattering sample and one light sample at
 // the exit point p_e: `entry` from the RefractionSample, `light_over_pdf` Li /
 // pdf_light (shadowed from p_e), `cos_e` between n_e and the light direction.

@@ -101,6 +101,12 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
     I(probe_samples, 1, 0, 1024, "rtsss", "probe rays per shading point (diffusion profile)")                      \
     I(transmission_samples, 1, 0, 1024, "rtsss", "refraction rays per shading point")                              \
     I(scattering_samples, 1, 0, 1024, "rtsss", "distance samples per refraction ray")                              \
+    F(sss_roulette, 0.0625, 0.0, "rtsss",                                                                         \
+      "Russian roulette on transmission and single-scattering samples: one whose weight w (largest channel; "     \
+      "the unscattered light's transmittance, a scattering sample's weight over its weight at the entry) is "      \
+      "below this lives with probability w / sss_roulette and is then divided by it (unbiased), so that deep "     \
+      "samples of thick parts trace no ray to the boundary and no light; 0: every sample traced and lit "          \
+      "(docs/theory.md §7.5)")                                                                                     \
     E(probe_kernel, ProbeKernel, three_axis, kProbeKernelNames, "rtsss",                                           \
       "probe axes: `normal`, `camera_facing`, or `three_axis` (1/2, 1/4, 1/4 with MIS over axes)")                 \
     E(diffusion_lookup, DiffusionLookup, trace, kDiffusionLookupNames, "rtsss",                                    \

@@ -226,8 +226,17 @@ RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, cons
                                       const Emit& emit) {
     const int N = it.opt.scattering_samples;
     const float inv_s = inv_t / float(N);
+    // Russian roulette (docs/theory.md §7.5) below tau times a sample's weight at the entry (t = 0, h = 0: about
+    // twice the albedo on a thick part, sigma_s L on a thin one). (RTXCR's study keeps its own estimator.)
+    const float tau = it.rtxcr_ss_uniform() || !(it.opt.sss_roulette > 0.f)
+                          ? 0.f
+                          : it.opt.sss_roulette *
+                                max_component(single_scattering_weight(
+                                    k.sigma_s, k.sigma_t, 0.f, 0.f,
+                                    pdf_distance_two_sided(k.sigma_t, L, Spectrum(1.f), 0.f)));
     for (int j = 0; j < N; ++j) {
         const float uc = rng.next(), us = rng.next(), ud = rng.next(), ua = rng.next(), ub = rng.next();
+        const float ur = tau > 0.f ? rng.next() : 0.f;
         DistanceSample ds = sample_distance_two_sided(k.sigma_t, L, Spectrum(1.f), uc, us, ud);
         if (it.rtxcr_ss_uniform()) {
             // RTXCR: step j + 1 of N + 1 along the ray, weight L / (N + 1), the sum
@@ -237,11 +246,21 @@ RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, cons
         }
         const Vec3 x = o + ds.t * rs.dir;
         const Vec3 dir_s = normalize(sample_hg(rs.dir, k.g, ua, ub));
-        const Hit ex = it.trace_same_object(x, dir_s, 1e30f, sh.object);
+        // The roulette (single_scattering.h, roulette_reach): the ray is traced only as far as the sample's weight
+        // stays above ur * tau, and not at all where it starts below (a distance drawn from a thick part's far end).
+        float reach = 1e30f;
+        if (tau > 0.f) {
+            reach = roulette_reach(single_scattering_weight(k.sigma_s, k.sigma_t, ds.t, 0.f, ds.pdf), k.sigma_t,
+                                   ur * tau);
+            if (!(reach > 0.f)) continue;
+            reach = fminf(reach, 1e30f);
+        }
+        const Hit ex = it.trace_same_object(x, dir_s, reach, sh.object);
         if (!ex.valid()) continue;
         const ExitVertex ee = exit_at(it.s, ex);
         if (dot(ee.ng, dir_s) <= 0.f) continue;
-        const Spectrum pw = single_scattering_weight(k.sigma_s, k.sigma_t, ds.t, ex.t, ds.pdf);
+        Spectrum pw = single_scattering_weight(k.sigma_s, k.sigma_t, ds.t, ex.t, ds.pdf);
+        pw *= roulette_boost(max_component(pw), tau);
         // RTXCR lights the scattering sample from the back-face exit point.
         const Vec3 q = it.rtxcr_ss_uniform() ? eb.q : ee.q;
         const Vec3 qn = it.rtxcr_ss_uniform() ? eb.ng : ee.ng;
@@ -253,6 +272,14 @@ RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, cons
             emit(make_exit(q, qn, ee.ns, T, kSingleScattering));
         }
     }
+}
+
+// Russian roulette on the unscattered light's exit of transmittance w (its light sample, and behind the
+// dielectric its internal reflections): it lives with probability min(1, max_c w_c / tau), a draw only where
+// that is below 1 (tau 0: always, no draw); what lives is then weighted by roulette_boost.
+RTSSS_HD inline bool roulette_lives(Spectrum w, float tau, Sampler& rng) {
+    const float m = max_component(w);
+    return !(m < tau) || rng.next() * tau < m;
 }
 
 // Whether rtsss's transmission ray refracts the view through the interface's
@@ -341,8 +368,9 @@ RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const Sur
         ExitVertex eb = exit_at(it.s, far);
         if (dot(eb.ng, rs.dir) <= 0.f) continue;  // not a way out: inconsistent winding
         const float L = far.t;
-        if (opt.transmission) {
+        if (opt.transmission && roulette_lives(beer_lambert(k.sigma_t, L), opt.sss_roulette, rng)) {
             Spectrum T = rs.weight * beer_lambert(k.sigma_t, L) * inv_t;
+            T *= roulette_boost(max_component(beer_lambert(k.sigma_t, L)), opt.sss_roulette);
             if (rough) {
                 unscattered_rough_exit(it, sh.object, m, k, eb, rs.dir, T, rng, emit);
             } else {
