@@ -151,9 +151,52 @@ void download_screen_counts(const Accum& acc, size_t N, RenderOutput& out) {
     out.screen_traced = h[2];
 }
 
+// n sums times inv (1 / the passes), on the device: the same float multiply the host loop did.
+__global__ void scale_kernel(const float* src, float* dst, size_t n, float inv) {
+    const size_t i = size_t(blockIdx.x) * blockDim.x + threadIdx.x;
+    if (i < n) dst[i] = src[i] * inv;
+}
+
+// A layer's way to the host when every pixel has the same passes (no adaptive sampling): averaged on the device
+// into `dev`, one copy at the bus's speed into the page-locked `host`, then into the image. A session keeps one
+// for its life (a viewer's frame at 1080p: 25 MB of colour each time; a pageable copy and a host loop over it
+// took about as long as the frame's kernels, bench/RESULTS.md).
+struct Staging {
+    float* dev = nullptr;
+    float* host = nullptr;
+    size_t n = 0;
+    Staging() = default;
+    Staging(const Staging&) = delete;
+    Staging& operator=(const Staging&) = delete;
+    ~Staging() { release(); }
+    void release() {
+        if (dev) cudaFree(dev);
+        if (host) cudaFreeHost(host);
+        dev = host = nullptr;
+        n = 0;
+    }
+    void reserve(size_t need) {
+        if (need <= n) return;
+        release();
+        check(cudaMalloc(&dev, need * sizeof(float)), "cudaMalloc");
+        check(cudaMallocHost(&host, need * sizeof(float)), "cudaMallocHost");
+        n = need;
+    }
+    std::vector<float> average(const float* d, size_t count, float inv) {
+        reserve(count);
+        const unsigned threads = 256;
+        scale_kernel<<<unsigned((count + threads - 1) / threads), threads>>>(d, dev, count, inv);
+        check(cudaGetLastError(), "average kernel");
+        check(cudaMemcpy(host, dev, count * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        return std::vector<float>(host, host + count);
+    }
+};
+
 // The accumulators, averaged over `done` passes (with adaptive sampling: each pixel over its own passes),
-// into the host image: the layers asked for (RenderLayer bits).
-RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stopped, unsigned layers) {
+// into the host image: the layers asked for (RenderLayer bits). staging: where the uniform average goes
+// through (a session's own; else one for this call).
+RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stopped, unsigned layers,
+                           Staging* staging = nullptr) {
     const size_t N = size_t(W) * size_t(H);
     RenderOutput out;
     out.width = W;
@@ -171,17 +214,16 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
     }
     const float inv = done > 0 ? 1.f / float(done) : 0.f;
     // n values per pixel of a buffer of N pixels, sized n * N (the components: 4 such images back to back).
+    Staging own;
+    Staging& stage = staging ? *staging : own;
     auto download = [&](const float* d, size_t n) {
+        if (out.sample_count.empty()) return stage.average(d, n, inv);
         std::vector<float> h(n);
         check(cudaMemcpy(h.data(), d, n * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
-        if (out.sample_count.empty()) {
-            for (float& x : h) x *= inv;
-        } else {
-            const size_t per = n % (3 * N) == 0 ? 3 : 1;  // channels per pixel
-            for (size_t i = 0; i < n; ++i) {
-                const int k = out.sample_count[(i / per) % N];
-                h[i] = k > 0 ? h[i] / float(k) : 0.f;
-            }
+        const size_t per = n % (3 * N) == 0 ? 3 : 1;  // channels per pixel
+        for (size_t i = 0; i < n; ++i) {
+            const int k = out.sample_count[(i / per) % N];
+            h[i] = k > 0 ? h[i] / float(k) : 0.f;
         }
         return h;
     };
@@ -227,6 +269,7 @@ struct CudaScene::Impl {
     // A session's film (accumulate), kept on the device between calls: its buffers, their pixels, the passes
     // it holds; made at the first call (with screen-space diffusion's buffers when its options need them).
     std::unique_ptr<DeviceArena> film;
+    Staging staging;  // its layers' way to the host
     Accum acc{};
     size_t film_pixels = 0;
     int passes = 0;
@@ -283,7 +326,9 @@ RenderOutput CudaScene::render(const SceneData& scene, const IntegratorOptions& 
                                                  count_queries, first_pass, acc, stopped);
         });
     });
+    const double t_download = now_ms();
     RenderOutput out = download_film(acc, v.width, v.height, done, stopped, kAllLayers);
+    st.download_ms = now_ms() - t_download;
     st.device_bytes = st.scene_bytes + film.bytes;
     if (stats) *stats = st;
     return out;
@@ -312,7 +357,9 @@ RenderOutput CudaScene::accumulate(const SceneData& scene, const IntegratorOptio
                                                  st, false, first, I.acc, stopped, &I.passes);
         });
     });
-    RenderOutput out = download_film(I.acc, v.width, v.height, I.passes, stopped, layers);
+    const double t_download = now_ms();
+    RenderOutput out = download_film(I.acc, v.width, v.height, I.passes, stopped, layers, &I.staging);
+    st.download_ms = now_ms() - t_download;
     st.device_bytes = st.scene_bytes + I.film->bytes + scratch.bytes;
     if (stats) *stats = st;
     return out;

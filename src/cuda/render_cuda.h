@@ -23,6 +23,7 @@ struct CudaStats {
     // Screen-space diffusion (diffusion_lookup screen or hybrid): each frame above includes its pass 1
     // (G-buffer and cached irradiance), whose mean and minimum over the same passes are these.
     double mean_screen_pass_ms = 0.0, min_screen_pass_ms = 0.0;
+    double download_ms = 0.0;     // the film's layers averaged and brought to the host (host wall time)
     size_t device_bytes = 0;      // device memory the render allocated (scene + film)
     size_t scene_bytes = 0;       // of which the scene: geometry, BVH, materials, lights, images
     int bvh_nodes = 0;

@@ -239,6 +239,7 @@ struct Session {
                 c["mean_screen_pass_ms"] = cuda_stats.mean_screen_pass_ms;
                 c["min_screen_pass_ms"] = cuda_stats.min_screen_pass_ms;
             }
+            c["download_ms"] = cuda_stats.download_ms;
             c["adaptive_checks"] = cuda_stats.adaptive_checks;
             c["device_bytes"] = cuda_stats.device_bytes;
             c["scene_bytes"] = cuda_stats.scene_bytes;
