@@ -132,6 +132,49 @@ def test_the_far_side_of_a_thin_part_hybrid_traces_and_screen_lights_at_one_poin
         assert np.all(np.abs(z(got, trace)) < 4.5), (lookup, got.mean(0) / trace.mean(0))
 
 
+def open_book(t=0.004, arm=0.04, half_angle=np.radians(30), half_x=0.05):
+    """Two thin plates (thickness t, arms `arm` long) meeting at a fold along x, opening upwards at 2 half_angle:
+    each page's inner face faces the other's (a fold facing the shading point, above its tangent plane)."""
+    import trimesh
+    s, c = np.sin(half_angle), np.cos(half_angle)
+    P1, P2 = arm * np.array([s, c]), arm * np.array([-s, c])
+    poly = [np.array([0.0, -t / s]), P1 + t * np.array([c, -s]), P1, np.zeros(2), P2, P2 + t * np.array([-c, -s])]
+    V = np.array([[x, y, zz] for x in (-half_x, half_x) for zz, y in poly])
+    n = len(poly)
+    sides = [f for i in range(n) for f in ([i, (i + 1) % n, n + (i + 1) % n], [i, n + (i + 1) % n, n + i])]
+    caps = [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 5]]
+    for flip in (False, True):
+        c0 = [f[::-1] for f in caps] if flip else caps
+        m = trimesh.Trimesh(V, np.array(sides + c0 + [[n + f[0], n + f[2], n + f[1]] for f in c0]), process=True)
+        if m.is_winding_consistent:
+            break
+    if m.volume < 0:
+        m.invert()
+    assert m.is_watertight and m.is_winding_consistent
+    return {"type": "mesh", "positions": m.vertices.tolist(), "indices": m.faces.tolist(), "material": "skin"}
+
+
+@pytest.mark.parametrize("spread", [False, True])
+def test_screen_keeps_a_fold_above_the_tangent_plane_of_a_thin_part(spread):
+    # An open book of skin 4 mm thick, lit and seen from above: a page's far face is the screen's far point, and
+    # the other page's inner face faces it from above its tangent plane. Without thin_slab_spread a probe hit
+    # there is weighted as a far-side hit (kappa_T R), so screen must count that texel too (it did not: 0.38-0.42x
+    # of trace, all of the other page lost); with the spread its weight is 0 either way. The reference is trace
+    # with its default three-axis probes (normal-axis probes read 4.4 % less red here, z 3.9 at 12 seeds, where
+    # three-axis, hybrid and hybrid's normal disk agree). The allowance of 10 % is screen's own error at this
+    # crease, measured at 12 seeds: -7.3 / -2.0 / -0.5 % with the spread (a case the fix leaves bit-identical),
+    # -6.7 / -3.2 / -3.2 % without.
+    sc = scene([open_book()], [{"type": "directional", "direction": [0, -1, 0], "irradiance": 1.0}],
+               camera={"position": [0, 0.12, 0.0001], "look_at": [0, 0.02, 0], "fov": 40})
+    region = np.s_[24:40, 36:52]  # one page, beside the crease
+    opts = dict(PROFILE_ONLY, thin_slab_spread=spread, gap_detour=False)
+    trace = seed_means(sc, 6, region, probe_kernel="three_axis", **opts)
+    got = seed_means(sc, 6, region, diffusion_lookup="screen", **opts)
+    se = np.sqrt(got.var(0, ddof=1) / len(got) + trace.var(0, ddof=1) / len(trace))
+    diff = np.abs(got.mean(0) - trace.mean(0))
+    assert np.all(diff <= 4.5 * se + 0.10 * trace.mean(0)), (spread, got.mean(0) / trace.mean(0))
+
+
 def test_screen_lookups_in_the_full_integrator_keep_the_image_close():
     # The whole integrator (specular, transmission, single scattering, bounces) around the lookup, on a
     # sphere: the image the same within noise wherever the sphere is not near its silhouette.

@@ -292,12 +292,13 @@ RTSSS_HD inline bool camera_chord(const SceneView& s, Vec3 p, float r_max, Vec3 
 // at its texel, lit by the texel's cached irradiance (emit_lit(exit, E)). Returns whether the camera ray
 // through the sample must be traced (camera_chord; probe_exits traces it): `hybrid` for a rejected sample,
 // and, with trace_far (a thin part), for an accepted one too, then for its far-side hits alone (far_only).
-// `screen` drops rejected samples. The counts: out.screen_lookups, out.screen_fallbacks (rejected),
-// out.screen_traced (the samples whose chord is traced, either way).
+// `screen` drops rejected samples; with far_point (`screen` on a thin part) it leaves out the far-facing texels
+// below the tangent plane, which the far point stands for. The counts: out.screen_lookups, out.screen_fallbacks
+// (rejected), out.screen_traced (the samples whose chord is traced, either way).
 template <class Tracer, class Policy, class EmitLit>
 RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const ProbeFrame& f,
                             const DiffusionProfile& prof, const ProbeRay& pr, bool thin_slab, bool skip_far_side,
-                            bool trace_far, const ThinSlabAt& ts, Spectrum w, PixelSample& out,
+                            bool trace_far, bool far_point, const ThinSlabAt& ts, Spectrum w, PixelSample& out,
                             const EmitLit& emit_lit, bool& far_only) {
     const SceneView& s = it.s;
     ++out.screen_lookups;
@@ -310,8 +311,11 @@ RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceH
     }
     const ScreenTexel& t = it.screen[L.texel];
     const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
-    // (trace_far: the traced ray takes the far side, this one included)
-    if (!((skip_far_side || trace_far) && far_side)) {
+    // (trace_far: the traced ray takes the far side, this one included. A far-facing fold above the tangent plane,
+    // such as the other page of an open book, is no part of the far face the far point stands for: without
+    // thin_slab_spread it is weighted as a probe hit there is, and with it its weight is 0 as a probe hit's.)
+    const bool covered = skip_far_side || trace_far || (far_point && dot(sh.p - L.q, sh.ng) > 0.f);
+    if (!(covered && far_side)) {
         const Spectrum pw = screen_exit_weight(s, sh, f, prof, pr, L.w, L.q, t.ng, far_side, thin_slab, ts);
         if (!is_black(pw)) emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);
     }

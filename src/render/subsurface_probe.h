@@ -168,7 +168,7 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         Vec3 ro = pr.origin, rd = pr.dir;
         float rt = pr.t_max;
         bool far_only = false;
-        if (on_screen && !(screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side || far_point, trace_far, ts,
+        if (on_screen && !(screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, far_point, ts,
                                          w_out * inv, out, emit_lit, far_only) &&  // answered, or its ray traced
                            camera_chord(s, sh.p, f.r_max, pr.disk_point, ro, rd, rt)))
             continue;
