@@ -160,8 +160,9 @@ def test_screen_keeps_a_fold_above_the_tangent_plane_of_a_thin_part(spread):
     # the other page's inner face faces it from above its tangent plane. Without thin_slab_spread a probe hit
     # there is weighted as a far-side hit (kappa_T R), so screen must count that texel too (it did not: 0.38-0.42x
     # of trace, all of the other page lost); with the spread its weight is 0 either way. The reference is trace
-    # with its default three-axis probes (normal-axis probes read 4.4 % less red here, z 3.9 at 12 seeds, where
-    # three-axis, hybrid and hybrid's normal disk agree). The allowance of 10 % is screen's own error at this
+    # with its default three-axis probes: normal-axis probes read 4-5 % less red here (z 3.9-6.5 at 12-24 seeds),
+    # since they cannot find the page's lit rim, a face along the normal (three-axis probes, hybrid and hybrid's
+    # normal disk, which sees it down the camera rays, agree). The allowance of 10 % is screen's own error at this
     # crease, measured at 12 seeds: -7.3 / -2.0 / -0.5 % with the spread (a case the fix leaves bit-identical),
     # -6.7 / -3.2 / -3.2 % without.
     sc = scene([open_book()], [{"type": "directional", "direction": [0, -1, 0], "irradiance": 1.0}],
