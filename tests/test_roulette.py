@@ -2,8 +2,9 @@
 their images' expectation where it was. Each case renders the layers with the roulette off (0) and at a
 threshold of 1 (every sample below weight 1 played for, far harsher than the default 1/16, so that a wrong
 survival probability or reach shows), on seeds of its own, and holds the difference within the seeds' own
-standard errors (tests/stats.py's Z_MAX). Scenes: a slab lit from behind (transmission through 2 and 5 mfp) and
-lit from the front, and a sphere under two lights, each in a colour of its own and behind both interfaces."""
+standard errors (Welch's t at tests/stats.py's P_MIN). Scenes: a slab lit from behind (transmission through 2
+and 5 mfp) and lit from the front, and a sphere under two lights, each in a colour of its own and behind both
+interfaces."""
 
 import warnings
 
@@ -13,7 +14,9 @@ import pytest
 import rtsss
 from rtsss.scene import Scene
 
-from stats import Z_MAX
+from scipy import stats as sps
+
+from stats import P_MIN
 from test_screen_space import box
 
 LAYERS = ("transmission", "single_scattering")
@@ -87,13 +90,18 @@ def test_the_roulette_keeps_the_layers_expectation(case, rng):
     for k in layers:
         a, b = off[k], on[k]
         assert a.mean() > 1e-3, (case, k, a.mean(0))   # the layer is there to be judged
-        se = np.sqrt(a.var(0, ddof=1) / seeds + b.var(0, ddof=1) / seeds)
+        va, vb = a.var(0, ddof=1) / seeds, b.var(0, ddof=1) / seeds
+        se = np.sqrt(va + vb)
         z = (b.mean(0) - a.mean(0)) / np.maximum(se, 1e-30)
-        assert np.all(np.abs(z) < Z_MAX), (case, k, a.mean(0), b.mean(0), z)
+        # Welch's t with its degrees of freedom (12 seeds a side: a normal bound of 5 would fail 1 run in 250-500
+        # of the 21 checks), at tests/stats.py's false-failure rate per check.
+        df = (va + vb) ** 2 / np.maximum(va ** 2 / (seeds - 1) + vb ** 2 / (seeds - 1), 1e-300)
+        t_max = sps.t.isf(P_MIN / 2, np.maximum(df, 1.0))
+        assert np.all(np.abs(z) < t_max), (case, k, a.mean(0), b.mean(0), z, t_max)
 
 
 def test_a_bad_threshold_is_one_clear_error():
     sc = slab_scene(1.0, medium([0.8, 0.5, 0.35], [1.0, 0.5, 0.25], 0.2, 0.0), FRONT)
-    for bad in (-0.1, float("nan"), float("inf"), "x"):
+    for bad in (-0.1, float("nan"), float("inf"), 1e39, "x"):   # (1e39: finite, but inf as the float it is held in)
         with pytest.raises((ValueError, TypeError), match="sss_roulette"):
             rtsss.render(sc, spp=1, sss_roulette=bad)

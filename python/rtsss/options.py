@@ -91,7 +91,7 @@ def check_value(name: str, value):
         return int(value)
     if kind == "number":
         ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
-        if not ok or not np.isfinite(value) or value < o["min"]:
+        if not ok or not np.isfinite(value) or abs(float(value)) > float(np.finfo(np.float32).max) or value < o["min"]:
             raise ValueError(f"{name} = {value!r} is out of range: expected finite, >= {o['min']:g}")
         return float(value)
     if value not in o["choices"]:

@@ -2,6 +2,7 @@
 
 #include <cuda_runtime.h>
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -151,16 +152,18 @@ void download_screen_counts(const Accum& acc, size_t N, RenderOutput& out) {
     out.screen_traced = h[2];
 }
 
-// n sums times inv (1 / the passes), on the device: the same float multiply the host loop did.
+// n sums times inv (1 / the passes), on the device: the same float multiply as the host loop (under fast math a
+// product below 1.2e-38 flushes to 0).
 __global__ void scale_kernel(const float* src, float* dst, size_t n, float inv) {
     const size_t i = size_t(blockIdx.x) * blockDim.x + threadIdx.x;
     if (i < n) dst[i] = src[i] * inv;
 }
 
-// A layer's way to the host when every pixel has the same passes (no adaptive sampling): averaged on the device
-// into `dev`, one copy at the bus's speed into the page-locked `host`, then into the image. A session keeps one
-// for its life (a viewer's frame at 1080p: 25 MB of colour each time; a pageable copy and a host loop over it
-// took about as long as the frame's kernels, bench/RESULTS.md).
+// A session's way to the host for its layers when every pixel has the same passes (no adaptive sampling):
+// averaged on the device into `dev`, one copy at the bus's speed into the page-locked `host`, then into the
+// image; kept for the session's life and sized once for the largest layer asked for (a viewer's frame at 1080p:
+// 25 MB of colour each time; a pageable copy and a host loop over it took about as long as the frame's kernels,
+// bench/RESULTS.md). Where either buffer cannot be had, reserve says so and the caller takes the host path.
 struct Staging {
     float* dev = nullptr;
     float* host = nullptr;
@@ -175,26 +178,33 @@ struct Staging {
         dev = host = nullptr;
         n = 0;
     }
-    void reserve(size_t need) {
-        if (need <= n) return;
+    size_t bytes() const { return n * sizeof(float); }
+    bool reserve(size_t need) {
+        if (need <= n) return true;
         release();
-        check(cudaMalloc(&dev, need * sizeof(float)), "cudaMalloc");
-        check(cudaMallocHost(&host, need * sizeof(float)), "cudaMallocHost");
+        if (cudaMalloc(&dev, need * sizeof(float)) != cudaSuccess ||
+            cudaMallocHost(&host, need * sizeof(float)) != cudaSuccess) {
+            cudaGetLastError();  // (clears the failed allocation's error)
+            release();
+            return false;
+        }
         n = need;
-    }
-    std::vector<float> average(const float* d, size_t count, float inv) {
-        reserve(count);
-        const unsigned threads = 256;
-        scale_kernel<<<unsigned((count + threads - 1) / threads), threads>>>(d, dev, count, inv);
-        check(cudaGetLastError(), "average kernel");
-        check(cudaMemcpy(host, dev, count * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
-        return std::vector<float>(host, host + count);
+        return true;
     }
 };
 
+// dst = src * inv over n values on the device (dst may be src).
+inline void scale_on_device(const float* src, float* dst, size_t n, float inv) {
+    const unsigned threads = 256;
+    scale_kernel<<<unsigned((n + threads - 1) / threads), threads>>>(src, dst, n, inv);
+    check(cudaGetLastError(), "average kernel");
+}
+
 // The accumulators, averaged over `done` passes (with adaptive sampling: each pixel over its own passes),
-// into the host image: the layers asked for (RenderLayer bits). staging: where the uniform average goes
-// through (a session's own; else one for this call).
+// into the host image: the layers asked for (RenderLayer bits). A session passes its staging (its film stays
+// as it is); a one-shot render passes none and its accumulators, discarded next, are averaged in place and
+// copied from there. Every way computes the same float product sum * (1 / done) (on the device under fast math,
+// where a product below 1.2e-38 flushes to 0).
 RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stopped, unsigned layers,
                            Staging* staging = nullptr) {
     const size_t N = size_t(W) * size_t(H);
@@ -213,13 +223,25 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
             if (active[p] != kPixelStopped) out.sample_count[p] = done;  // those still sampling got every pass
     }
     const float inv = done > 0 ? 1.f / float(done) : 0.f;
+    const bool uniform = out.sample_count.empty();
+    const bool staged = uniform && staging && staging->reserve(((layers & kLayerComponents) ? 12 : 3) * N);
     // n values per pixel of a buffer of N pixels, sized n * N (the components: 4 such images back to back).
-    Staging own;
-    Staging& stage = staging ? *staging : own;
-    auto download = [&](const float* d, size_t n) {
-        if (out.sample_count.empty()) return stage.average(d, n, inv);
+    auto download = [&](float* d, size_t n) {
         std::vector<float> h(n);
+        if (staged) {
+            scale_on_device(d, staging->dev, n, inv);
+            check(cudaMemcpy(staging->host, staging->dev, n * sizeof(float), cudaMemcpyDeviceToHost),
+                  "cudaMemcpy to host");
+            std::copy(staging->host, staging->host + n, h.begin());
+            return h;
+        }
+        if (uniform && !staging) scale_on_device(d, d, n, inv);  // (a one-shot render's accumulators)
         check(cudaMemcpy(h.data(), d, n * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
+        if (uniform && !staging) return h;
+        if (uniform) {
+            for (float& x : h) x *= inv;
+            return h;
+        }
         const size_t per = n % (3 * N) == 0 ? 3 : 1;  // channels per pixel
         for (size_t i = 0; i < n; ++i) {
             const int k = out.sample_count[(i / per) % N];
@@ -360,7 +382,7 @@ RenderOutput CudaScene::accumulate(const SceneData& scene, const IntegratorOptio
     const double t_download = now_ms();
     RenderOutput out = download_film(I.acc, v.width, v.height, I.passes, stopped, layers, &I.staging);
     st.download_ms = now_ms() - t_download;
-    st.device_bytes = st.scene_bytes + I.film->bytes + scratch.bytes;
+    st.device_bytes = st.scene_bytes + I.film->bytes + scratch.bytes + I.staging.bytes();
     if (stats) *stats = st;
     return out;
 }

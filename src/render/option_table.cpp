@@ -50,7 +50,7 @@ long long as_int(const std::string& name, const OptionValue& v, long long lo, lo
 double as_number(const std::string& name, const OptionValue& v, double lo) {
     const double x = v.type == OptionValue::Type::number ? v.f : v.type == OptionValue::Type::integer ? double(v.i)
                                                                                                        : NAN;
-    if (!std::isfinite(x) || x < lo)
+    if (!std::isfinite(x) || !std::isfinite(float(x)) || x < lo)  // (the options hold floats: 1e39 would be inf)
         fail(name, "= " + show(v) + " is out of range: expected a finite number >= " + std::to_string(int(lo)));
     return x;
 }

@@ -313,8 +313,9 @@ RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceH
     const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
     // (trace_far: the traced ray takes the far side, this one included. A far-facing fold above the tangent plane,
     // such as the other page of an open book, is no part of the far face the far point stands for: without
-    // thin_slab_spread it is weighted as a probe hit there is, and with it its weight is 0 as a probe hit's.)
-    const bool covered = skip_far_side || trace_far || (far_point && dot(sh.p - L.q, sh.ng) > 0.f);
+    // thin_slab_spread it is weighted as a probe hit there is; with it its weight is 0, as a probe hit's, so it
+    // is skipped as well.)
+    const bool covered = skip_far_side || trace_far || (far_point && (ts.spread || dot(sh.p - L.q, sh.ng) > 0.f));
     if (!(covered && far_side)) {
         const Spectrum pw = screen_exit_weight(s, sh, f, prof, pr, L.w, L.q, t.ng, far_side, thin_slab, ts);
         if (!is_black(pw)) emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);

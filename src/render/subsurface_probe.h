@@ -228,7 +228,7 @@ RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, cons
     const float inv_s = inv_t / float(N);
     // Russian roulette (docs/theory.md §7.5) below tau times a sample's weight at the entry (t = 0, h = 0: about
     // twice the albedo on a thick part, sigma_s L on a thin one). (RTXCR's study keeps its own estimator.)
-    const float tau = it.rtxcr_ss_uniform() || !(it.opt.sss_roulette > 0.f)
+    const float tau = Policy::study || !(it.opt.sss_roulette > 0.f)
                           ? 0.f
                           : it.opt.sss_roulette *
                                 max_component(single_scattering_weight(
@@ -275,11 +275,14 @@ RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, cons
 }
 
 // Russian roulette on the unscattered light's exit of transmittance w (its light sample, and behind the
-// dielectric its internal reflections): it lives with probability min(1, max_c w_c / tau), a draw only where
-// that is below 1 (tau 0: always, no draw); what lives is then weighted by roulette_boost.
+// dielectric its internal reflections): it lives with probability min(1, max_c w_c / tau); what lives is then
+// weighted by roulette_boost. One draw whenever tau > 0 (none at 0), so that the random streams of the CPU and
+// the GPU do not part where their exp rounds w to either side of tau.
 RTSSS_HD inline bool roulette_lives(Spectrum w, float tau, Sampler& rng) {
+    if (!(tau > 0.f)) return true;
+    const float u = rng.next();
     const float m = max_component(w);
-    return !(m < tau) || rng.next() * tau < m;
+    return !(m < tau) || u * tau < m;
 }
 
 // Whether rtsss's transmission ray refracts the view through the interface's
@@ -368,9 +371,10 @@ RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const Sur
         ExitVertex eb = exit_at(it.s, far);
         if (dot(eb.ng, rs.dir) <= 0.f) continue;  // not a way out: inconsistent winding
         const float L = far.t;
-        if (opt.transmission && roulette_lives(beer_lambert(k.sigma_t, L), opt.sss_roulette, rng)) {
+        const float tau_t = Policy::study ? 0.f : opt.sss_roulette;  // (the study keeps its estimator)
+        if (opt.transmission && roulette_lives(beer_lambert(k.sigma_t, L), tau_t, rng)) {
             Spectrum T = rs.weight * beer_lambert(k.sigma_t, L) * inv_t;
-            T *= roulette_boost(max_component(beer_lambert(k.sigma_t, L)), opt.sss_roulette);
+            T *= roulette_boost(max_component(beer_lambert(k.sigma_t, L)), tau_t);
             if (rough) {
                 unscattered_rough_exit(it, sh.object, m, k, eb, rs.dir, T, rng, emit);
             } else {
