@@ -105,3 +105,31 @@ def test_a_bad_threshold_is_one_clear_error():
     for bad in (-0.1, float("nan"), float("inf"), 1e39, "x"):   # (1e39: finite, but inf as the float it is held in)
         with pytest.raises((ValueError, TypeError), match="sss_roulette"):
             rtsss.render(sc, spp=1, sss_roulette=bad)
+
+
+def test_the_reach_is_where_the_largest_channel_meets_the_cut(rng):
+    """roulette_reach against its definition (the SDK's, single_scattering.h): just inside the reach some channel
+    is still at or above the cut, just beyond every channel is below; a channel already below at h = 0, or at 0,
+    takes no part; one without extinction never falls (inf). And roulette_boost is 1 / min(1, w / tau)."""
+    from rtsss import lib
+    n = 2000
+    w0 = rng.uniform(0.0, 2.0, (n, 3)) * (rng.random((n, 3)) > 0.1)
+    sigma_t = rng.uniform(0.1, 50.0, (n, 3))
+    cut = rng.uniform(0.0, 1.0, n)
+    h = lib.roulette_reach(w0=w0, sigma_t=sigma_t, cut=cut)
+    alive = (w0 >= cut[:, None]) & (w0 > 0)
+    assert np.array_equal(h >= 0, alive.any(1))
+    some = h > 0
+    at = lambda x: (w0 * np.exp(-sigma_t * x[:, None])).max(1)  # noqa: E731
+    # A step of 1 % of the smallest extinction's length beyond drops every channel by at least 1 %; one of 1 % of
+    # the largest's inside leaves the channel that sets the reach at or above the cut.
+    beyond = at(np.where(some, h + 0.01 / sigma_t.min(1), 0.0))
+    inside = at(np.where(some, np.maximum(h - 0.01 / sigma_t.max(1), 0.0), 0.0))
+    assert np.all(beyond[some] < cut[some] * 0.995), "a channel still above the cut beyond the reach"
+    assert np.all(inside[some] >= cut[some] * (1 - 1e-5)), "every channel below the cut inside the reach"
+    w0[0], sigma_t[0] = [0.5, 0.2, 0.1], [0.0, 3.0, 3.0]
+    assert np.isinf(lib.roulette_reach(w0=w0[0], sigma_t=sigma_t[0], cut=0.3))
+    w = rng.uniform(0.0, 1.0, n)
+    tau = rng.uniform(0.0, 1.0, n)
+    want = np.where((w > 0) & (w < tau), tau / np.maximum(w, 1e-30), 1.0)
+    np.testing.assert_allclose(lib.roulette_boost(w=w, tau=tau), want, rtol=1e-6)

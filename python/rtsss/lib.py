@@ -347,6 +347,13 @@ _def("single_scattering_weight", [_v("sigma_s", nonnegative), _v("sigma_t", nonn
                                   _s("h", nonnegative), _s("pdf_t", nonnegative),
                                   Arg("phase_over_pdf", 1, nonnegative, default=1.0)], [("w", 3)],
      "sigma_s exp(-sigma_t (t + h)) phase_over_pdf / pdf_t.")
+_def("roulette_reach", [_v("w0", nonnegative), _v("sigma_t", nonnegative), _s("cut", nonnegative)], [("h", 1)],
+     "Russian roulette's reach (single_scattering.h, docs/theory.md §7.5): the largest h with max_c w0_c "
+     "exp(-sigma_t_c h) >= cut; negative where no channel reaches the cut at h = 0, inf where such a channel has "
+     "no extinction.")
+_def("roulette_boost", [_s("w", nonnegative), _s("tau", nonnegative)], [("boost", 1)],
+     "1 / min(1, w / tau) for 0 < w < tau, else 1: what a sample of largest channel w that lived through the "
+     "roulette is multiplied by.")
 _def("eval_single_scattering", [_v("entry"), _v("path_weight"), _v("light_over_pdf"), _s("cos_e", cosine)]
      + BOUNDARY, [("L", 3)], "entry * path_weight * Li/pdf * cos_e * W_in(cos_e) / pi.")
 

@@ -222,6 +222,8 @@ const std::map<std::string, Kernel> kTable = {
       o[0] = s.t; o[1] = s.pdf; o[2] = float(s.channel)),
     K(pdf_distance_segment, 8, 1, o[0] = pdf_distance_segment(V(a), a[3], V(a + 4), a[7])),
     K(single_scattering_weight, 10, 3, W(o, single_scattering_weight(V(a), V(a + 3), a[6], a[7], a[8], a[9]))),
+    K(roulette_reach, 7, 1, o[0] = roulette_reach(V(a), V(a + 3), a[6])),
+    K(roulette_boost, 2, 1, o[0] = roulette_boost(a[0], a[1])),
     K(eval_single_scattering, 12, 3,
       W(o, eval_single_scattering(V(a), V(a + 3), V(a + 6), a[9], boundary_at(a + 10)))),
 };
