@@ -25,8 +25,8 @@ def wall_scene(light_deg):
     box = trimesh.creation.box(extents=(WALL, 0.2, 0.2))
     mesh = {"positions": box.vertices.astype(np.float32), "indices": box.faces.astype(np.int32), "normals": None,
             "uvs": None, "material": 0, "object": 0, "emission": [0.0, 0.0, 0.0]}
-    if light_deg is None:  # a sphere light filling the far hemisphere
-        lights = [{"type": "sphere", "center": [2.0 + WALL / 2, 0, 0], "radius": 1.999, "radiance": [1, 1, 1]}]
+    if light_deg is None:  # light from every direction: diffuse on the far face (and on the near one)
+        lights = [{"type": "constant", "radiance": [1, 1, 1]}]
     else:
         a = math.radians(light_deg)
         lights = [{"type": "directional", "direction": [-math.cos(a), -math.sin(a), 0.0], "irradiance": [1, 1, 1]}]
@@ -63,9 +63,11 @@ def test_a_beam_along_the_normal_gets_through_more_than_a_slant_one(rng):
 
 
 def test_diffuse_light_is_unchanged(rng):
-    """The factor averages to one over the entry lobe: under light from the whole far hemisphere (a sphere light
-    filling it) the far side's light is what it was without the factor, to the paired renders' noise (the same
-    seeds: the factor changes weights, not random numbers)."""
+    """The factor averages to one over the entry lobe: under diffuse light (a constant one, from every direction)
+    the far side's light is what it was without the factor, to the paired renders' noise (the same seeds: the
+    factor changes weights, not random numbers). (A sphere light 3.5 mm behind the far face missed the last few
+    degrees above it, where the factor is below its mean: 0.1% more with it, which a seed found at 4.8 standard
+    errors.)"""
     seed = int(rng.integers(2**40))
     core = wall_scene(None)
     on = batch_means(core, "rtsss", 16, 64, seed, interface="dielectric")
