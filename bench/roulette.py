@@ -19,10 +19,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import rtsss  # noqa: E402
-from screen_space import scene_named  # noqa: E402
+from screen_space import ratio, scene_named  # noqa: E402
 
-REALTIME = {"probe_samples": 4, "transmission_samples": 1, "scattering_samples": 4, "max_depth": 1,
-            "sss_indirect": False}
+REALTIME = rtsss.settings("realtime")  # (its lookup replaced by --lookup)
 AOVS = ("transmission", "single_scattering", "color")
 
 
@@ -32,8 +31,8 @@ def run(scene, tau: float, spp: int, seeds: int, seed0: int, lookup: str, diffus
     out, took, ss = {a: [] for a in AOVS}, 0.0, []
     for s in range(seeds):
         t0 = time.perf_counter()
-        r = rtsss.render(scene, spp=spp, seed=seed0 + s, diffusion_lookup=lookup, sss_roulette=tau,
-                         diffusion=diffusion, **REALTIME)
+        r = rtsss.render(scene, spp=spp, seed=seed0 + s, **dict(REALTIME, diffusion_lookup=lookup),
+                         sss_roulette=tau, diffusion=diffusion)
         took += time.perf_counter() - t0
         hit = r.aovs["depth"][..., 0] > 0
         for a in AOVS:
@@ -71,11 +70,9 @@ def main(argv=None):
                                                                      not a.no_diffusion)
             cells = []
             for aov in AOVS:
-                m0, m1 = base[aov].mean(0), got[aov].mean(0)
-                se = np.sqrt(base[aov].var(0, ddof=1) / a.seeds + got[aov].var(0, ddof=1) / a.seeds)
-                d = 100 * (m1 / np.maximum(m0, 1e-12) - 1)
-                e = 100 * se / np.maximum(m0, 1e-12)
-                cells.append(" / ".join(f"{x:+.1f}" for x in d) + " (" + " / ".join(f"{x:.1f}" for x in e) + ")")
+                d, e = ratio(got[aov], base[aov])
+                cells.append(" / ".join(f"{100 * x:+.1f}" for x in d) + " (" + " / ".join(f"{100 * x:.1f}" for x in e)
+                             + ")")
             print(f"| {name} | {tau:g} | {took / t_base:.3f} | " + " | ".join(cells) +
                   f" | {v[0] / v_base[0]:.2f} / {v[1] / v_base[1]:.2f} |")
 

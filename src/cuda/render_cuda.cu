@@ -2,7 +2,6 @@
 
 #include <cuda_runtime.h>
 
-#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -226,18 +225,18 @@ RenderOutput download_film(const Accum& acc, int W, int H, int done, bool stoppe
     const bool uniform = out.sample_count.empty();
     const bool staged = uniform && staging && staging->reserve(((layers & kLayerComponents) ? 12 : 3) * N);
     // n values per pixel of a buffer of N pixels, sized n * N (the components: 4 such images back to back).
+    const bool in_place = uniform && !staging;  // (a one-shot render's accumulators)
     auto download = [&](float* d, size_t n) {
-        std::vector<float> h(n);
         if (staged) {
             scale_on_device(d, staging->dev, n, inv);
             check(cudaMemcpy(staging->host, staging->dev, n * sizeof(float), cudaMemcpyDeviceToHost),
                   "cudaMemcpy to host");
-            std::copy(staging->host, staging->host + n, h.begin());
-            return h;
+            return std::vector<float>(staging->host, staging->host + n);  // (one pass over the image, no zeros first)
         }
-        if (uniform && !staging) scale_on_device(d, d, n, inv);  // (a one-shot render's accumulators)
+        std::vector<float> h(n);
+        if (in_place) scale_on_device(d, d, n, inv);
         check(cudaMemcpy(h.data(), d, n * sizeof(float), cudaMemcpyDeviceToHost), "cudaMemcpy to host");
-        if (uniform && !staging) return h;
+        if (in_place) return h;
         if (uniform) {
             for (float& x : h) x *= inv;
             return h;

@@ -275,14 +275,14 @@ RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, cons
 }
 
 // Russian roulette on the unscattered light's exit of transmittance w (its light sample, and behind the
-// dielectric its internal reflections): it lives with probability min(1, max_c w_c / tau); what lives is then
-// weighted by roulette_boost. One draw whenever tau > 0 (none at 0), so that the random streams of the CPU and
-// the GPU do not part where their exp rounds w to either side of tau.
-RTSSS_HD inline bool roulette_lives(Spectrum w, float tau, Sampler& rng) {
-    if (!(tau > 0.f)) return true;
+// dielectric its internal reflections): it lives with probability min(1, max_c w_c / tau). Returns 0 where it
+// dies, else what it is weighted by (roulette_boost). One draw whenever tau > 0 (none at 0), so that the random
+// streams of the CPU and the GPU do not part where their exp rounds w to either side of tau.
+RTSSS_HD inline float roulette_keep(Spectrum w, float tau, Sampler& rng) {
+    if (!(tau > 0.f)) return 1.f;
     const float u = rng.next();
     const float m = max_component(w);
-    return !(m < tau) || u * tau < m;
+    return !(m < tau) || u * tau < m ? roulette_boost(m, tau) : 0.f;
 }
 
 // Whether rtsss's transmission ray refracts the view through the interface's
@@ -372,9 +372,11 @@ RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const Sur
         if (dot(eb.ng, rs.dir) <= 0.f) continue;  // not a way out: inconsistent winding
         const float L = far.t;
         const float tau_t = Policy::study ? 0.f : opt.sss_roulette;  // (the study keeps its estimator)
-        if (opt.transmission && roulette_lives(beer_lambert(k.sigma_t, L), tau_t, rng)) {
-            Spectrum T = rs.weight * beer_lambert(k.sigma_t, L) * inv_t;
-            T *= roulette_boost(max_component(beer_lambert(k.sigma_t, L)), tau_t);
+        const Spectrum tr = beer_lambert(k.sigma_t, L);
+        const float keep = opt.transmission ? roulette_keep(tr, tau_t, rng) : 0.f;
+        if (keep > 0.f) {
+            Spectrum T = rs.weight * tr * inv_t;
+            T *= keep;
             if (rough) {
                 unscattered_rough_exit(it, sh.object, m, k, eb, rs.dir, T, rng, emit);
             } else {
