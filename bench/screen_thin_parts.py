@@ -1,15 +1,14 @@
-"""Where `screen`'s one far-side point holds and where it does not (issue 13): thin parts of skin (the head's, mean
-free path 4 / 1.4 / 0.8 mm), a flat sheet and round rods of several radii, lit from behind only, so that all the
-diffusion the camera sees comes through the far side. The diffusion layer of `screen` and `hybrid` against `trace`
-over the middle of the part's top, per channel, with the standard error over seeds.
+"""How `screen`'s far probe holds on thin parts (issue 13): thin parts of skin (the head's, mean free path 4 / 1.4 /
+0.8 mm), a flat sheet and round rods of several radii, lit from behind only, so that all the diffusion the camera
+sees comes through the far side. The diffusion layer of `screen` and `hybrid` against `trace` over the middle of the
+part's top, per channel, with the standard error over seeds.
 
     python bench/screen_thin_parts.py [--seeds 6] [--spp 16] [--size 64]
 
-`screen` weights the one point where the thickness ray meets the far side by what a flat far face as wide as the
-probe ball would give (ThinSlabAt::far_mass, docs/renderer.md "Thin parts"); a rod's far face is only as wide as
-the rod, so there it is too bright where the far side's light is what the pixel sees. Results in docs/validation.md
-§5 and bench/RESULTS.md.
-"""
+`screen` traces one far-side probe per thin shading point, its distance drawn from a flat far face's weights
+(screen_far_probe, docs/renderer.md "Thin parts"); the one point it replaced, where the thickness ray met the far
+side, weighted by what a flat far face as wide as the probe ball would give, read 1.5-3.4x `trace`'s red on rods,
+whose far face is only as wide as the rod. Results in docs/validation.md §5 and bench/RESULTS.md."""
 
 from __future__ import annotations
 
@@ -23,18 +22,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from rtsss.scene import Scene  # noqa: E402
-from test_screen_space import PROFILE_ONLY, SKIN, seed_means  # noqa: E402  (each lookup on seeds of its own)
+from test_screen_space import PROFILE_ONLY, SKIN, rod, seed_means  # noqa: E402  (each lookup on seeds of its own)
 
 
 def part(kind: str, size: float):
     """A sheet `size` thick below the plane y = 0, or a rod of radius `size` along x with its top at y = 0."""
     import trimesh
-    if kind == "sheet":
-        m = trimesh.creation.box(bounds=[[-4, -size, -4], [4, 0, 4]])
-    else:
-        m = trimesh.creation.cylinder(radius=size, height=8.0, sections=96)
-        m.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
-        m.apply_translation([0, -size, 0])
+    if kind == "rod":
+        return rod(size)
+    m = trimesh.creation.box(bounds=[[-4, -size, -4], [4, 0, 4]])
     return {"type": "mesh", "positions": m.vertices.tolist(), "indices": m.faces.tolist(), "material": "skin"}
 
 

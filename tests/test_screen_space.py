@@ -24,11 +24,11 @@ def box(lo, hi):
     return {"type": "mesh", "positions": b.vertices.tolist(), "indices": b.faces.tolist()}
 
 
-def scene(shapes, lights, size=64, camera=None):
+def scene(shapes, lights, size=64, camera=None, skin=SKIN):
     d = {"camera": camera or {"position": [0, 0.6, 1.0], "look_at": [0, 0, 0], "fov": 40},
          "film": {"width": size, "height": size, "spp": 4},
          "integrator": {"type": "rtsss"},
-         "materials": {"skin": SKIN, "grey": {"type": "diffuse", "color": 0.5}},
+         "materials": {"skin": skin, "grey": {"type": "diffuse", "color": 0.5}},
          "shapes": shapes, "lights": lights}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # (open meshes, scale checks: not what these tests are about)
@@ -112,13 +112,13 @@ def test_an_occluder_is_rejected_and_hybrid_traces_what_screen_loses():
 @pytest.mark.parametrize("thickness, radius, spread, interface", [
     (0.004, 0.0, True, "diffuse"), (0.012, 0.0, True, "diffuse"), (0.012, 0.016, True, "diffuse"),
     (0.012, 0.016, False, "diffuse"), (0.004, 0.0, True, "dielectric"), (0.012, 0.0, True, "dielectric")])
-def test_the_far_side_of_a_thin_part_hybrid_traces_and_screen_lights_at_one_point(thickness, radius, spread,
+def test_the_far_side_of_a_thin_part_hybrid_traces_and_screen_probes_once(thickness, radius, spread,
                                                                                   interface):
     # A sheet lit from behind: its diffusion comes through the far side (the thin-slab correction's kappa_T),
-    # which the screen cannot see. hybrid traces it for every disk sample; screen lights it at the point the
-    # thickness ray found, weighted by the far face's whole weight (ThinSlabAt::far_mass), exact for this flat,
-    # evenly lit face. With the probe ball's radius (max_radius) near the thickness, the ball holds only part of
-    # the far face's spread (SlabSpread::mass_within), or without thin_slab_spread of the profile. Behind the
+    # which the screen cannot see. hybrid traces it for every disk sample; screen with one far probe a shading
+    # point (screen_far_probe), drawn from this flat face's own weights, so exact for it in the drawn channel.
+    # With the probe ball's radius (max_radius) near the thickness, the ball holds only part of the far face's
+    # spread, or without thin_slab_spread of the profile. Behind the
     # dielectric interface the far side's light takes the far side's view weight (w_far, not the near side's, which
     # read 0.7-2 % more: 12 seeds of 32 spp put that at z 5-9).
     sheet = dict(box([-4, -thickness, -4], [4, 0, 4]), material="skin")
@@ -130,6 +130,62 @@ def test_the_far_side_of_a_thin_part_hybrid_traces_and_screen_lights_at_one_poin
     for lookup in ("hybrid", "screen"):
         got = seed_means(sc, n, INTERIOR, spp=spp, diffusion_lookup=lookup, **opts)
         assert np.all(np.abs(z(got, trace)) < 4.5), (lookup, got.mean(0) / trace.mean(0))
+
+
+def rod(radius, length=8.0):
+    """A round rod of skin of `radius` along x, its top along y = 0 (96 sections)."""
+    import trimesh
+    m = trimesh.creation.cylinder(radius=radius, height=length, sections=96)
+    m.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0]))
+    m.apply_translation([0, -radius, 0])
+    return {"type": "mesh", "positions": m.vertices.tolist(), "indices": m.faces.tolist(), "material": "skin"}
+
+
+@pytest.mark.parametrize("radius, spread", [(0.001, True), (0.004, True), (0.002, False)])
+def test_screen_finds_a_backlit_rods_far_face_as_trace_does(radius, spread):
+    # A rod of skin (mean free path 4 / 1.4 / 0.8 mm) seen from above and lit from below only, so that its top's
+    # diffusion is all far side. Its far face is as narrow as the rod and deepest at its middle: screen's far
+    # probe meets it where it is. The one far point it replaced, weighted with a flat face's whole weight, read
+    # 3.4 / 1.8 / 1.4x trace at 1 mm and 1.6 / 1.1 / 0.75x at 4 mm (bench/screen_thin_parts.py). Mutation checks:
+    # the far probe's density per unit area without the |n_q . n| of a tilted hit read 0.71-0.92x, and red's
+    # density in place of the channels' mixture 1.10-2.40x (and failed the sheet's test, 1.2-3.9x in green and
+    # blue).
+    half = 4.0 * radius
+    sc = scene([rod(radius)], [{"type": "directional", "direction": [0, 1, 0], "irradiance": 1.0}], size=48,
+               camera={"position": [0, 0.5, 1e-4], "look_at": [0, 0, 0],
+                       "fov": float(np.degrees(2 * np.arctan(half / 0.5)))}, skin=dict(SKIN, scale=0.004))
+    region = np.s_[22:26, 12:36]  # the rod's top, a third of its radius either side of the crest
+    opts = dict(PROFILE_ONLY, thin_slab_spread=spread)
+    trace = seed_means(sc, 6, region, probe_kernel="normal", **opts)
+    got = seed_means(sc, 6, region, diffusion_lookup="screen", **opts)
+    assert np.all(np.abs(z(got, trace)) < 4.5), (radius, spread, got.mean(0) / trace.mean(0))
+
+
+def roof(**kw):
+    """open_book upside down: two thin plates meeting at a ridge along x, their outer faces facing each other's
+    across it from below the other's tangent plane (far-facing: n_A . n_B = -cos(2 half_angle))."""
+    import trimesh
+    b = open_book(**kw)
+    m = trimesh.Trimesh(np.array(b["positions"]) * [1, -1, 1], np.array(b["indices"])[:, ::-1], process=True)
+    assert m.is_watertight and m.is_winding_consistent and m.volume > 0
+    return {"type": "mesh", "positions": m.vertices.tolist(), "indices": m.faces.tolist(), "material": "skin"}
+
+
+@pytest.mark.parametrize("spread", [False, True])
+def test_screen_takes_a_far_facing_plate_below_the_tangent_plane_once(spread):
+    # A steep roof of skin 4 mm thick (plates 60 degrees from level), lit and seen from above: beside the ridge,
+    # the other plate's outer face is in view, far-facing and below the shading point's tangent plane, where
+    # trace's probes weight it as a far-side hit. screen's far probe, starting in that plane, meets it too, so
+    # the screen's own texel of it must not count again: without that exclusion screen read 1.8 / 1.7 / 1.6x
+    # trace without thin_slab_spread (mutation check; z 12-49). Against trace's default three-axis probes (the
+    # normal axis alone reads the same within 1-2 standard errors here).
+    sc = scene([roof()], [{"type": "directional", "direction": [0, -1, 0], "irradiance": 1.0}],
+               camera={"position": [0, 0.10, 0.0001], "look_at": [0, -0.02, 0], "fov": 40})
+    region = np.s_[26:34, 16:48]  # one plate, beside the ridge
+    opts = dict(PROFILE_ONLY, thin_slab_spread=spread, gap_detour=False)
+    trace = seed_means(sc, 8, region, probe_kernel="three_axis", **opts)
+    got = seed_means(sc, 8, region, diffusion_lookup="screen", **opts)
+    assert np.all(np.abs(z(got, trace)) < 4.5), (spread, got.mean(0) / trace.mean(0))
 
 
 def open_book(t=0.004, arm=0.04, half_angle=np.radians(30), half_x=0.05):

@@ -148,8 +148,8 @@ def test_a_finite_wall_loses_what_spreads_past_its_edges(rng):
 
 
 def test_mass_within_is_the_spreads_integral_to_that_radius(rng):
-    """SlabSpread::mass_within, the closed form `screen` weights a thin part's far point by (renderer.md, "Thin
-    parts"), against the trapezoid integral of the density over the inner disk: 1 at rho, and below it the
+    """SlabSpread::mass_within, the closed form of the spread's share within a radius (once `screen`'s far point's
+    weight, renderer.md "Thin parts"; sample_radius inverts it), against the trapezoid integral of the density over the inner disk: 1 at rho, and below it the
     share inside (a wrong share made the backlit sheet of tests/test_screen_space.py 1.2-1.7x too bright)."""
     for _ in range(12):
         m = _material(rng)
@@ -163,3 +163,24 @@ def test_mass_within_is_the_spreads_integral_to_that_radius(rng):
             want = np.trapezoid(T * 2 * np.pi * r * r, np.log(r), axis=1) + T[:, 0] * np.pi * r[0] ** 2
             got = lib.slab_spread_mass_within(**m, thickness=L, rho=rho, r=frac * rho)
             np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-6, err_msg=f"{m}, L {L}, rho {rho}, {frac}")
+
+
+def test_sample_radius_follows_the_spread(rng):
+    """SlabSpread::sample_radius, which `screen`'s far probe draws its distance with (renderer.md, "Thin parts"),
+    against its own density: a chi-square of the drawn radii over bins of equal share by mass_within,
+    for random materials, thicknesses, channels and truncation disks; and every radius inside the disk."""
+    from stats import assert_chi2
+    for _ in range(8):
+        m = _material(rng)
+        L = float(rng.uniform(0.3e-3, 30e-3))
+        rho = float(L * rng.uniform(0.5, 6.0))
+        within = float(rho * rng.uniform(0.2, 1.0))
+        c = int(rng.integers(3))
+        n = 20000
+        r = lib.slab_spread_sample_radius(**m, thickness=L, rho=rho, channel=c, u=rng.random(n), rho_within=within)
+        assert np.all((r >= 0) & (r <= within * (1 + 1e-5))), (m, L, rho, within)
+        edges = np.linspace(0.0, within, 41)
+        F = lib.slab_spread_mass_within(**m, thickness=L, rho=rho, r=np.maximum(edges, 1e-30))[:, c]
+        F[0] = 0.0
+        prob = np.diff(F) / F[-1]
+        assert_chi2(np.histogram(r, edges)[0], prob, n, f"sample_radius {m}, L {L}, rho {rho}, {within}, {c}")

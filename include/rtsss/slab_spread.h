@@ -102,6 +102,25 @@ struct SlabSpread {
         }
         return m;
     }
+    // A distance r from the axis drawn from channel c's spread restricted to the disk of radius rho (at most the
+    // disk it was normalised over): mass_within(r) = u mass_within(rho). With D = sqrt(r^2 + h^2) = x h the share
+    // is 2 pi scale (1 - e^{-kappa h (x - 1)} / x), so x solves ln x + kappa h (x - 1) = -ln(1 - u mass / (2 pi
+    // scale)): increasing and concave in x, so Newton's method from x = 1 climbs to the root without overshoot
+    // (16 steps, or until a step is below 1e-6 x). 0 where the spread is invalid or rho not positive.
+    RTSSS_FN float sample_radius(int c, float u, float rho) const {
+        if (!valid || !(rho > 0.f)) return 0.f;
+        const float hc = h[c], a = kappa[c] * hc;
+        const float D = sqrtf(rho * rho + hc * hc);
+        const float m = (rho * rho / (D + hc) - hc * expm1f(-kappa[c] * (D - hc))) / D;  // mass_within(rho)'s bracket
+        const float b = -log1pf(-fminf(u, 1.f) * m);
+        float x = 1.f;
+        for (int i = 0; i < 16; ++i) {
+            const float step = (logf(x) + a * (x - 1.f) - b) / (1.f / x + a);
+            x -= step;
+            if (fabsf(step) < 1e-6f * x) break;
+        }
+        return fminf(hc * safe_sqrt((x - 1.f) * (x + 1.f)), rho);
+    }
 };
 
 // The spread of the coefficients k through a slab of thickness L behind an

@@ -253,6 +253,12 @@ _def("slab_spread_mass_within", MATERIAL + [_ior, _s("thickness", positive), _s(
                                             _s("r", nonnegative)], [("share", 3)],
      "The share of slab_spread's density (normalised over the disk of radius rho) within radius r of the axis, in "
      "closed form (SlabSpread::mass_within): 1 at r = rho.", **_MAT)
+_def("slab_spread_sample_radius", MATERIAL + [_ior, _s("thickness", positive), _s("rho", positive),
+                                              Arg("channel", 1, None, enum("channel", {"r": 0, "g": 1, "b": 2})),
+                                              _u("u"), _s("rho_within", positive)], [("r", 1)],
+     "A distance from the axis drawn from channel's slab_spread density (normalised over the disk of radius rho) "
+     "restricted to the disk of radius rho_within <= rho (SlabSpread::sample_radius): slab_spread_mass_within(r) = "
+     "u slab_spread_mass_within(rho_within).", **_MAT)
 _def("profile_length_factor", [Arg("c", 1, unit_interval), _g, _ior], [("factor", 1)],
      "How much wider than the Christensen-Burley fit's d the profile of colour c is behind a dielectric of index "
      "ior (profile_length.h: the searchlight walk's mean exit radius behind it over the same without; 1 at ior 1).")

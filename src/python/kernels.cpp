@@ -161,6 +161,9 @@ const std::map<std::string, Kernel> kTable = {
     K(slab_spread_mass_within, 12, 3,
       const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[8], a[7]));
       W(o, make_slab_spread(k, slab_extrapolation(a[8]), a[9], a[10]).mass_within(a[11]))),
+    K(slab_spread_sample_radius, 14, 1,
+      const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[8], a[7]));
+      o[0] = make_slab_spread(k, slab_extrapolation(a[8]), a[9], a[10]).sample_radius(int(a[11]), a[12], a[13])),
     K(surface_albedo_from_coefficients, 2, 1, o[0] = surface_albedo_from_coefficients(a[0], a[1])),
     K(profile_length_factor, 3, 1, o[0] = make_profile_length_row(a[2], a[1]).factor(a[0])),
     // -------------------------------------------------------------- profile

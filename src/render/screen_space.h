@@ -29,10 +29,11 @@
 // silhouettes and of everything off-screen; `hybrid` traces the same camera ray through X instead, within
 // the probe ball, and takes every hit on the material (as a probe ray does). Where the part is thin (the
 // thin-slab correction's kappa_T > 0), its far side carries light the screen cannot see: `hybrid` traces the
-// same ray for the far-side hits alone; `screen` lights the far side at the one point the thin-slab
-// correction's thickness ray found, weighted by what the far-side hits' weights integrate to over a flat far
-// face (ThinSlabAt::far_mass): one light sample per shading point instead of a chord per disk sample, exact
-// where the far face is flat and evenly lit over the probe disk.
+// same ray for the far-side hits alone; `screen` traces one far-side probe per shading point instead
+// (subsurface_probe.h's screen_far_probe): a ray along the inward normal through a point of the tangent plane
+// drawn from the far-side weights of a flat far face at the part's thickness, its far-facing hits weighted as
+// a normal-axis probe's. That is one ray and one light sample where hybrid traces a chord per disk sample, of no
+// variance in its weight on a flat far face, and it finds a rod's far face as narrow and as curved as it is.
 #pragma once
 
 #include "subsurface.h"
@@ -178,49 +179,26 @@ struct ThinSlabAt {
         const SlabSpread sp = make_slab_spread(*k, table->extrapolation, z, r_max);
         return kappa_T(z) * (profile_mass(prof) * sp.eval(r_n) / pdf);
     }
-    // What far_weight integrates to (times the density) over a flat far face at the part's thickness L, within
-    // the probe ball (r_n below sqrt(r_max^2 - L^2), where the probes find it): kappa_T times the profile's
-    // mass, times the share of the spread within that radius (SlabSpread::mass_within), or without the
-    // spread, of the profile (burley_cdf; the subtracted profile's share taken as the whole one's). `screen`
-    // weights the far side's one point by it (probe_exits). 0 where the part is thicker than the ball.
-    RTSSS_HD Spectrum far_mass(const DiffusionProfile& prof) const {
-        const float rho2 = r_max * r_max - thickness * thickness;
-        if (!(rho2 > 0.f) || is_black(kT)) return Spectrum(0.f);
-        const float rho = sqrtf(rho2);
-        Spectrum share;
-        if (spread) {
-            share = make_slab_spread(*k, table->extrapolation, thickness, r_max).mass_within(rho);
-        } else {
-            for (int c = 0; c < 3; ++c) share[c] = burley_cdf(rho, prof.d[c]);
-        }
-        return kT * profile_mass(prof) * share;
+    // screen's far probe (screen_far_probe): a distance from the normal line drawn from the far-side weights of a
+    // flat far face at the part's thickness over the probe disk (the channel by the profile's channel_prob; with
+    // the spread that face's SlabSpread, `sp`, else the profile), and that draw's density per unit area of the
+    // tangent plane. On a flat far face far_weight / far_probe_pdf is then the face's weight in every channel
+    // the draw's channel shares a density with, with no variance in one channel.
+    RTSSS_HD float sample_far_radius(const DiffusionProfile& prof, const SlabSpread& sp, float u_channel,
+                                     float u_radius) const {
+        if (!spread) return sample_profile_radius(prof, u_channel, u_radius);
+        float prob;
+        const int c = sample_discrete3(prof.channel_prob, u_channel, prob);
+        return sp.sample_radius(c, u_radius, r_max);
+    }
+    RTSSS_HD float far_probe_pdf(const DiffusionProfile& prof, const SlabSpread& sp, float r) const {
+        if (!spread) return pdf_profile_area(prof, fmaxf(r, profile_radius_floor(prof)));
+        const Spectrum t = sp.eval(r);
+        const float sum = prof.channel_prob.x + prof.channel_prob.y + prof.channel_prob.z;
+        if (!(sum > 0.f)) return (t[0] + t[1] + t[2]) / 3.f;
+        return (prof.channel_prob.x * t[0] + prof.channel_prob.y * t[1] + prof.channel_prob.z * t[2]) / sum;
     }
 };
-
-// Kept out of line on the GPU: inlined, its light sample (a next-event estimate of its own) moved the compiler's
-// call boundaries in the screen kernels, and screen's real-time frames came out 8-10% slower than without a far
-// point, the head's hybrid 4% (which never runs it); out of line, screen's cost 0.3-4.7% more and hybrid's 3-4%
-// less (bench/RESULTS.md, the twenty-first session: an H200 and an H100, each against the landed commit).
-#ifdef __CUDACC__
-#define RTSSS_FAR_POINT_CALL __noinline__
-#else
-#define RTSSS_FAR_POINT_CALL
-#endif
-// `screen`'s answer for a thin part's far side: one exit vertex where the thickness ray met it (far; on the
-// shading point's material, as a probe hit must be), of the far face's whole weight (ThinSlabAt::far_mass)
-// times w_far, lit as a far-side hit.
-template <class Emit>
-RTSSS_HD RTSSS_FAR_POINT_CALL void screen_far_point(const SceneView& s, const Hit& far, int material,
-                                                    const ThinSlabAt& ts, const DiffusionProfile& prof, Spectrum w_far,
-                                                    const Emit& emit) {
-    if (!far.valid() || s.tri_material[far.tri] != material) return;
-    const Spectrum fw = ts.far_mass(prof);
-    if (is_black(fw)) return;
-    const ExitVertex e = exit_at(s, far);
-    ExitVertex x = make_exit(e.q, e.ng, e.ns, fw * w_far, kDiffusion);
-    x.far_side = true;
-    emit(x);
-}
 
 // The weight of a surface point q (normal nq) on the camera ray w through the disk sample pr of shading point
 // sh, found by the screen or by hybrid's traced ray: screen_hit_weight with R at the near-side distance, times
@@ -292,13 +270,14 @@ RTSSS_HD inline bool camera_chord(const SceneView& s, Vec3 p, float r_max, Vec3 
 // at its texel, lit by the texel's cached irradiance (emit_lit(exit, E)). Returns whether the camera ray
 // through the sample must be traced (camera_chord; probe_exits traces it): `hybrid` for a rejected sample,
 // and, with trace_far (a thin part), for an accepted one too, then for its far-side hits alone (far_only).
-// `screen` drops rejected samples; with far_point (`screen` on a thin part) it leaves out the far-facing texels
-// below the tangent plane, which the far point stands for. The counts: out.screen_lookups, out.screen_fallbacks
-// (rejected), out.screen_traced (the samples whose chord is traced, either way).
+// `screen` drops rejected samples; with far_probe (`screen` on a thin part) it leaves out the far-facing texels
+// below the tangent plane, which its far probe takes (screen_far_probe). The counts: out.screen_lookups,
+// out.screen_fallbacks (rejected), out.screen_traced (the samples whose chord is traced, either way; not the far
+// probe, which is the thin-slab correction's, as its thickness ray is).
 template <class Tracer, class Policy, class EmitLit>
 RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const ProbeFrame& f,
                             const DiffusionProfile& prof, const ProbeRay& pr, bool thin_slab, bool skip_far_side,
-                            bool trace_far, bool far_point, const ThinSlabAt& ts, Spectrum w, PixelSample& out,
+                            bool trace_far, bool far_probe, const ThinSlabAt& ts, Spectrum w, PixelSample& out,
                             const EmitLit& emit_lit, bool& far_only) {
     const SceneView& s = it.s;
     ++out.screen_lookups;
@@ -311,11 +290,11 @@ RTSSS_HD bool screen_sample(const Integrator<Tracer, Policy>& it, const SurfaceH
     }
     const ScreenTexel& t = it.screen[L.texel];
     const bool far_side = dot(t.ng, sh.ng) < 0.f;  // a fold facing the shading point
-    // (trace_far: the traced ray takes the far side, this one included. A far-facing fold above the tangent plane,
-    // such as the other page of an open book, is no part of the far face the far point stands for: without
-    // thin_slab_spread it is weighted as a probe hit there is; with it its weight is 0, as a probe hit's, so it
-    // is skipped as well.)
-    const bool covered = skip_far_side || trace_far || (far_point && (ts.spread || dot(sh.p - L.q, sh.ng) > 0.f));
+    // (trace_far: the traced ray takes the far side, this one included. The far probe takes the far side below the
+    // tangent plane, where it starts; a far-facing fold above it, such as the other page of an open book, is
+    // weighted without thin_slab_spread as a probe hit there is, and with it its weight is 0, as a probe hit's,
+    // so it is skipped as well.)
+    const bool covered = skip_far_side || trace_far || (far_probe && (ts.spread || dot(sh.p - L.q, sh.ng) > 0.f));
     if (!(covered && far_side)) {
         const Spectrum pw = screen_exit_weight(s, sh, f, prof, pr, L.w, L.q, t.ng, far_side, thin_slab, ts);
         if (!is_black(pw)) emit_lit(make_exit(t.q, t.ng, t.ns, pw * w, kDiffusion), t.E);

@@ -15,7 +15,7 @@ namespace rtsss::render {
 template <class Tracer, class Policy>
 RTSSS_HD ThinSlabAt thin_slab_weights(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
                                       const SubsurfaceCoefficients& k, const DiffusionProfile& prof,
-                                      const ThinSlabTable& table, float entry_mu, Hit* far_out = nullptr) {
+                                      const ThinSlabTable& table, float entry_mu) {
     ThinSlabAt ts;
     ts.table = &table;
     ts.k = &k;
@@ -25,7 +25,6 @@ RTSSS_HD ThinSlabAt thin_slab_weights(const Integrator<Tracer, Policy>& it, cons
     if (!far.valid()) return ts;
     if (dot(triangle_normal(it.s, far.tri), d) <= 0.f) return ts;  // not a way out: inconsistent winding
     ts.thickness = far.t;
-    if (far_out) *far_out = far;
     for (int c = 0; c < 3; ++c) {
         const ThinSlabKappa kc = thin_slab_kappa(table, k.albedo[c], k.g, far.t * k.sigma_t[c], entry_mu);
         ts.kR[c] = kc.R;
@@ -97,6 +96,53 @@ RTSSS_HD float gap_detour_length(const Integrator<Tracer, Policy>& it, const Sur
     return extra;
 }
 
+// Kept out of line on the GPU, as the far point it replaced was: inlined, a next-event estimate of its own moved
+// the compiler's call boundaries in the screen kernels, and screen's real-time frames came out 8-10% slower, the
+// head's hybrid 4% (which never runs it) (bench/RESULTS.md, the twenty-first session).
+#ifdef __CUDACC__
+#define RTSSS_FAR_PROBE_CALL __noinline__
+#else
+#define RTSSS_FAR_PROBE_CALL
+#endif
+// `screen`'s answer for a thin part's far side, which the camera cannot see (screen_space.h): one probe ray along
+// the inward normal -n from a point of the tangent plane at a distance r from sh.p drawn from a flat far face's
+// weights at the part's thickness (ThinSlabAt::sample_far_radius), within the probe ball; each far-facing hit
+// of the material below the plane is an exit vertex of ThinSlabAt::far_weight at the draw's density per unit
+// area of the surface (the plane's times |n_q . n|), times w_far: the far side's share of a normal-axis probe,
+// importance-sampled by the far side's own weights. On a flat, evenly lit far face its weight is the face's
+// whole weight in the drawn channel; a rod's far face, narrower than the spread and deeper at its middle, it
+// meets where it is (a draw beyond the rod's flank meets nothing).
+template <class Tracer, class Policy, class Emit>
+RTSSS_HD RTSSS_FAR_PROBE_CALL void screen_far_probe(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
+                                                    const ThinSlabAt& ts, const DiffusionProfile& prof,
+                                                    Spectrum w_far, Sampler& rng, const Emit& emit) {
+    const float uc = rng.next(), ur = rng.next(), uphi = rng.next();
+    const SlabSpread sp = ts.spread ? make_slab_spread(*ts.k, ts.table->extrapolation, ts.thickness, ts.r_max)
+                                    : SlabSpread();
+    if (ts.spread && !sp.valid) return;
+    const float r = ts.sample_far_radius(prof, sp, uc, ur);
+    const float pdf = ts.far_probe_pdf(prof, sp, r);
+    if (!(r < ts.r_max) || !(pdf > 0.f)) return;
+    const Frame fr = Frame::from_normal(sh.ng);
+    const float phi = kTwoPi * uphi;
+    const Vec3 o = sh.p + r * (cosf(phi) * fr.t + sinf(phi) * fr.b), d = -sh.ng;
+    Hit hits[kMaxProbeHits];
+    const int n = it.tr.intersect_all(o, d, 0.f, sqrtf(ts.r_max * ts.r_max - r * r), hits, kMaxProbeHits);
+    float t0 = 0.f;
+    for (int j = 0; j < n; ++j) {
+        const Hit& h = hits[j];
+        if (h.t <= t0) continue;  // the same surface again (a shared edge)
+        t0 = past_hit(o, d, h.t);
+        if (it.s.tri_material[h.tri] != sh.material || !(dot(triangle_normal(it.s, h.tri), sh.ng) < 0.f)) continue;
+        const ExitVertex e = exit_at(it.s, h);
+        const Spectrum w = ts.far_weight(prof, sh, e.q, pdf * fabsf(dot(e.ng, sh.ng)));
+        if (is_black(w)) continue;
+        ExitVertex x = make_exit(e.q, e.ng, e.ns, w * w_far, kDiffusion);
+        x.far_side = true;
+        emit(x);
+    }
+}
+
 // Where the chord crosses air (a concave part: the cheek and the side of the nose), the light the
 // profile carries between the two points must go round through the medium, or leave and come back in
 // (an indirect bounce, which the path traces): the pair is weighted by the profile at the chord plus the
@@ -150,12 +196,12 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
     const bool thin_slab = opt.thin_slab && !it.rtxcr_first_hit();
     const bool auto_skip = opt.far_side_hits == FarSide::automatic && (opt.transmission || opt.single_scattering);
     const bool skip_far_side = !thin_slab && (opt.far_side_hits == FarSide::skip || auto_skip);
-    Hit far_hit;  // (where the thickness ray met the far side)
-    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu, &far_hit) : ThinSlabAt();
-    // A thin part's far side, unseen: hybrid traces it per disk sample, screen lights one point for all of it.
+    const ThinSlabAt ts = thin_slab ? thin_slab_weights(it, sh, k, prof, thin, entry_mu) : ThinSlabAt();
+    // A thin part's far side, unseen: hybrid traces it per disk sample, screen with one probe for all of it.
     const bool thin_far = on_screen && thin_slab && !is_black(ts.kT);
-    const bool trace_far = thin_far && opt.diffusion_lookup == DiffusionLookup::hybrid, far_point = thin_far && !trace_far;
-    if (far_point) screen_far_point(s, far_hit, sh.material, ts, prof, w_far, emit);
+    const bool trace_far = thin_far && opt.diffusion_lookup == DiffusionLookup::hybrid;
+    const bool far_probe = thin_far && !trace_far;
+    if (far_probe) screen_far_probe(it, sh, ts, prof, w_far, rng, emit);
     for (int i = 0; i < opt.probe_samples; ++i) {
         const float u0 = rng.next(), u1 = rng.next(), u2 = rng.next(), u3 = rng.next();
         // RTXCR: the normal axis, or the camera-facing one with probability 1/2, each
@@ -168,7 +214,7 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
         Vec3 ro = pr.origin, rd = pr.dir;
         float rt = pr.t_max;
         bool far_only = false;
-        if (on_screen && !(screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, far_point, ts,
+        if (on_screen && !(screen_sample(it, sh, f, prof, pr, thin_slab, skip_far_side, trace_far, far_probe, ts,
                                          w_out * inv, out, emit_lit, far_only) &&  // answered, or its ray traced
                            camera_chord(s, sh.p, f.r_max, pr.disk_point, ro, rd, rt)))
             continue;
