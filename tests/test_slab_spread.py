@@ -177,7 +177,7 @@ def test_sample_radius_follows_the_spread(rng):
         within = float(rho * rng.uniform(0.2, 1.0))
         c = int(rng.integers(3))
         n = 20000
-        r = lib.slab_spread_sample_radius(**m, thickness=L, rho=rho, channel=c, u=rng.random(n), rho_within=within)
+        r = lib.sample_slab_spread_radius(**m, thickness=L, rho=rho, channel=c, u=rng.random(n), rho_within=within)
         assert np.all((r >= 0) & (r <= within * (1 + 1e-5))), (m, L, rho, within)
         edges = np.linspace(0.0, within, 41)
         F = lib.slab_spread_mass_within(**m, thickness=L, rho=rho, r=np.maximum(edges, 1e-30))[:, c]

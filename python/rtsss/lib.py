@@ -253,7 +253,7 @@ _def("slab_spread_mass_within", MATERIAL + [_ior, _s("thickness", positive), _s(
                                             _s("r", nonnegative)], [("share", 3)],
      "The share of slab_spread's density (normalised over the disk of radius rho) within radius r of the axis, in "
      "closed form (SlabSpread::mass_within): 1 at r = rho.", **_MAT)
-_def("slab_spread_sample_radius", MATERIAL + [_ior, _s("thickness", positive), _s("rho", positive),
+_def("sample_slab_spread_radius", MATERIAL + [_ior, _s("thickness", positive), _s("rho", positive),
                                               Arg("channel", 1, None, enum("channel", {"r": 0, "g": 1, "b": 2})),
                                               _u("u"), _s("rho_within", positive)], [("r", 1)],
      "A distance from the axis drawn from channel's slab_spread density (normalised over the disk of radius rho) "

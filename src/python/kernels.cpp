@@ -161,7 +161,7 @@ const std::map<std::string, Kernel> kTable = {
     K(slab_spread_mass_within, 12, 3,
       const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[8], a[7]));
       W(o, make_slab_spread(k, slab_extrapolation(a[8]), a[9], a[10]).mass_within(a[11]))),
-    K(slab_spread_sample_radius, 14, 1,
+    K(sample_slab_spread_radius, 14, 1,
       const SubsurfaceCoefficients k = compute_coefficients(material_at(a), albedo_map_for(a[8], a[7]));
       o[0] = make_slab_spread(k, slab_extrapolation(a[8]), a[9], a[10]).sample_radius(int(a[11]), a[12], a[13])),
     K(surface_albedo_from_coefficients, 2, 1, o[0] = surface_albedo_from_coefficients(a[0], a[1])),
