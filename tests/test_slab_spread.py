@@ -168,7 +168,8 @@ def test_mass_within_is_the_spreads_integral_to_that_radius(rng):
 def test_sample_radius_follows_the_spread(rng):
     """SlabSpread::sample_radius, which `screen`'s far probe draws its distance with (renderer.md, "Thin parts"),
     against its own density: a chi-square of the drawn radii over bins of equal share by mass_within,
-    for random materials, thicknesses, channels and truncation disks; and every radius inside the disk."""
+    for random materials, thicknesses, channels and truncation disks; and every radius inside the disk. (Radii
+    drawn 3% too wide fail it.)"""
     from stats import assert_chi2
     for _ in range(8):
         m = _material(rng)
