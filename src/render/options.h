@@ -112,7 +112,7 @@ static_assert(int(ProbeKernel::three_axis) == 2 && int(ProfileFit::searchlight_d
     E(diffusion_lookup, DiffusionLookup, trace, kDiffusionLookupNames, "rtsss",                                    \
       "how the profile's disk samples find the surface at camera-visible points: `trace` (probe rays), `screen` "  \
       "(the camera's G-buffer and its cached irradiance, the seed's real-time path; samples it cannot see are "    \
-      "dropped, a thin part's far side is lit at one point) or `hybrid` (screen, with a probe ray where the "      \
+      "dropped, a thin part's far side found by one probe) or `hybrid` (screen, with a probe ray where the "      \
       "lookup is rejected or the part is thin; docs/renderer.md, \"Screen-space diffusion\")")                    \
     E(screen_kernel, ScreenKernel, camera_facing, kScreenKernelNames, "rtsss",                                     \
       "the disk of the screen-space lookups: `camera_facing` (the seed's) or `normal` (the tangent plane)")         \

@@ -112,10 +112,24 @@ RTSSS_HD float gap_detour_length(const Integrator<Tracer, Policy>& it, const Sur
 // importance-sampled by the far side's own weights. On a flat, evenly lit far face its weight is the face's
 // whole weight in the drawn channel; a rod's far face, narrower than the spread and deeper at its middle, it
 // meets where it is (a draw beyond the rod's flank meets nothing).
+// The far probe takes the four nearest surfaces on its ray: enough for a part's own near face where the ray starts
+// on it or comes back into it beside the shading point, its far face, and a second part's two faces below it (the
+// other plate of a steep roof, whose outer face the screen leaves to it: with two, screen read 0.33x trace's red
+// on tests/test_screen_space.py's roof, with three 0.76x). Deeper far faces, which trace's probes count at the
+// deeper slab's kappa_T, it leaves out: an all-hits query for kMaxProbeHits (8) surfaces along the probe ball's
+// chord made screen's 1080p frames 12% (head) and 31% (dragon) slower than the far point it replaced on an H100,
+// and two surfaces 10% and 18% (bench/RESULTS.md, the twenty-third session; four is untimed).
+constexpr int kFarProbeHits = 4;
 template <class Tracer, class Policy, class Emit>
 RTSSS_HD RTSSS_FAR_PROBE_CALL void screen_far_probe(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
                                                     const ThinSlabAt& ts, const DiffusionProfile& prof,
                                                     Spectrum w_far, Sampler& rng, const Emit& emit) {
+    // A part thicker along its normal than the probe ball holds its far face outside it where that face is flat
+    // or convex (a sphere's or a rod's far-facing half lies at least thickness / sqrt(2) from the shading point):
+    // no ray, as trace's probes find nothing there either (three quarters of the head's thin shading points at
+    // real-time settings, whose red is thin at any thickness the ball holds; few of the dragon's or the default
+    // scene's).
+    if (!(ts.thickness < ts.r_max)) return;
     const float uc = rng.next(), ur = rng.next(), uphi = rng.next();
     const SlabSpread sp = ts.spread ? make_slab_spread(*ts.k, ts.table->extrapolation, ts.thickness, ts.r_max)
                                     : SlabSpread();
@@ -126,8 +140,8 @@ RTSSS_HD RTSSS_FAR_PROBE_CALL void screen_far_probe(const Integrator<Tracer, Pol
     const Frame fr = Frame::from_normal(sh.ng);
     const float phi = kTwoPi * uphi;
     const Vec3 o = sh.p + r * (cosf(phi) * fr.t + sinf(phi) * fr.b), d = -sh.ng;
-    Hit hits[kMaxProbeHits];
-    const int n = it.tr.intersect_all(o, d, 0.f, sqrtf(ts.r_max * ts.r_max - r * r), hits, kMaxProbeHits);
+    Hit hits[kFarProbeHits];
+    const int n = it.tr.intersect_all(o, d, 0.f, sqrtf(ts.r_max * ts.r_max - r * r), hits, kFarProbeHits);
     float t0 = 0.f;
     for (int j = 0; j < n; ++j) {
         const Hit& h = hits[j];
