@@ -126,8 +126,11 @@ def print_summary(result, exr_path, png_path, requested_spp):
     if counts is not None:
         spp = (f"adaptive: {samples / (width * height):.1f} spp on average ({int(counts.min())} to "
                f"{int(counts.max())}, of {requested_spp})")
+    # Flushed here, before main() returns: a Ctrl-C in the interpreter's shutdown (the process killed by SIGINT,
+    # its outputs whole) lost the report from a piped, block-buffered stdout (a fresh-clone CI run of
+    # tests/test_hardening.py's Ctrl-C test saw exit -2 with nothing on stdout).
     print(f"{width}x{height}, {spp}, integrator {result.integrator}, {result.seconds:.2f} s "
-          f"({format_rate(rate)} samples/s)")
+          f"({format_rate(rate)} samples/s)", flush=True)
     st = getattr(result, "stats", None) or {}
     if st.get("mean_frame_ms"):  # GPU: progressive frames of one sample per pixel
         print(f"{st['device']}: {st['mean_frame_ms']:.2f} ms per frame ({1000.0 / st['mean_frame_ms']:.1f} frames/s), "
