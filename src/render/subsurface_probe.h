@@ -124,11 +124,12 @@ template <class Tracer, class Policy, class Emit>
 RTSSS_HD RTSSS_FAR_PROBE_CALL void screen_far_probe(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
                                                     const ThinSlabAt& ts, const DiffusionProfile& prof,
                                                     Spectrum w_far, Sampler& rng, const Emit& emit) {
-    // A part thicker along its normal than the probe ball holds its far face outside it where that face is flat
-    // or convex (a sphere's or a rod's far-facing half lies at least thickness / sqrt(2) from the shading point):
-    // no ray, as trace's probes find nothing there either (three quarters of the head's thin shading points at
-    // real-time settings, whose red is thin at any thickness the ball holds; few of the dragon's or the default
-    // scene's).
+    // No ray where the part is thicker along its normal than the probe ball: a flat far face lies outside the ball,
+    // and a sphere's or a rod's far-facing half at least thickness / sqrt(2) from the shading point, where trace's
+    // probes still find a little of it when the ball reaches that far (at depths of half the thickness or more,
+    // each weighted by that slab's kappa_T), as the far point this replaced did not. Three quarters of the head's
+    // thin shading points at real-time settings are skipped so (its red is thin at any thickness the ball holds);
+    // few of the dragon's or the default scene's.
     if (!(ts.thickness < ts.r_max)) return;
     const float uc = rng.next(), ur = rng.next(), uphi = rng.next();
     const SlabSpread sp = ts.spread ? make_slab_spread(*ts.k, ts.table->extrapolation, ts.thickness, ts.r_max)
