@@ -277,14 +277,25 @@ RTSSS_HD void probe_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit
     }
 }
 
+// RTSSS_SSS_NOINLINE (a build variant: RTSSS_CUDA_FLAGS=-DRTSSS_SSS_NOINLINE, bench/device_variants.sh's VARIANTS)
+// keeps single scattering and transmission out of line on the GPU, to time where the compiler's inlining of them
+// puts the traced kernels' code: 29744df (the roulette) made the traced frames 10-43% slower with the same queries,
+// stack and spills (bench/RESULTS.md, the twenty-third session). Off by default: the kernels as they are.
+#if defined(__CUDACC__) && defined(RTSSS_SSS_NOINLINE)
+#define RTSSS_SSS_CALL __noinline__
+#else
+#define RTSSS_SSS_CALL
+#endif
+
 // Single scattering along one refraction ray o + t dir that leaves the
 // object at distance L, through exit point eb: N distance samples, an HG
 // direction each, traced to the boundary.
 template <class Tracer, class Policy, class Emit>
-RTSSS_HD void single_scattering_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
-                                      const SubsurfaceCoefficients& k, Vec3 o, const RefractionSample& rs, float L,
-                                      const ExitVertex& eb, float inv_t, const Material* rough, Sampler& rng,
-                                      const Emit& emit) {
+RTSSS_HD RTSSS_SSS_CALL void single_scattering_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
+                                                     const SubsurfaceCoefficients& k, Vec3 o,
+                                                     const RefractionSample& rs, float L, const ExitVertex& eb,
+                                                     float inv_t, const Material* rough, Sampler& rng,
+                                                     const Emit& emit) {
     const int N = it.opt.scattering_samples;
     const float inv_s = inv_t / float(N);
     // Russian roulette (docs/theory.md §7.5) below tau times a sample's weight at the entry (t = 0, h = 0: about
@@ -411,9 +422,10 @@ RTSSS_HD void unscattered_rough_exit(const Integrator<Tracer, Policy>& it, int o
 // follows the view's entry cosine (view_profile_scale). RTXCR's study keeps the
 // cosine lobe (it has no ior).
 template <class Tracer, class Policy, class Emit>
-RTSSS_HD void transmission_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh, const Material& m,
-                                 const SubsurfaceCoefficients& k, const SubsurfaceBoundary& b, Vec3 wo, Sampler& rng,
-                                 const Emit& emit) {
+RTSSS_HD RTSSS_SSS_CALL void transmission_exits(const Integrator<Tracer, Policy>& it, const SurfaceHit& sh,
+                                                const Material& m, const SubsurfaceCoefficients& k,
+                                                const SubsurfaceBoundary& b, Vec3 wo, Sampler& rng,
+                                                const Emit& emit) {
     const IntegratorOptions& opt = it.opt;
     const float inv_t = 1.f / float(opt.transmission_samples);
     const bool rough = refracts_view(b, Policy::rough && !Policy::walk);
