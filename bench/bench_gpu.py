@@ -146,16 +146,25 @@ if "diffusion_lookup" in DEFAULT_OPTIONS:  # screen-space diffusion (issue 13; n
     FRAME_CONFIGS["realtime_hybrid"] = dict(FRAME_CONFIGS["realtime"], diffusion_lookup="hybrid")
 
 
+# probe_samples was profile_samples before 0.2 (bench/gpu.sh times older builds too)
+PROBES = "probe_samples" if "probe_samples" in DEFAULT_OPTIONS else "profile_samples"
+
+
+def frame_options(cfg: str) -> dict:
+    """The render options of the timed frame `cfg` (FRAME_CONFIGS): the issue's 4 / 1 / 4 samples, 17 passes, with
+    the queries counted where the build can (bench/frames_quick.py times the same frames)."""
+    extra = dict(FRAME_CONFIGS[cfg])
+    if "count_queries" in DEFAULT_OPTIONS:  # (not in builds before it: bench/gpu.sh baseline runs)
+        extra["count_queries"] = True
+    return dict(spp=17, integrator="rtsss", seed=1, device="cuda", **{PROBES: 4}, transmission_samples=1,
+                scattering_samples=4, **extra, **BUILDER, **FRAME_OPTIONS)
+
+
 def frame_times(scene, name):
     scene.width, scene.height = 1920, 1080
     tris = sum(len(m["indices"]) for m in scene.to_core()["meshes"])
-    for cfg, extra in FRAME_CONFIGS.items():
-        if "count_queries" in DEFAULT_OPTIONS:  # (not in builds before it: bench/gpu.sh baseline runs)
-            extra = dict(extra, count_queries=True)
-        # probe_samples was profile_samples before 0.2 (bench/gpu.sh times older builds too)
-        probes = "probe_samples" if "probe_samples" in DEFAULT_OPTIONS else "profile_samples"
-        r = render(scene, spp=17, integrator="rtsss", seed=1, device="cuda", **{probes: 4},
-                   transmission_samples=1, scattering_samples=4, **extra, **BUILDER, **FRAME_OPTIONS)
+    for cfg in FRAME_CONFIGS:
+        r = render(scene, **frame_options(cfg))
         st = r.stats
         RESULTS[f"{name}_{cfg}_frame_ms"] = st["mean_frame_ms"]
         RESULTS[f"{name}_{cfg}_frame_min_ms"] = st["min_frame_ms"]
@@ -176,7 +185,7 @@ def frame_times(scene, name):
         RESULTS["render_kernel_local_bytes"] = st["kernel_local_bytes"]
         # The RTXCR study switches: their own kernel since 0.2 (the same one before). Its
         # registers, and its frame at real-time settings with every switch on.
-        rs = render(scene, spp=9, integrator="rtsss", seed=1, device="cuda", rtxcr=True, **{probes: 4},
+        rs = render(scene, spp=9, integrator="rtsss", seed=1, device="cuda", rtxcr=True, **{PROBES: 4},
                     transmission_samples=1, scattering_samples=4, **FRAME_CONFIGS["realtime"], **BUILDER)
         RESULTS["study_kernel_registers"] = rs.stats["kernel_registers"]
         RESULTS["study_kernel_local_bytes"] = rs.stats["kernel_local_bytes"]

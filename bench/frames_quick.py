@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_gpu import FRAME_CONFIGS, scene_named  # noqa: E402
+from bench_gpu import FRAME_CONFIGS, frame_options, scene_named  # noqa: E402
 from rtsss import render  # noqa: E402
 
 
@@ -29,8 +29,7 @@ def main(argv=None):
             if cfg not in FRAME_CONFIGS:
                 print(f"{name}_{cfg}: not in this build")
                 continue
-            kw = dict(spp=17, integrator="rtsss", seed=1, device="cuda", probe_samples=4, transmission_samples=1,
-                      scattering_samples=4, **FRAME_CONFIGS[cfg])
+            kw = dict(frame_options(cfg), count_queries=False)  # (bench_gpu.py's frame, timed uncounted)
             ms = [render(sc, **kw).stats["mean_frame_ms"] for _ in range(a.rounds)]
             st = render(sc, **dict(kw, spp=1, count_queries=True)).stats
             n = sc.width * sc.height

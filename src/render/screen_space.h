@@ -193,10 +193,7 @@ struct ThinSlabAt {
     }
     RTSSS_HD float far_probe_pdf(const DiffusionProfile& prof, const SlabSpread& sp, float r) const {
         if (!spread) return pdf_profile_area(prof, fmaxf(r, profile_radius_floor(prof)));
-        const Spectrum t = sp.eval(r);
-        const float sum = prof.channel_prob.x + prof.channel_prob.y + prof.channel_prob.z;
-        if (!(sum > 0.f)) return (t[0] + t[1] + t[2]) / 3.f;
-        return (prof.channel_prob.x * t[0] + prof.channel_prob.y * t[1] + prof.channel_prob.z * t[2]) / sum;
+        return dot(discrete3_probabilities(prof.channel_prob), sp.eval(r));  // (sample_far_radius's channels)
     }
 };
 
