@@ -350,10 +350,12 @@ def test_a_swallowed_ctrl_c_while_loading_still_stops(tmp_path, monkeypatch, cap
 
 
 def test_ctrl_c_at_any_moment_gives_no_traceback(tmp_path):
-    """Real SIGINTs through the entry point at moments from loading to writing: exit 130 (or the render
-    finished first: 0; or killed by the signal in the interpreter's shutdown after main() returned, with the
-    outputs whole: -2), never a traceback. Python's own start-up (the first ~25 ms, before any rtsss code
-    runs) is not covered and not sampled."""
+    """Real SIGINTs at moments from loading to writing: exit 130 (or the render finished first: 0; or killed
+    by the signal in the interpreter's shutdown after main() returned, with the outputs whole: -2), never a
+    traceback. The moments are counted from main()'s call, which the child marks with a file: Python's own
+    start-up and the import of rtsss.cli (its standard-library imports; ~30 ms here) are not ours and not
+    sampled. Counted from the process's start instead, a loaded CI machine's SIGINT once came before Python
+    had installed its handler (killed at once, no output: a CI failure of stop 34)."""
     d = copy.deepcopy(BASE)
     d["film"].update(width=48, height=48, spp=64)
     scene = write_scene(tmp_path, d)
@@ -361,10 +363,17 @@ def test_ctrl_c_at_any_moment_gives_no_traceback(tmp_path):
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "rtsss.cli", "--version"], capture_output=True, check=True)
     start = time.perf_counter() - t0
+    marker = tmp_path / "main-called"
+    child = ("import pathlib, sys; from rtsss import cli; pathlib.Path(sys.argv[1]).touch(); "
+             "sys.exit(cli.main(sys.argv[2:]))")
     seen = set()
-    for delay in (1.2 * start, 1.6 * start, 2 * start, 3 * start, 4 * start, 6 * start):
-        p = subprocess.Popen([sys.executable, "-m", "rtsss.cli", "render", str(scene), "-o", str(tmp_path / "o.exr")],
-                             stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, cwd=tmp_path)
+    for delay in (0.05 * start, 0.2 * start, 0.6 * start, 1 * start, 2 * start, 3 * start, 5 * start):
+        marker.unlink(missing_ok=True)
+        cmd = [sys.executable, "-c", child, str(marker), "render", str(scene), "-o", str(tmp_path / "o.exr")]
+        p = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, cwd=tmp_path)
+        deadline = time.perf_counter() + 120
+        while not marker.exists() and p.poll() is None and time.perf_counter() < deadline:
+            time.sleep(0.001)
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
         out, err = p.communicate(timeout=120)
@@ -372,7 +381,7 @@ def test_ctrl_c_at_any_moment_gives_no_traceback(tmp_path):
         # -2: killed by the SIGINT after main() returned, in the interpreter's shutdown: the outputs are whole
         assert p.returncode in (0, 130, -2), (delay, p.returncode, err)
         if p.returncode == -2:
-            assert "wrote" in out and "color" in imageio.read_exr(tmp_path / "o.exr")
+            assert "wrote" in out and "color" in imageio.read_exr(tmp_path / "o.exr"), (delay, out, err)
         seen.add(p.returncode)
     assert 130 in seen
 
