@@ -5,7 +5,7 @@ light, the camera along -z, max_depth 0 by default.
 
     .venv/bin/python bench/finite_parts.py block|ridge|plate|ball [--light-deg A] [--view-deg V] [--batches 32]
         [--spp 64] [--pixels 40] [--max-depth 0] [--radius 50] [--seed S] [--options JSON] [--material skin|jade]
-        [--interface diffuse] [--edge-lean D]
+        [--interface diffuse] [--edge-lean D] [--bands edge]
 
   block  100 x 80 x 60 mm, its top facing the camera (the method's flat bias, and the block's finite size in red)
   ridge  the same block with a ridge 24 mm wide and 20 mm high along its top (a nose seen from the front)
@@ -19,9 +19,14 @@ origin's distance: with --view-deg V the top's x is foreshortened by cos V and t
 (at V = 70 the top spans about [-17, 19) mm and the side face the rest).
 
 The light runs along (-0.25, -0.1, -1) unless --light-deg A tilts it A degrees from the z axis towards -x (it comes
-from the +x side). --view-deg V moves the camera V degrees from the z axis to the +x side, looking at the origin (the
+from the +x side; A = 0 lights the block's top only, A = 90 its +x side face only); with --light-plane yz it tilts
+towards -y instead (it comes from the +y side, and the +x side face stays dark at every A: the top alone lit, seen
+without the retro-reflected highlight a light from the camera puts on it). --view-deg V moves the camera V degrees from the z axis to the +x side, looking at the origin (the
 top's centre): with A = V the light comes from the camera (a grazing retro-reflection where both are large).
-Prints the walk's mean per band and rtsss's error with its standard error from both sets of batch means.
+Prints the walk's mean per band and rtsss's error with its standard error from both sets of batch means. --bands edge
+(block, camera along the axis) bands the top by its distance from the +x edge instead: 0-2, 2-5, 5-10, 10-15, 15-20,
+20-30, 30-50 and 50-100 mm (validation.md §3, "10.": the light across a convex edge); with --light-plane yz only
+the top's half away from the lit +y side (y < -10 mm, 50 mm or more from it).
 """
 
 from __future__ import annotations
@@ -62,7 +67,8 @@ def prism(poly, y0, y1, centre):
     return v.astype(np.float32), np.array(out, np.int32)
 
 
-def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", view_deg=0.0, edge_lean=0.0):
+def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", view_deg=0.0, edge_lean=0.0,
+               light_plane="xz"):
     if kind == "ball":
         import trimesh
         s = trimesh.creation.icosphere(5, radius=radius_mm * MM)
@@ -81,7 +87,8 @@ def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", vi
         d = np.array([-0.25, -0.1, -1.0])
     else:
         a = math.radians(light_deg)
-        d = np.array([-math.sin(a), 0.0, -math.cos(a)])
+        d = (np.array([-math.sin(a), 0.0, -math.cos(a)]) if light_plane == "xz" else
+             np.array([0.0, -math.sin(a), -math.cos(a)]))
     dist = 0.6
     fov = 2 * math.degrees(math.atan(half * MM / dist))
     mesh = {"positions": pos, "indices": idx, "normals": None, "uvs": None, "material": 0, "object": 0,
@@ -95,7 +102,9 @@ def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", vi
                          "irradiance": [1.0, 1.0, 1.0]}]}, half)
 
 
-def band_edges(kind, half):
+def band_edges(kind, half, bands="image"):
+    if bands == "edge":  # the top's x, by its distance from the +x edge at x = 50 mm
+        return [-50, 0, 20, 30, 35, 40, 45, 48, 50]
     if kind == "plate":
         return [-26, -22, -15, -5, 5, 15, 22, 26]
     if kind == "ball":
@@ -126,14 +135,21 @@ def main(argv=None):
     ap.add_argument("--material", default="skin", choices=("skin", "jade"),
                     help="the head's skin or the dragon's jade (bench/asset_scenes.py)")
     ap.add_argument("--edge-lean", type=float, default=0.0, help="block/ridge: the +x side face's bottom moved, mm")
+    ap.add_argument("--light-plane", choices=("xz", "yz"), default="xz",
+                    help="the plane --light-deg tilts the light in: xz (from +x) or yz (from +y)")
+    ap.add_argument("--bands", choices=("image", "edge"), default="image",
+                    help="edge: the block's top by its distance from the +x edge")
     ap.add_argument("--interface", choices=("dielectric", "diffuse"), default="dielectric",
                     help="diffuse: both renderers behind the diffuse boundary (no internal reflection) instead of "
                          "rtsss's dielectric and the walk's rough_dielectric")
     a = ap.parse_args(argv)
     if a.batches < 2:
         ap.error(f"--batches {a.batches}: expected at least 2 (the standard error needs two batch means)")
-    if a.light_deg is not None and not 0.0 <= a.light_deg < 90.0:
-        ap.error(f"--light-deg {a.light_deg}: expected an angle in [0, 90) degrees")
+    if a.light_deg is not None and not 0.0 <= a.light_deg <= 90.0:
+        ap.error(f"--light-deg {a.light_deg}: expected an angle in [0, 90] degrees")
+    if a.bands == "edge" and (a.part != "block" or a.view_deg or a.edge_lean):
+        ap.error(f"--bands edge: the block's top seen along the axis only (part {a.part}, --view-deg {a.view_deg:g}, "
+                 f"--edge-lean {a.edge_lean:g})")
     if not 0.0 <= a.view_deg < 90.0:
         ap.error(f"--view-deg {a.view_deg}: expected an angle in [0, 90) degrees")
     if not a.radius > 0:
@@ -145,18 +161,26 @@ def main(argv=None):
         ap.error(f"--edge-lean {a.edge_lean}: expected a shift in (-20, 20) mm")
     if a.interface == "diffuse" and "interface" in extra:
         ap.error(f"--interface diffuse and --options {a.options!r}: give the interface once")
-    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius, a.material, a.view_deg, a.edge_lean)
+    if a.light_plane == "yz" and a.light_deg is None:
+        ap.error("--light-plane yz: give the angle too (--light-deg)")
+    core, half = part_scene(a.part, a.pixels, a.light_deg, a.radius, a.material, a.view_deg, a.edge_lean,
+                            a.light_plane)
     first = render(CoreScene(core), spp=1, integrator="rtsss", seed=1, max_depth=0)
     mask = mvw.mask_of(first)
     x = ((np.arange(a.pixels) + 0.5) / a.pixels * 2 - 1) * half  # mm across the view
     X = np.broadcast_to(x[None, :], mask.shape)
-    edges = band_edges(a.part, half)
+    if a.bands == "edge" and a.light_plane == "yz":  # (image rows run from +y down)
+        mask = mask & np.broadcast_to(-x[:, None] < -10.0, mask.shape)
+    edges = band_edges(a.part, half, a.bands)
     bands, names = [], []
     for lo, hi in zip(edges[:-1], edges[1:]):
         b = mask & (X >= lo) & (X < hi)
         if b.any():
             bands.append(b)
-            names.append(f"x in [{lo:g}, {hi:g}) mm" + (" (image plane)" if a.view_deg else ""))
+            names.append(f"{50 - hi:g}-{50 - lo:g} mm from the edge" if a.bands == "edge" else
+                         f"x in [{lo:g}, {hi:g}) mm" + (" (image plane)" if a.view_deg else ""))
+    if a.bands == "edge":
+        bands, names = bands[::-1], names[::-1]
     walk_opts, method_opts = dict(mvw.WALK), dict(mvw.METHODS["rtsss"], **extra)
     if a.interface == "diffuse":
         walk_opts["interface"] = method_opts["interface"] = "diffuse"
@@ -165,7 +189,8 @@ def main(argv=None):
     wm, mm = w.mean(axis=0), m.mean(axis=0)
     se = (mm / wm) * np.sqrt((w.std(axis=0, ddof=1) / wm) ** 2 / a.batches +
                              (m.std(axis=0, ddof=1) / mm) ** 2 / a.batches)
-    light = "along (-0.25, -0.1, -1)" if a.light_deg is None else f"{a.light_deg:g} degrees off the axis"
+    light = ("along (-0.25, -0.1, -1)" if a.light_deg is None else
+             f"{a.light_deg:g} degrees off the axis (from {'+x' if a.light_plane == 'xz' else '+y'})")
     print(f"{a.part}, light {light}, camera {a.view_deg:g} degrees off the axis, edge lean {a.edge_lean:g} mm, interface {a.interface}, max_depth {a.max_depth}, seed {a.seed}, {a.batches} batches of {a.spp} spp, "
           f"rtsss options {extra}")
     print("| band | walk, R / G / B | rtsss error, % | its standard error, % |\n|---|---|---|---|")
