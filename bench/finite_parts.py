@@ -11,6 +11,8 @@ light, the camera along -z, max_depth 0 by default.
   ridge  the same block with a ridge 24 mm wide and 20 mm high along its top (a nose seen from the front)
   plate  a plate 6 x 30 x 50 mm seen face on (an ear)
   ball   a sphere of --radius mm (icosphere, 5 subdivisions)
+  step   a floor beside a wall 40 mm high (a concave right-angled corner along x = 0; the wall faces +x, so
+         --light-deg 90 lights it alone, and --bands edge bands the floor by its distance from the corner)
 
 --edge-lean D moves the bottom of the block's +x side face D mm out (D < 0: in, the top's edge acute, the side
 face's normal then facing away from the top's, n_q . n < 0, so that the method counts its probe hits as the far
@@ -75,6 +77,9 @@ def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", vi
         pos, idx, half = s.vertices.astype(np.float32), s.faces.astype(np.int32), 1.02 * radius_mm
     elif kind == "plate":
         (pos, idx), half = prism([(-25, -3), (25, -3), (25, 3), (-25, 3)], -15, 15, (0, 0)), 30.0
+    elif kind == "step":  # a floor at z = 0 for x in [0, 150] beside a wall at x = 0 rising 40 mm (x < 0)
+        (pos, idx), half = prism([(-50, -60), (150, -60), (150, 0), (0, 0), (0, 40), (-50, 40)], -40, 40,
+                                 (-10, -30)), 50.0
     else:
         top = [(12, 0), (0, 20), (-12, 0)] if kind == "ridge" else []
         (pos, idx), half = prism([(-50, -60), (50 + edge_lean, -60), (50, 0)] + top + [(-50, 0)], -40, 40,
@@ -103,6 +108,8 @@ def part_scene(kind, pixels, light_deg=None, radius_mm=50.0, material="skin", vi
 
 
 def band_edges(kind, half, bands="image"):
+    if bands == "edge" and kind == "step":  # the floor's x, its distance from the corner at x = 0
+        return [0, 2, 5, 10, 15, 20, 30, 50]
     if bands == "edge":  # the top's x, by its distance from the +x edge at x = 50 mm
         return [-50, 0, 20, 30, 35, 40, 45, 48, 50]
     if kind == "plate":
@@ -122,7 +129,7 @@ def band_means(core, integrator, batches, spp, seed, depth, bands, opts):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("part", choices=("block", "ridge", "plate", "ball"))
+    ap.add_argument("part", choices=("block", "ridge", "plate", "ball", "step"))
     ap.add_argument("--light-deg", type=float, default=None, help="the light's angle from the z axis (from +x)")
     ap.add_argument("--view-deg", type=float, default=0.0, help="the camera's angle from the z axis")
     ap.add_argument("--batches", type=int, default=32)
@@ -147,8 +154,8 @@ def main(argv=None):
         ap.error(f"--batches {a.batches}: expected at least 2 (the standard error needs two batch means)")
     if a.light_deg is not None and not 0.0 <= a.light_deg <= 90.0:
         ap.error(f"--light-deg {a.light_deg}: expected an angle in [0, 90] degrees")
-    if a.bands == "edge" and (a.part != "block" or a.view_deg or a.edge_lean):
-        ap.error(f"--bands edge: the block's top seen along the axis only (part {a.part}, --view-deg {a.view_deg:g}, "
+    if a.bands == "edge" and (a.part not in ("block", "step") or a.view_deg or a.edge_lean):
+        ap.error(f"--bands edge: the block's top or the step's floor seen along the axis only (part {a.part}, --view-deg {a.view_deg:g}, "
                  f"--edge-lean {a.edge_lean:g})")
     if not 0.0 <= a.view_deg < 90.0:
         ap.error(f"--view-deg {a.view_deg}: expected an angle in [0, 90) degrees")
@@ -177,9 +184,10 @@ def main(argv=None):
         b = mask & (X >= lo) & (X < hi)
         if b.any():
             bands.append(b)
-            names.append(f"{50 - hi:g}-{50 - lo:g} mm from the edge" if a.bands == "edge" else
+            names.append(f"{lo:g}-{hi:g} mm from the corner" if a.bands == "edge" and a.part == "step" else
+                         f"{50 - hi:g}-{50 - lo:g} mm from the edge" if a.bands == "edge" else
                          f"x in [{lo:g}, {hi:g}) mm" + (" (image plane)" if a.view_deg else ""))
-    if a.bands == "edge":
+    if a.bands == "edge" and a.part == "block":
         bands, names = bands[::-1], names[::-1]
     walk_opts, method_opts = dict(mvw.WALK), dict(mvw.METHODS["rtsss"], **extra)
     if a.interface == "diffuse":
