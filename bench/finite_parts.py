@@ -3,9 +3,9 @@
 method's error where a part is smaller than red's diffusion length (68 mm), each part alone under one directional
 light, the camera along -z, max_depth 0 by default.
 
-    .venv/bin/python bench/finite_parts.py block|ridge|plate|ball [--light-deg A] [--view-deg V] [--batches 32]
-        [--spp 64] [--pixels 40] [--max-depth 0] [--radius 50] [--seed S] [--options JSON] [--material skin|jade]
-        [--interface diffuse] [--edge-lean D] [--bands edge]
+    .venv/bin/python bench/finite_parts.py block|ridge|plate|ball|step [--light-deg A] [--light-plane yz]
+        [--view-deg V] [--batches 32] [--spp 64] [--pixels 40] [--max-depth 0] [--radius 50] [--seed S]
+        [--options JSON] [--material skin|jade] [--interface diffuse] [--edge-lean D] [--bands edge]
 
   block  100 x 80 x 60 mm, its top facing the camera (the method's flat bias, and the block's finite size in red)
   ridge  the same block with a ridge 24 mm wide and 20 mm high along its top (a nose seen from the front)
@@ -23,12 +23,14 @@ origin's distance: with --view-deg V the top's x is foreshortened by cos V and t
 The light runs along (-0.25, -0.1, -1) unless --light-deg A tilts it A degrees from the z axis towards -x (it comes
 from the +x side; A = 0 lights the block's top only, A = 90 its +x side face only); with --light-plane yz it tilts
 towards -y instead (it comes from the +y side, and the +x side face stays dark at every A: the top alone lit, seen
-without the retro-reflected highlight a light from the camera puts on it). --view-deg V moves the camera V degrees from the z axis to the +x side, looking at the origin (the
-top's centre): with A = V the light comes from the camera (a grazing retro-reflection where both are large).
-Prints the walk's mean per band and rtsss's error with its standard error from both sets of batch means. --bands edge
-(block, camera along the axis) bands the top by its distance from the +x edge instead: 0-2, 2-5, 5-10, 10-15, 15-20,
-20-30, 30-50 and 50-100 mm (validation.md §3, "10.": the light across a convex edge); with --light-plane yz only
-the top's half away from the lit +y side (y < -10 mm, 50 mm or more from it).
+without the retro-reflected highlight a light from the camera puts on it). --view-deg V moves the camera V degrees
+from the z axis to the +x side, looking at the origin (the top's centre): with A = V the light comes from the camera
+(a grazing retro-reflection where both are large).
+Prints the walk's mean per band and rtsss's error with its standard error from both sets of batch means.
+--bands edge (camera along the axis) bands the block's top by its distance from the +x edge instead, 0-2, 2-5, 5-10,
+10-15, 15-20, 20-30, 30-50 and 50-100 mm, and the step's floor by its distance from the corner, 0-2 to 30-50 mm
+(validation.md §3, "10.": the light across a convex edge and a concave corner); with --light-plane yz only the
+half away from the lit +y side (y < -10 mm, 50 mm or more from it).
 """
 
 from __future__ import annotations
@@ -145,7 +147,7 @@ def main(argv=None):
     ap.add_argument("--light-plane", choices=("xz", "yz"), default="xz",
                     help="the plane --light-deg tilts the light in: xz (from +x) or yz (from +y)")
     ap.add_argument("--bands", choices=("image", "edge"), default="image",
-                    help="edge: the block's top by its distance from the +x edge")
+                    help="edge: the block's top by its distance from the +x edge, the step's floor from the corner")
     ap.add_argument("--interface", choices=("dielectric", "diffuse"), default="dielectric",
                     help="diffuse: both renderers behind the diffuse boundary (no internal reflection) instead of "
                          "rtsss's dielectric and the walk's rough_dielectric")
@@ -155,8 +157,8 @@ def main(argv=None):
     if a.light_deg is not None and not 0.0 <= a.light_deg <= 90.0:
         ap.error(f"--light-deg {a.light_deg}: expected an angle in [0, 90] degrees")
     if a.bands == "edge" and (a.part not in ("block", "step") or a.view_deg or a.edge_lean):
-        ap.error(f"--bands edge: the block's top or the step's floor seen along the axis only (part {a.part}, --view-deg {a.view_deg:g}, "
-                 f"--edge-lean {a.edge_lean:g})")
+        ap.error(f"--bands edge: the block's top or the step's floor seen along the axis only (part {a.part}, "
+                 f"--view-deg {a.view_deg:g}, --edge-lean {a.edge_lean:g})")
     if not 0.0 <= a.view_deg < 90.0:
         ap.error(f"--view-deg {a.view_deg}: expected an angle in [0, 90) degrees")
     if not a.radius > 0:
