@@ -127,8 +127,9 @@ def print_summary(result, exr_path, png_path, requested_spp):
         spp = (f"adaptive: {samples / (width * height):.1f} spp on average ({int(counts.min())} to "
                f"{int(counts.max())}, of {requested_spp})")
     # Flushed here, before main() returns: a Ctrl-C in the interpreter's shutdown (the process killed by SIGINT,
-    # its outputs whole) lost the report from a piped, block-buffered stdout (a fresh-clone CI run of
-    # tests/test_hardening.py's Ctrl-C test saw exit -2 with nothing on stdout).
+    # its outputs whole) would lose the report from a piped, block-buffered stdout. (The CI failure this was first
+    # written for, exit -2 with nothing on stdout, was a SIGINT before Python's own handler existed: the test's
+    # timing, mended in tests/test_hardening.py.)
     print(f"{width}x{height}, {spp}, integrator {result.integrator}, {result.seconds:.2f} s "
           f"({format_rate(rate)} samples/s)", flush=True)
     st = getattr(result, "stats", None) or {}
