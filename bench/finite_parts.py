@@ -178,8 +178,9 @@ def main(argv=None):
     mask = mvw.mask_of(first)
     x = ((np.arange(a.pixels) + 0.5) / a.pixels * 2 - 1) * half  # mm across the view
     X = np.broadcast_to(x[None, :], mask.shape)
-    if a.bands == "edge" and a.light_plane == "yz":  # (image rows run from +y down)
-        mask = mask & np.broadcast_to(-x[:, None] < -10.0, mask.shape)
+    if a.bands == "edge" and a.light_plane == "yz":
+        y = -x  # mm up the view: the image's rows run from +y down
+        mask = mask & np.broadcast_to(y[:, None] < -10.0, mask.shape)
     edges = band_edges(a.part, half, a.bands)
     bands, names = [], []
     for lo, hi in zip(edges[:-1], edges[1:]):
